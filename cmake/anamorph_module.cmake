@@ -1,0 +1,22 @@
+# Shared compile warnings for every anamorph target.
+add_library(anamorph_warnings INTERFACE)
+target_compile_options(anamorph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# anamorph_add_module(NAME SOURCES...) defines the library anamorph_NAME (alias
+# anamorph::NAME) with its public headers under NAME/include.
+function(anamorph_add_module name)
+  add_library(anamorph_${name} STATIC ${ARGN})
+  add_library(anamorph::${name} ALIAS anamorph_${name})
+  target_include_directories(anamorph_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(anamorph_${name} PRIVATE anamorph_warnings)
+endfunction()
+
+# anamorph_add_test(NAME SOURCES... LIBS libs...) defines a GoogleTest program
+# registered with CTest, one test per TEST().
+function(anamorph_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock anamorph_warnings)
+  target_compile_definitions(${name} PRIVATE ANAMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANAMORPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()

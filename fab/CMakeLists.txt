@@ -1,0 +1,1 @@
+# The fab module is not built yet.

@@ -1,0 +1,1 @@
+# The optics module is being built.

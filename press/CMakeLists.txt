@@ -1,0 +1,1 @@
+# The press module is not built yet.

@@ -1,0 +1,1 @@
+# The scan module is not built yet.
