@@ -1,1 +1,23 @@
-# The press module is not built yet.
+# Hydroforming press: register map, Modbus and serial I/O, bulge model,
+# controller state machine, run log and the press simulator.
+anamorph_add_module(press
+  src/bulge_model.cpp
+  src/controller.cpp
+  src/dome_mesh.cpp
+  src/calibrate.cpp
+  src/gauge_reader.cpp
+  src/loop_stats.cpp
+  src/material.cpp
+  src/modbus_client.cpp
+  src/plc_io.cpp
+  src/press_config.cpp
+  src/press_physics.cpp
+  src/register_codec.cpp
+  src/run_log.cpp
+  src/run_plot.cpp
+  src/simulator.cpp
+  src/swift_fit.cpp)
+target_link_libraries(anamorph_press
+  PUBLIC anamorph::mesh
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres opencv_core opencv_imgproc opencv_imgcodecs opencv_plot
+          PkgConfig::MODBUS PkgConfig::LIBSERIAL util)

@@ -1,0 +1,313 @@
+// `anamorph press`: run the hydroforming press, simulate it, calibrate the
+// material from run logs, and predict the formed dome surface.
+#include <csignal>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/press/bulge_model.h"
+#include "anamorph/press/calibrate.h"
+#include "anamorph/press/controller.h"
+#include "anamorph/press/dome_mesh.h"
+#include "anamorph/press/press_config.h"
+#include "anamorph/press/run_log.h"
+#include "anamorph/press/run_plot.h"
+#include "anamorph/press/simulator.h"
+#include "command.h"
+
+namespace anamorph::apps {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnSignal(int) { g_stop = true; }
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+press::PressConfig LoadConfigOrDefault(const std::string& path) {
+  return path.empty() ? press::DefaultPressConfig() : press::LoadPressConfig(path);
+}
+
+struct RunArgs {
+  std::string config, out, modbus, gauge;
+  double target = -1.0;
+  bool reset = false;
+};
+
+int RunCommand(const RunArgs& a, const CommonFlags& flags) {
+  press::PressConfig c = press::LoadPressConfig(a.config);
+  if (!a.modbus.empty()) c.modbus.url = a.modbus;
+  if (!a.gauge.empty()) {
+    c.gauge.source = a.gauge == "modbus" ? "modbus" : "serial";
+    if (a.gauge != "modbus") c.gauge.device = a.gauge;
+  }
+  if (a.target > 0.0) c.target_height_mm = a.target;
+  c.Check();
+  const std::filesystem::path out(a.out);
+  // A faulted run is latched: the next run in the same folder needs --reset.
+  const auto previous = out / "summary.json";
+  if (std::filesystem::exists(previous) && !a.reset) {
+    try {
+      const auto j = nlohmann::json::parse(ReadText(previous.string()));
+      if (j.value("state", "") == "faulted") {
+        std::string cause = j["faults"].empty() ? std::string("?") : j["faults"][0].value("code", "?");
+        throw Error(previous.string() + ": the last run faulted (" + cause +
+                    "); inspect the press and run.csv, then pass --reset to clear the latch");
+      }
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  InstallSignalHandlers();
+  press::RunOptions o;
+  o.out_dir = out;
+  o.quiet = flags.quiet;
+  o.stop = &g_stop;
+  const press::RunSummary s = press::RunPress(c, o);
+  if (flags.json) std::cout << s.ToJson();
+  else
+    std::cout << "state: " << s.state << "\nfinal height: " << s.final_height_mm << " mm (target " << s.target_height_mm
+              << " mm)\nsummary: " << (out / "summary.json").string() << "\n";
+  return s.state == "done" ? kOk : kSafetyStop;
+}
+
+struct SimArgs {
+  std::string config, modbus = "tcp://127.0.0.1:0", gauge = "pty", rtu, faults_file, gauge_mode = "stream";
+  std::vector<std::string> faults;
+  double material_scale = 1.0, noise_mm = 0.05, pressure_noise = 0.003, time_scale = 1.0, trapped_air = 0.0;
+  double watchdog_ms = 300.0, slow_ms = 400.0, gauge_rate = 100.0;
+  double duration = 0.0;
+  unsigned seed = 1;
+};
+
+int SimulateCommand(const SimArgs& a, const CommonFlags& flags) {
+  const press::PressConfig c = LoadConfigOrDefault(a.config);
+  press::SimulatorOptions o;
+  o.map = c.map;
+  o.unit_id = c.modbus.unit_id;
+  o.physics.material = c.material;
+  o.physics.material.k_mpa *= a.material_scale;
+  o.physics.sheet = c.sheet();
+  o.physics.cavity_volume_l = c.cavity_volume_l;
+  o.physics.trapped_air_l = a.trapped_air;
+  o.tcp_url = a.modbus == "none" ? "" : a.modbus;
+  o.rtu_pty = !a.rtu.empty();
+  if (o.rtu_pty && a.rtu != "pty") {
+    const press::ModbusEndpoint e = press::ParseModbusUrl(a.rtu.rfind("rtu:", 0) == 0 ? a.rtu : "rtu:" + a.rtu);
+    if (e.device != "pty") throw Error("--rtu: only \"pty\" (optionally rtu:pty?baud=N) is supported");
+    o.rtu_baud = e.baud;
+  }
+  o.gauge_pty = a.gauge == "pty";
+  if (!o.gauge_pty && a.gauge != "none") throw Error("--gauge: must be \"pty\" or \"none\"");
+  o.gauge_mode = a.gauge_mode;
+  o.gauge_rate_hz = a.gauge_rate;
+  o.gauge_noise_mm = a.noise_mm;
+  o.pressure_noise_bar = a.pressure_noise;
+  o.time_scale = a.time_scale;
+  o.watchdog_timeout_ms = a.watchdog_ms;
+  o.slow_reply_ms = a.slow_ms;
+  o.seed = a.seed;
+  for (const auto& f : a.faults) o.faults.push_back(press::ParseFaultSpec(f));
+  if (!a.faults_file.empty()) {
+    const auto more = press::ParseFaultFile(ReadText(a.faults_file), a.faults_file);
+    o.faults.insert(o.faults.end(), more.begin(), more.end());
+  }
+  press::PressSimulator sim(o);
+  sim.Start();
+  if (!sim.tcp_url().empty()) std::cout << "modbus: " << sim.tcp_url() << "\n";
+  if (!sim.rtu_device().empty()) std::cout << "rtu: " << sim.rtu_device() << "\n";
+  if (!sim.gauge_device().empty()) std::cout << "gauge: " << sim.gauge_device() << "\n";
+  std::cout.flush();
+  InstallSignalHandlers();
+  const auto t0 = std::chrono::steady_clock::now();
+  double last_print = -1e9;
+  while (!g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (a.duration > 0.0 && t >= a.duration) break;
+    if (!flags.quiet && t - last_print >= 1.0) {
+      last_print = t;
+      const auto s = sim.Snapshot();
+      char b[200];
+      std::snprintf(b, sizeof(b), "sim t=%.1f s p=%.3f bar h=%.3f mm pump=%.1f L/min vent=%d%s", s.physics.t_s, s.physics.pressure_bar,
+                    s.physics.height_mm, s.physics.pump_flow_l_min, s.vent_open ? 1 : 0, s.watchdog_tripped ? " WATCHDOG" : "");
+      std::cerr << b << "\n";
+    }
+  }
+  const auto s = sim.Snapshot();
+  sim.Stop();
+  if (flags.json) {
+    nlohmann::json j = {{"height_mm", s.physics.height_mm}, {"max_height_mm", s.physics.max_height_mm},
+                        {"max_pressure_bar", s.max_pressure_bar}, {"vent_open", s.vent_open},
+                        {"requests", s.requests}, {"faults_triggered", s.triggered}};
+    std::cout << j.dump(2) << "\n";
+  }
+  return kOk;
+}
+
+struct CalArgs {
+  std::vector<std::string> logs;
+  std::string out, material;
+};
+
+int CalibrateCommand(const CalArgs& a, const CommonFlags& flags) {
+  std::vector<std::filesystem::path> logs(a.logs.begin(), a.logs.end());
+  std::optional<press::Material> prior;
+  if (!a.material.empty()) prior = press::ResolveMaterial(a.material);
+  const press::CalibrateSummary s = press::CalibrateFromLogs(logs, prior);
+  const std::filesystem::path out(a.out);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  press::SaveMaterial(out, s.fit.material);
+  nlohmann::json j = {{"material_file", out.string()},
+                      {"k_mpa", s.fit.material.k_mpa},
+                      {"eps0", s.fit.material.eps0},
+                      {"n", s.fit.material.n},
+                      {"prior", {{"k_mpa", s.prior.k_mpa}, {"eps0", s.prior.eps0}, {"n", s.prior.n}}},
+                      {"samples", s.fit.samples},
+                      {"rms_before_bar", s.fit.rms_before_bar},
+                      {"rms_after_bar", s.fit.rms_after_bar},
+                      {"converged", s.fit.converged},
+                      {"logs", s.logs},
+                      {"ceres", s.fit.report}};
+  std::filesystem::path summary = out;
+  summary.replace_extension(".summary.json");
+  WriteTextAtomically(summary, j.dump(2) + "\n");
+  std::vector<double> hs, ps;
+  for (const auto& x : s.samples) { hs.push_back(x.height_mm); ps.push_back(x.pressure_bar); }
+  const press::BulgeModel prior_model(s.prior, s.sheet), fitted(s.fit.material, s.sheet);
+  std::filesystem::path png = out;
+  png.replace_extension(".png");
+  press::WriteBulgePlot(png, hs, ps, {&prior_model, &fitted});
+  if (flags.json) std::cout << j.dump(2) << "\n";
+  else
+    std::cout << "K = " << s.fit.material.k_mpa << " MPa, eps0 = " << s.fit.material.eps0 << ", n = " << s.fit.material.n
+              << " (rms " << s.fit.rms_before_bar << " -> " << s.fit.rms_after_bar << " bar, " << s.fit.samples
+              << " samples)\nmaterial: " << out.string() << "\n";
+  return kOk;
+}
+
+struct DomeArgs {
+  std::string config, out;
+  double height = -1.0, loaded = -1.0;
+  int rings = 48, segments = 128;
+};
+
+int DomeCommand(const DomeArgs& a, const CommonFlags& flags) {
+  const press::PressConfig c = LoadConfigOrDefault(a.config);
+  const press::BulgeModel model(c.material, c.sheet());
+  double h = a.height > 0.0 ? a.height : c.target_height_mm;
+  if (a.loaded > 0.0) h = model.UnloadedHeight(a.loaded);
+  press::DomeMeshOptions mo;
+  mo.rings = a.rings;
+  mo.segments = a.segments;
+  const mesh::TriMesh m = press::MakeDomeMesh(c.sheet().die_radius_mm, h, mo);
+  const std::filesystem::path out(a.out);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  mesh::SaveMesh(out, m);
+  const double loaded = model.LoadedHeightForUnloaded(h);
+  nlohmann::json j = {{"mesh", out.string()},
+                      {"height_mm", h},
+                      {"die_diameter_mm", c.die_diameter_mm},
+                      {"radius_of_curvature_mm", press::DomeRadius(c.sheet().die_radius_mm, h)},
+                      {"loaded_height_mm", loaded},
+                      {"springback_mm", loaded - h},
+                      {"forming_pressure_bar", 10.0 * model.LoadingPressureMpa(loaded)},
+                      {"pole_thickness_mm", model.PoleThicknessMm(loaded)},
+                      {"instability_height_mm", model.InstabilityHeightMm()},
+                      {"instability_pressure_bar", 10.0 * model.InstabilityPressureMpa()},
+                      {"volume_l", press::CapVolume(c.sheet().die_radius_mm, h) / 1e6},
+                      {"vertices", m.NumVertices()},
+                      {"faces", m.NumFaces()}};
+  std::filesystem::path summary = out;
+  summary.replace_extension(".json");
+  WriteTextAtomically(summary, j.dump(2) + "\n");
+  if (flags.json) std::cout << j.dump(2) << "\n";
+  else
+    std::cout << "dome " << h << " mm over " << c.die_diameter_mm << " mm (R = " << j["radius_of_curvature_mm"].get<double>()
+              << " mm, forming pressure " << j["forming_pressure_bar"].get<double>() << " bar): " << out.string() << "\n";
+  return kOk;
+}
+
+const bool registered = RegisterCommand(
+    "press", "Form a mirror dome on the hydroforming press (run, simulate, calibrate, dome)",
+    [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
+      cmd.require_subcommand(1);
+      static RunArgs run_args;
+      auto* run = cmd.add_subcommand("run", "Form a dome to the target height (exit 3 on a safety stop)");
+      AddCommonFlags(*run, flags);
+      run->add_option("CONFIG", run_args.config, "Press configuration (JSON)")->required()->check(CLI::ExistingFile);
+      run->add_option("--out", run_args.out, "Output folder: run.csv, summary.json, run.png")->required();
+      run->add_option("--target-height", run_args.target, "Target height after springback [mm] (overrides the file)");
+      run->add_option("--modbus", run_args.modbus, "tcp://HOST:PORT or rtu:DEVICE?baud=115200 (overrides the file)");
+      run->add_option("--gauge", run_args.gauge, "Gauge serial device, or \"modbus\" (overrides the file)");
+      run->add_flag("--reset", run_args.reset, "Clear the latch of a faulted run in the same folder");
+      run->callback([&] { exit_code = RunCommand(run_args, flags); });
+      run->footer("Example: anamorph press run examples/press/press.json --out out/press --modbus tcp://127.0.0.1:1502 --gauge /dev/pts/3");
+
+      static SimArgs sim_args;
+      auto* sim = cmd.add_subcommand("simulate", "Serve a simulated press (Modbus TCP/RTU and a gauge pty) until stopped");
+      AddCommonFlags(*sim, flags);
+      sim->add_option("CONFIG", sim_args.config, "Press configuration (register map, die, sheet); default map if omitted")
+          ->check(CLI::ExistingFile);
+      sim->add_option("--modbus", sim_args.modbus, "TCP endpoint to serve (port 0 picks a free port), or none")->capture_default_str();
+      sim->add_option("--rtu", sim_args.rtu, "Also serve Modbus RTU on a pseudo-terminal: pty or rtu:pty?baud=N");
+      sim->add_option("--gauge", sim_args.gauge, "pty or none")->capture_default_str();
+      sim->add_option("--gauge-mode", sim_args.gauge_mode, "stream or poll")->capture_default_str();
+      sim->add_option("--gauge-rate", sim_args.gauge_rate, "Gauge lines per second")->capture_default_str();
+      sim->add_option("--fault", sim_args.faults, "Fault to inject: KIND[@t=S|@h=MM] (repeatable)");
+      sim->add_option("--faults", sim_args.faults_file, "File with one fault per line")->check(CLI::ExistingFile);
+      sim->add_option("--material-scale", sim_args.material_scale, "True K / configured K")->capture_default_str();
+      sim->add_option("--noise", sim_args.noise_mm, "Gauge noise (standard deviation) [mm]")->capture_default_str();
+      sim->add_option("--pressure-noise", sim_args.pressure_noise, "Pressure noise [bar]")->capture_default_str();
+      sim->add_option("--trapped-air", sim_args.trapped_air, "Air under the sheet at the start [L]")->capture_default_str();
+      sim->add_option("--time-scale", sim_args.time_scale, "Simulated seconds per second")->capture_default_str();
+      sim->add_option("--watchdog-ms", sim_args.watchdog_ms, "PLC watchdog timeout [ms]")->capture_default_str();
+      sim->add_option("--slow-ms", sim_args.slow_ms, "Reply delay of the slow_replies fault [ms]")->capture_default_str();
+      sim->add_option("--seed", sim_args.seed, "Noise seed")->capture_default_str();
+      sim->add_option("--duration", sim_args.duration, "Stop after this many seconds (0: until SIGINT/SIGTERM)");
+      sim->callback([&] { exit_code = SimulateCommand(sim_args, flags); });
+      sim->footer("Example: anamorph press simulate --modbus tcp://127.0.0.1:0 --gauge pty --fault burst@h=60");
+
+      static CalArgs cal_args;
+      auto* cal = cmd.add_subcommand("calibrate", "Fit K, eps0, n of the Swift law to run logs; write a material file");
+      AddCommonFlags(*cal, flags);
+      cal->add_option("LOGS", cal_args.logs, "run.csv files")->required()->check(CLI::ExistingFile);
+      cal->add_option("--out", cal_args.out, "Material file to write (JSON)")->required();
+      cal->add_option("--material", cal_args.material, "Prior material (304, 316 or a file); default: from the log header");
+      cal->callback([&] { exit_code = CalibrateCommand(cal_args, flags); });
+      cal->footer("Example: anamorph press calibrate out/press/run.csv --out examples/press/my_304.json");
+
+      static DomeArgs dome_args;
+      auto* dome = cmd.add_subcommand("dome", "Predicted formed dome surface as a mesh (PLY/OBJ/STL)");
+      AddCommonFlags(*dome, flags);
+      dome->add_option("CONFIG", dome_args.config, "Press configuration (die, sheet, material, target)")->check(CLI::ExistingFile);
+      dome->add_option("--out", dome_args.out, "Mesh file")->required();
+      dome->add_option("--height", dome_args.height, "Height after springback [mm] (default: the target)");
+      dome->add_option("--loaded-height", dome_args.loaded, "Predict from a loaded (peak) height instead [mm]");
+      dome->add_option("--rings", dome_args.rings, "Rings from pole to rim")->capture_default_str();
+      dome->add_option("--segments", dome_args.segments, "Segments around the axis")->capture_default_str();
+      dome->callback([&] { exit_code = DomeCommand(dome_args, flags); });
+      dome->footer("Example: anamorph press dome examples/press/press.json --out out/dome.ply");
+    });
+
+}  // namespace
+}  // namespace anamorph::apps

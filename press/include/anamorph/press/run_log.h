@@ -1,0 +1,66 @@
+#pragma once
+// Run log: a CSV written as the run goes, one row per loop, after '#' header
+// lines that record the configuration, material, die and sheet. Rows are
+// flushed every loop and fsync'ed at least once a second, so a power cut or
+// kill -9 loses at most the last second. ReadRunLog tolerates a torn last line.
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace anamorph::press {
+
+struct LogRow {
+  double t_s = 0.0;           // monotonic seconds since the start of the run
+  std::string utc;            // ISO-8601 UTC with milliseconds
+  std::string state;
+  double pressure_bar = 0.0;
+  double height_mm = 0.0;
+  double volume_l = 0.0;      // totaliser (or integrated pump feedback)
+  double pump_command_l_min = 0.0;
+  double pump_feedback_l_min = 0.0;
+  int vent_command = 0;
+  int vent_feedback = 0;
+  int inlet_command = 0;
+  double model_pressure_bar = 0.0;  // bulge-model pressure at the measured height
+  double goal_mm = 0.0;             // current loaded-height goal
+  std::string fault;                // fault code on the row where it was raised
+};
+
+const std::vector<std::string>& LogColumns();
+
+class RunLog {
+ public:
+  RunLog() = default;
+  ~RunLog();
+  RunLog(const RunLog&) = delete;
+  RunLog& operator=(const RunLog&) = delete;
+  // Creates (truncates) the file and writes the header; throws anamorph::Error.
+  void Open(const std::filesystem::path& path, const std::vector<std::pair<std::string, std::string>>& header,
+            double fsync_interval_s = 0.5);
+  // Never throws: an I/O failure is counted and reported by failed().
+  void Append(const LogRow& row);
+  void Sync();
+  void Close();
+  bool failed() const { return failures_ > 0; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  double fsync_interval_s_ = 0.5;
+  double last_sync_t_ = -1e9;
+  long failures_ = 0;
+};
+
+struct RunLogData {
+  std::map<std::string, std::string> header;  // "# key: value" lines
+  std::vector<LogRow> rows;
+  bool torn_tail = false;  // the last line was incomplete and skipped
+};
+// Throws anamorph::Error naming the file and line for anything but a torn last line.
+RunLogData ReadRunLog(const std::filesystem::path& path);
+
+// Current UTC time as ISO-8601 with milliseconds.
+std::string UtcNow();
+
+}  // namespace anamorph::press

@@ -1,0 +1,114 @@
+#include "anamorph/press/material.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/error.h"
+
+namespace anamorph::press {
+
+namespace {
+void Require(bool ok, const std::string& field, double value, const std::string& rule) {
+  if (ok) return;
+  std::ostringstream s;
+  s << "material." << field << " = " << value << ": " << rule;
+  throw Error(s.str());
+}
+}  // namespace
+
+void Material::Check() const {
+  Require(youngs_modulus_mpa > 0.0 && std::isfinite(youngs_modulus_mpa), "youngs_modulus_mpa", youngs_modulus_mpa, "must be > 0");
+  Require(poisson_ratio >= 0.0 && poisson_ratio < 0.5, "poisson_ratio", poisson_ratio, "must be in [0, 0.5)");
+  Require(k_mpa > 0.0 && std::isfinite(k_mpa), "k_mpa", k_mpa, "must be > 0");
+  Require(eps0 > 0.0 && eps0 < 1.0, "eps0", eps0, "must be in (0, 1)");
+  Require(n > 0.0 && n < 1.0, "n", n, "must be in (0, 1)");
+  Require(YieldStressMpa() < youngs_modulus_mpa * 0.05, "k_mpa", k_mpa, "gives an initial yield stress above 5 % of E; check units (MPa)");
+}
+
+double Material::YieldStressMpa() const { return k_mpa * std::pow(eps0, n); }
+
+Material Stainless304() {
+  Material m;
+  m.name = "304";
+  m.youngs_modulus_mpa = 193000.0;
+  m.poisson_ratio = 0.29;
+  m.k_mpa = 1275.0;
+  m.eps0 = 0.0245;
+  m.n = 0.45;
+  return m;
+}
+
+Material Stainless316() {
+  Material m;
+  m.name = "316";
+  m.youngs_modulus_mpa = 193000.0;
+  m.poisson_ratio = 0.30;
+  m.k_mpa = 1160.0;
+  m.eps0 = 0.0195;
+  m.n = 0.40;
+  return m;
+}
+
+Material ParseMaterial(const std::string& text, const std::string& where) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(where + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw Error(where + ": a material must be a JSON object");
+  Material m;
+  static const char* kKeys[] = {"name", "youngs_modulus_mpa", "poisson_ratio", "k_mpa", "eps0", "n", "comment", "fitted_from"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool known = false;
+    for (const char* k : kKeys) known = known || it.key() == k;
+    if (!known) throw Error(where + ": unknown key \"" + it.key() + "\" (known: name, youngs_modulus_mpa, poisson_ratio, k_mpa, eps0, n, comment)");
+  }
+  try {
+    m.name = j.value("name", std::string("custom"));
+    m.youngs_modulus_mpa = j.value("youngs_modulus_mpa", m.youngs_modulus_mpa);
+    m.poisson_ratio = j.value("poisson_ratio", m.poisson_ratio);
+    m.k_mpa = j.at("k_mpa").get<double>();
+    m.eps0 = j.at("eps0").get<double>();
+    m.n = j.at("n").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(where + ": " + e.what() + " (k_mpa, eps0 and n are required numbers)");
+  }
+  try {
+    m.Check();
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+  return m;
+}
+
+Material LoadMaterial(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("material file " + path.string() + ": cannot be read (check the path)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseMaterial(ss.str(), "material file " + path.string());
+}
+
+Material ResolveMaterial(const std::string& name_or_path, const std::filesystem::path& base) {
+  if (name_or_path == "304") return Stainless304();
+  if (name_or_path == "316") return Stainless316();
+  std::filesystem::path p(name_or_path);
+  if (p.is_relative() && !base.empty()) p = base / p;
+  if (!std::filesystem::exists(p))
+    throw Error("material \"" + name_or_path + "\": neither 304, 316 nor an existing material file (" + p.string() + ")");
+  return LoadMaterial(p);
+}
+
+std::string MaterialToJson(const Material& m) {
+  nlohmann::json j = {{"name", m.name}, {"youngs_modulus_mpa", m.youngs_modulus_mpa}, {"poisson_ratio", m.poisson_ratio},
+                      {"k_mpa", m.k_mpa}, {"eps0", m.eps0}, {"n", m.n}};
+  return j.dump(2) + "\n";
+}
+
+void SaveMaterial(const std::filesystem::path& path, const Material& m) { WriteTextAtomically(path, MaterialToJson(m)); }
+
+}  // namespace anamorph::press

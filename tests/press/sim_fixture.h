@@ -1,0 +1,62 @@
+#pragma once
+// Test helper: a simulator started in-process on loopback (ephemeral TCP port,
+// or RTU and gauge on pseudo-terminals), and a controller run against it.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "anamorph/press/controller.h"
+#include "anamorph/press/press_config.h"
+#include "anamorph/press/simulator.h"
+
+namespace anamorph::press::testing {
+
+inline std::filesystem::path ExampleConfigPath(const std::string& name = "press.json") {
+  return std::filesystem::path(ANAMORPH_SOURCE_DIR) / "examples" / "press" / name;
+}
+
+inline std::filesystem::path TestOutDir(const std::string& name) {
+  const auto dir = std::filesystem::path(ANAMORPH_BINARY_DIR) / "test_out" / "press" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Simulator options matching a configuration (true material = configured x k_scale).
+inline SimulatorOptions SimOptionsFor(const PressConfig& c, double k_scale = 1.0) {
+  SimulatorOptions o;
+  o.map = c.map;
+  o.unit_id = c.modbus.unit_id;
+  o.physics.material = c.material;
+  o.physics.material.k_mpa *= k_scale;
+  o.physics.sheet = c.sheet();
+  o.physics.cavity_volume_l = c.cavity_volume_l;
+  return o;
+}
+
+struct SimRun {
+  RunSummary summary;
+  SimulatorSnapshot sim;
+  std::filesystem::path out;
+};
+
+// Starts the simulator, points the configuration at it, runs the press.
+inline SimRun RunAgainstSimulator(PressConfig c, SimulatorOptions so, const std::string& name, bool rtu = false) {
+  so.tcp_url = rtu ? "" : "tcp://127.0.0.1:0";
+  so.rtu_pty = rtu;
+  PressSimulator sim(so);
+  sim.Start();
+  c.modbus.url = rtu ? "rtu:" + sim.rtu_device() + "?baud=115200" : sim.tcp_url();
+  c.gauge.device = sim.gauge_device();
+  RunOptions ro;
+  ro.out_dir = TestOutDir(name);
+  ro.quiet = true;
+  SimRun r;
+  r.out = ro.out_dir;
+  r.summary = RunPress(c, ro);
+  r.sim = sim.Snapshot();
+  sim.Stop();
+  return r;
+}
+
+}  // namespace anamorph::press::testing
