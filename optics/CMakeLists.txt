@@ -1,1 +1,20 @@
-# The optics module is being built.
+anamorph_add_module(optics
+  src/camera.cpp
+  src/deform.cpp
+  src/embree_util.cpp
+  src/installation.cpp
+  src/json_reader.cpp
+  src/mesh_scene.cpp
+  src/optics_scene.cpp
+  src/quadric_patch.cpp
+  src/render.cpp
+  src/sculpt.cpp
+  src/shapes.cpp
+  src/snell.cpp
+  src/staging_dir.cpp
+  src/trace_path.cpp
+  src/verification.cpp
+  src/view_images.cpp)
+target_link_libraries(anamorph_optics
+  PUBLIC anamorph::mesh
+  PRIVATE embree TBB::tbb opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)

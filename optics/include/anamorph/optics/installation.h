@@ -1,0 +1,67 @@
+#pragma once
+// The installation file: one JSON document (comments allowed), millimetres,
+// describing the viewer, the target sculpture, the optical elements and the
+// deformation. See docs/installation.md for every key.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "anamorph/mesh/primitives.h"
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/camera.h"
+#include "anamorph/optics/deform.h"
+#include "anamorph/optics/material.h"
+#include "anamorph/optics/optical_element.h"
+#include "anamorph/optics/shapes.h"
+#include "anamorph/optics/trace_path.h"
+
+namespace anamorph::optics {
+
+// {"translate": [x,y,z] mm, "rotate_deg": [rx,ry,rz] (applied x, then y, then z), "scale": s}
+struct Placement {
+  Eigen::Vector3d translate = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotate_deg = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+  Eigen::Affine3d WorldFromLocal() const;
+};
+
+struct SculptureSpec {
+  std::filesystem::path mesh;                       // a mesh file, or
+  std::optional<mesh::TorusKnotOptions> torus_knot;  // a generated torus knot
+  Placement placement;
+};
+
+struct ElementSpec {
+  std::string name;
+  Material material = Material::kMirror;
+  double ior = 1.5;
+  std::filesystem::path mesh;      // a mesh file, or
+  std::optional<ShapeSpec> shape;  // a built-in shape
+  bool analytic = true;            // built-in shapes: trace exactly ("analytic") or as a mesh ("mesh")
+  Placement placement;
+};
+
+struct Installation {
+  std::filesystem::path file;  // where it was read from
+  CameraSpec viewer;           // eye, look_at, up, fov and the render size
+  SculptureSpec sculpture;
+  std::vector<ElementSpec> optics;
+  DeformOptions deformation;
+  TraceOptions trace;
+};
+
+// Reads and checks an installation file; relative paths resolve against its
+// folder. Throws anamorph::Error naming the file and key on any problem.
+Installation LoadInstallation(const std::filesystem::path& file);
+
+// The target sculpture placed in the world frame.
+mesh::TriMesh BuildTargetSculpture(const Installation& installation);
+
+// Every optical element in the world frame, as traced. Also checks that the
+// viewer is outside every closed element.
+std::vector<OpticalElement> BuildOpticalElements(const Installation& installation);
+
+}  // namespace anamorph::optics

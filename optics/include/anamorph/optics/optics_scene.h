@@ -1,0 +1,61 @@
+#pragma once
+// The optical elements of an installation, ready for ray queries. Meshes go
+// through an Embree BVH and are then refined in double precision; analytic
+// shapes are intersected exactly. Thread-safe for concurrent queries.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "anamorph/optics/optical_element.h"
+#include "anamorph/optics/ray.h"
+
+namespace anamorph::optics {
+
+struct SurfaceHit {
+  int element = -1;
+  int primitive = -1;  // face of a mesh element, patch of an analytic one
+  double t = 0;
+  Eigen::Vector3d point;
+  Eigen::Vector3d shading_normal;    // unit; interpolated vertex normal, or exact
+  Eigen::Vector3d geometric_normal;  // unit; outward by winding or gradient
+};
+
+struct QueryOptions {
+  double t_max = std::numeric_limits<double>::infinity();
+  // Hits on `skip_element` closer than `skip_below` are self-hits of the
+  // surface the ray just left and are ignored.
+  int skip_element = -1;
+  double skip_below = 0;
+  // Replace a mesh hit by the point along the ray minimising the barycentric
+  // blend of the three vertex quadrics (paper §4), making the result nearly
+  // independent of the triangulation.
+  bool smoothing = true;
+};
+
+class OpticsScene {
+ public:
+  explicit OpticsScene(std::vector<OpticalElement> elements);
+  ~OpticsScene();
+  OpticsScene(const OpticsScene&) = delete;
+  OpticsScene& operator=(const OpticsScene&) = delete;
+
+  std::optional<SurfaceHit> Intersect(const Ray& ray, const QueryOptions& options) const;
+  // Nearest hit on one element with t in (t_min, t_max): finds interfaces
+  // that coincide with another (glass wall against water).
+  std::optional<SurfaceHit> IntersectElement(int element, const Ray& ray, double t_min, double t_max,
+                                             bool smoothing) const;
+  // Whether `point` lies inside the closed element (ray parity).
+  bool Inside(int element, const Eigen::Vector3d& point) const;
+
+  const std::vector<OpticalElement>& elements() const { return elements_; }
+  // Diagonal of the elements' bounding box: the length scale for tolerances.
+  double scale() const { return scale_; }
+
+ private:
+  struct Impl;
+  std::vector<OpticalElement> elements_;
+  double scale_ = 1;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace anamorph::optics

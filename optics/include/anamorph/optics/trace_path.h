@@ -1,0 +1,56 @@
+#pragma once
+// Follows one ray through the optical elements: reflection at mirrors,
+// refraction by Snell's law at dielectric interfaces (total internal
+// reflection reflects), nested dielectrics by a medium stack.
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "anamorph/optics/mesh_scene.h"
+#include "anamorph/optics/optics_scene.h"
+
+namespace anamorph::optics {
+
+enum class EventKind : std::uint8_t { kReflect, kRefract, kTotalInternalReflection };
+
+struct PathEvent {
+  int element = -1;
+  EventKind kind = EventKind::kReflect;
+};
+
+struct TraceOptions {
+  int max_bounces = 8;    // optical interactions before the path is given up
+  bool smoothing = true;  // quadric hit smoothing on mesh elements
+  void Check() const;
+};
+
+enum class PathEnd : std::uint8_t {
+  kEscaped,     // left the optics: (last_origin, last_direction) is the outgoing ray
+  kOccluder,    // hit the occluder mesh
+  kMaxBounces,  // still bouncing after max_bounces interactions
+  kFailed       // a non-finite direction (never expected; counted)
+};
+
+struct TracedPath {
+  PathEnd end = PathEnd::kEscaped;
+  int bounces = 0;      // optical interactions
+  int reflections = 0;  // mirror reflections + total internal reflections (handedness flips)
+  bool tir = false;
+  std::uint64_t signature = 0;  // hash of the (element, kind) sequence; 0 = no interaction
+  std::optional<Eigen::Vector3d> first_hit;
+  Eigen::Vector3d last_origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_direction = Eigen::Vector3d::Zero();
+  MeshHit occluder_hit;
+  static constexpr int kStoredEvents = 12;
+  std::array<PathEvent, kStoredEvents> events{};  // the first events, for reports
+};
+
+// `first_segment_t_max` limits the first segment only (the eye-to-vertex ray
+// must meet the optics before the vertex). `occluder` may be null.
+TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const Ray& ray, double first_segment_t_max,
+                     const TraceOptions& options);
+
+// "mirror#0:R > glass#1:T > ..." for a report.
+std::string DescribePath(const OpticsScene& scene, const TracedPath& path);
+
+}  // namespace anamorph::optics

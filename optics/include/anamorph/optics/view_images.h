@@ -1,0 +1,23 @@
+#pragma once
+// PNG pictures of the view buffers, for a person to judge at a glance.
+#include <filesystem>
+
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/camera.h"
+#include "anamorph/optics/render.h"
+#include "anamorph/optics/verification.h"
+
+namespace anamorph::optics {
+
+// Shades each pixel by the target face it names (the same shading in both
+// views, so a right deformation gives the same picture); pixels that see an
+// optic but no sculpture are tinted blue. `faces` are the buffer's faces.
+void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& target_vertices, const mesh::Faces& faces,
+                  const ViewBuffer& view, const Camera& camera);
+
+// Error per pixel: green 0 px, yellow 1 px, red >= 3 px; magenta where only
+// one view sees the sculpture.
+void WriteErrorPng(const std::filesystem::path& path, const VerificationStats& stats, const ViewBuffer& intended,
+                   const ViewBuffer& physical);
+
+}  // namespace anamorph::optics

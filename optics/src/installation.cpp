@@ -1,0 +1,260 @@
+#include "anamorph/optics/installation.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/mesh/signed_volume.h"
+#include "anamorph/mesh/transform.h"
+#include "anamorph/mesh/validate.h"
+#include "anamorph/mesh/vertex_normals.h"
+#include "json_reader.h"
+
+namespace anamorph::optics {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+Placement ReadPlacement(ObjectReader& parent) {
+  Placement p;
+  if (!parent.Has("transform")) return p;
+  ObjectReader r = parent.Object("transform");
+  p.translate = r.Vector3("translate", p.translate);
+  p.rotate_deg = r.Vector3("rotate_deg", p.rotate_deg);
+  p.scale = r.Number("scale", 1.0);
+  if (!(p.scale > 0)) r.Fail("scale", "must be > 0");
+  r.Finish();
+  return p;
+}
+
+std::filesystem::path ResolvePath(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
+  std::filesystem::path path = r.String(key);
+  if (path.is_relative()) path = base / path;
+  if (!std::filesystem::exists(path)) {
+    throw Error(r.Where(key) + " = \"" + r.String(key) + "\": file '" + path.string() +
+                "' does not exist (relative paths start at the installation file's folder)");
+  }
+  return path;
+}
+
+ShapeSpec ReadShape(ObjectReader r) {
+  ShapeSpec s;
+  s.type = ParseShapeType(r.String("type"), r.Where("type").substr(0, r.Where("type").size() - 5));
+  switch (s.type) {
+    case ShapeType::kPlane:
+      s.width = r.Number("width");
+      s.length = r.Number("length");
+      break;
+    case ShapeType::kDisk:
+    case ShapeType::kSphere: s.radius = r.Number("radius"); break;
+    case ShapeType::kSphericalCap:
+      s.radius = r.Number("radius");
+      s.aperture = r.Number("aperture");
+      break;
+    case ShapeType::kParaboloid:
+      s.focal_length = r.Number("focal_length");
+      s.aperture = r.Number("aperture");
+      break;
+    case ShapeType::kCylinder:
+    case ShapeType::kCone:
+      s.radius = r.Number("radius");
+      s.height = r.Number("height");
+      s.capped = r.Boolean("capped", true);
+      break;
+  }
+  s.resolution = r.Integer("resolution", s.resolution);
+  r.Finish();
+  const std::string where = r.Where("type");
+  s.Check(where.substr(0, where.size() - 5));
+  return s;
+}
+
+mesh::TorusKnotOptions ReadTorusKnot(ObjectReader r) {
+  mesh::TorusKnotOptions k;
+  if (r.String("type") != "torus_knot") r.Fail("type", "the only generated sculpture is \"torus_knot\"");
+  k.p = r.Integer("p", k.p);
+  k.q = r.Integer("q", k.q);
+  k.radius = r.Number("radius", k.radius);
+  k.tube_radius = r.Number("tube_radius", k.tube_radius);
+  k.segments = r.Integer("segments", k.segments);
+  k.sides = r.Integer("sides", k.sides);
+  r.Finish();
+  k.Check();
+  return k;
+}
+
+void ReadViewer(ObjectReader r, CameraSpec& viewer) {
+  viewer.eye = r.Vector3("eye");
+  viewer.look_at = r.Vector3("look_at");
+  viewer.up = r.Vector3("up", viewer.up);
+  viewer.fov_deg = r.Number("fov_deg", viewer.fov_deg);
+  r.Finish();
+}
+
+void ReadDeformation(ObjectReader r, Installation& inst) {
+  if (r.Has("delta")) {
+    const nlohmann::json& d = r.Raw("delta");
+    if (d.is_string()) {
+      if (d.get<std::string>() != "auto") r.Fail("delta", "must be a number > 0 or \"auto\"");
+      inst.deformation.delta.reset();
+    } else {
+      inst.deformation.delta = r.Number("delta");
+      if (!(*inst.deformation.delta > 0)) r.Fail("delta", "must be > 0 or \"auto\"");
+    }
+  }
+  inst.deformation.mu = r.Number("mu", inst.deformation.mu);
+  if (!(inst.deformation.mu > 0)) r.Fail("mu", "must be > 0");
+  inst.trace.max_bounces = r.Integer("max_bounces", inst.trace.max_bounces);
+  if (inst.trace.max_bounces < 1 || inst.trace.max_bounces > 64) r.Fail("max_bounces", "must be in 1..64");
+  inst.trace.smoothing = r.Boolean("smoothing", inst.trace.smoothing);
+  const std::string policy = r.String("unmapped", "keep");
+  if (policy == "keep") inst.deformation.unmapped = UnmappedPolicy::kKeep;
+  else if (policy == "drop") inst.deformation.unmapped = UnmappedPolicy::kDrop;
+  else r.Fail("unmapped", "must be \"keep\" (vertices seen directly stay) or \"drop\" (their faces are removed)");
+  r.Finish();
+}
+
+void ReadRender(ObjectReader r, CameraSpec& viewer) {
+  viewer.width = r.Integer("width", viewer.width);
+  viewer.height = r.Integer("height", viewer.height);
+  if (viewer.width < 8 || viewer.width > 16384) r.Fail("width", "must be in 8..16384");
+  if (viewer.height < 8 || viewer.height > 16384) r.Fail("height", "must be in 8..16384");
+  r.Finish();
+}
+
+ElementSpec ReadElement(ObjectReader r, const std::filesystem::path& base, int index) {
+  ElementSpec e;
+  e.name = r.String("name", "element" + std::to_string(index));
+  if (e.name.empty() || e.name.find_first_of("/\\") != std::string::npos || e.name[0] == '.') {
+    r.Fail("name", "must be a non-empty file-name-safe word (no slashes, not starting with '.')");
+  }
+  const std::string material = r.String("material");
+  if (material == "mirror") e.material = Material::kMirror;
+  else if (material == "dielectric") e.material = Material::kDielectric;
+  else r.Fail("material", "must be \"mirror\" or \"dielectric\"");
+  if (e.material == Material::kDielectric) {
+    e.ior = r.Number("ior");
+    if (!(e.ior >= 1.0 && e.ior < 5.0)) r.Fail("ior", "must be in [1, 5) (glass 1.5, water 1.33)");
+  }
+  const bool has_mesh = r.Has("mesh"), has_shape = r.Has("shape");
+  if (has_mesh == has_shape) r.Fail(has_mesh ? "shape" : "mesh", "give exactly one of \"mesh\" (a file) or \"shape\" (built-in)");
+  if (has_mesh) e.mesh = ResolvePath(r, "mesh", base);
+  if (has_shape) e.shape = ReadShape(r.Object("shape"));
+  const std::string trace = r.String("trace", "analytic");
+  if (trace != "analytic" && trace != "mesh") r.Fail("trace", "must be \"analytic\" or \"mesh\"");
+  e.analytic = has_shape && trace == "analytic";
+  if (has_mesh && r.Has("trace") && trace == "analytic") r.Fail("trace", "a mesh file can only be traced as \"mesh\"");
+  e.placement = ReadPlacement(r);
+  r.Finish();
+  if (e.material == Material::kDielectric && e.shape && !e.shape->IsClosed()) {
+    throw Error(r.Where("shape") + ": a dielectric must bound a volume; this " + ToString(e.shape->type) +
+                " is open (use a sphere, or a cylinder or cone with \"capped\": true)");
+  }
+  return e;
+}
+
+bool IsClosedMesh(const mesh::TriMesh& m) {
+  // Every undirected edge used by exactly two faces, in opposite directions.
+  std::map<std::pair<int, int>, int> directed;
+  for (int f = 0; f < m.NumFaces(); ++f) {
+    for (int k = 0; k < 3; ++k) directed[{m.F(f, k), m.F(f, (k + 1) % 3)}]++;
+  }
+  for (const auto& [edge, count] : directed) {
+    const auto twin = directed.find({edge.second, edge.first});
+    if (count != 1 || twin == directed.end() || twin->second != 1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Eigen::Affine3d Placement::WorldFromLocal() const { return mesh::MakeSimilarity(translate, rotate_deg * kDegree, scale); }
+
+Installation LoadInstallation(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw Error("installation file '" + file.string() + "' cannot be opened; check the path");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(text.str(), nullptr, true, /*ignore_comments=*/true);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error("installation file '" + file.string() + "' is not valid JSON: " + e.what());
+  }
+  Installation inst;
+  inst.file = file;
+  const std::filesystem::path base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  ObjectReader r(root, file.filename().string());
+  ReadViewer(r.Object("viewer"), inst.viewer);
+  {
+    ObjectReader s = r.Object("sculpture");
+    const bool has_mesh = s.Has("mesh"), has_shape = s.Has("shape");
+    if (has_mesh == has_shape) s.Fail(has_mesh ? "shape" : "mesh", "give exactly one of \"mesh\" (a file) or \"shape\"");
+    if (has_mesh) inst.sculpture.mesh = ResolvePath(s, "mesh", base);
+    if (has_shape) inst.sculpture.torus_knot = ReadTorusKnot(s.Object("shape"));
+    inst.sculpture.placement = ReadPlacement(s);
+    s.Finish();
+  }
+  const nlohmann::json& optics = r.Raw("optics");
+  if (!optics.is_array() || optics.empty()) r.Fail("optics", "must be a non-empty array of optical elements");
+  for (size_t i = 0; i < optics.size(); ++i) {
+    inst.optics.push_back(ReadElement(ObjectReader(optics[i], r.Where("optics") + "[" + std::to_string(i) + "]"), base,
+                                      static_cast<int>(i)));
+    for (size_t j = 0; j < i; ++j) {
+      if (inst.optics[j].name == inst.optics[i].name) {
+        throw Error(r.Where("optics") + "[" + std::to_string(i) + "].name = \"" + inst.optics[i].name +
+                    "\": names must be unique (optics[" + std::to_string(j) + "] has it too)");
+      }
+    }
+  }
+  if (r.Has("deformation")) ReadDeformation(r.Object("deformation"), inst);
+  if (r.Has("render")) ReadRender(r.Object("render"), inst.viewer);
+  r.Finish();
+  inst.viewer.Check();
+  return inst;
+}
+
+mesh::TriMesh BuildTargetSculpture(const Installation& inst) {
+  mesh::TriMesh local = inst.sculpture.torus_knot ? mesh::MakeTorusKnot(*inst.sculpture.torus_knot)
+                                                  : mesh::LoadMesh(inst.sculpture.mesh);
+  mesh::ValidateMesh(local, inst.file.filename().string() + ": sculpture", {.allow_degenerate_faces = true});
+  return mesh::Transformed(local, inst.sculpture.placement.WorldFromLocal());
+}
+
+std::vector<OpticalElement> BuildOpticalElements(const Installation& inst) {
+  std::vector<OpticalElement> elements;
+  for (size_t i = 0; i < inst.optics.size(); ++i) {
+    const ElementSpec& spec = inst.optics[i];
+    const std::string where = inst.file.filename().string() + ": optics[" + std::to_string(i) + "] (" + spec.name + ")";
+    OpticalElement e;
+    e.name = spec.name;
+    e.material = spec.material;
+    e.ior = spec.material == Material::kDielectric ? spec.ior : 1.0;
+    const Eigen::Affine3d world_from_local = spec.placement.WorldFromLocal();
+    mesh::TriMesh local;
+    if (spec.shape) {
+      local = TessellateShape(*spec.shape);
+      e.closed = spec.shape->IsClosed();
+      if (spec.analytic) {
+        e.patches = ShapePatches(*spec.shape);
+        for (auto& p : e.patches) p.world_from_local = world_from_local;
+      }
+    } else {
+      local = mesh::LoadMesh(spec.mesh);
+      mesh::ValidateMesh(local, where, {.allow_degenerate_faces = true});
+      if (!local.HasNormals()) local.N = mesh::VertexNormals(local.V, local.F);
+      e.closed = IsClosedMesh(local);
+      if (spec.material == Material::kDielectric && !e.closed) {
+        throw Error(where + ": mesh '" + spec.mesh.string() +
+                    "' is not closed, but a dielectric must bound a volume; close its holes first (anamorph fab can repair it)");
+      }
+      if (e.closed && mesh::SignedVolume(local.V, local.F) < 0) local.F.col(1).swap(local.F.col(2));  // outward
+    }
+    e.mesh = mesh::Transformed(local, world_from_local);
+    elements.push_back(std::move(e));
+  }
+  return elements;
+}
+
+}  // namespace anamorph::optics

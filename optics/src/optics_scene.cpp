@@ -1,0 +1,187 @@
+#include "anamorph/optics/optics_scene.h"
+
+#include <cmath>
+#include <map>
+
+#include "anamorph/mesh/bounding_box.h"
+#include "embree_util.h"
+
+namespace anamorph::optics {
+
+struct OpticsScene::Impl {
+  RTCScene meshes = nullptr;                  // every mesh element
+  std::vector<int> element_of_geometry;       // Embree geomID -> element
+  std::map<int, RTCScene> single;             // element -> scene of that element alone
+  std::vector<std::pair<int, int>> patches;   // (element, patch) of analytic elements
+  ~Impl() {
+    if (meshes) rtcReleaseScene(meshes);
+    for (auto& [e, s] : single) rtcReleaseScene(s);
+  }
+};
+
+namespace {
+
+RTCScene NewScene() {
+  RTCScene scene = rtcNewScene(embree::Device());
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  return scene;
+}
+
+// Turns a float Embree hit on `face` into a double-precision surface hit.
+SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, const Ray& ray, double t, double u,
+                          double v, bool smoothing) {
+  const mesh::TriMesh& m = element.mesh;
+  embree::RefineTriangleHit(m, face, ray, t, u, v);
+  Eigen::Vector3d bary(1 - u - v, u, v);
+  bary = bary.cwiseMax(0.0);
+  bary /= bary.sum();
+  const int i0 = m.F(face, 0), i1 = m.F(face, 1), i2 = m.F(face, 2);
+  const Eigen::Vector3d p0 = m.V.row(i0), p1 = m.V.row(i1), p2 = m.V.row(i2);
+  SurfaceHit hit;
+  hit.element = index;
+  hit.primitive = face;
+  hit.geometric_normal = (p1 - p0).cross(p2 - p0).normalized();
+  const int corner[3] = {i0, i1, i2};
+  if (smoothing) {
+    // Minimise sum_k bary_k (n_k . (x - v_k))^2 along x = o + s d (Garland-Heckbert planes).
+    double num = 0, den = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d n = m.N.row(corner[k]);
+      const double a = n.dot(ray.origin - m.V.row(corner[k]).transpose()), c = n.dot(ray.direction);
+      num += bary[k] * a * c;
+      den += bary[k] * c * c;
+    }
+    const double edge = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
+    if (den > 1e-12) {
+      const double s = -num / den;
+      if (std::abs(s - t) < edge) t = s;  // grazing rays keep the triangle hit
+    }
+  }
+  hit.t = t;
+  hit.point = ray.origin + t * ray.direction;
+  Eigen::Vector3d n = bary[0] * m.N.row(i0) + bary[1] * m.N.row(i1) + bary[2] * m.N.row(i2);
+  if (!(n.squaredNorm() > 0)) n = hit.geometric_normal;
+  n.normalize();
+  hit.shading_normal = n.dot(hit.geometric_normal) < 0 ? Eigen::Vector3d(-n) : n;
+  return hit;
+}
+
+SurfaceHit PatchSurfaceHit(const OpticalElement& element, int index, int patch, const Ray& ray, double t) {
+  SurfaceHit hit;
+  hit.element = index;
+  hit.primitive = patch;
+  hit.t = t;
+  hit.point = ray.origin + t * ray.direction;
+  hit.geometric_normal = element.patches[patch].Normal(hit.point);
+  hit.shading_normal = hit.geometric_normal;
+  return hit;
+}
+
+std::optional<SurfaceHit> IntersectEmbree(RTCScene scene, const std::vector<int>* element_of_geometry, int only_element,
+                                          const std::vector<OpticalElement>& elements, const Ray& ray, double t_min,
+                                          const QueryOptions& options) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  double t_lo = t_min;
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    RTCRayHit rh = embree::MakeRayHit(ray, t_lo, options.t_max);
+    rtcIntersect1(scene, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    const int e = element_of_geometry ? (*element_of_geometry)[rh.hit.geomID] : only_element;
+    SurfaceHit hit = MeshSurfaceHit(elements[e], e, static_cast<int>(rh.hit.primID), ray, rh.ray.tfar, rh.hit.u,
+                                    rh.hit.v, options.smoothing);
+    if (e == options.skip_element && hit.t < options.skip_below) {
+      // A self-hit next to the point the ray left (a vertex's one-ring): skip past it.
+      t_lo = std::nextafter(static_cast<float>(std::max<double>(rh.ray.tfar, t_lo)), INFINITY);
+      continue;
+    }
+    if (hit.t > options.t_max) return std::nullopt;
+    return hit;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
+    : elements_(std::move(elements)), impl_(std::make_unique<Impl>()) {
+  Eigen::AlignedBox3d box;
+  int dielectrics = 0;
+  for (const auto& e : elements_) {
+    box.extend(mesh::BoundingBox(e.mesh.V));
+    dielectrics += e.material == Material::kDielectric;
+  }
+  scale_ = box.isEmpty() ? 1.0 : std::max(box.diagonal().norm(), 1e-9);
+  impl_->meshes = NewScene();
+  for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
+    const OpticalElement& e = elements_[i];
+    if (e.IsAnalytic()) {
+      for (int p = 0; p < static_cast<int>(e.patches.size()); ++p) impl_->patches.emplace_back(i, p);
+      continue;
+    }
+    const unsigned id = embree::AttachTriangles(impl_->meshes, e.mesh);
+    if (impl_->element_of_geometry.size() <= id) impl_->element_of_geometry.resize(id + 1, -1);
+    impl_->element_of_geometry[id] = i;
+    if (e.closed || dielectrics > 1) {  // for coincident interfaces and inside tests
+      RTCScene alone = NewScene();
+      embree::AttachTriangles(alone, e.mesh);
+      rtcCommitScene(alone);
+      impl_->single[i] = alone;
+    }
+  }
+  rtcCommitScene(impl_->meshes);
+}
+
+OpticsScene::~OpticsScene() = default;
+
+std::optional<SurfaceHit> OpticsScene::Intersect(const Ray& ray, const QueryOptions& options) const {
+  std::optional<SurfaceHit> best;
+  if (!impl_->element_of_geometry.empty()) {
+    best = IntersectEmbree(impl_->meshes, &impl_->element_of_geometry, -1, elements_, ray, 0.0, options);
+  }
+  for (const auto& [e, p] : impl_->patches) {
+    const double t_min = e == options.skip_element ? options.skip_below : 0.0;
+    const double t_max = best ? best->t : options.t_max;
+    if (auto t = elements_[e].patches[p].Intersect(ray.origin, ray.direction, t_min, t_max)) {
+      best = PatchSurfaceHit(elements_[e], e, p, ray, *t);
+    }
+  }
+  return best;
+}
+
+std::optional<SurfaceHit> OpticsScene::IntersectElement(int element, const Ray& ray, double t_min, double t_max,
+                                                        bool smoothing) const {
+  const OpticalElement& e = elements_[element];
+  if (!e.IsAnalytic()) {
+    const auto it = impl_->single.find(element);
+    if (it == impl_->single.end()) return std::nullopt;
+    QueryOptions options;
+    options.t_max = t_max;
+    options.smoothing = smoothing;
+    return IntersectEmbree(it->second, nullptr, element, elements_, ray, std::max(0.0, t_min), options);
+  }
+  std::optional<SurfaceHit> best;
+  for (int p = 0; p < static_cast<int>(e.patches.size()); ++p) {
+    if (auto t = e.patches[p].Intersect(ray.origin, ray.direction, t_min, best ? best->t : t_max)) {
+      best = PatchSurfaceHit(e, element, p, ray, *t);
+    }
+  }
+  return best;
+}
+
+bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
+  // An irrational direction avoids running along edges of axis-aligned meshes.
+  const Ray ray{point, Eigen::Vector3d(0.5377, 0.6122, 0.5797).normalized()};
+  int crossings = 0;
+  double t = 0;
+  while (crossings < 1000) {
+    const auto hit = IntersectElement(element, ray, t, std::numeric_limits<double>::infinity(), false);
+    if (!hit) break;
+    ++crossings;
+    t = hit->t + 1e-9 * scale_;
+  }
+  return crossings % 2 == 1;
+}
+
+}  // namespace anamorph::optics

@@ -1,0 +1,60 @@
+#include "anamorph/optics/view_images.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/error.h"
+
+namespace anamorph::optics {
+namespace {
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
+  WriteAtomically(path, [&](const std::filesystem::path& temporary) {
+    if (!cv::imwrite(temporary.string(), image)) throw Error("cannot write image '" + path.string() + "'");
+  });
+}
+
+}  // namespace
+
+void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& V, const mesh::Faces& faces,
+                  const ViewBuffer& view, const Camera& camera) {
+  cv::Mat image(view.height, view.width, CV_8UC3, cv::Scalar(40, 40, 40));
+  const Eigen::Vector3d light = (camera.spec().eye - camera.spec().look_at).normalized();
+  for (int y = 0; y < view.height; ++y) {
+    for (int x = 0; x < view.width; ++x) {
+      const int i = view.Index(x, y);
+      auto& pixel = image.at<cv::Vec3b>(y, x);
+      if (view.face[i] >= 0) {
+        const Eigen::RowVector3i f = faces.row(view.face[i]);
+        const Eigen::Vector3d a = V.row(f(0)), b = V.row(f(1)), c = V.row(f(2));
+        const double shade = 0.25 + 0.75 * std::abs((b - a).cross(c - a).normalized().dot(light));
+        pixel = cv::Vec3b(static_cast<uchar>(200 * shade), static_cast<uchar>(215 * shade), static_cast<uchar>(235 * shade));
+      } else if (!view.via_optics.empty() && view.via_optics[i]) {
+        pixel = cv::Vec3b(120, 80, 50);  // BGR: optics without sculpture
+      }
+    }
+  }
+  WritePng(path, image);
+}
+
+void WriteErrorPng(const std::filesystem::path& path, const VerificationStats& stats, const ViewBuffer& intended,
+                   const ViewBuffer& physical) {
+  cv::Mat image(stats.height, stats.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int y = 0; y < stats.height; ++y) {
+    for (int x = 0; x < stats.width; ++x) {
+      const int i = intended.Index(x, y);
+      const bool a = intended.face[i] >= 0, b = physical.face[i] >= 0;
+      auto& pixel = image.at<cv::Vec3b>(y, x);
+      if (a && b) {
+        const double e = std::min(3.0, double(stats.error_px[i]));
+        const double red = std::min(1.0, e), green = e <= 1 ? 1.0 : std::max(0.0, 1 - (e - 1) / 2);
+        pixel = cv::Vec3b(0, static_cast<uchar>(255 * green), static_cast<uchar>(255 * red));
+      } else if (a || b) {
+        pixel = cv::Vec3b(255, 0, 255);
+      }
+    }
+  }
+  WritePng(path, image);
+}
+
+}  // namespace anamorph::optics
