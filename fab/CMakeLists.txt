@@ -1,1 +1,31 @@
-# The fab module is not built yet.
+# fab: validation, repair, hollowing, shrink compensation, STL/3MF export and
+# the fabrication report. CGAL, OpenVDB and lib3mf stay inside src/ (PRIVATE).
+anamorph_add_module(fab
+  src/alpha_wrap.cpp
+  src/base_cut.cpp
+  src/boolean.cpp
+  src/cgal_mesh.cpp
+  src/distance.cpp
+  src/drain_holes.cpp
+  src/edge_topology.cpp
+  src/export_3mf.cpp
+  src/export_stl.cpp
+  src/fab.cpp
+  src/hollow.cpp
+  src/measure.cpp
+  src/repair_solid.cpp
+  src/report.cpp
+  src/run_fab.cpp
+  src/shrink.cpp
+  src/solids.cpp
+  src/validate_solid.cpp
+  src/wall_thickness.cpp)
+target_include_directories(anamorph_fab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(anamorph_fab SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
+# CGAL's parallel self-intersection test and our distance queries use TBB;
+# hole fairing uses Eigen's sparse solvers.
+target_compile_definitions(anamorph_fab PRIVATE CGAL_LINKED_WITH_TBB CGAL_EIGEN3_ENABLED)
+target_link_libraries(anamorph_fab
+  PUBLIC anamorph::mesh
+  PRIVATE CGAL::CGAL OpenVDB::openvdb TBB::tbb ${LIB3MF_LIBRARY} nlohmann_json::nlohmann_json
+          opencv_core opencv_imgproc opencv_imgcodecs)

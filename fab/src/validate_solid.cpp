@@ -1,0 +1,92 @@
+#include "anamorph/fab/validate_solid.h"
+
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+
+#include <iterator>
+
+#include "anamorph/fab/measure.h"
+#include "anamorph/mesh/signed_volume.h"
+#include "anamorph/mesh/validate.h"
+#include "cgal_mesh.h"
+#include "edge_topology.h"
+
+namespace anamorph::fab {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+namespace {
+
+// Counts without storing the pairs.
+struct CountingIterator {
+  using iterator_category = std::output_iterator_tag;
+  using value_type = void;
+  using difference_type = std::ptrdiff_t;
+  using pointer = void;
+  using reference = void;
+  std::size_t* count;
+  CountingIterator& operator*() { return *this; }
+  CountingIterator& operator++() { return *this; }
+  CountingIterator operator++(int) { return *this; }
+  template <class T>
+  CountingIterator& operator=(const T&) {
+    ++*count;
+    return *this;
+  }
+};
+
+}  // namespace
+
+std::vector<std::string> SolidCheck::Problems() const {
+  std::vector<std::string> out;
+  if (border_edges > 0) out.push_back("not closed: " + std::to_string(border_edges) + " border edges (holes)");
+  if (non_manifold_edges > 0) out.push_back(std::to_string(non_manifold_edges) + " non-manifold edges (3+ faces)");
+  if (non_manifold_vertices > 0) out.push_back(std::to_string(non_manifold_vertices) + " non-manifold vertices");
+  if (misoriented_edges > 0) out.push_back(std::to_string(misoriented_edges) + " edges between faces of opposite winding");
+  if (degenerate_faces > 0) out.push_back(std::to_string(degenerate_faces) + " degenerate (zero-area) faces");
+  if (self_intersecting) out.push_back(std::to_string(self_intersections) + " pairs of self-intersecting faces");
+  if (!bounds_volume) out.push_back("does not bound a volume");
+  return out;
+}
+
+SolidCheck ValidateSolid(const mesh::TriMesh& mesh, const ValidateSolidOptions& options, const std::string& what) {
+  options.Check();
+  mesh::ValidateMesh(mesh, what, {.allow_degenerate_faces = true});
+  SolidCheck check;
+  check.vertices = mesh.NumVertices();
+  check.triangles = mesh.NumFaces();
+  const internal::EdgeTopology topology = internal::AnalyseEdges(mesh.F, mesh.NumVertices());
+  check.border_edges = topology.border_edges;
+  check.non_manifold_edges = topology.non_manifold_edges;
+  check.non_manifold_vertices = topology.non_manifold_vertices;
+  check.misoriented_edges = topology.misoriented_edges;
+  check.components = topology.components;
+  check.closed = topology.border_edges == 0;
+  check.manifold = topology.non_manifold_edges == 0 && topology.non_manifold_vertices == 0;
+  check.oriented = topology.misoriented_edges == 0;
+  check.volume_mm3 = mesh::SignedVolume(mesh.V, mesh.F);
+  check.area_mm2 = SurfaceArea(mesh);
+
+  internal::Soup soup = internal::ToSoup(mesh);
+  for (const auto& polygon : soup.polygons) {
+    if (CGAL::collinear(soup.points[polygon[0]], soup.points[polygon[1]], soup.points[polygon[2]])) {
+      ++check.degenerate_faces;
+    }
+  }
+  internal::SurfaceMesh sm;
+  internal::OrientedSurfaceMesh(std::move(soup), sm);
+  if (options.self_intersections) {
+    std::size_t pairs = 0;
+    PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(sm), sm, CountingIterator{&pairs});
+    check.self_intersections = static_cast<int>(pairs);
+    check.self_intersecting = pairs > 0;
+  }
+  if (check.closed && check.manifold && check.oriented && !check.self_intersecting && check.degenerate_faces == 0) {
+    // CGAL also accepts an inside-out shell (bounding the complement); a
+    // casting needs the outward one.
+    check.bounds_volume = check.volume_mm3 > 0.0 && PMP::does_bound_a_volume(sm);
+  }
+  return check;
+}
+
+}  // namespace anamorph::fab
