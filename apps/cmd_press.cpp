@@ -64,24 +64,12 @@ int RunCommand(const RunArgs& a, const CommonFlags& flags) {
   if (a.target > 0.0) c.target_height_mm = a.target;
   c.Check();
   const std::filesystem::path out(a.out);
-  // A faulted run is latched: the next run in the same folder needs --reset.
-  const auto previous = out / "summary.json";
-  if (std::filesystem::exists(previous) && !a.reset) {
-    try {
-      const auto j = nlohmann::json::parse(ReadText(previous.string()));
-      if (j.value("state", "") == "faulted") {
-        std::string cause = j["faults"].empty() ? std::string("?") : j["faults"][0].value("code", "?");
-        throw Error(previous.string() + ": the last run faulted (" + cause +
-                    "); inspect the press and run.csv, then pass --reset to clear the latch");
-      }
-    } catch (const nlohmann::json::exception&) {
-    }
-  }
   InstallSignalHandlers();
   press::RunOptions o;
   o.out_dir = out;
   o.quiet = flags.quiet;
   o.stop = &g_stop;
+  o.reset = a.reset;
   const press::RunSummary s = press::RunPress(c, o);
   if (flags.json) std::cout << s.ToJson();
   else

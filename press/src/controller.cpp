@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <fstream>
 #include <future>
 #include <iostream>
 #include <map>
@@ -229,8 +230,10 @@ void Controller::ReadInputs() {
     pump_fb_ = values_["pump_feedback"];
     vent_fb_ = c_.map.Has("vent_valve_feedback") ? values_["vent_valve_feedback"] != 0.0 : vent_;
     p_hist_.emplace_back(t_, p_);
-    while (!p_hist_.empty() && p_hist_.front().first < t_ - std::max(0.1, 4.0 * period_)) p_hist_.pop_front();
-    p_rate_ = Slope(p_hist_);
+    // Rate over the last 0.1 s (at least 5 samples spanning 60 ms, so a stall
+    // followed by two close samples does not turn noise into a rate).
+    while (p_hist_.size() > 5 && p_hist_.front().first < t_ - std::max(0.1, 4.0 * period_)) p_hist_.pop_front();
+    p_rate_ = p_hist_.size() >= 3 && p_hist_.back().first - p_hist_.front().first >= 0.06 ? Slope(p_hist_) : 0.0;
     if (p_ > summary_.peak_pressure_bar) summary_.peak_pressure_bar = p_;
   }
   volume_integrated_ += pump_fb_ / 60.0 * period_;
@@ -245,7 +248,9 @@ void Controller::ReadInputs() {
     sample = GaugeSample{values_["height"], t_, ++last_seq_ + 1000000};
   }
   if (sample && sample->sequence != last_seq_) {
-    if (have_h_ && std::abs(sample->height_mm - h_prev_sample_) > c_.safety.max_height_jump_mm && state_ != State::kFaulted)
+    // A jump beyond what the current rise explains (a late sample after a stall is not a jump).
+    const double allowed = c_.safety.max_height_jump_mm + std::abs(h_rate_) * std::max(0.0, sample->t_s - t_h_sample_);
+    if (have_h_ && std::abs(sample->height_mm - h_prev_sample_) > allowed && state_ != State::kFaulted)
       Fault("HEIGHT_JUMP", "dome height jumped from " + std::to_string(h_prev_sample_) + " to " +
                                std::to_string(sample->height_mm) + " mm between two gauge samples (burst or slipped sheet?)");
     last_seq_ = sample->sequence;
@@ -257,7 +262,7 @@ void Controller::ReadInputs() {
       t_h_changed_ = t_;
     }
     h_hist_.emplace_back(t_, h_);
-    while (!h_hist_.empty() && h_hist_.front().first < t_ - 0.1) h_hist_.pop_front();
+    while (h_hist_.size() > 5 && h_hist_.front().first < t_ - 0.1) h_hist_.pop_front();
     h_filtered_ = Mean(h_hist_);
     h_rate_ = Slope(h_hist_);
     summary_.max_height_mm = std::max(summary_.max_height_mm, h_);
@@ -346,7 +351,7 @@ double Controller::FlowForGoal() {
     stiffness = std::max(stiffness, 1.2 * p_loaded_ / (loaded_max_ - last_unloaded_));  // measured elastic line
   if (stiffness > 0.0) flow = std::min(flow, 0.5 * c_.safety.max_pressure_rate_bar_s / (stiffness / dv_dh) * 60.0);
   if (p_rate_ > 0.7 * c_.safety.max_pressure_rate_bar_s) flow = std::min(flow, pump_cmd_ * 0.7);
-  if (p_ > 0.9 * p_limit_) flow = std::min(flow, k.min_flow_l_min);
+  if (p_ > 0.9 * p_limit_) flow = std::min(flow, 0.25 * k.max_flow_l_min);  // ease towards the limit
   return std::max(flow, k.min_flow_l_min);
 }
 
@@ -657,8 +662,16 @@ RunSummary Controller::Run() {
     timespec now{};
     clock_gettime(CLOCK_MONOTONIC, &now);
     if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
-      next = now;  // overrun: do not try to catch up with a burst of loops
-    } else {
+      // Overrun (the loop or the machine stalled): restart the schedule one
+      // period from now rather than catching up with a burst of loops.
+      next = now;
+      next.tv_nsec += period_ns;
+      while (next.tv_nsec >= 1000000000L) {
+        next.tv_nsec -= 1000000000L;
+        ++next.tv_sec;
+      }
+    }
+    {
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
       }
     }
@@ -692,6 +705,17 @@ RunSummary Controller::Run() {
 RunSummary RunPress(const PressConfig& config, const RunOptions& options) {
   config.Check();
   if (options.out_dir.empty()) throw Error("press run: --out DIR is required");
+  const auto previous = options.out_dir / "summary.json";
+  if (!options.reset && std::filesystem::exists(previous)) {
+    std::ifstream in(previous);
+    const auto j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_discarded() && j.is_object() && j.value("state", "") == "faulted") {
+      std::string cause = "?";
+      if (j.contains("faults") && j["faults"].is_array() && !j["faults"].empty()) cause = j["faults"][0].value("code", "?");
+      throw Error(previous.string() + ": the last run in this folder faulted (" + cause +
+                  ") and is latched; inspect the press and run.csv, then reset (anamorph press run --reset)");
+    }
+  }
   Controller controller(config, options);
   return controller.Run();
 }

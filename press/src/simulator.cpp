@@ -31,7 +31,7 @@ namespace anamorph::press {
 const std::vector<std::string>& FaultKinds() {
   static const std::vector<std::string> kinds = {"gauge_stall", "gauge_unplugged", "server_gone", "slow_replies",
                                                  "exception_replies", "leak", "burst", "stuck_pump",
-                                                 "broken_pressure_wire", "watchdog_ignored"};
+                                                 "broken_pressure_wire", "watchdog_ignored", "gauge_stuck"};
   return kinds;
 }
 
@@ -309,6 +309,8 @@ struct PressSimulator::Impl {
     std::mt19937 grng(options.seed + 17);
     auto next = std::chrono::steady_clock::now();
     std::string pending;
+    bool have_stuck = false;
+    double stuck_value = 0.0;
     while (!stop) {
       if (gauge_unplugged) {
         if (gauge_master >= 0) {
@@ -339,11 +341,20 @@ struct PressSimulator::Impl {
       }
       if (!send || gauge_stalled || gauge_unplugged) continue;
       double h;
+      bool stuck, burst;
       {
         std::lock_guard<std::mutex> lock(mutex);
         h = physics.state().height_mm;
+        stuck = active.count("gauge_stuck") != 0;
+        burst = physics.state().burst;
       }
-      h += options.gauge_noise_mm * noise(grng);
+      if (burst) h -= 10.0;  // the torn sheet sags under the gauge
+      if (stuck && have_stuck) h = stuck_value;
+      else h += options.gauge_noise_mm * noise(grng);
+      if (stuck && !have_stuck) {
+        have_stuck = true;
+        stuck_value = h;
+      }
       char line[64];
       const int len = std::snprintf(line, sizeof(line), "%s%+010.3f mm\r\n", options.gauge_prefix.c_str(), h);
       const ssize_t w = ::write(gauge_master, line, static_cast<size_t>(len));

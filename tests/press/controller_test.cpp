@@ -55,3 +55,36 @@ TEST(Controller, FormsTargetOverTcpWithMaterial15PercentOff) {
 
 }  // namespace
 }  // namespace anamorph::press
+
+namespace anamorph::press {
+namespace {
+
+TEST(Controller, FormsTargetOverRtuWithAnalogPressureAndSwappedWords) {
+  // RTU at 115200 baud on a pty, the 4-20 mA example map (raw counts) and
+  // every float in CDAB order: nothing in the controller assumes the default map.
+  PressConfig c = LoadPressConfig(ExampleConfigPath("press_4-20mA.json"));
+  for (auto& [name, spec] : c.map.registers)
+    if (spec.format == RegisterFormat::kF32) spec.word_order = WordOrder::kCDAB;
+  SimulatorOptions so = SimOptionsFor(c, 0.85);
+  so.gauge_noise_mm = 0.05;
+  const auto r = RunAgainstSimulator(c, so, "form_rtu", /*rtu=*/true);
+  ExpectFormedToTarget(r, 120.0);
+  EXPECT_GT(r.summary.loop_rate_hz, 45.0);
+}
+
+TEST(Controller, PumpCommandRespectsTheSlewLimit) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  c.safety.pump_slew_l_min_per_s = 300.0;
+  c.target_height_mm = 40.0;
+  const auto r = RunAgainstSimulator(c, SimOptionsFor(c), "slew");
+  ASSERT_EQ(r.summary.state, "done");
+  const RunLogData log = ReadRunLog(r.out / "run.csv");
+  double max_rise = 0.0;
+  for (size_t i = 1; i < log.rows.size(); ++i)
+    max_rise = std::max(max_rise, log.rows[i].pump_command_l_min - log.rows[i - 1].pump_command_l_min);
+  EXPECT_LE(max_rise, 300.0 / c.control.rate_hz + 1e-6);
+  EXPECT_GT(max_rise, 0.5 * 300.0 / c.control.rate_hz);  // the ramp did run at the limit
+}
+
+}  // namespace
+}  // namespace anamorph::press

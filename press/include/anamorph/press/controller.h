@@ -24,6 +24,9 @@ struct RunOptions {
   std::function<void(const std::string&)> progress;
   double progress_interval_s = 1.0;
   bool write_plot = true;
+  // A faulted run in out_dir is latched: RunPress refuses to start again in
+  // that folder unless reset is set (the operator's explicit reset).
+  bool reset = false;
 };
 
 struct RunFault {

@@ -122,7 +122,7 @@ struct SafetyOptions {
   double verify_fraction = 0.08;
   double verify_time_s = 0.4;
   double gauge_max_age_ms = 250.0;
-  double gauge_stuck_s = 1.5;              // unchanged reading while pumping
+  double gauge_stuck_s = 0.5;              // unchanged reading while pumping
   double max_run_time_s = 600.0;
   double pump_slew_l_min_per_s = 1200.0;   // command slew limit
   double pump_feedback_tolerance_l_min = 30.0;

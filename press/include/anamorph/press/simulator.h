@@ -14,7 +14,8 @@ namespace anamorph::press {
 
 // Fault kinds: gauge_stall, gauge_unplugged, server_gone, slow_replies,
 // exception_replies, leak, burst, stuck_pump, broken_pressure_wire,
-// watchdog_ignored. Trigger at a simulated time, at a true dome height, or
+// watchdog_ignored, and gauge_stuck (lines keep coming with one frozen
+// value). Trigger at a simulated time, at a true dome height, or
 // immediately ("burst@h=60", "gauge_stall@t=2.5", "leak").
 struct FaultSpec {
   std::string kind;
