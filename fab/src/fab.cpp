@@ -1,6 +1,9 @@
 #include "anamorph/fab/fab.h"
 
+#include <tbb/global_control.h>
+
 #include <chrono>
+#include <memory>
 #include <sstream>
 
 #include "anamorph/fab/wall_thickness.h"
@@ -18,6 +21,7 @@ void FabOptions::Check() const {
   shrink.Check();
   overhang.Check();
   wall.Check();
+  if (threads < 0) throw Error("threads = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");
   if (!(density_g_cm3 > 0.0 && density_g_cm3 < 30.0)) {
     throw Error("density_g_cm3 = " + std::to_string(density_g_cm3) + ": must be in (0, 30); bronze is 8.5 to 8.8");
   }
@@ -37,6 +41,10 @@ double Since(Clock::time_point start) { return std::chrono::duration<double>(Clo
 
 FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const Progress& progress) {
   options.Check();
+  std::unique_ptr<tbb::global_control> limit;
+  if (options.threads > 0) {
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, options.threads);
+  }
   auto say = [&](const std::string& text) {
     if (progress) progress(text);
   };

@@ -73,8 +73,14 @@ SolidCheck ValidateSolid(const mesh::TriMesh& mesh, const ValidateSolidOptions& 
       ++check.degenerate_faces;
     }
   }
+  // A manifold, consistently wound soup converts directly; otherwise CGAL
+  // orients it first (splitting non-manifold vertices).
   internal::SurfaceMesh sm;
-  internal::OrientedSurfaceMesh(std::move(soup), sm);
+  if (check.manifold && check.oriented) {
+    sm = internal::ToSurfaceMesh(mesh);
+  } else {
+    internal::OrientedSurfaceMesh(std::move(soup), sm);
+  }
   if (options.self_intersections) {
     std::size_t pairs = 0;
     PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(sm), sm, CountingIterator{&pairs});

@@ -43,6 +43,7 @@ struct FabOptions {
   // Files written by RunFab: any of stl, 3mf, ply, obj. Default stl and 3mf.
   std::vector<std::string> formats = {"stl", "3mf"};
   bool images = true;            // PNG views and histogram for the readable report
+  int threads = 0;               // worker threads for TBB (CGAL, OpenVDB, distances); 0 = all cores
   void Check() const;
 };
 
