@@ -94,8 +94,8 @@ void TorusKnotOptions::Check() const {
   auto fail = [](const std::string& rule) { throw Error("torus_knot." + rule); };
   if (p < 1) fail("p = " + std::to_string(p) + ": must be >= 1");
   if (q < 1) fail("q = " + std::to_string(q) + ": must be >= 1");
-  if (!(radius > 0)) fail("radius = " + std::to_string(radius) + ": must be > 0");
-  if (!(tube_radius > 0 && tube_radius < radius)) fail("tube_radius = " + std::to_string(tube_radius) + ": must be in (0, radius)");
+  if (!(radius > 0)) fail("radius = " + Str(radius) + ": must be > 0");
+  if (!(tube_radius > 0 && tube_radius < radius)) fail("tube_radius = " + Str(tube_radius) + ": must be in (0, radius)");
   if (segments < 8) fail("segments = " + std::to_string(segments) + ": must be >= 8");
   if (sides < 3) fail("sides = " + std::to_string(sides) + ": must be >= 3");
 }

@@ -9,7 +9,7 @@ namespace anamorph::optics {
 void CameraSpec::Check() const {
   if (!eye.allFinite() || !look_at.allFinite() || !up.allFinite()) throw Error("viewer: eye, look_at and up must be finite");
   if ((look_at - eye).norm() == 0) throw Error("viewer.look_at equals viewer.eye: the viewer must look somewhere");
-  if (!(fov_deg > 0 && fov_deg < 179)) throw Error("viewer.fov_deg = " + std::to_string(fov_deg) + ": must be in (0, 179)");
+  if (!(fov_deg > 0 && fov_deg < 179)) throw Error("viewer.fov_deg = " + Str(fov_deg) + ": must be in (0, 179)");
   if (width < 8 || height < 8 || width > 16384 || height > 16384) {
     throw Error("render size " + std::to_string(width) + "x" + std::to_string(height) + ": each side must be in 8..16384");
   }

@@ -51,9 +51,9 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
 
 void DeformOptions::Check() const {
   if (delta && !(*delta > 0 && std::isfinite(*delta))) {
-    throw Error("deformation.delta = " + std::to_string(*delta) + ": must be > 0 or \"auto\"");
+    throw Error("deformation.delta = " + Str(*delta) + ": must be > 0 or \"auto\"");
   }
-  if (!(mu > 0 && std::isfinite(mu))) throw Error("deformation.mu = " + std::to_string(mu) + ": must be > 0");
+  if (!(mu > 0 && std::isfinite(mu))) throw Error("deformation.mu = " + Str(mu) + ": must be > 0");
 }
 
 DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options) {
@@ -97,6 +97,15 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
     for (int k = 0; k < 3; ++k) {
       odd += placed(face[k]) && (paths.reflections[face[k]] % 2 == 1);
       unplaced += !placed(face[k]);
+    }
+    // A face whose corners took different paths (one through a lens, one
+    // past it) would be stretched across the gap between the two images:
+    // the surface tears there.
+    const bool torn = (unplaced != 0 && unplaced != 3) || paths.signature[face[0]] != paths.signature[face[1]] ||
+                      paths.signature[face[1]] != paths.signature[face[2]];
+    if (torn) {
+      ++result.torn_faces;
+      continue;
     }
     if (options.unmapped == UnmappedPolicy::kDrop && unplaced > 0) {
       ++result.dropped_faces;

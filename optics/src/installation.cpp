@@ -1,5 +1,6 @@
 #include "anamorph/optics/installation.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -167,6 +168,20 @@ bool IsClosedMesh(const mesh::TriMesh& m) {
   return true;
 }
 
+// nlohmann reports "number overflow parsing '1e400'" without a place: find
+// the token and the key before it, so the user learns where it is.
+std::string DescribeNumberOverflow(const std::string& text, const std::filesystem::path& file, const std::string& what) {
+  const size_t q0 = what.find('\''), q1 = what.rfind('\'');
+  const std::string token = q0 != std::string::npos && q1 > q0 ? what.substr(q0 + 1, q1 - q0 - 1) : "";
+  const size_t at = token.empty() ? std::string::npos : text.find(token);
+  if (at == std::string::npos) return "installation file '" + file.string() + "': " + what;
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+  const size_t key_end = text.rfind('"', at), key_start = key_end == std::string::npos ? key_end : text.rfind('"', key_end - 1);
+  const std::string key = key_start == std::string::npos ? "?" : text.substr(key_start + 1, key_end - key_start - 1);
+  return file.filename().string() + " line " + std::to_string(line) + ": \"" + key + "\" = " + token +
+         " is not a finite number; give a finite value";
+}
+
 }  // namespace
 
 Eigen::Affine3d Placement::WorldFromLocal() const { return mesh::MakeSimilarity(translate, rotate_deg * kDegree, scale); }
@@ -181,6 +196,8 @@ Installation LoadInstallation(const std::filesystem::path& file) {
     root = nlohmann::json::parse(text.str(), nullptr, true, /*ignore_comments=*/true);
   } catch (const nlohmann::json::parse_error& e) {
     throw Error("installation file '" + file.string() + "' is not valid JSON: " + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    throw Error(DescribeNumberOverflow(text.str(), file, e.what()));
   }
   Installation inst;
   inst.file = file;

@@ -44,7 +44,8 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
   hit.geometric_normal = (p1 - p0).cross(p2 - p0).normalized();
   const int corner[3] = {i0, i1, i2};
   if (smoothing) {
-    // Minimise sum_k bary_k (n_k . (x - v_k))^2 along x = o + s d (Garland-Heckbert planes).
+    // Paper §4: minimise sum_k bary_k (n_k . (x - v_k))^2 along x = o + s d
+    // (Garland-Heckbert planes through each vertex along its normal).
     double num = 0, den = 0;
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d n = m.N.row(corner[k]);
@@ -55,7 +56,21 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
     const double edge = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
     if (den > 1e-12) {
       const double s = -num / den;
-      if (std::abs(s - t) < edge) t = s;  // grazing rays keep the triangle hit
+      if (std::abs(s - t) < edge) {  // grazing rays keep the triangle hit
+        // The tangent-plane quadrics overshoot a curved surface by as much as
+        // the flat triangle falls short of it (to second order in the edge
+        // length), so the hit goes halfway: exact to fourth order on a sphere.
+        t = 0.5 * (s + t);
+        // Interpolate the normal where the smoothed point projects onto the
+        // triangle, so the bounce direction belongs to the smoothed point.
+        const Eigen::Vector3d x = ray.origin + t * ray.direction;
+        const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0, w = x - p0;
+        const double d11 = e1.dot(e1), d12 = e1.dot(e2), d22 = e2.dot(e2), det = d11 * d22 - d12 * d12;
+        if (det > 0) {
+          const double bu = (d22 * w.dot(e1) - d12 * w.dot(e2)) / det, bv = (d11 * w.dot(e2) - d12 * w.dot(e1)) / det;
+          bary = Eigen::Vector3d(1 - bu - bv, bu, bv);
+        }
+      }
     }
   }
   hit.t = t;

@@ -139,7 +139,7 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
   summary["vertices"] = {{"total", deformed.total}, {"mapped", deformed.mapped}, {"unmapped", deformed.unmapped},
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
-  summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces},
+  summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
                       {"dropped", deformed.dropped_faces}};
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}}}};

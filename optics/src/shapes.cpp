@@ -106,7 +106,7 @@ const char* ToString(ShapeType type) {
 void ShapeSpec::Check(const std::string& where) const {
   auto positive = [&](const char* field, double value) {
     if (!(value > 0) || !std::isfinite(value)) {
-      throw Error(where + "." + field + " = " + std::to_string(value) + ": must be a finite number > 0");
+      throw Error(where + "." + field + " = " + Str(value) + ": must be a finite number > 0");
     }
   };
   switch (type) {
@@ -117,8 +117,8 @@ void ShapeSpec::Check(const std::string& where) const {
       positive("radius", radius);
       positive("aperture", aperture);
       if (aperture > 2 * radius) {
-        throw Error(where + ".aperture = " + std::to_string(aperture) + ": must be <= 2 * radius (" +
-                    std::to_string(2 * radius) + ") for a spherical cap");
+        throw Error(where + ".aperture = " + Str(aperture) + ": must be <= 2 * radius (" +
+                    Str(2 * radius) + ") for a spherical cap");
       }
       break;
     case ShapeType::kParaboloid: positive("aperture", aperture); positive("focal_length", focal_length); break;

@@ -32,16 +32,6 @@ double IndexOf(const OpticsScene& scene, int element) {
   return element < 0 ? 1.0 : scene.elements()[element].ior;
 }
 
-// Moves a secondary ray's origin off the surface along the geometric normal,
-// to the side the ray leaves to, by a few float ulps of the coordinates
-// (Embree traverses in float) -- never a fixed epsilon.
-Eigen::Vector3d OffsetOrigin(const Eigen::Vector3d& p, const Eigen::Vector3d& ng, const Eigen::Vector3d& direction,
-                             double scale) {
-  const double magnitude = std::max(p.cwiseAbs().maxCoeff(), 1e-3 * scale);
-  const double offset = 64.0 * std::numeric_limits<float>::epsilon() * magnitude;
-  return p + (direction.dot(ng) >= 0 ? offset : -offset) * ng;
-}
-
 std::uint64_t HashEvent(std::uint64_t h, const PathEvent& e) {
   const std::uint64_t value = (static_cast<std::uint64_t>(e.element) << 8) | static_cast<std::uint64_t>(e.kind);
   h ^= value + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
@@ -132,7 +122,10 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
     path.signature = HashEvent(path.signature, event);
     ++path.bounces;
     next.normalize();
-    ray.origin = OffsetOrigin(hit->point, hit->geometric_normal, next, scene.scale());
+    // The next ray starts exactly at the double-precision hit: offsetting it
+    // along the normal would shift the ray line itself (by ~1e-6 of the
+    // coordinates). Self-hits of the surface just left are skipped instead.
+    ray.origin = hit->point;
     ray.direction = next;
     query.t_max = std::numeric_limits<double>::infinity();
     query.skip_element = hit->element;

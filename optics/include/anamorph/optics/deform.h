@@ -47,9 +47,12 @@ struct DeformOptions {
 };
 
 struct DeformResult {
-  mesh::TriMesh mesh;  // same vertices in the same order; faces flipped where the image is mirrored
+  mesh::TriMesh mesh;  // same vertices in the same order; faces flipped where the image is mirrored,
+                       // torn and dropped faces removed
   int total = 0, mapped = 0, unmapped = 0, tir = 0, max_bounces_hit = 0, failed = 0;
-  int flipped_faces = 0, dropped_faces = 0;
+  int flipped_faces = 0;
+  int torn_faces = 0;    // corners took different paths: removed, the surface tears there
+  int dropped_faces = 0; // all corners unmapped with the "drop" policy
   double d_min = 0, d_max = 0;  // over mapped vertices, mm
   double diagonal = 0;          // D, mm
 };

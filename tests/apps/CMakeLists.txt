@@ -1,0 +1,4 @@
+# Tests of the `anamorph` program itself: exit codes, messages, outputs.
+anamorph_add_test(apps_tests SOURCES sculpt_command_test.cpp run_command.cpp LIBS)
+target_compile_definitions(apps_tests PRIVATE ANAMORPH_PROGRAM="$<TARGET_FILE:anamorph>")
+add_dependencies(apps_tests anamorph)

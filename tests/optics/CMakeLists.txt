@@ -1,0 +1,11 @@
+anamorph_add_test(optics_tests
+  SOURCES
+    deform_test.cpp
+    installation_test.cpp
+    refraction_test.cpp
+    sculpt_test.cpp
+    shapes_test.cpp
+    smoothing_test.cpp
+    snell_test.cpp
+    spherical_mirror_test.cpp
+  LIBS anamorph::optics nlohmann_json::nlohmann_json)

@@ -1,0 +1,95 @@
+#include "anamorph/optics/installation.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/mesh/primitives.h"
+
+namespace anamorph::optics {
+namespace {
+
+namespace fs = std::filesystem;
+
+class InstallationTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("anamorph_inst_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "meshes");
+    mesh::SaveMesh(dir_ / "meshes" / "ball.ply", mesh::MakeIcosphere(3, 50));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A valid installation with one line replaced or added.
+  fs::path Write(const std::string& viewer, const std::string& optics, const std::string& extra = "") {
+    const fs::path path = dir_ / "installation.json";
+    std::ofstream(path) << "// test installation\n{\n  \"viewer\": " << viewer << ",\n"
+                        << "  \"sculpture\": { \"shape\": { \"type\": \"torus_knot\" }, \"transform\": { \"translate\": [0, 300, 0], \"scale\": 20 } },\n"
+                        << "  \"optics\": " << optics << extra << "\n}\n";
+    return path;
+  }
+  std::string ErrorOf(const fs::path& path) {
+    try {
+      const Installation inst = LoadInstallation(path);
+      BuildOpticalElements(inst);
+      BuildTargetSculpture(inst);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  const std::string viewer_ = R"({ "eye": [0, -800, 0], "look_at": [0, 0, 0], "fov_deg": 30 })";
+  const std::string mirror_ = R"([{ "name": "ball", "material": "mirror", "mesh": "meshes/ball.ply" }])";
+  fs::path dir_;
+};
+
+TEST_F(InstallationTest, ReadsEveryPartAndResolvesPathsAgainstItsFolder) {
+  const fs::path path = Write(viewer_, R"([
+    { "name": "ball", "material": "mirror", "mesh": "meshes/ball.ply", "transform": { "translate": [1, 2, 3] } },
+    { "name": "lens", "material": "dielectric", "ior": 1.33, "shape": { "type": "cylinder", "radius": 30, "height": 60 }, "trace": "mesh" }
+  ])", R"(, "deformation": { "delta": 0.6, "mu": 1.5, "max_bounces": 6, "smoothing": false, "unmapped": "drop" },
+        "render": { "width": 300, "height": 200 })");
+  const Installation inst = LoadInstallation(path);
+  EXPECT_EQ(inst.viewer.eye, Eigen::Vector3d(0, -800, 0));
+  EXPECT_EQ(inst.viewer.width, 300);
+  ASSERT_EQ(inst.optics.size(), 2u);
+  EXPECT_EQ(inst.optics[0].mesh, dir_ / "meshes/ball.ply");
+  EXPECT_FALSE(inst.optics[1].analytic);
+  EXPECT_DOUBLE_EQ(*inst.deformation.delta, 0.6);
+  EXPECT_EQ(inst.deformation.unmapped, UnmappedPolicy::kDrop);
+  EXPECT_EQ(inst.trace.max_bounces, 6);
+  const auto elements = BuildOpticalElements(inst);
+  EXPECT_NEAR(elements[0].mesh.V.colwise().mean()(1), 2.0, 1e-6);
+  EXPECT_TRUE(elements[1].closed);
+  EXPECT_EQ(BuildTargetSculpture(inst).NumVertices(), 600 * 40);
+}
+
+TEST_F(InstallationTest, EveryMistakeIsNamed) {
+  EXPECT_EQ(ErrorOf(Write(viewer_, mirror_)), "");
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformaton": {})")).find("unknown key \"deformaton\""), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, R"([{ "name": "b", "material": "mirror", "mesh": "meshes/nope.ply" }])"))
+                .find("optics[0].mesh = \"meshes/nope.ply\": file"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(R"({ "eye": [0, -800], "look_at": [0, 0, 0] })", mirror_)).find("viewer.eye"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(R"({ "eye": "here", "look_at": [0, 0, 0] })", mirror_)).find("viewer.eye = \"here\""), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformation": { "mu": 1e999 })")).find("line 5: \"mu\" = 1e999 is not a finite number"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, R"([{ "name": "g", "material": "dielectric", "ior": 0.5, "shape": { "type": "sphere", "radius": 5 } }])"))
+                .find("optics[0].ior = 0.5: must be in [1, 5)"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, R"([{ "name": "g", "material": "dielectric", "ior": 1.5, "shape": { "type": "disk", "radius": 5 } }])"))
+                .find("must bound a volume"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, R"([{ "name": "g", "material": "glass", "shape": { "type": "disk", "radius": 5 } }])"))
+                .find("optics[0].material = \"glass\""), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, R"([])")).find("optics = []: must be a non-empty array"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformation": { "delta": "big" })")).find("delta = \"big\""), std::string::npos);
+  std::ofstream(dir_ / "meshes" / "empty.ply") << "";
+  EXPECT_NE(ErrorOf(Write(viewer_, R"([{ "name": "b", "material": "mirror", "mesh": "meshes/empty.ply" }])")).find("is empty"),
+            std::string::npos);
+  std::ofstream(dir_ / "broken.json") << "{ \"viewer\": ";
+  EXPECT_NE(ErrorOf(dir_ / "broken.json").find("is not valid JSON"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace anamorph::optics

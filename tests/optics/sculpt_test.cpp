@@ -1,0 +1,93 @@
+// `anamorph sculpt` on the bundled examples: the verification render is the
+// correctness measure.
+#include "anamorph/optics/sculpt.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/mesh/signed_volume.h"
+
+namespace anamorph::optics {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Example(const std::string& name) { return fs::path(ANAMORPH_SOURCE_DIR) / "examples" / name / "installation.json"; }
+
+fs::path OutDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("anamorph_sculpt_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST(Sculpt, SphereMirrorIsRightToAPixel) {
+  const fs::path out = OutDir("sphere_mirror");
+  const SculptSummary s = RunSculpt(Example("sphere-mirror"), out, {.width = 512, .height = 512, .quiet = true});
+  EXPECT_GE(s.agreement, 0.99);
+  EXPECT_LT(s.error_px_p95, 1.0);
+  const nlohmann::json j = ReadJson(out / "summary.json");
+  EXPECT_EQ(j["verification"]["width"], 512);
+  EXPECT_DOUBLE_EQ(j["verification"]["agreement"].get<double>(), s.agreement);
+  EXPECT_EQ(j["vertices"]["total"].get<int>(), j["vertices"]["mapped"].get<int>() + j["vertices"]["unmapped"].get<int>());
+  for (const char* key : {"trace", "render_physical", "total"}) EXPECT_TRUE(j["timing_s"].contains(key)) << key;
+  // The outputs load back: same vertex order and faces as the target, outward.
+  const mesh::TriMesh sculpture = mesh::LoadMesh(out / "sculpture.ply");
+  const mesh::TriMesh target = mesh::LoadMesh(out / "target.ply");
+  EXPECT_EQ(sculpture.NumVertices(), target.NumVertices());
+  EXPECT_EQ(sculpture.NumFaces(), target.NumFaces());
+  EXPECT_GT(mesh::SignedVolume(sculpture.V, sculpture.F), 0);
+  EXPECT_TRUE(mesh::LoadMesh(out / "optics" / "ball.ply").HasNormals());
+  for (const char* image : {"view_intended.png", "view_physical.png", "error.png"}) EXPECT_TRUE(fs::exists(out / image));
+  fs::remove_all(out);
+}
+
+TEST(Sculpt, GlassSpheresMedianErrorIsBelowAPixel) {
+  const fs::path out = OutDir("glass_spheres");
+  const SculptSummary s = RunSculpt(Example("glass-spheres"), out, {.width = 512, .height = 512, .quiet = true});
+  EXPECT_LT(s.error_px_median, 1.0);
+  EXPECT_GT(s.mapped, 0);
+  EXPECT_GT(s.unmapped, 0);  // the parts seen past the spheres stay
+  fs::remove_all(out);
+}
+
+TEST(Sculpt, DomeExampleRuns) {
+  const fs::path out = OutDir("dome");
+  const SculptSummary s = RunSculpt(Example("dome"), out, {.width = 256, .height = 256, .quiet = true});
+  EXPECT_GT(s.mapped, 0);
+  EXPECT_LT(s.error_px_median, 1.0);
+  fs::remove_all(out);
+}
+
+TEST(Sculpt, ViewerInsideAGlassSphereIsRefusedAndNothingIsWritten) {
+  const fs::path dir = OutDir("inside");
+  fs::create_directories(dir);
+  std::ofstream(dir / "installation.json") << R"({
+    "viewer": { "eye": [0, 0, 0], "look_at": [0, 1, 0] },
+    "sculpture": { "shape": { "type": "torus_knot" }, "transform": { "translate": [0, 300, 0], "scale": 20 } },
+    "optics": [{ "name": "ball", "material": "dielectric", "ior": 1.5, "shape": { "type": "sphere", "radius": 100 } }]
+  })";
+  try {
+    RunSculpt(dir / "installation.json", dir / "out", {.quiet = true});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("viewer.eye is inside optical element \"ball\""), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1);  // only the installation: no staging folder left
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace anamorph::optics
