@@ -23,7 +23,7 @@ namespace {
 
 RTCScene NewScene() {
   RTCScene scene = rtcNewScene(embree::Device());
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
   rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
   return scene;
 }
@@ -104,13 +104,13 @@ std::optional<SurfaceHit> IntersectEmbree(RTCScene scene, const std::vector<int>
     rtcIntersect1(scene, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
     const int e = element_of_geometry ? (*element_of_geometry)[rh.hit.geomID] : only_element;
-    SurfaceHit hit = MeshSurfaceHit(elements[e], e, static_cast<int>(rh.hit.primID), ray, rh.ray.tfar, rh.hit.u,
-                                    rh.hit.v, options.smoothing);
-    if (e == options.skip_element && hit.t < options.skip_below) {
+    if (e == options.skip_element && rh.ray.tfar < options.skip_below) {
       // A self-hit next to the point the ray left (a vertex's one-ring): skip past it.
       t_lo = std::nextafter(static_cast<float>(std::max<double>(rh.ray.tfar, t_lo)), INFINITY);
       continue;
     }
+    SurfaceHit hit = MeshSurfaceHit(elements[e], e, static_cast<int>(rh.hit.primID), ray, rh.ray.tfar, rh.hit.u,
+                                    rh.hit.v, options.smoothing);
     if (hit.t > options.t_max) return std::nullopt;
     return hit;
   }
@@ -153,10 +153,10 @@ OpticsScene::~OpticsScene() = default;
 std::optional<SurfaceHit> OpticsScene::Intersect(const Ray& ray, const QueryOptions& options) const {
   std::optional<SurfaceHit> best;
   if (!impl_->element_of_geometry.empty()) {
-    best = IntersectEmbree(impl_->meshes, &impl_->element_of_geometry, -1, elements_, ray, 0.0, options);
+    best = IntersectEmbree(impl_->meshes, &impl_->element_of_geometry, -1, elements_, ray, options.t_min, options);
   }
   for (const auto& [e, p] : impl_->patches) {
-    const double t_min = e == options.skip_element ? options.skip_below : 0.0;
+    const double t_min = e == options.skip_element ? std::max(options.skip_below, options.t_min) : options.t_min;
     const double t_max = best ? best->t : options.t_max;
     if (auto t = elements_[e].patches[p].Intersect(ray.origin, ray.direction, t_min, t_max)) {
       best = PatchSurfaceHit(elements_[e], e, p, ray, *t);

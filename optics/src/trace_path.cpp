@@ -128,6 +128,9 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
     ray.origin = hit->point;
     ray.direction = next;
     query.t_max = std::numeric_limits<double>::infinity();
+    // Surfaces this close were just crossed as one interface; the surface
+    // left is skipped a little further, past its one-ring neighbours.
+    query.t_min = coincident;
     query.skip_element = hit->element;
     query.skip_below = 1e-5 * scene.scale();
   }

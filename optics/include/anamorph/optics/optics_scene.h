@@ -21,6 +21,7 @@ struct SurfaceHit {
 };
 
 struct QueryOptions {
+  double t_min = 0;  // hits closer than this are ignored on every element
   double t_max = std::numeric_limits<double>::infinity();
   // Hits on `skip_element` closer than `skip_below` are self-hits of the
   // surface the ray just left and are ignored.
