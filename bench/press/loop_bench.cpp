@@ -61,15 +61,19 @@ void BM_LoopIo(benchmark::State& state) {
   sim.Stop();
   state.SetLabel(rtu ? "RTU 115200 baud on a pty" : "TCP loopback");
 }
-BENCHMARK(BM_LoopIo)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_LoopIo)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 // A whole 120 mm forming run at 50 Hz: achieved rate and period jitter.
 void BM_ControllerRun(benchmark::State& state) {
   const bool rtu = state.range(0) == 1;
+  const int priority = static_cast<int>(state.range(1));
   RunSummary s;
   for (auto _ : state) {
     PressConfig c = Config();
-    PressSimulator sim(SimFor(c, rtu));
+    c.control.realtime_priority = priority;
+    SimulatorOptions so = SimFor(c, rtu);
+    so.realtime_priority = priority > 0 ? priority - 1 : 0;
+    PressSimulator sim(so);
     sim.Start();
     c.modbus.url = rtu ? "rtu:" + sim.rtu_device() + "?baud=115200" : sim.tcp_url();
     c.gauge.device = sim.gauge_device();
@@ -87,9 +91,11 @@ void BM_ControllerRun(benchmark::State& state) {
   state.counters["max_ms"] = s.loop_period_max_ms;
   state.counters["loops"] = static_cast<double>(s.loops);
   state.counters["final_mm"] = s.final_height_mm;
-  state.SetLabel(std::string(rtu ? "RTU 115200 baud on a pty" : "TCP loopback") + ", state " + s.state);
+  state.SetLabel(std::string(rtu ? "RTU 115200 baud on a pty" : "TCP loopback") +
+                 (priority > 0 ? ", SCHED_FIFO " + std::to_string(priority) : ", normal scheduling") + ", state " + s.state);
 }
-BENCHMARK(BM_ControllerRun)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
+// Args: {0 TCP | 1 RTU, SCHED_FIFO priority (0 = normal scheduling)}.
+BENCHMARK(BM_ControllerRun)->Args({0, 0})->Args({1, 0})->Args({0, 50})->Args({1, 50})->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace anamorph::press

@@ -1,5 +1,7 @@
 #include "anamorph/press/controller.h"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -190,6 +192,7 @@ class Controller {
   bool vent_ = true, inlet_ = false;
   bool vent_written_ = false, inlet_written_ = false;
   int coil_refresh_ = 0;
+  double t_vent_agree_ = 0.0;
   std::uint16_t watchdog_ = 0;
 
   // forming
@@ -291,8 +294,11 @@ void Controller::SafetyChecks() {
     if (p_ < ps.valid_min || p_ > ps.valid_max)
       return Fault("SENSOR_RANGE", "pressure reading " + fmt(p_) + " bar outside the plausible range [" + fmt(ps.valid_min) + ", " +
                                        fmt(ps.valid_max) + "] (broken 4-20 mA wire?)");
+    // A PLC whose watchdog tripped after the last run clears its bit once the
+    // host refreshes again: the checks give it half a second.
     const double fw = values_["fault_word"];
-    if (fw != 0.0) return Fault("PLC_FAULT", "PLC fault word = " + fmt(fw) + " (bit 0: PLC watchdog vented the press)");
+    const bool grace = state_ == State::kChecks && t_ - t_state_ < 0.5;
+    if (fw != 0.0 && !grace) return Fault("PLC_FAULT", "PLC fault word = " + fmt(fw) + " (bit 0: PLC watchdog vented the press)");
     if (p_ >= p_limit_ || p_ + std::max(0.0, p_rate_) * (period_ + c_.modbus.timeout_ms / 1000.0) >= p_limit_)
       return Fault("MAX_PRESSURE", "pressure " + fmt(p_) + " bar rising at " + fmt(p_rate_) + " bar/s reaches the limit " +
                                        fmt(p_limit_) + " bar (min of safety.max_pressure_bar and the model's instability pressure less the margin)");
@@ -447,7 +453,7 @@ void Controller::StepStateMachine() {
         break;
       }
       const double min_checks = c_.map.Has("watchdog_echo") ? c_.safety.watchdog_echo_timeout_s + 0.1 : 0.3;
-      if (dt_state >= min_checks && have_h_ && vent_fb_) {
+      if (dt_state >= std::max(min_checks, 0.5) && have_h_ && vent_fb_ && values_["fault_word"] == 0.0) {
         volume_fill_start_ = volume_;
         Enter(State::kFill);
       }
@@ -574,7 +580,10 @@ void Controller::WriteOutputs() {
   pump_cmd_ = std::clamp(pump_cmd_, 0.0, c_.control.max_flow_l_min);
   ++watchdog_;
   std::vector<std::pair<std::string, double>> w = {{"pump_command", pump_cmd_}, {"watchdog", watchdog_}};
-  const bool refresh = ++coil_refresh_ % 25 == 0;
+  // Valves are written on change, and again when the vent feedback disagrees
+  // with the command for 0.2 s (a PLC that restarted or dropped a write).
+  if (vent_fb_ == vent_ || !c_.map.Has("vent_valve_feedback")) t_vent_agree_ = t_;
+  const bool refresh = t_ - t_vent_agree_ > 0.2 && ++coil_refresh_ % 10 == 0;
   if (vent_ != vent_written_ || refresh || state_ == State::kFaulted) w.emplace_back("vent_valve", vent_ ? 1.0 : 0.0);
   if (c_.map.Has("inlet_valve") && (inlet_ != inlet_written_ || refresh || state_ == State::kFaulted))
     w.emplace_back("inlet_valve", inlet_ ? 1.0 : 0.0);
@@ -627,6 +636,16 @@ RunSummary Controller::Run() {
              {"target_height_mm", std::to_string(c_.target_height_mm)},
              {"rate_hz", std::to_string(c_.control.rate_hz)},
              {"pressure_limit_bar", std::to_string(p_limit_)}});
+  // Optional real-time scheduling of this (the I/O) thread, restored at the end.
+  int old_policy = 0;
+  sched_param old_param{};
+  pthread_getschedparam(pthread_self(), &old_policy, &old_param);
+  if (c_.control.realtime_priority > 0) {
+    sched_param rt{};
+    rt.sched_priority = c_.control.realtime_priority;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt) != 0)
+      summary_.notes += "control.realtime_priority: SCHED_FIFO not permitted, normal scheduling; ";
+  }
   t0_ = std::chrono::steady_clock::now();
   IoStatus conn = client_.Connect();
   if (!conn.ok()) Fault("MODBUS_CONNECTION", conn.message);
@@ -676,6 +695,7 @@ RunSummary Controller::Run() {
       }
     }
   }
+  pthread_setschedparam(pthread_self(), old_policy, &old_param);
   log_.Close();
   if (gauge_) gauge_->Close();
   client_.Close();

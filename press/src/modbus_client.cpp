@@ -93,6 +93,12 @@ IoStatus ModbusClient::WriteCoil(int address, bool value) {
   return Transact("write coil", [&](modbus_t* c) { return modbus_write_bit(c, address, value ? 1 : 0); });
 }
 
+IoStatus ModbusClient::WriteCoils(int address, int count, const std::uint8_t* values) {
+  return Transact("write coils", [&](modbus_t* c) {
+    return count == 1 ? modbus_write_bit(c, address, values[0]) : modbus_write_bits(c, address, count, values);
+  });
+}
+
 IoStatus ModbusClient::WriteRegisters(int address, int count, const std::uint16_t* values) {
   return Transact("write registers", [&](modbus_t* c) {
     return count == 1 ? modbus_write_register(c, address, values[0]) : modbus_write_registers(c, address, count, values);

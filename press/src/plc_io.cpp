@@ -68,9 +68,18 @@ IoStatus PlcIo::Write(const std::vector<std::pair<std::string, double>>& values)
   while (i < items.size()) {
     const RegisterSpec* s = items[i].spec;
     if (s->type == RegisterType::kCoil) {
-      IoStatus st = client_.WriteCoil(s->address, items[i].value != 0.0);
+      // Contiguous coils go in one transaction.
+      std::uint8_t bits[kMaxBlock + 2];
+      int count = 0;
+      size_t k = i;
+      while (k < items.size() && items[k].spec->type == RegisterType::kCoil && items[k].spec->address == s->address + count &&
+             count < kMaxBlock) {
+        bits[count++] = items[k].value != 0.0 ? 1 : 0;
+        ++k;
+      }
+      IoStatus st = client_.WriteCoils(s->address, count, bits);
       if (!st.ok()) return st;
-      ++i;
+      i = k;
       continue;
     }
     // Holding registers: merge exactly contiguous neighbours (never write gaps).

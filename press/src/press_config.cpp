@@ -282,6 +282,7 @@ void ControlOptions::Check() const {
   Rule(margin_mm >= 0.0 && margin_mm < tolerance_mm, "control.margin_mm", margin_mm, "must be in [0, tolerance_mm)");
   Rule(max_steps >= 1 && max_steps <= 50, "control.max_steps", max_steps, "must be in 1..50");
   Rule(volume_allowance >= 0.0 && volume_allowance <= 1.0, "control.volume_allowance", volume_allowance, "must be in [0, 1]");
+  Rule(realtime_priority >= 0 && realtime_priority <= 99, "control.realtime_priority", realtime_priority, "must be in 0..99");
 }
 
 void SafetyOptions::Check() const {
@@ -437,6 +438,7 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
       s.Get("margin_mm", o.margin_mm);
       s.Get("max_steps", o.max_steps);
       s.Get("volume_allowance", o.volume_allowance);
+      s.Get("realtime_priority", o.realtime_priority);
       s.Finish(s.Known());
     }
     if (top.Has("safety")) {

@@ -49,30 +49,68 @@ void RunLog::Open(const std::filesystem::path& path, const std::vector<std::pair
   for (const auto& c : LogColumns()) cols += (cols.empty() ? "" : ",") + c;
   std::fprintf(file_, "%s\n", cols.c_str());
   std::fflush(file_);
-  ::fsync(fileno(file_));
+  fd_ = fileno(file_);
+  ::fsync(fd_);
+  closing_ = false;
+  queue_.clear();
+  writer_ = std::thread([this] { WriterLoop(); });
+}
+
+void RunLog::Drain() {
+  std::string chunk;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    chunk.swap(queue_);
+  }
+  if (chunk.empty()) return;
+  if (std::fwrite(chunk.data(), 1, chunk.size(), file_) != chunk.size() || std::fflush(file_) != 0) ++failures_;
+}
+
+void RunLog::WriterLoop() {
+  auto last_sync = std::chrono::steady_clock::now();
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!closing_) {
+    wake_.wait_for(lock, std::chrono::milliseconds(50));
+    lock.unlock();
+    Drain();
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_sync).count() >= fsync_interval_s_) {
+      if (::fsync(fd_) != 0) ++failures_;
+      last_sync = now;
+    }
+    lock.lock();
+  }
 }
 
 void RunLog::Append(const LogRow& r) {
   if (!file_) return;
-  const int n = std::fprintf(file_, "%.4f,%s,%s,%.5f,%.4f,%.5f,%.3f,%.3f,%d,%d,%d,%.5f,%.4f,%s\n", r.t_s, r.utc.c_str(),
-                             r.state.c_str(), r.pressure_bar, r.height_mm, r.volume_l, r.pump_command_l_min,
-                             r.pump_feedback_l_min, r.vent_command, r.vent_feedback, r.inlet_command,
-                             r.model_pressure_bar, r.goal_mm, r.fault.c_str());
-  if (n < 0 || std::fflush(file_) != 0) ++failures_;
-  if (r.t_s - last_sync_t_ >= fsync_interval_s_) {
-    if (::fsync(fileno(file_)) != 0) ++failures_;
-    last_sync_t_ = r.t_s;
+  char line[512];
+  const int n = std::snprintf(line, sizeof(line), "%.4f,%s,%s,%.5f,%.4f,%.5f,%.3f,%.3f,%d,%d,%d,%.5f,%.4f,%s\n", r.t_s,
+                              r.utc.c_str(), r.state.c_str(), r.pressure_bar, r.height_mm, r.volume_l, r.pump_command_l_min,
+                              r.pump_feedback_l_min, r.vent_command, r.vent_feedback, r.inlet_command, r.model_pressure_bar,
+                              r.goal_mm, r.fault.c_str());
+  if (n <= 0 || n >= static_cast<int>(sizeof(line))) {
+    ++failures_;
+    return;
   }
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_.append(line, static_cast<size_t>(n));
 }
 
 void RunLog::Sync() {
   if (!file_) return;
-  std::fflush(file_);
+  Drain();
   ::fsync(fileno(file_));
 }
 
 void RunLog::Close() {
   if (!file_) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+  }
+  wake_.notify_all();
+  if (writer_.joinable()) writer_.join();
   Sync();
   std::fclose(file_);
   file_ = nullptr;

@@ -5,6 +5,8 @@
 #include <modbus/modbus.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <pty.h>
 #include <sys/select.h>
 #include <sys/socket.h>
@@ -172,6 +174,7 @@ struct PressSimulator::Impl {
   }
 
   void PhysicsLoop() {
+    MaybeRealtime();
     const double dt_wall = 1.0 / options.physics_rate_hz;
     std::normal_distribution<double> noise(0.0, 1.0);
     auto next = std::chrono::steady_clock::now();
@@ -241,6 +244,7 @@ struct PressSimulator::Impl {
   }
 
   void TcpLoop() {
+    MaybeRealtime();
     std::vector<int> clients;
     std::vector<uint8_t> query(MODBUS_TCP_MAX_ADU_LENGTH);
     while (!stop) {
@@ -287,6 +291,7 @@ struct PressSimulator::Impl {
   }
 
   void RtuLoop() {
+    MaybeRealtime();
     std::vector<uint8_t> query(MODBUS_RTU_MAX_ADU_LENGTH);
     while (!stop) {
       const int rc = modbus_receive(rtu_ctx, query.data());
@@ -304,6 +309,7 @@ struct PressSimulator::Impl {
   }
 
   void GaugeLoop() {
+    MaybeRealtime();
     const double period = 1.0 / options.gauge_rate_hz;
     std::normal_distribution<double> noise(0.0, 1.0);
     std::mt19937 grng(options.seed + 17);
@@ -360,6 +366,13 @@ struct PressSimulator::Impl {
       const ssize_t w = ::write(gauge_master, line, static_cast<size_t>(len));
       (void)w;  // a full pty buffer (nobody reading) drops the line, like a real gauge
     }
+  }
+
+  void MaybeRealtime() const {
+    if (options.realtime_priority <= 0) return;
+    sched_param rt{};
+    rt.sched_priority = options.realtime_priority;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt);  // best effort
   }
 
   static void MakeRaw(int fd) {

@@ -3,3 +3,9 @@ anamorph_add_test(press_tests
           simulator_test.cpp run_log_test.cpp controller_test.cpp safety_test.cpp
           calibrate_test.cpp dome_mesh_test.cpp
   LIBS anamorph::press nlohmann_json::nlohmann_json PkgConfig::MODBUS)
+
+# The command-line program as a user runs it (needs the anamorph program).
+anamorph_add_test(press_cli_tests
+  SOURCES cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(press_cli_tests anamorph)

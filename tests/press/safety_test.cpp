@@ -100,6 +100,7 @@ TEST(SafetyLimit, MaximumPressureIsNeverExceeded) {
 TEST(SafetyLimit, MarginBelowTheModelInstabilityPressure) {
   PressConfig c = LoadPressConfig(ExampleConfigPath());
   c.safety.max_pressure_bar = 100.0;
+  c.safety.max_pressure_rate_bar_s = 40.0;  // the far stiffer sheet pressurises faster than planned: not under test here
   const BulgeModel prior(c.material, c.sheet());
   const double limit = (1.0 - c.safety.instability_margin) * 10.0 * prior.InstabilityPressureMpa();
   // A sheet far stronger than the prior needs more than the model's maximum pressure.

@@ -47,7 +47,7 @@ inline SimRun RunAgainstSimulator(PressConfig c, SimulatorOptions so, const std:
   PressSimulator sim(so);
   sim.Start();
   c.modbus.url = rtu ? "rtu:" + sim.rtu_device() + "?baud=115200" : sim.tcp_url();
-  c.gauge.device = sim.gauge_device();
+  if (so.gauge_pty) c.gauge.device = sim.gauge_device();
   RunOptions ro;
   ro.out_dir = TestOutDir(name);
   ro.quiet = true;

@@ -36,24 +36,33 @@ TEST(Simulator, PlainLibmodbusClientUsesTheDocumentedDefaultMap) {
   const uint16_t regs[3] = {w[0], w[1], 7};
   ASSERT_EQ(modbus_write_registers(ctx, 0, 3, regs), 3);
   ASSERT_EQ(modbus_write_bit(ctx, 1, 1), 1);  // inlet open
-  SleepMs(300);
+  for (uint16_t wd = 8; wd < 18; ++wd) {       // keep the watchdog alive while the pump spins up
+    SleepMs(30);
+    ASSERT_EQ(modbus_write_register(ctx, 2, wd), 1);
+  }
+  SleepMs(20);  // a PLC scan (2 ms) copies the last one to the echo
   uint16_t in[10];
   ASSERT_EQ(modbus_read_input_registers(ctx, 0, 10, in), 10);
   const float pump_feedback = DecodeFloat(in + 2, WordOrder::kABCD);
   const float volume = DecodeFloat(in + 4, WordOrder::kABCD);
   EXPECT_NEAR(pump_feedback, 30.0f, 1.0f);   // the pump followed the command
   EXPECT_GT(volume, 0.05f);                  // and delivered water
-  EXPECT_EQ(in[7], 7);                       // watchdog echo
+  EXPECT_EQ(in[7], 17);                      // watchdog echo
   EXPECT_EQ(in[6], 0);                       // fault word
   uint8_t vent_feedback = 9;
   ASSERT_EQ(modbus_read_input_bits(ctx, 0, 1, &vent_feedback), 1);
   EXPECT_EQ(vent_feedback, 0);
   // Stop refreshing the watchdog: the PLC vents by itself and flags it.
-  SleepMs(500);
-  ASSERT_EQ(modbus_read_input_registers(ctx, 6, 1, in), 1);
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_EQ(modbus_read_input_registers(ctx, 6, 1, in), 1);
+    if (in[0] & 1) break;
+    SleepMs(20);
+  }
   EXPECT_EQ(in[0] & 1, 1);
+  SleepMs(20);
   ASSERT_EQ(modbus_read_input_bits(ctx, 0, 1, &vent_feedback), 1);
   EXPECT_EQ(vent_feedback, 1);
+  SleepMs(300);  // the pump runs down (60 ms time constant)
   const auto snap = sim.Snapshot();
   EXPECT_TRUE(snap.watchdog_tripped);
   EXPECT_TRUE(snap.vent_open);

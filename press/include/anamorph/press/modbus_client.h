@@ -25,6 +25,7 @@ class ModbusClient {
   IoStatus ReadBits(RegisterType type, int address, int count, std::uint8_t* dest);
   IoStatus ReadRegisters(RegisterType type, int address, int count, std::uint16_t* dest);
   IoStatus WriteCoil(int address, bool value);
+  IoStatus WriteCoils(int address, int count, const std::uint8_t* values);
   IoStatus WriteRegisters(int address, int count, const std::uint16_t* values);
 
   // Attempts per transaction (1 + retries); SetRetries(0) for the fault path.

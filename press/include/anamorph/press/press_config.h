@@ -109,6 +109,7 @@ struct ControlOptions {
   double margin_mm = 0.12;             // aim this far below the target on re-approach
   int max_steps = 8;                   // re-approach steps after the first stop
   double volume_allowance = 0.15;      // commanded volume may exceed the model's by this fraction (+0.5 L)
+  int realtime_priority = 0;           // SCHED_FIFO priority of the loop thread (1..99), 0 = normal scheduling
   void Check() const;
 };
 

@@ -1,10 +1,16 @@
 #pragma once
 // Run log: a CSV written as the run goes, one row per loop, after '#' header
-// lines that record the configuration, material, die and sheet. Rows are
-// flushed every loop and fsync'ed at least once a second, so a power cut or
-// kill -9 loses at most the last second. ReadRunLog tolerates a torn last line.
+// lines that record the configuration, material, die and sheet. The control
+// loop only queues rows; a writer thread writes and flushes them every 50 ms
+// and fsyncs every fsync_interval_s (0.5 s), so a power cut or kill -9 loses
+// at most the last second, and a slow disk (an fsync or a throttled write can
+// take 100 ms) never stalls the loop. ReadRunLog tolerates a torn last line.
+#include <atomic>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <map>
 #include <string>
 #include <vector>
@@ -46,10 +52,18 @@ class RunLog {
   bool failed() const { return failures_ > 0; }
 
  private:
+  void WriterLoop();
+  void Drain();
+
   std::FILE* file_ = nullptr;
+  int fd_ = -1;
   double fsync_interval_s_ = 0.5;
-  double last_sync_t_ = -1e9;
-  long failures_ = 0;
+  std::atomic<long> failures_{0};
+  std::mutex mutex_;  // guards queue_ and closing_
+  std::condition_variable wake_;
+  std::string queue_;
+  bool closing_ = false;
+  std::thread writer_;
 };
 
 struct RunLogData {

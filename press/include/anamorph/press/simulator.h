@@ -47,6 +47,7 @@ struct SimulatorOptions {
   double transducer_span_bar = 25.0;          // 4-20 mA span (a broken wire reads -span/4)
   double slow_reply_ms = 400.0;
   unsigned seed = 1;
+  int realtime_priority = 0;  // SCHED_FIFO priority of the simulator threads, 0 = normal
   std::vector<FaultSpec> faults;
   void Check() const;
 };
