@@ -37,6 +37,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+// A number as a person writes it: 4, 0.25.
+std::string Num(double value) {
+  std::ostringstream out;
+  out.precision(6);
+  out << value;
+  return out.str();
+}
+
 }  // namespace
 
 FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const Progress& progress) {
@@ -58,7 +66,9 @@ FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const
   if (!r.input_check.IsSolid()) {
     if (options.repair) {
       start = Clock::now();
-      say("repairing: " + std::to_string(r.input_check.Problems().size()) + " kinds of problem");
+      std::string problems;
+      for (const std::string& p : r.input_check.Problems()) problems += (problems.empty() ? "" : "; ") + p;
+      say("repairing (" + problems + "); an alpha wrap, if needed, takes longer the smaller --tolerance");
       solid = RepairSolid(input, options.repair_options, &r.repair);
       r.repaired = true;
       r.seconds["repair"] = Since(start);
@@ -71,7 +81,7 @@ FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const
 
   if (options.base.height_mm > 0.0) {
     start = Clock::now();
-    say("cutting a flat base " + std::to_string(options.base.height_mm) + " mm above the lowest point");
+    say("cutting a flat base " + Num(options.base.height_mm) + " mm above the lowest point");
     solid = CutBase(solid, options.base, &r.base_plane_z);
     r.base_cut = true;
     r.seconds["base"] = Since(start);
@@ -80,8 +90,8 @@ FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const
   mesh::TriMesh part = solid;
   if (options.hollow) {
     start = Clock::now();
-    say("hollowing to a " + std::to_string(options.hollow_options.wall_mm) + " mm wall at " +
-        std::to_string(options.hollow_options.Voxel()) + " mm voxels");
+    say("hollowing to a " + Num(options.hollow_options.wall_mm) + " mm wall at " +
+        Num(options.hollow_options.Voxel()) + " mm voxels");
     HollowResult hollow = Hollow(solid, options.hollow_options);
     r.seconds["hollow"] = Since(start);
     r.hollowed = true;
