@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -645,6 +646,8 @@ RunSummary Controller::Run() {
     rt.sched_priority = c_.control.realtime_priority;
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt) != 0)
       summary_.notes += "control.realtime_priority: SCHED_FIFO not permitted, normal scheduling; ";
+    // Page faults on evicted code or data stall a loop for as long as the disk takes.
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) summary_.notes += "control.realtime_priority: mlockall not permitted; ";
   }
   t0_ = std::chrono::steady_clock::now();
   IoStatus conn = client_.Connect();

@@ -203,3 +203,35 @@ TEST(FaultSpec, ParsesTriggersAndRejectsUnknown) {
 
 }  // namespace
 }  // namespace anamorph::press
+
+namespace anamorph::press {
+namespace {
+
+TEST(Simulator, TimeScaleRunsThePhysicsFaster) {
+  auto pumped_after = [](double time_scale) {
+    SimulatorOptions so;
+    so.gauge_pty = false;
+    so.time_scale = time_scale;
+    PressSimulator sim(so);
+    sim.Start();
+    ModbusOptions mo;
+    mo.url = sim.tcp_url();
+    ModbusClient client(mo);
+    PlcIo io(so.map, client);
+    for (int i = 1; i <= 25; ++i) {  // 0.5 s at 50 Hz, watchdog kept alive
+      io.Write({{"pump_command", 60.0}, {"watchdog", i}, {"inlet_valve", 1.0}});
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const double pumped = sim.Snapshot().physics.pumped_l;
+    const double t_sim = sim.Snapshot().physics.t_s;
+    sim.Stop();
+    return std::make_pair(pumped, t_sim);
+  };
+  const auto [v1, t1] = pumped_after(1.0);
+  const auto [v4, t4] = pumped_after(4.0);
+  EXPECT_NEAR(t4 / t1, 4.0, 0.6);
+  EXPECT_GT(v4, 3.0 * v1);
+}
+
+}  // namespace
+}  // namespace anamorph::press
