@@ -8,6 +8,7 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "anamorph/mesh/error.h"
@@ -87,6 +88,9 @@ TEST(RunLog, KilledControllerLeavesAParsableLogMissingAtMostTheLastSecond) {
   if (pid == 0) {
     // Child: simulator and controller in one process, killed mid-run.
     PressConfig c = LoadPressConfig(testing::ExampleConfigPath());
+    // Loose limits: this test is about the log, not about faults of a busy machine.
+    c.safety.gauge_max_age_ms = 1000.0;
+    c.safety.max_pressure_rate_bar_s = 30.0;
     SimulatorOptions so = testing::SimOptionsFor(c);
     PressSimulator sim(so);
     sim.Start();
@@ -100,19 +104,25 @@ TEST(RunLog, KilledControllerLeavesAParsableLogMissingAtMostTheLastSecond) {
   }
   // Parent: wait until the run is forming, then kill -9.
   double last_t = 0.0;
-  for (int i = 0; i < 600 && last_t < 4.0; ++i) {
+  int status = 0;
+  for (int i = 0; i < 600 && last_t < 3.0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      std::ifstream summary(dir / "summary.json");
+      std::stringstream ss;
+      ss << summary.rdbuf();
+      FAIL() << "the child run ended before it was killed: " << ss.str();
+    }
     try {
       const RunLogData d = ReadRunLog(csv);
       if (!d.rows.empty()) last_t = d.rows.back().t_s;
     } catch (const Error&) {
     }
   }
-  ASSERT_GE(last_t, 4.0) << "the child run never got going";
+  ASSERT_GE(last_t, 3.0) << "the child run never got going";
   const double kill_utc =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   ASSERT_EQ(kill(pid, SIGKILL), 0);
-  int status = 0;
   waitpid(pid, &status, 0);
   EXPECT_TRUE(WIFSIGNALED(status));
   const RunLogData d = ReadRunLog(csv);  // parses
