@@ -1,5 +1,7 @@
 #include "edge_topology.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <numeric>
 #include <vector>
@@ -35,7 +37,7 @@ EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
       edges.push_back({std::min(a, b), std::max(a, b), f, k, a < b});
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) {
+  tbb::parallel_sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) {
     return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
   });
   EdgeTopology out;
