@@ -116,6 +116,20 @@ void ReadDeformation(ObjectReader r, Installation& inst) {
   r.Finish();
 }
 
+void ReadArtifacts(ObjectReader r, ArtifactOptions& a) {
+  a.w_reflection = r.Number("w0_reflection", a.w_reflection);
+  a.w_occlusion = r.Number("w1_occlusion", a.w_occlusion);
+  a.w_path = r.Number("w2_path", a.w_path);
+  a.tolerance_px = r.Number("tolerance_px", a.tolerance_px);
+  a.max_stretch = r.Number("max_stretch", a.max_stretch);
+  r.Finish();
+  try {
+    a.Check();
+  } catch (const Error& e) {
+    throw Error(r.Where("") + " " + e.what());
+  }
+}
+
 void ReadRender(ObjectReader r, CameraSpec& viewer) {
   viewer.width = r.Integer("width", viewer.width);
   viewer.height = r.Integer("height", viewer.height);
@@ -227,6 +241,7 @@ Installation LoadInstallation(const std::filesystem::path& file) {
   }
   if (r.Has("deformation")) ReadDeformation(r.Object("deformation"), inst);
   if (r.Has("render")) ReadRender(r.Object("render"), inst.viewer);
+  if (r.Has("artifacts")) ReadArtifacts(r.Object("artifacts"), inst.artifacts);
   r.Finish();
   inst.viewer.Check();
   return inst;

@@ -10,6 +10,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/vertex_normals.h"
+#include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/deform.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/mesh_scene.h"
@@ -103,6 +104,7 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
   const ViewBuffer physical = RenderPhysical(scene, deformed_scene, camera, inst.trace);
   timing["render_physical"] = std::chrono::duration<double>(Clock::now() - t_phys).count();
   const VerificationStats stats = Verify(target, deformed.mesh.F, intended, physical, camera);
+  const ArtifactReport artifacts = FindArtifacts(target, deformed, paths, intended, physical, camera, inst.artifacts);
 
   timer.Start(("writing " + out_dir.string()).c_str());
   StagingDir staging(out_dir);
@@ -123,6 +125,10 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
   WriteViewPng(dir / "view_intended.png", target.V, target.F, intended, camera);
   WriteViewPng(dir / "view_physical.png", target.V, deformed.mesh.F, physical, camera);
   WriteErrorPng(dir / "error.png", stats, intended, physical);
+  WriteArtifactPng(dir / "view_artifacts.png", target.V, deformed.mesh.F, physical, camera, artifacts);
+  WriteMaskPng(dir / "mask_R.png", artifacts, kReflection);
+  WriteMaskPng(dir / "mask_O.png", artifacts, kOcclusion);
+  WriteMaskPng(dir / "mask_P.png", artifacts, kPath);
 
   const Eigen::AlignedBox3d box = mesh::BoundingBox(deformed.mesh.V);
   nlohmann::json summary;
@@ -148,6 +154,13 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
                              {"error_px_max", stats.error_px_max}, {"intended_pixels", stats.intended_pixels},
                              {"physical_pixels", stats.physical_pixels}, {"both_pixels", stats.both_pixels},
                              {"images", {"view_intended.png", "view_physical.png", "error.png"}}};
+  summary["artifacts"] = {{"R", artifacts.R}, {"O", artifacts.O}, {"P", artifacts.P}, {"E", artifacts.E},
+                          {"weights", {{"w0_reflection", inst.artifacts.w_reflection},
+                                       {"w1_occlusion", inst.artifacts.w_occlusion},
+                                       {"w2_path", inst.artifacts.w_path}}},
+                          {"tolerance_px", inst.artifacts.tolerance_px},
+                          {"stretched_faces", artifacts.stretched_faces},
+                          {"images", {"view_artifacts.png", "mask_R.png", "mask_O.png", "mask_P.png"}}};
   timing["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
   summary["timing_s"] = timing;
   const std::string text = summary.dump(2) + "\n";

@@ -1,6 +1,7 @@
 #include "anamorph/optics/view_images.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
@@ -14,10 +15,7 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
   });
 }
 
-}  // namespace
-
-void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& V, const mesh::Faces& faces,
-                  const ViewBuffer& view, const Camera& camera) {
+cv::Mat ShadeView(const mesh::Vertices& V, const mesh::Faces& faces, const ViewBuffer& view, const Camera& camera) {
   cv::Mat image(view.height, view.width, CV_8UC3, cv::Scalar(40, 40, 40));
   const Eigen::Vector3d light = (camera.spec().eye - camera.spec().look_at).normalized();
   for (int y = 0; y < view.height; ++y) {
@@ -34,7 +32,36 @@ void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& V, co
       }
     }
   }
+  return image;
+}
+
+}  // namespace
+
+void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& V, const mesh::Faces& faces,
+                  const ViewBuffer& view, const Camera& camera) {
+  WritePng(path, ShadeView(V, faces, view, camera));
+}
+
+void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& V, const mesh::Faces& faces,
+                      const ViewBuffer& physical, const Camera& camera, const ArtifactReport& report) {
+  cv::Mat image = ShadeView(V, faces, physical, camera);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      if (report.pixel_class[physical.Index(x, y)] != kNoArtifact) image.at<cv::Vec3b>(y, x) = cv::Vec3b(30, 30, 230);
+    }
+  }
+  const double scale = std::max(0.35, image.cols / 1000.0);
+  char legend[160];
+  std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  E %.0f px", report.R, report.O, report.P, report.E);
+  cv::putText(image, legend, cv::Point(8, image.rows - 10), cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
   WritePng(path, image);
+}
+
+void WriteMaskPng(const std::filesystem::path& path, const ArtifactReport& report, ArtifactClass which) {
+  cv::Mat mask(report.height, report.width, CV_8UC1);
+  for (int i = 0; i < report.width * report.height; ++i) mask.data[i] = report.pixel_class[i] == which ? 255 : 0;
+  WritePng(path, mask);
 }
 
 void WriteErrorPng(const std::filesystem::path& path, const VerificationStats& stats, const ViewBuffer& intended,

@@ -1,5 +1,6 @@
 anamorph_add_test(optics_tests
   SOURCES
+    artifacts_test.cpp
     deform_test.cpp
     installation_test.cpp
     refraction_test.cpp

@@ -11,6 +11,7 @@
 
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/camera.h"
 #include "anamorph/optics/deform.h"
 #include "anamorph/optics/material.h"
@@ -51,6 +52,7 @@ struct Installation {
   std::vector<ElementSpec> optics;
   DeformOptions deformation;
   TraceOptions trace;
+  ArtifactOptions artifacts;
 };
 
 // Reads and checks an installation file; relative paths resolve against its

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/camera.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/verification.h"
@@ -19,5 +20,13 @@ void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& targe
 // one view sees the sculpture.
 void WriteErrorPng(const std::filesystem::path& path, const VerificationStats& stats, const ViewBuffer& intended,
                    const ViewBuffer& physical);
+
+// The physical view with artifact pixels painted red (paper Fig. 15) and a
+// legend giving the R, O, P counts and E.
+void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& target_vertices, const mesh::Faces& faces,
+                      const ViewBuffer& physical, const Camera& camera, const ArtifactReport& report);
+
+// White where the pixel is of `which` class, black elsewhere.
+void WriteMaskPng(const std::filesystem::path& path, const ArtifactReport& report, ArtifactClass which);
 
 }  // namespace anamorph::optics

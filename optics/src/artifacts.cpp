@@ -1,0 +1,116 @@
+#include "anamorph/optics/artifacts.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/optics/verification.h"
+
+namespace anamorph::optics {
+namespace {
+
+double LongestEdge(const mesh::Vertices& V, const Eigen::RowVector3i& f) {
+  const Eigen::RowVector3d a = V.row(f(0)), b = V.row(f(1)), c = V.row(f(2));
+  return std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+}
+
+std::uint64_t DominantSignature(const VertexPaths& paths) {
+  std::unordered_map<std::uint64_t, int> count;
+  for (size_t v = 0; v < paths.status.size(); ++v) {
+    if (paths.status[v] == VertexStatus::kMapped) ++count[paths.signature[v]];
+  }
+  std::uint64_t best = 0;
+  int best_count = -1;
+  for (const auto& [signature, n] : count) {
+    if (n > best_count || (n == best_count && signature < best)) best = signature, best_count = n;
+  }
+  return best;
+}
+
+// Faces whose growth from target to deformed exceeds max_stretch x the median growth.
+std::vector<std::uint8_t> StretchedFaces(const mesh::TriMesh& target, const mesh::TriMesh& deformed, double max_stretch,
+                                         int& count) {
+  const int n = deformed.NumFaces();
+  std::vector<double> growth(n);
+  for (int f = 0; f < n; ++f) {
+    const double before = LongestEdge(target.V, deformed.F.row(f));
+    growth[f] = before > 0 ? LongestEdge(deformed.V, deformed.F.row(f)) / before : 0;
+  }
+  std::vector<double> sorted = growth;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const double limit = max_stretch * (n > 0 ? sorted[n / 2] : 0);
+  std::vector<std::uint8_t> stretched(n, 0);
+  count = 0;
+  for (int f = 0; f < n; ++f) count += stretched[f] = growth[f] > limit;
+  return stretched;
+}
+
+}  // namespace
+
+void ArtifactOptions::Check() const {
+  auto non_negative = [](const char* name, double x) {
+    if (!(x >= 0) || !std::isfinite(x)) throw Error(std::string("artifacts.") + name + " = " + Str(x) + ": must be >= 0");
+  };
+  non_negative("w_reflection", w_reflection);
+  non_negative("w_occlusion", w_occlusion);
+  non_negative("w_path", w_path);
+  if (!(tolerance_px > 0)) throw Error("artifacts.tolerance_px = " + Str(tolerance_px) + ": must be > 0");
+  if (!(max_stretch > 1)) throw Error("artifacts.max_stretch = " + Str(max_stretch) + ": must be > 1");
+}
+
+ArtifactReport FindArtifacts(const mesh::TriMesh& target, const DeformResult& deformed, const VertexPaths& paths,
+                             const ViewBuffer& intended, const ViewBuffer& physical, const Camera& camera,
+                             const ArtifactOptions& options) {
+  options.Check();
+  ArtifactReport report;
+  report.width = camera.width();
+  report.height = camera.height();
+  report.pixel_class.assign(static_cast<size_t>(report.width) * report.height, kNoArtifact);
+  report.dominant_signature = DominantSignature(paths);
+  const std::vector<std::uint8_t> stretched =
+      StretchedFaces(target, deformed.mesh, options.max_stretch, report.stretched_faces);
+  // Whether a view sees the sculpture within the tolerance of a pixel: a
+  // silhouette that differs by less than that is not an artifact.
+  const int reach = std::max(0, static_cast<int>(options.tolerance_px));
+  auto sees_near = [&](const ViewBuffer& view, int x, int y) {
+    for (int dy = -reach; dy <= reach; ++dy) {
+      for (int dx = -reach; dx <= reach; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx >= 0 && yy >= 0 && xx < report.width && yy < report.height && view.face[view.Index(xx, yy)] >= 0) return true;
+      }
+    }
+    return false;
+  };
+  for (int y = 0; y < report.height; ++y) {
+    for (int x = 0; x < report.width; ++x) {
+      const int i = intended.Index(x, y);
+      const bool a = intended.face[i] >= 0, b = physical.face[i] >= 0;
+      if (!a && !b) continue;
+      if (a != b && sees_near(a ? physical : intended, x, y)) continue;  // silhouette within tolerance
+      ArtifactClass c = kNoArtifact;
+      if (!b) {
+        c = kOcclusion;  // the intended point is not shown at all
+      } else {
+        const int face = physical.face[i];
+        const auto projected = camera.Project(PointOnFace(target.V, deformed.mesh.F.row(face), physical.u[i], physical.v[i]));
+        const bool in_place = projected && (*projected - Eigen::Vector2d(x + 0.5, y + 0.5)).norm() <= options.tolerance_px;
+        if (physical.via_optics[i]) {
+          if (physical.signature[i] != report.dominant_signature || physical.tir[i] || stretched[face]) c = kPath;
+          else if (!a) c = kReflection;     // sculpture where none is intended, or seen twice
+          else if (!in_place) c = kOcclusion;  // another part of the deformed sculpture is in front
+        } else if (!(a && in_place)) {
+          // The deformed sculpture itself, seen directly: before the intended point, or where none is meant.
+          c = a ? kOcclusion : kReflection;
+        }
+      }
+      report.pixel_class[i] = c;
+      report.R += c == kReflection;
+      report.O += c == kOcclusion;
+      report.P += c == kPath;
+    }
+  }
+  report.E = options.w_reflection * report.R + options.w_occlusion * report.O + options.w_path * report.P;
+  return report;
+}
+
+}  // namespace anamorph::optics
