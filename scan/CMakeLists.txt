@@ -1,1 +1,25 @@
-# The scan module is not built yet.
+# scan: import, clean, register and fit scans of a polished mirror (issue 4).
+# PCL's registration headers are confined to src/register.cpp (slow to compile).
+anamorph_add_module(scan
+  src/clean.cpp
+  src/fit.cpp
+  src/fixture.cpp
+  src/io.cpp
+  src/mirror_mesh.cpp
+  src/photos.cpp
+  src/pipeline.cpp
+  src/point_cloud.cpp
+  src/register.cpp
+  src/register_coarse.cpp
+  src/report.cpp
+  src/simulate.cpp
+  src/surface_model.cpp
+  src/zernike.cpp)
+target_link_libraries(anamorph_scan
+  PUBLIC anamorph::mesh Eigen3::Eigen
+  PRIVATE ${PCL_LIBRARIES} Ceres::ceres opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
+          nlohmann_json::nlohmann_json TBB::tbb)
+target_include_directories(anamorph_scan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+if(COLMAP_EXECUTABLE)
+  target_compile_definitions(anamorph_scan PRIVATE ANAMORPH_COLMAP_EXECUTABLE="${COLMAP_EXECUTABLE}")
+endif()

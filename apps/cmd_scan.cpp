@@ -1,0 +1,200 @@
+// `anamorph scan`: raw scans of a polished mirror -> smooth mirror mesh.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/scan/io.h"
+#include "anamorph/scan/photos.h"
+#include "anamorph/scan/pipeline.h"
+#include "anamorph/scan/simulate.h"
+#include "command.h"
+
+namespace anamorph::apps {
+namespace {
+
+std::string ReadText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Eigen::Vector3d Vec3(const std::vector<double>& v, const std::string& flag) {
+  if (v.size() != 3) throw Error(flag + ": expected 3 numbers x,y,z");
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+struct PipelineFlags {
+  std::string units = "auto";
+  std::vector<double> crop_box, crop_center;
+  double crop_radius = 0, die = 0, aperture = 0, voxel = 0, resolution = 2.0, margin = 3;
+  std::string model = "sphere", reference;
+  int max_order = 20;
+  bool canonical = false, aligned = false, no_outliers = false, keep_bench = false;
+};
+
+void AddPipelineFlags(CLI::App& c, PipelineFlags& f) {
+  c.add_option("--units", f.units, "Length unit of the files: auto, mm, cm, m, in")->capture_default_str();
+  c.add_option("--crop-box", f.crop_box, "Keep points inside x0,y0,z0,x1,y1,z1 (each scan's own frame, mm)")->delimiter(',')->expected(6);
+  c.add_option("--crop-radius", f.crop_radius, "Keep points within this distance of --crop-center (mm)");
+  c.add_option("--crop-center", f.crop_center, "Centre of --crop-radius: x,y,z (mm)")->delimiter(',')->expected(3);
+  c.add_option("--die-diameter", f.die, "Press die diameter: the mirror is this circle about the clamp-ring axis (mm)");
+  c.add_option("--aperture-diameter", f.aperture, "Polished aperture of the fit and mesh (mm; default: from the ring/die/data)");
+  c.add_option("--edge-margin", f.margin, "Dropped inside the ring opening before fitting (mm)")->capture_default_str();
+  c.add_option("--voxel", f.voxel, "Voxel downsampling of the cleaned scans (mm; 0 = off)")->capture_default_str();
+  c.add_flag("--no-outlier-removal", f.no_outliers, "Skip the statistical outlier removal");
+  c.add_flag("--keep-bench", f.keep_bench, "Do not remove the bench plane");
+  c.add_flag("--aligned", f.aligned, "The scans already share one frame: skip the coarse alignment");
+  c.add_option("--model", f.model, "Base surface: sphere or conic")->capture_default_str();
+  c.add_option("--max-order", f.max_order, "Largest Zernike radial order tried by cross-validation (-1: none)")->capture_default_str();
+  c.add_option("--resolution", f.resolution, "Edge length of the output mesh (mm)")->capture_default_str();
+  c.add_flag("--canonical", f.canonical, "Write the mesh in the mirror's own frame instead of the first scan's");
+  c.add_option("--reference", f.reference, "Reference surface mesh (press prediction, CAD) to compare against");
+}
+
+scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
+  scan::ScanOptions o;
+  o.import.units = f.units;
+  if (!f.crop_box.empty()) {
+    o.crop.box_min = Eigen::Vector3d(f.crop_box[0], f.crop_box[1], f.crop_box[2]);
+    o.crop.box_max = Eigen::Vector3d(f.crop_box[3], f.crop_box[4], f.crop_box[5]);
+  }
+  o.crop.radius_mm = f.crop_radius;
+  if (!f.crop_center.empty()) o.crop.center = Vec3(f.crop_center, "--crop-center");
+  o.die_diameter_mm = f.die;
+  o.aperture_diameter_mm = f.aperture;
+  o.edge_margin_mm = f.margin;
+  o.voxel_mm = f.voxel;
+  o.remove_outliers = !f.no_outliers;
+  o.remove_bench = !f.keep_bench;
+  o.registration.assume_aligned = f.aligned;
+  o.fit.model = f.model;
+  o.fit.max_zernike_order = f.max_order;
+  o.mesh.resolution_mm = f.resolution;
+  o.mesh.canonical = f.canonical;
+  o.reference = f.reference;
+  if (!common.quiet) o.progress = [](const std::string& s) { std::cerr << "scan: " << s << "\n"; };
+  return o;
+}
+
+void PrintResult(const scan::ScanResult& r, const std::filesystem::path& out, const CommonFlags& flags) {
+  if (flags.json) std::cout << ReadText(out / "summary.json");
+  if (!flags.quiet) {
+    std::cerr << "scan: fit rms " << r.fit.rms_mm << " mm, best-fit sphere R = " << r.fit.sphere_radius_mm
+              << " mm, aperture " << r.fit.aperture_diameter_mm << " mm, slope error " << r.fit.slope_error_mrad
+              << " mrad\n";
+    for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+    std::cerr << "scan: wrote " << (out / "mirror.ply").string() << ", summary.json, deviation.png\n";
+  }
+}
+
+const bool registered = RegisterCommand(
+    "scan", "Turn raw scans (or photos) of a polished mirror into a smooth mirror mesh with trusted normals",
+    [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
+      static std::vector<std::string> inputs;
+      static std::string out;
+      static PipelineFlags pf;
+      cmd.add_option("SCAN", inputs, "Scan files: PLY, PCD, OBJ, STL, XYZ/CSV/TXT");
+      cmd.add_option("--out", out, "Output folder (mirror.ply, summary.json, deviation.png)");
+      AddPipelineFlags(cmd, pf);
+      AddCommonFlags(cmd, flags);
+      cmd.footer("Example: anamorph scan a.ply b.ply c.ply --out out/scan --die-diameter 300\n"
+                 "         anamorph scan simulate --out out/sim && anamorph scan out/sim/scan_*.ply --out out/scan");
+
+      // scan simulate
+      auto* sim = cmd.add_subcommand("simulate", "Virtual scanner: partial scans of a dome, saddle or mirror mesh");
+      static scan::SimulateOptions so;
+      static std::string sim_out, sim_mesh;
+      sim->add_option("--out", sim_out, "Output folder (scan_<i>.ply, truth.json)")->required();
+      sim->add_option("--shape", so.shape, "dome, saddle or mesh")->capture_default_str();
+      sim->add_option("--mesh", sim_mesh, "Mirror mesh to scan (sets --shape mesh)");
+      sim->add_option("--radius", so.radius_mm, "Dome sphere radius / saddle curvature radius (mm)")->capture_default_str();
+      sim->add_option("--aperture", so.aperture_mm, "Mirror aperture = ring opening (mm)")->capture_default_str();
+      sim->add_option("--ripple", so.ripple_amplitude_mm, "Polishing ripple amplitude (mm)")->capture_default_str();
+      sim->add_option("--ripple-period", so.ripple_period_mm, "Polishing ripple period (mm)")->capture_default_str();
+      sim->add_option("--scans", so.scans, "Number of partial scans")->capture_default_str();
+      sim->add_option("--overlap", so.overlap, "Overlap fraction between neighbouring scans")->capture_default_str();
+      sim->add_option("--points", so.points_per_scan, "Points per scan")->capture_default_str();
+      sim->add_option("--noise", so.noise_mm, "Gaussian noise per coordinate (mm)")->capture_default_str();
+      sim->add_option("--outliers", so.outlier_fraction, "Outlier fraction")->capture_default_str();
+      sim->add_option("--holes", so.holes_per_scan, "Specular drop-out holes per scan")->capture_default_str();
+      sim->add_option("--bolts", so.bolts, "Bolt heads on the clamp ring")->capture_default_str();
+      sim->add_option("--blocks", so.blocks, "Blocks on the clamp ring")->capture_default_str();
+      sim->add_option("--max-rotation", so.max_rotation_deg, "Largest random rotation of a scan (deg)")->capture_default_str();
+      sim->add_option("--max-translation", so.max_translation_mm, "Largest random translation of a scan (mm)")->capture_default_str();
+      sim->add_option("--seed", so.seed, "Random seed")->capture_default_str();
+      AddCommonFlags(*sim, flags);
+      sim->footer("Example: anamorph scan simulate --shape saddle --radius 1500 --out out/sim");
+      sim->callback([&] {
+        if (!sim_mesh.empty()) {
+          so.shape = "mesh";
+          so.mesh = mesh::LoadMesh(sim_mesh);
+        }
+        const scan::SimulatedScans s = scan::SimulateScans(so);
+        std::filesystem::create_directories(sim_out);
+        std::ostringstream json;
+        json << "{\n  \"shape\": \"" << so.shape << "\",\n  \"scans\": [\n";
+        for (std::size_t i = 0; i < s.scans.size(); ++i) {
+          const auto file = std::filesystem::path(sim_out) / ("scan_" + std::to_string(i) + ".ply");
+          scan::SaveScan(file, s.scans[i]);
+          const Eigen::Matrix4d m = s.scan_from_fixture[i].matrix();
+          json << "    {\"file\": \"" << file.filename().string() << "\", \"points\": " << s.scans[i].size()
+               << ", \"scan_from_fixture\": [";
+          for (int r = 0; r < 4; ++r)
+            json << (r ? ", " : "") << "[" << m(r, 0) << ", " << m(r, 1) << ", " << m(r, 2) << ", " << m(r, 3) << "]";
+          json << "]}" << (i + 1 < s.scans.size() ? "," : "") << "\n";
+          if (!flags.quiet) std::cerr << "simulate: wrote " << file.string() << " (" << s.scans[i].size() << " points)\n";
+        }
+        json << "  ],\n  \"radius_mm\": " << so.radius_mm << ",\n  \"aperture_mm\": " << so.aperture_mm
+             << ",\n  \"ripple_amplitude_mm\": " << so.ripple_amplitude_mm << ",\n  \"noise_mm\": " << so.noise_mm
+             << "\n}\n";
+        WriteTextAtomically(std::filesystem::path(sim_out) / "truth.json", json.str());
+        if (flags.json) std::cout << json.str();
+        exit_code = kOk;
+      });
+
+      // scan photos
+      auto* ph = cmd.add_subcommand("photos", "Photogrammetry: COLMAP sparse model + ArUco scale -> mirror mesh");
+      static std::string images, ph_out, workspace, colmap_model;
+      static scan::PhotoOptions po;
+      static PipelineFlags ppf;
+      ph->add_option("IMAGES", images, "Folder of photos of the mirror with ArUco markers on the clamp ring");
+      ph->add_option("--out", ph_out, "Output folder")->required();
+      ph->add_option("--model-dir", colmap_model, "Use an existing COLMAP model folder (text or binary) instead of running COLMAP");
+      ph->add_option("--marker-size", po.marker_size_mm, "Printed ArUco marker side (mm); 0: use --die-diameter")->capture_default_str();
+      ph->add_option("--colmap", po.colmap_executable, "The colmap program")->capture_default_str();
+      AddPipelineFlags(*ph, ppf);
+      AddCommonFlags(*ph, flags);
+      ph->footer("Example: anamorph scan photos shots/ --marker-size 40 --out out/photo-scan");
+      ph->callback([&] {
+        po.die_diameter_mm = ppf.die;
+        if (!flags.quiet) po.progress = [](const std::string& s) { std::cerr << "photos: " << s << "\n"; };
+        scan::PhotoResult pr = colmap_model.empty()
+                                   ? scan::ReconstructPhotos(images, std::filesystem::path(ph_out) / "colmap", po)
+                                   : scan::ImportPhotoModel(colmap_model, images, po);
+        scan::ScanOptions o = ToOptions(ppf, flags);
+        o.registration.assume_aligned = true;
+        const auto cloud_file = std::filesystem::path(ph_out) / "photo_points.ply";
+        std::filesystem::create_directories(ph_out);
+        scan::SaveScan(cloud_file, pr.cloud);
+        const scan::ScanResult r = scan::RunScan({cloud_file}, ph_out, o);
+        PrintResult(r, ph_out, flags);
+        exit_code = kOk;
+      });
+
+      cmd.callback([&] {
+        if (!cmd.get_subcommands().empty()) return;
+        if (inputs.empty()) throw Error("scan: give one or more scan files (or a sub-command: simulate, photos)");
+        if (out.empty()) throw Error("scan: --out DIR is required");
+        std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
+        const scan::ScanResult r = scan::RunScan(paths, out, ToOptions(pf, flags));
+        PrintResult(r, out, flags);
+        exit_code = kOk;
+      });
+    });
+
+}  // namespace
+}  // namespace anamorph::apps

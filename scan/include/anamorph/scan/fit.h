@@ -1,0 +1,62 @@
+#pragma once
+// One global smooth model of the mirror from its (registered, cleaned) points:
+// a best-fit sphere or conic (algebraic start, then geometric refinement with
+// a robust Cauchy loss in Ceres) plus a Zernike residual height field whose
+// order is chosen by K-fold cross-validation, so a polishing ripple is kept
+// and noise is not.
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "anamorph/scan/point_cloud.h"
+#include "anamorph/scan/surface_model.h"
+
+namespace anamorph::scan {
+
+struct FitOptions {
+  std::string model = "sphere";   // base surface: "sphere" or "conic"
+  int max_zernike_order = 20;     // largest radial order tried by cross-validation (-1: base only)
+  int min_zernike_order = 2;      // smallest order tried
+  int folds = 5;                  // cross-validation folds
+  int max_points = 200000;        // random subset used for the fit (all if fewer)
+  double robust_scale_mm = 0.5;   // Cauchy loss scale of the base fit
+  double outlier_sigmas = 4.0;    // residuals beyond this many robust sigmas are dropped
+  double aperture_radius_mm = 0;  // 0: from the data (99.9th percentile of the radius)
+  // Frame hint: the mirror's +Z is the side of its normal plane facing `up`
+  // (world frame). Default: +Z of the input.
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // Aperture centre hint in the world frame (e.g. the clamp-ring centre); NaN: centroid.
+  Eigen::Vector3d aperture_center = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  unsigned seed = 1;
+  void Check() const;
+};
+
+struct FitSummary {
+  std::string model;               // "sphere" or "conic"
+  int points_used = 0;             // inliers in the final fit
+  int points_rejected = 0;         // dropped as outliers
+  double base_rms_mm = 0;          // RMS residual of the base surface alone
+  double rms_mm = 0;               // RMS residual of the full model (inliers)
+  double sphere_radius_mm = 0;     // best-fit sphere (vertex sphere of the base)
+  Eigen::Vector3d sphere_center_mm = Eigen::Vector3d::Zero();  // world frame
+  double focal_length_mm = 0;      // R / 2
+  double conic_constant = 0;
+  double aperture_diameter_mm = 0;
+  int zernike_order = -1;           // chosen order
+  std::vector<double> cv_rms_mm;    // cross-validated RMS per order tried
+  std::vector<int> cv_orders;
+  double slope_error_mrad = 0;      // RMS slope standard error of the model over the aperture
+  double max_slope_deg = 0;         // steepest model slope in the aperture
+  bool height_field = true;         // false: the fallback was used
+  std::string warning;
+};
+
+// Throws anamorph::Error for fewer than 50 points or invalid options.
+SurfaceModel FitSurface(const Points& world_points, const FitOptions& options, FitSummary* summary = nullptr);
+
+// Signed residuals (point height minus model height, along the mirror frame's
+// Z) of world points; NaN for points outside the aperture.
+Eigen::VectorXd Residuals(const SurfaceModel& model, const Points& world_points);
+
+}  // namespace anamorph::scan

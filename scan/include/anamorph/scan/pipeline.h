@@ -1,0 +1,77 @@
+#pragma once
+// The whole `anamorph scan` pipeline: import, crop, clean, find the fixture,
+// register, segment the mirror, fit, mesh, report.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/scan/clean.h"
+#include "anamorph/scan/fit.h"
+#include "anamorph/scan/fixture.h"
+#include "anamorph/scan/io.h"
+#include "anamorph/scan/mirror_mesh.h"
+#include "anamorph/scan/register.h"
+
+namespace anamorph::scan {
+
+struct ScanOptions {
+  ImportOptions import;
+  CropOptions crop;                  // per scan, in its own frame
+  bool remove_outliers = true;
+  OutlierOptions outliers;
+  double voxel_mm = 0;               // > 0: downsample each cleaned scan
+  FixtureOptions fixture;
+  bool remove_bench = true;          // drop the bench plane (RANSAC)
+  double die_diameter_mm = 0;        // > 0: mirror = this circle about the ring axis
+  double aperture_diameter_mm = 0;   // > 0: polished aperture for the fit and mesh
+  double edge_margin_mm = 3;         // dropped inside the ring opening before fitting
+  RegistrationOptions registration;
+  FitOptions fit;
+  MirrorMeshOptions mesh;
+  std::string reference;             // optional reference surface (mesh file), compared after best rigid fit
+  std::function<void(const std::string&)> progress;  // optional progress lines
+  void Check() const;
+};
+
+struct StepCount {
+  std::string step;
+  long long points = 0;
+};
+
+struct ScanResult {
+  SurfaceModel model;
+  FitSummary fit;
+  RegistrationSummary registration;
+  mesh::TriMesh mirror;               // output mesh with analytic normals
+  Points mirror_points;               // registered mirror points (first scan's frame)
+  long long points_in = 0;
+  long long points_used = 0;
+  std::vector<StepCount> counts;      // after each step, summed over scans
+  std::vector<std::pair<std::string, double>> seconds;  // time per step
+  std::vector<std::string> warnings;
+  // Reference comparison (when ScanOptions::reference is set).
+  bool has_reference = false;
+  double reference_rms_mm = 0, reference_pv_mm = 0;
+  Points reference_points;            // reference vertices in the mirror frame after alignment
+  Eigen::VectorXd reference_deviation;  // reference minus fit, mm, per reference point
+};
+
+// Runs every step on clouds already in memory (nothing is written).
+ScanResult ProcessScans(std::vector<PointCloud> scans, const ScanOptions& options);
+
+// Loads the files, runs ProcessScans, writes DIR/mirror.ply, DIR/summary.json,
+// DIR/deviation.png (and DIR/reference_deviation.png with a reference).
+// Every file is written atomically and only after all steps succeeded.
+ScanResult RunScan(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out_dir,
+                   const ScanOptions& options);
+
+// The summary document (JSON text) of a result.
+std::string SummaryJson(const ScanResult& result, const std::vector<std::string>& inputs, const ScanOptions& options);
+
+// Deviation map of the points against the fit (colour PNG, mm scale bar).
+void WriteDeviationMap(const std::filesystem::path& path, const SurfaceModel& model, const Points& mirror_frame_xy_dev,
+                       const std::string& title);
+
+}  // namespace anamorph::scan

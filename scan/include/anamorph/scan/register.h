@@ -1,0 +1,72 @@
+#pragma once
+// Registration of partial scans of one mirror into the frame of the first.
+// Mirrors are (nearly) symmetric, so registration relies on the fixture:
+//  1. coarse: bench plane + clamp-ring centre fix five degrees of freedom; the
+//     rotation about the ring axis is searched over the full circle by
+//     comparing height images of what stands on the bench (ring, bolts,
+//     objects) on the region both scans see;
+//  2. fine: PCL point-to-plane ICP against the scans placed so far, with a
+//     shrinking correspondence distance;
+//  3. joint: Gauss-Newton point-to-plane refinement of all poses at once.
+// An alignment whose point-to-plane Hessian is (nearly) singular, or whose
+// rotation search has no distinct optimum, is reported as degenerate and
+// rejected with anamorph::Error.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "anamorph/scan/fixture.h"
+#include "anamorph/scan/point_cloud.h"
+
+namespace anamorph::scan {
+
+struct RegistrationOptions {
+  bool assume_aligned = false;      // scans already share a frame: skip the coarse step
+  double voxel_mm = 3.0;            // downsampling used for registration
+  int normal_neighbors = 16;        // k of the normal estimation
+  std::vector<double> icp_distances_mm = {10, 4, 2};  // shrinking correspondence distances
+  int icp_iterations = 12;          // per distance
+  int joint_iterations = 5;
+  double joint_distance_mm = 0.8;   // correspondence distance of the joint refinement
+  double min_overlap = 0.03;        // fraction of a scan's points that must find a partner
+  double min_constraint = 1e-3;     // smallest / largest eigenvalue of the pose Hessian
+  double coarse_step_deg = 1.0;     // rotation search step (refined to step / 10)
+  double height_cell_mm = 2.0;      // height-image cell of the rotation search
+  double min_coarse_contrast = 1.1;  // runner-up / best score of the rotation search
+  int max_threads = 2;
+  void Check() const;
+};
+
+struct PairResidual {
+  int i = 0, j = 0;
+  int correspondences = 0;
+  double overlap = 0;  // fraction of scan i's points with a partner in scan j
+  double rms_mm = 0;   // RMS point-to-plane distance
+};
+
+struct RegistrationSummary {
+  std::vector<Eigen::Isometry3d> first_from_scan;  // pose of each scan in the first scan's frame
+  std::vector<double> rms_mm;                      // per scan, against all others
+  std::vector<double> constraint;                  // per scan: eigenvalue ratio of the pose Hessian
+  std::vector<double> coarse_angle_deg;            // rotation found about the ring axis
+  std::vector<double> coarse_contrast;             // runner-up / best score
+  std::vector<std::string> coarse_method;          // "fixture", "aligned" or "none"
+  std::vector<PairResidual> pairs;
+  std::vector<std::string> warnings;
+};
+
+// scans: cleaned clouds, each in its own frame; fixtures: FindFixture of each.
+RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
+                                  const RegistrationOptions& options = {});
+
+// Coarse step alone: rotation about the fixture Z axis that best maps `moving`
+// onto `reference` (fixture points outside the ring opening, each in its
+// fixture frame). Height-image cells at `plain_height` (the ring top) are not
+// features; features of `moving` that land on reference cells of another
+// height count against a rotation. Returns the angle (radians); *contrast is
+// best / runner-up score (about 1: ambiguous) and *matched the number of
+// agreeing cells. Throws if the scans share no feature.
+double SearchRingRotation(const Points& reference, const Points& moving, double plain_height,
+                          const RegistrationOptions& options, double* contrast, int* matched);
+
+}  // namespace anamorph::scan

@@ -1,0 +1,71 @@
+#pragma once
+// Virtual scanner: realistic partial scans of a mirror clamped in the press
+// ring on a bench. Ground truth is analytic, so tests and users can measure
+// what the pipeline recovers.
+//
+// Fixture frame: bench top at z = 0, +Z up, ring axis = Z. The clamp ring is
+// a cylinder from r = aperture / 2 to ring_outer / 2, top at z = ring_height,
+// with `bolts` cylindrical bolt heads on its top at irregular angles and
+// `blocks` rectangular blocks (clamps, reference blocks) nearer the opening,
+// at fixed irregular angles (0, 37, 101, 158, 199, 246, 290, 331, ... deg). The
+// mirror surface spans the ring opening:
+//   dome:   z = ring_height + sqrt(R^2 - r^2) - sqrt(R^2 - ra^2)    (convex, radius R)
+//   saddle: z = ring_height + saddle_lift + (x^2 - y^2) / (2 R)
+//   mesh:   the given mesh, its lowest point lifted to ring_height
+// plus a polishing ripple ripple_amplitude * cos(2 pi r / ripple_period).
+// Each scan sees an azimuth sector (scans * sector = 360 deg + overlap), has
+// Gaussian noise, outliers, specular drop-out holes on the mirror, and is
+// returned in its own scanner frame after a random rigid motion.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/scan/point_cloud.h"
+
+namespace anamorph::scan {
+
+struct SimulateOptions {
+  std::string shape = "dome";        // "dome", "saddle" or "mesh" (then `mesh` is used)
+  mesh::TriMesh mesh;                // mirror mesh for shape = "mesh" (mm, +Z reflective)
+  double radius_mm = 1000;           // dome sphere radius / saddle curvature radius
+  double saddle_lift_mm = 15;        // saddle centre height above the ring top
+  double aperture_mm = 300;          // mirror aperture = ring inner diameter
+  double ripple_amplitude_mm = 0.03; // polishing ripple
+  double ripple_period_mm = 100;
+  double ring_outer_mm = 440;        // clamp ring outer diameter
+  double ring_height_mm = 25;        // ring top above the bench
+  int bolts = 16;                    // bolt heads on the ring
+  double bolt_diameter_mm = 16;
+  double bolt_height_mm = 10;
+  int blocks = 8;                    // clamping blocks / reference blocks on the ring top
+  double block_height_mm = 6;        // each 30 mm long (tangential) by 14 mm wide
+  double bench_size_mm = 700;        // square bench, side
+  int scans = 3;
+  double overlap = 0.3;              // fraction of each scan's sector shared with each neighbour
+  int points_per_scan = 300000;      // approximate
+  double noise_mm = 0.2;             // Gaussian, per coordinate
+  double outlier_fraction = 0.02;
+  int holes_per_scan = 6;            // specular drop-outs on the mirror
+  double hole_radius_mm = 12;
+  double max_rotation_deg = 20;      // random motion of each scan
+  double max_translation_mm = 100;
+  unsigned seed = 7;
+  void Check() const;
+};
+
+struct SimulatedScans {
+  std::vector<PointCloud> scans;                  // each in its own scanner frame
+  std::vector<Eigen::Isometry3d> scan_from_fixture;
+  // Ground truth in the fixture frame (shape dome/saddle; for meshes the
+  // height is interpolated from the mesh).
+  SimulateOptions options;
+  double MirrorHeight(double x, double y) const;
+  Eigen::Vector3d MirrorNormal(double x, double y) const;
+  // Ground truth pose of scan i in the frame of scan 0.
+  Eigen::Isometry3d FirstFromScan(int i) const { return scan_from_fixture[0] * scan_from_fixture[i].inverse(); }
+};
+
+SimulatedScans SimulateScans(const SimulateOptions& options);
+
+}  // namespace anamorph::scan

@@ -1,0 +1,381 @@
+// COLMAP program runner, model import (text and binary), ArUco metric scale.
+#include "anamorph/scan/photos.h"
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/scan/clean.h"
+
+namespace anamorph::scan {
+namespace fs = std::filesystem;
+namespace {
+
+std::string DefaultColmap() {
+#ifdef ANAMORPH_COLMAP_EXECUTABLE
+  return ANAMORPH_COLMAP_EXECUTABLE;
+#else
+  return "colmap";
+#endif
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+void RunColmap(const std::string& exe, const std::string& args, const fs::path& log) {
+  const std::string cmd = "QT_QPA_PLATFORM=offscreen " + Quote(exe) + " " + args + " > " + Quote(log.string()) + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::ifstream in(log);
+    std::string line, tail;
+    std::vector<std::string> lines;
+    while (std::getline(in, line)) lines.push_back(line);
+    for (std::size_t i = lines.size() > 8 ? lines.size() - 8 : 0; i < lines.size(); ++i) tail += lines[i] + "\n";
+    throw std::runtime_error("colmap " + args.substr(0, args.find(' ')) + " failed (exit " + std::to_string(rc) +
+                             "); log " + log.string() + ":\n" + tail);
+  }
+}
+
+int ParamCount(const std::string& model) {
+  static const std::map<std::string, int> n = {{"SIMPLE_PINHOLE", 3}, {"PINHOLE", 4}, {"SIMPLE_RADIAL", 4}, {"RADIAL", 5},
+                                               {"OPENCV", 8}, {"OPENCV_FISHEYE", 8}, {"FULL_OPENCV", 12}, {"FOV", 5},
+                                               {"SIMPLE_RADIAL_FISHEYE", 4}, {"RADIAL_FISHEYE", 5}, {"THIN_PRISM_FISHEYE", 12}};
+  const auto it = n.find(model);
+  return it == n.end() ? -1 : it->second;
+}
+
+const char* kModelNames[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV", "OPENCV_FISHEYE",
+                             "FULL_OPENCV", "FOV", "SIMPLE_RADIAL_FISHEYE", "RADIAL_FISHEYE", "THIN_PRISM_FISHEYE"};
+
+Eigen::Isometry3d Pose(double qw, double qx, double qy, double qz, double tx, double ty, double tz) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(tx, ty, tz);
+  return T;
+}
+
+std::vector<std::string> DataLines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') out.push_back(line);
+  return out;
+}
+
+ColmapModel LoadText(const fs::path& dir) {
+  ColmapModel m;
+  for (const auto& l : DataLines(dir / "cameras.txt")) {
+    std::istringstream ss(l);
+    ColmapCamera c;
+    ss >> c.id >> c.model >> c.width >> c.height;
+    double v;
+    while (ss >> v) c.params.push_back(v);
+    m.cameras.push_back(c);
+  }
+  // images.txt: two lines per image; the second (2D points) may be empty, so read raw.
+  {
+    std::ifstream in(dir / "images.txt");
+    std::string line;
+    bool expect_header = true;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line[0] == '#') continue;
+      if (expect_header) {
+        if (line.empty()) continue;
+        std::istringstream ss(line);
+        ColmapImage im;
+        double qw, qx, qy, qz, tx, ty, tz;
+        ss >> im.id >> qw >> qx >> qy >> qz >> tx >> ty >> tz >> im.camera_id >> im.name;
+        im.camera_from_world = Pose(qw, qx, qy, qz, tx, ty, tz);
+        m.images.push_back(im);
+        expect_header = false;
+      } else {
+        expect_header = true;
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<double> err;
+  for (const auto& l : DataLines(dir / "points3D.txt")) {
+    std::istringstream ss(l);
+    long long id;
+    double x, y, z, e;
+    int r, g, b;
+    ss >> id >> x >> y >> z >> r >> g >> b >> e;
+    pts.emplace_back(x, y, z);
+    err.push_back(e);
+  }
+  m.points.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  m.errors.resize(static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) m.points.row(i) = pts[i].transpose(), m.errors[i] = err[i];
+  return m;
+}
+
+template <typename T>
+T Read(std::ifstream& in) {
+  T v{};
+  in.read(reinterpret_cast<char*>(&v), sizeof v);
+  if (!in) throw Error("truncated COLMAP binary model");
+  return v;
+}
+
+ColmapModel LoadBinary(const fs::path& dir) {
+  ColmapModel m;
+  {
+    std::ifstream in(dir / "cameras.bin", std::ios::binary);
+    const auto n = Read<std::uint64_t>(in);
+    for (std::uint64_t i = 0; i < n; ++i) {
+      ColmapCamera c;
+      c.id = Read<std::int32_t>(in);
+      const int model = Read<std::int32_t>(in);
+      if (model < 0 || model > 10) throw Error("COLMAP cameras.bin: unknown camera model id " + std::to_string(model));
+      c.model = kModelNames[model];
+      c.width = static_cast<int>(Read<std::uint64_t>(in));
+      c.height = static_cast<int>(Read<std::uint64_t>(in));
+      for (int k = 0; k < ParamCount(c.model); ++k) c.params.push_back(Read<double>(in));
+      m.cameras.push_back(c);
+    }
+  }
+  {
+    std::ifstream in(dir / "images.bin", std::ios::binary);
+    const auto n = Read<std::uint64_t>(in);
+    for (std::uint64_t i = 0; i < n; ++i) {
+      ColmapImage im;
+      im.id = Read<std::int32_t>(in);
+      double q[4], t[3];
+      for (double& v : q) v = Read<double>(in);
+      for (double& v : t) v = Read<double>(in);
+      im.camera_from_world = Pose(q[0], q[1], q[2], q[3], t[0], t[1], t[2]);
+      im.camera_id = Read<std::int32_t>(in);
+      char ch;
+      while ((ch = Read<char>(in)) != '\0') im.name += ch;
+      const auto np = Read<std::uint64_t>(in);
+      in.seekg(static_cast<std::streamoff>(np * 24), std::ios::cur);
+      m.images.push_back(im);
+    }
+  }
+  {
+    std::ifstream in(dir / "points3D.bin", std::ios::binary);
+    const auto n = Read<std::uint64_t>(in);
+    m.points.resize(static_cast<Eigen::Index>(n), 3);
+    m.errors.resize(static_cast<Eigen::Index>(n));
+    for (std::uint64_t i = 0; i < n; ++i) {
+      Read<std::uint64_t>(in);
+      for (int k = 0; k < 3; ++k) m.points(i, k) = Read<double>(in);
+      in.seekg(3, std::ios::cur);
+      m.errors[i] = Read<double>(in);
+      const auto track = Read<std::uint64_t>(in);
+      in.seekg(static_cast<std::streamoff>(track * 8), std::ios::cur);
+    }
+  }
+  return m;
+}
+
+cv::aruco::PREDEFINED_DICTIONARY_NAME Dictionary(const std::string& name) {
+  if (name == "4X4_50") return cv::aruco::DICT_4X4_50;
+  if (name == "5X5_100") return cv::aruco::DICT_5X5_100;
+  if (name == "6X6_250") return cv::aruco::DICT_6X6_250;
+  throw Error("photos.dictionary = '" + name + "': must be 4X4_50, 5X5_100 or 6X6_250");
+}
+
+// Scale from ArUco markers: corners triangulated with the model's poses.
+double MarkerScale(const ColmapModel& m, const fs::path& images, const PhotoOptions& o, int* markers, double* spread) {
+  std::map<int, const ColmapCamera*> cams;
+  for (const auto& c : m.cameras) cams[c.id] = &c;
+  const auto dict = cv::aruco::getPredefinedDictionary(Dictionary(o.dictionary));
+  const auto params = cv::aruco::DetectorParameters::create();
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  // observations[marker][corner] = (image, normalised point)
+  std::map<int, std::array<std::vector<std::pair<const ColmapImage*, Eigen::Vector2d>>, 4>> obs;
+  for (const auto& im : m.images) {
+    const cv::Mat img = cv::imread((images / im.name).string(), cv::IMREAD_GRAYSCALE);
+    if (img.empty()) continue;
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(img, dict, corners, ids, params);
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      for (int c = 0; c < 4; ++c)
+        obs[ids[k]][c].push_back({&im, NormalisedPoint(*cams.at(im.camera_id), Eigen::Vector2d(corners[k][c].x, corners[k][c].y))});
+  }
+  std::vector<double> sides;
+  int count = 0;
+  for (const auto& [id, corner_obs] : obs) {
+    std::array<Eigen::Vector3d, 4> X;
+    bool ok = true;
+    for (int c = 0; c < 4 && ok; ++c) {
+      const auto& v = corner_obs[c];
+      if (v.size() < 2) {
+        ok = false;
+        break;
+      }
+      Eigen::MatrixXd A(2 * v.size(), 4);
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        const Eigen::Matrix<double, 3, 4> P = v[k].first->camera_from_world.matrix().topRows(3);
+        A.row(2 * k) = v[k].second.x() * P.row(2) - P.row(0);
+        A.row(2 * k + 1) = v[k].second.y() * P.row(2) - P.row(1);
+      }
+      const Eigen::Vector4d h = Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeFullV).matrixV().col(3);
+      X[c] = h.head<3>() / h[3];
+    }
+    if (!ok) continue;
+    for (int c = 0; c < 4; ++c) sides.push_back((X[c] - X[(c + 1) % 4]).norm());
+    ++count;
+  }
+  if (count == 0)
+    throw Error("photos: no ArUco marker (dictionary " + o.dictionary + ") was seen in two or more registered images of '" +
+                images.string() + "'; put markers on the clamp ring or give --die-diameter and --marker-size 0");
+  double mean = 0, var = 0;
+  for (double s : sides) mean += s;
+  mean /= sides.size();
+  for (double s : sides) var += (s - mean) * (s - mean);
+  *markers = count;
+  *spread = std::sqrt(var / sides.size()) / mean;
+  return o.marker_size_mm / mean;
+}
+
+// Scale from the dome rim: the points off the dominant plane span the die circle.
+double DieScale(const ColmapModel& m, double die_mm) {
+  PointCloud c;
+  c.P = m.points;
+  Plane plane;
+  const double extent = (m.points.colwise().maxCoeff() - m.points.colwise().minCoeff()).norm();
+  if (!FindDominantPlane(c, 0.002 * extent, &plane)) throw Error("photos: no plane found to place the die circle on");
+  std::vector<Eigen::Vector3d> off;
+  for (Eigen::Index i = 0; i < m.points.rows(); ++i)
+    if (std::abs(plane.Distance(m.points.row(i).transpose())) > 0.01 * extent) off.push_back(m.points.row(i).transpose());
+  if (off.size() < 20) throw Error("photos: too few points off the bench plane to find the dome rim");
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : off) centre += p;
+  centre /= off.size();
+  std::vector<double> r;
+  for (const auto& p : off) {
+    Eigen::Vector3d d = p - centre;
+    d -= plane.normal * plane.normal.dot(d);
+    r.push_back(d.norm());
+  }
+  std::sort(r.begin(), r.end());
+  return die_mm / (2 * r[static_cast<std::size_t>(0.98 * (r.size() - 1))]);
+}
+
+PhotoResult Finish(ColmapModel model, const fs::path& images, const PhotoOptions& o) {
+  PhotoResult res;
+  if (model.points.rows() < 50)
+    throw Error("photos: the COLMAP model has only " + std::to_string(model.points.rows()) +
+                " points; take more overlapping photos of a textured (speckled) mirror");
+  res.images_registered = static_cast<int>(model.images.size());
+  if (o.marker_size_mm > 0) {
+    res.mm_per_unit = MarkerScale(model, images, o, &res.markers, &res.marker_side_spread);
+    res.scale_source = "aruco";
+  } else {
+    res.mm_per_unit = DieScale(model, o.die_diameter_mm);
+    res.scale_source = "die diameter";
+  }
+  res.cloud.P = model.points * res.mm_per_unit;
+  res.cloud.name = "colmap model";
+  res.model = std::move(model);
+  return res;
+}
+
+}  // namespace
+
+void PhotoOptions::Check() const {
+  if (!(marker_size_mm >= 0)) throw Error("photos.marker_size_mm = " + std::to_string(marker_size_mm) + ": must be >= 0");
+  if (marker_size_mm == 0 && !(die_diameter_mm > 0))
+    throw Error("photos: give the marker size (--marker-size) or the die diameter (--die-diameter) for the scale");
+  if (ParamCount(camera_model) < 0) throw Error("photos.camera_model = '" + camera_model + "': not a COLMAP camera model");
+  Dictionary(dictionary);
+}
+
+Eigen::Vector2d NormalisedPoint(const ColmapCamera& c, const Eigen::Vector2d& px) {
+  const auto& p = c.params;
+  double f1, f2, cx, cy, k1 = 0, k2 = 0;
+  if (c.model == "SIMPLE_PINHOLE") f1 = f2 = p[0], cx = p[1], cy = p[2];
+  else if (c.model == "PINHOLE") f1 = p[0], f2 = p[1], cx = p[2], cy = p[3];
+  else if (c.model == "SIMPLE_RADIAL") f1 = f2 = p[0], cx = p[1], cy = p[2], k1 = p[3];
+  else if (c.model == "RADIAL") f1 = f2 = p[0], cx = p[1], cy = p[2], k1 = p[3], k2 = p[4];
+  else if (c.model == "OPENCV") {
+    const cv::Matx33d K(p[0], 0, p[2], 0, p[1], p[3], 0, 0, 1);
+    const std::vector<double> dist = {p[4], p[5], p[6], p[7]};
+    std::vector<cv::Point2d> in = {cv::Point2d(px.x(), px.y())}, out;
+    cv::undistortPoints(in, out, K, dist);
+    return Eigen::Vector2d(out[0].x, out[0].y);
+  } else {
+    throw Error("photos: COLMAP camera model " + c.model +
+                " is not supported for marker triangulation; use SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL or OPENCV");
+  }
+  const Eigen::Vector2d d((px.x() - cx) / f1, (px.y() - cy) / f2);
+  Eigen::Vector2d u = d;
+  for (int it = 0; it < 20; ++it) {
+    const double r2 = u.squaredNorm();
+    u = d / (1 + k1 * r2 + k2 * r2 * r2);
+  }
+  return u;
+}
+
+ColmapModel LoadColmapModel(const fs::path& dir) {
+  for (const fs::path& d : {dir, dir / "sparse" / "0", dir / "0"}) {
+    if (fs::exists(d / "cameras.txt") && fs::exists(d / "images.txt") && fs::exists(d / "points3D.txt")) return LoadText(d);
+    if (fs::exists(d / "cameras.bin") && fs::exists(d / "images.bin") && fs::exists(d / "points3D.bin")) return LoadBinary(d);
+  }
+  throw Error("COLMAP folder '" + dir.string() +
+              "' holds no model (cameras, images and points3D as .txt or .bin, there or in sparse/0); "
+              "run the mapper first or point to the model folder");
+}
+
+PhotoResult ImportPhotoModel(const fs::path& model_dir, const fs::path& images, const PhotoOptions& o) {
+  o.Check();
+  return Finish(LoadColmapModel(model_dir), images, o);
+}
+
+PhotoResult ReconstructPhotos(const fs::path& images, const fs::path& workspace, const PhotoOptions& o) {
+  o.Check();
+  std::error_code ec;
+  if (!fs::is_directory(images, ec)) throw Error("photos: image folder '" + images.string() + "' does not exist");
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(images)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff") ++count;
+  }
+  if (count < 3) throw Error("photos: '" + images.string() + "' holds " + std::to_string(count) + " images; need at least 3");
+  const std::string exe = o.colmap_executable.empty() ? DefaultColmap() : o.colmap_executable;
+  fs::create_directories(workspace / "sparse");
+  const fs::path db = workspace / "database.db";
+  fs::remove(db, ec);
+  auto say = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+  std::string extract = "feature_extractor --database_path " + Quote(db.string()) + " --image_path " +
+                        Quote(images.string()) + " --ImageReader.single_camera 1 --ImageReader.camera_model " +
+                        o.camera_model + " --SiftExtraction.use_gpu 0";
+  if (!o.camera_params.empty()) extract += " --ImageReader.camera_params " + Quote(o.camera_params);
+  say("colmap feature extraction (" + std::to_string(count) + " images)");
+  RunColmap(exe, extract, workspace / "feature_extractor.log");
+  say("colmap matching");
+  RunColmap(exe, "exhaustive_matcher --database_path " + Quote(db.string()) + " --SiftMatching.use_gpu 0",
+            workspace / "matcher.log");
+  std::string map = "mapper --database_path " + Quote(db.string()) + " --image_path " + Quote(images.string()) +
+                    " --output_path " + Quote((workspace / "sparse").string());
+  if (!o.camera_params.empty()) map += " --Mapper.ba_refine_focal_length 0 --Mapper.ba_refine_principal_point 0 --Mapper.ba_refine_extra_params 0";
+  say("colmap sparse mapping");
+  RunColmap(exe, map, workspace / "mapper.log");
+  PhotoResult r = Finish(LoadColmapModel(workspace / "sparse" / "0"), images, o);
+  r.images = count;
+  say("model: " + std::to_string(r.images_registered) + "/" + std::to_string(count) + " images, " +
+      std::to_string(r.cloud.size()) + " points, " + std::to_string(r.mm_per_unit) + " mm per unit (" + r.scale_source + ")");
+  return r;
+}
+
+}  // namespace anamorph::scan

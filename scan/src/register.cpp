@@ -1,0 +1,299 @@
+// Fine registration: PCL point-to-plane ICP and a joint Gauss-Newton
+// refinement of all poses. This is the only file that includes PCL's
+// registration headers (they are slow to compile).
+#include "anamorph/scan/register.h"
+
+#include <Eigen/Eigenvalues>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/icp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <thread>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/scan/clean.h"
+
+namespace anamorph::scan {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+
+Cloud::Ptr ToPcl(const Points& P, const Points& N, const Eigen::Isometry3d& T, const Eigen::Vector3d& origin) {
+  auto out = std::make_shared<Cloud>();
+  out->resize(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector3d p = T * Eigen::Vector3d(P.row(i).transpose()) - origin;
+    const Eigen::Vector3d n = T.linear() * N.row(i).transpose();
+    auto& q = (*out)[i];
+    q.x = static_cast<float>(p.x()), q.y = static_cast<float>(p.y()), q.z = static_cast<float>(p.z());
+    q.normal_x = static_cast<float>(n.x()), q.normal_y = static_cast<float>(n.y()), q.normal_z = static_cast<float>(n.z());
+  }
+  return out;
+}
+
+Eigen::Isometry3d RotZ(double angle) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+Eigen::Isometry3d Translation(const Eigen::Vector3d& t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = t;
+  return T;
+}
+
+struct Prepared {
+  Points P, N;                // downsampled, own frame
+  Eigen::Vector3d centroid;   // own frame
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;  // own frame, relative to centroid
+};
+
+// Point-to-plane correspondences of scan i's points in scan j at the current poses.
+struct Accumulator {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  std::vector<Eigen::Matrix<double, 6, 6>> own;  // per-scan Hessian about its centroid, rotation scaled
+  std::vector<double> sse;
+  std::vector<int> count;
+  std::vector<std::vector<double>> pair_sse;
+  std::vector<std::vector<int>> pair_count;
+};
+
+void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<Eigen::Isometry3d>& pose,
+                const Eigen::Vector3d& origin, double max_distance, double max_plane_distance, Accumulator* acc) {
+  const int n = static_cast<int>(prep.size());
+  acc->H = Eigen::MatrixXd::Zero(6 * n, 6 * n);
+  acc->g = Eigen::VectorXd::Zero(6 * n);
+  acc->own.assign(n, Eigen::Matrix<double, 6, 6>::Zero());
+  acc->sse.assign(n, 0.0);
+  acc->count.assign(n, 0);
+  acc->pair_sse.assign(n, std::vector<double>(n, 0.0));
+  acc->pair_count.assign(n, std::vector<int>(n, 0));
+  const double max_d2 = max_distance * max_distance;
+  for (int i = 0; i < n; ++i) {
+    const Prepared& a = *prep[i];
+    const Eigen::Vector3d ci = pose[i] * a.centroid;
+    double scale2 = 0;
+    for (Eigen::Index k = 0; k < a.P.rows(); ++k)
+      scale2 += (pose[i] * Eigen::Vector3d(a.P.row(k).transpose()) - ci).squaredNorm();
+    const double L = std::sqrt(scale2 / std::max<Eigen::Index>(a.P.rows(), 1));
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      const Prepared& b = *prep[j];
+      const Eigen::Isometry3d j_from_i = pose[j].inverse() * pose[i];
+      pcl::Indices nn(1);
+      std::vector<float> d2(1);
+      for (Eigen::Index k = 0; k < a.P.rows(); ++k) {
+        const Eigen::Vector3d pj = j_from_i * Eigen::Vector3d(a.P.row(k).transpose());
+        const Eigen::Vector3d rel = pj - b.centroid;
+        const pcl::PointXYZ query(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
+        if (b.tree.nearestKSearch(query, 1, nn, d2) < 1 || d2[0] > max_d2) continue;
+        const Eigen::Vector3d q = b.P.row(nn[0]).transpose();
+        const Eigen::Vector3d nq = b.N.row(nn[0]).transpose();
+        const double r = nq.dot(pj - q);
+        if (std::abs(r) > max_plane_distance) continue;
+        const Eigen::Vector3d x = pose[i] * Eigen::Vector3d(a.P.row(k).transpose());
+        const Eigen::Vector3d m = pose[j].linear() * nq;
+        Eigen::Matrix<double, 6, 1> J;
+        J.head<3>() = (x - origin).cross(m);
+        J.tail<3>() = m;
+        acc->H.block<6, 6>(6 * i, 6 * i) += J * J.transpose();
+        acc->H.block<6, 6>(6 * j, 6 * j) += J * J.transpose();
+        acc->H.block<6, 6>(6 * i, 6 * j) -= J * J.transpose();
+        acc->H.block<6, 6>(6 * j, 6 * i) -= J * J.transpose();
+        acc->g.segment<6>(6 * i) += J * r;
+        acc->g.segment<6>(6 * j) -= J * r;
+        Eigen::Matrix<double, 6, 1> Jo;
+        Jo.head<3>() = (x - ci).cross(m) / std::max(L, 1e-9);
+        Jo.tail<3>() = m;
+        acc->own[i] += Jo * Jo.transpose();
+        acc->sse[i] += r * r;
+        ++acc->count[i];
+        acc->pair_sse[i][j] += r * r;
+        ++acc->pair_count[i][j];
+      }
+    }
+  }
+}
+
+Eigen::Isometry3d Increment(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::Vector3d& origin) {
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  const double angle = xi.head<3>().norm();
+  if (angle > 0) D.linear() = Eigen::AngleAxisd(angle, xi.head<3>() / angle).toRotationMatrix();
+  D.translation() = xi.tail<3>();
+  return Translation(origin) * D * Translation(-origin);
+}
+
+}  // namespace
+
+RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
+                                  const RegistrationOptions& o) {
+  o.Check();
+  const int n = static_cast<int>(scans.size());
+  if (n == 0) throw Error("registration: no scans given");
+  if (static_cast<int>(fixtures.size()) != n) throw Error("registration: one fixture per scan is required");
+  RegistrationSummary sum;
+  sum.first_from_scan.assign(n, Eigen::Isometry3d::Identity());
+  sum.coarse_angle_deg.assign(n, 0.0);
+  sum.coarse_contrast.assign(n, 0.0);
+  sum.coarse_method.assign(n, "reference");
+  std::vector<std::unique_ptr<Prepared>> prep(n);
+  for (int i = 0; i < n; ++i) {
+    auto p = std::make_unique<Prepared>();
+    const PointCloud ds = VoxelDownsample(scans[i], o.voxel_mm);
+    p->P = ds.P;
+    p->centroid = ds.P.colwise().mean().transpose();
+    Eigen::Vector3d up = fixtures[i].has_bench ? fixtures[i].bench.normal : Eigen::Vector3d::UnitZ();
+    p->N = EstimateNormals(ds, o.normal_neighbors, p->centroid + 1e4 * up);
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    cloud->resize(static_cast<std::size_t>(p->P.rows()));
+    for (Eigen::Index k = 0; k < p->P.rows(); ++k) {
+      const Eigen::Vector3d r = p->P.row(k).transpose() - p->centroid;
+      (*cloud)[k] = pcl::PointXYZ(static_cast<float>(r.x()), static_cast<float>(r.y()), static_cast<float>(r.z()));
+    }
+    p->tree.setInputCloud(cloud);
+    prep[i] = std::move(p);
+  }
+  const Eigen::Vector3d origin = prep[0]->centroid;
+  if (n == 1) {
+    sum.rms_mm.assign(1, 0.0);
+    sum.constraint.assign(1, 1.0);
+    return sum;
+  }
+
+  // Sequential: coarse + ICP of scan k against the scans placed before it.
+  for (int k = 1; k < n; ++k) {
+    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
+    const Fixture& f0 = fixtures[0];
+    const Fixture& fk = fixtures[k];
+    if (o.assume_aligned) {
+      sum.coarse_method[k] = "aligned";
+    } else if (f0.has_bench && fk.has_bench) {
+      // Reference: placed scans in the first scan's fixture frame, above the bench.
+      // Fixture features: what stands off the bench and off the ring top,
+      // outside the ring opening (bolts, markers, objects on the bench).
+      auto feature = [](const Fixture& f, const Eigen::Vector3d& p) {
+        if (p.z() < 2) return false;
+        if (f.has_ring && std::hypot(p.x(), p.y()) < f.ring_inner_radius_mm + 2) return false;
+        return true;
+      };
+      std::vector<Eigen::Vector3d> ref, mov;
+      for (int i = 0; i < k; ++i) {
+        const Eigen::Isometry3d T = f0.fixture_from_scan * sum.first_from_scan[i];
+        for (Eigen::Index r = 0; r < scans[i].P.rows(); ++r) {
+          const Eigen::Vector3d p = T * Eigen::Vector3d(scans[i].P.row(r).transpose());
+          if (feature(f0, p)) ref.push_back(p);
+        }
+      }
+      for (Eigen::Index r = 0; r < scans[k].P.rows(); ++r) {
+        const Eigen::Vector3d p = fk.fixture_from_scan * Eigen::Vector3d(scans[k].P.row(r).transpose());
+        if (feature(fk, p)) mov.push_back(p);
+      }
+      Points R(ref.size(), 3), M(mov.size(), 3);
+      for (std::size_t r = 0; r < ref.size(); ++r) R.row(r) = ref[r].transpose();
+      for (std::size_t r = 0; r < mov.size(); ++r) M.row(r) = mov[r].transpose();
+      double contrast = 0;
+      int matched = 0;
+      const double angle = SearchRingRotation(R, M, fk.has_ring ? fk.ring_height_mm : -1e9, o, &contrast, &matched);
+      sum.coarse_angle_deg[k] = angle * 180 / M_PI;
+      sum.coarse_contrast[k] = contrast;
+      sum.coarse_method[k] = f0.has_ring && fk.has_ring ? "fixture" : "bench";
+      if (contrast < o.min_coarse_contrast)
+        throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name +
+                    "') is degenerate: the rotation about the ring axis is not determined (best and runner-up "
+                    "rotations score within a factor " + std::to_string(contrast) +
+                    "); include the clamp ring with its bolts (or markers) in the overlap, or pass --aligned "
+                    "if the scans already share a frame");
+      guess = f0.fixture_from_scan.inverse() * RotZ(angle) * fk.fixture_from_scan;
+    } else {
+      sum.coarse_method[k] = "none";
+      sum.warnings.push_back("scan " + std::to_string(k) +
+                             ": no bench/fixture found, so no coarse alignment; ICP starts from the scan's own pose");
+    }
+    // ICP against everything placed so far.
+    std::vector<Eigen::Index> sizes;
+    Points tp, tn;
+    {
+      Eigen::Index total = 0;
+      for (int i = 0; i < k; ++i) total += prep[i]->P.rows();
+      tp.resize(total, 3), tn.resize(total, 3);
+      Eigen::Index at = 0;
+      for (int i = 0; i < k; ++i) {
+        const Eigen::Isometry3d& T = sum.first_from_scan[i];
+        tp.middleRows(at, prep[i]->P.rows()) = (prep[i]->P * T.linear().transpose()).rowwise() + T.translation().transpose();
+        tn.middleRows(at, prep[i]->P.rows()) = prep[i]->N * T.linear().transpose();
+        at += prep[i]->P.rows();
+      }
+    }
+    auto target = ToPcl(tp, tn, Eigen::Isometry3d::Identity(), origin);
+    auto source = ToPcl(prep[k]->P, prep[k]->N, guess, origin);
+    pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+    icp.setInputSource(source);
+    icp.setInputTarget(target);
+    icp.setMaximumIterations(o.icp_iterations);
+    icp.setTransformationEpsilon(1e-9);
+    icp.setEuclideanFitnessEpsilon(1e-9);
+    Eigen::Matrix4f delta = Eigen::Matrix4f::Identity();
+    Cloud aligned;
+    for (double d : o.icp_distances_mm) {
+      icp.setMaxCorrespondenceDistance(d);
+      icp.align(aligned, delta);
+      delta = icp.getFinalTransformation();
+    }
+    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+    D.matrix() = delta.cast<double>();
+    sum.first_from_scan[k] = Translation(origin) * D * Translation(-origin) * guess;
+  }
+
+  // Joint refinement of all poses (scan 0 fixed).
+  Accumulator acc;
+  const double max_nn = 1.5 * o.voxel_mm;
+  for (int it = 0; it < o.joint_iterations; ++it) {
+    Accumulate(prep, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, &acc);
+    const int m = 6 * (n - 1);
+    Eigen::MatrixXd H = acc.H.bottomRightCorner(m, m);
+    const Eigen::VectorXd g = acc.g.tail(m);
+    H.diagonal().array() += 1e-9 * H.diagonal().maxCoeff();
+    const Eigen::VectorXd xi = H.ldlt().solve(-g);
+    for (int k = 1; k < n; ++k)
+      sum.first_from_scan[k] = Increment(xi.segment<6>(6 * (k - 1)), origin) * sum.first_from_scan[k];
+    if (xi.cwiseAbs().maxCoeff() < 1e-9) break;
+  }
+  Accumulate(prep, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, &acc);
+  sum.rms_mm.resize(n);
+  sum.constraint.resize(n);
+  for (int i = 0; i < n; ++i) {
+    sum.rms_mm[i] = acc.count[i] ? std::sqrt(acc.sse[i] / acc.count[i]) : 0.0;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(acc.own[i]);
+    const double hi = eig.eigenvalues().maxCoeff();
+    sum.constraint[i] = hi > 0 ? eig.eigenvalues().minCoeff() / hi : 0.0;
+    int partners = 0;
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      PairResidual pr;
+      pr.i = i, pr.j = j;
+      pr.correspondences = acc.pair_count[i][j];
+      pr.overlap = static_cast<double>(pr.correspondences) / std::max<Eigen::Index>(prep[i]->P.rows(), 1);
+      pr.rms_mm = pr.correspondences ? std::sqrt(acc.pair_sse[i][j] / pr.correspondences) : 0.0;
+      if (pr.overlap >= o.min_overlap) ++partners;
+      if (i < j) sum.pairs.push_back(pr);
+    }
+    if (partners == 0)
+      throw Error("registration: scan " + std::to_string(i) + " ('" + scans[i].name +
+                  "') does not overlap any other scan (under " + std::to_string(o.min_overlap * 100) +
+                  " % of its points have a partner); scans of one mirror need about 30 % overlap");
+    if (sum.constraint[i] < o.min_constraint)
+      throw Error("registration of scan " + std::to_string(i) + " ('" + scans[i].name +
+                  "') is degenerate: the alignment leaves a motion unconstrained (Hessian eigenvalue ratio " +
+                  std::to_string(sum.constraint[i]) + " < " + std::to_string(o.min_constraint) +
+                  "), as for a bare sphere or paraboloid; include the fixture (clamp ring, bolts, bench) in the scans");
+  }
+  return sum;
+}
+
+}  // namespace anamorph::scan

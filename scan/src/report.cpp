@@ -1,0 +1,207 @@
+// Outputs of `anamorph scan`: mirror.ply, summary.json, deviation maps.
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/scan/pipeline.h"
+
+namespace anamorph::scan {
+namespace fs = std::filesystem;
+namespace {
+
+std::string Format(double v, int digits = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json Pose(const Eigen::Isometry3d& T) {
+  nlohmann::json m = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) m.push_back({T.matrix()(r, 0), T.matrix()(r, 1), T.matrix()(r, 2), T.matrix()(r, 3)});
+  return m;
+}
+
+}  // namespace
+
+void WriteDeviationMap(const fs::path& path, const SurfaceModel& model, const Points& xyd, const std::string& title) {
+  const int size = 480, margin = 40, bar = 90;
+  const double ra = model.aperture_radius;
+  cv::Mat sum(size, size, CV_64F, cv::Scalar(0)), cnt(size, size, CV_64F, cv::Scalar(0));
+  std::vector<double> mags;
+  for (Eigen::Index i = 0; i < xyd.rows(); ++i) {
+    if (!std::isfinite(xyd(i, 2))) continue;
+    const int px = static_cast<int>((xyd(i, 0) - model.xc + ra) / (2 * ra) * size);
+    const int py = static_cast<int>((ra - (xyd(i, 1) - model.yc)) / (2 * ra) * size);
+    if (px < 0 || py < 0 || px >= size || py >= size) continue;
+    sum.at<double>(py, px) += xyd(i, 2);
+    cnt.at<double>(py, px) += 1;
+    mags.push_back(std::abs(xyd(i, 2)));
+  }
+  double scale = 0.01;
+  if (!mags.empty()) {
+    auto at = mags.begin() + static_cast<std::ptrdiff_t>(0.98 * (mags.size() - 1));
+    std::nth_element(mags.begin(), at, mags.end());
+    scale = std::max(*at, 1e-4);
+  }
+  // Fill small gaps: average over a 5 x 5 window where data is sparse.
+  cv::Mat sum_b, cnt_b;
+  cv::boxFilter(sum, sum_b, -1, cv::Size(5, 5), cv::Point(-1, -1), false);
+  cv::boxFilter(cnt, cnt_b, -1, cv::Size(5, 5), cv::Point(-1, -1), false);
+  cv::Mat grey(size, size, CV_8U, cv::Scalar(0)), valid(size, size, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double dx = (x + 0.5) / size * 2 - 1, dy = (y + 0.5) / size * 2 - 1;
+      if (dx * dx + dy * dy > 1 || cnt_b.at<double>(y, x) < 0.5) continue;
+      const double v = sum_b.at<double>(y, x) / cnt_b.at<double>(y, x);
+      grey.at<uchar>(y, x) = static_cast<uchar>(std::clamp(127.5 + 127.5 * v / scale, 0.0, 255.0));
+      valid.at<uchar>(y, x) = 255;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_JET);
+  cv::Mat canvas(size + 2 * margin, size + 2 * margin + bar, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat roi = canvas(cv::Rect(margin, margin, size, size));
+  roi.setTo(cv::Scalar(200, 200, 200));
+  cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(230, 230, 230), cv::FILLED);
+  colour.copyTo(roi, valid);
+  cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(canvas, title, cv::Point(margin, 26), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(canvas, "aperture " + Format(2 * ra, 1) + " mm", cv::Point(margin, size + margin + 28),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // Colour bar in mm.
+  const int bx = size + 2 * margin + 10, bw = 20;
+  for (int y = 0; y < size; ++y) {
+    cv::Mat one(1, 1, CV_8U, cv::Scalar(static_cast<uchar>(255 - y * 255 / (size - 1)))), c;
+    cv::applyColorMap(one, c, cv::COLORMAP_JET);
+    cv::line(canvas, cv::Point(bx, margin + y), cv::Point(bx + bw, margin + y), cv::Scalar(c.at<cv::Vec3b>(0, 0)));
+  }
+  for (int k = 0; k <= 4; ++k) {
+    const double v = scale * (1 - k / 2.0);
+    const int y = margin + k * (size - 1) / 4;
+    cv::putText(canvas, Format(v, 4), cv::Point(bx + bw + 4, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(canvas, "mm", cv::Point(bx, margin - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  WriteAtomically(path, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string() + ".png", canvas)) throw Error("cannot write '" + path.string() + "'");
+    fs::rename(tmp.string() + ".png", tmp);
+  });
+}
+
+std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inputs, const ScanOptions& o) {
+  nlohmann::json j;
+  j["inputs"] = inputs;
+  j["points_in"] = r.points_in;
+  j["points_used"] = r.points_used;
+  nlohmann::json counts = nlohmann::json::array();
+  for (const auto& c : r.counts) counts.push_back({{"step", c.step}, {"points", c.points}});
+  j["points_per_step"] = counts;
+  nlohmann::json reg = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.registration.first_from_scan.size(); ++i) {
+    nlohmann::json e;
+    e["scan"] = i < inputs.size() ? inputs[i] : std::to_string(i);
+    e["rms_mm"] = r.registration.rms_mm[i];
+    e["constraint"] = r.registration.constraint[i];
+    e["coarse"] = r.registration.coarse_method[i];
+    e["coarse_angle_deg"] = r.registration.coarse_angle_deg[i];
+    e["coarse_contrast"] = r.registration.coarse_contrast[i];
+    e["first_from_scan"] = Pose(r.registration.first_from_scan[i]);
+    reg.push_back(e);
+  }
+  j["registration"] = reg;
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : r.registration.pairs)
+    pairs.push_back({{"i", p.i}, {"j", p.j}, {"rms_mm", p.rms_mm}, {"overlap", p.overlap}, {"correspondences", p.correspondences}});
+  j["registration_pairs"] = pairs;
+  const FitSummary& f = r.fit;
+  nlohmann::json fit;
+  fit["model"] = f.model + (f.zernike_order >= 0 ? "+zernike" : "");
+  fit["base"] = f.model;
+  fit["rms_mm"] = f.rms_mm;
+  fit["base_rms_mm"] = f.base_rms_mm;
+  fit["sphere_radius_mm"] = std::isfinite(f.sphere_radius_mm) ? nlohmann::json(f.sphere_radius_mm) : nlohmann::json(nullptr);
+  fit["sphere_center_mm"] = f.sphere_center_mm.allFinite() ? Vec(f.sphere_center_mm) : nlohmann::json(nullptr);
+  fit["focal_length_mm"] = std::isfinite(f.focal_length_mm) ? nlohmann::json(f.focal_length_mm) : nlohmann::json(nullptr);
+  fit["conic_constant"] = f.conic_constant;
+  fit["zernike_order"] = f.zernike_order;
+  fit["zernike_ordering"] = "OSA/ANSI j = (n(n+2)+m)/2, RMS-normalised on the unit disk (Noll normalisation)";
+  fit["zernike_coefficients_mm"] = r.model.zernike;
+  nlohmann::json cv = nlohmann::json::array();
+  for (std::size_t k = 0; k < f.cv_orders.size(); ++k) cv.push_back({{"order", f.cv_orders[k]}, {"rms_mm", f.cv_rms_mm[k]}});
+  fit["cross_validation"] = cv;
+  fit["points_used"] = f.points_used;
+  fit["points_rejected"] = f.points_rejected;
+  fit["slope_error_mrad"] = f.slope_error_mrad;
+  fit["slope_error_deg"] = f.slope_error_mrad * 1e-3 * 180 / M_PI;
+  fit["max_slope_deg"] = f.max_slope_deg;
+  fit["height_field"] = f.height_field;
+  const Eigen::Isometry3d& W = r.model.world_from_mirror;
+  fit["world_from_mirror"] = Pose(W);
+  fit["vertex_mm"] = {r.model.x0, r.model.y0, r.model.z0};
+  fit["aperture_center_mm"] = {r.model.xc, r.model.yc};
+  j["fit"] = fit;
+  j["aperture_diameter_mm"] = f.aperture_diameter_mm;
+  j["mesh"] = {{"file", "mirror.ply"},
+               {"vertices", r.mirror.NumVertices()},
+               {"faces", r.mirror.NumFaces()},
+               {"resolution_mm", o.mesh.resolution_mm},
+               {"frame", o.mesh.canonical ? "mirror" : "first scan"},
+               {"normals", "analytic, from the fitted model"}};
+  if (r.has_reference)
+    j["reference"] = {{"file", o.reference}, {"rms_mm", r.reference_rms_mm}, {"pv_mm", r.reference_pv_mm},
+                      {"map", "reference_deviation.png"}};
+  j["deviation_map"] = "deviation.png";
+  nlohmann::json secs = nlohmann::json::object();
+  for (const auto& [k, v] : r.seconds) secs[k] = v;
+  j["seconds"] = secs;
+  j["warnings"] = r.warnings;
+  return j.dump(2) + "\n";
+}
+
+ScanResult RunScan(const std::vector<fs::path>& inputs, const fs::path& out_dir, const ScanOptions& o) {
+  o.Check();
+  if (inputs.empty()) throw Error("scan: give at least one scan file");
+  std::vector<PointCloud> scans;
+  std::vector<std::string> names, warnings;
+  for (const auto& p : inputs) {
+    ImportSummary is;
+    scans.push_back(LoadScan(p, o.import, &is));
+    if (!is.warning.empty()) warnings.push_back(is.warning);
+    names.push_back(p.string());
+  }
+  ScanResult r = ProcessScans(std::move(scans), o);
+  r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error("cannot create output folder '" + out_dir.string() + "': " + ec.message());
+  mesh::SaveMesh(out_dir / "mirror.ply", r.mirror);
+  // Deviation of the points against the fit, in the mirror frame.
+  const Eigen::Isometry3d mirror_from_world = r.model.world_from_mirror.inverse();
+  Points xyd(r.mirror_points.rows(), 3);
+  const Eigen::VectorXd dev = Residuals(r.model, r.mirror_points);
+  for (Eigen::Index i = 0; i < xyd.rows(); ++i) {
+    const Eigen::Vector3d q = mirror_from_world * Eigen::Vector3d(r.mirror_points.row(i).transpose());
+    xyd.row(i) << q.x(), q.y(), dev[i];
+  }
+  WriteDeviationMap(out_dir / "deviation.png", r.model, xyd,
+                    "scan - fit (rms " + Format(r.fit.rms_mm, 4) + " mm)");
+  if (r.has_reference) {
+    Points rd(r.reference_points.rows(), 3);
+    rd.leftCols(2) = r.reference_points.leftCols(2);
+    rd.col(2) = -r.reference_deviation;  // fit minus reference
+    WriteDeviationMap(out_dir / "reference_deviation.png", r.model, rd,
+                      "fit - reference (rms " + Format(r.reference_rms_mm, 4) + " mm)");
+  }
+  WriteTextAtomically(out_dir / "summary.json", SummaryJson(r, names, o));
+  return r;
+}
+
+}  // namespace anamorph::scan

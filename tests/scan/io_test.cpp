@@ -1,0 +1,85 @@
+// Import: formats, units, and bad input (clear message, nothing written).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/mesh/primitives.h"
+#include "anamorph/scan/io.h"
+#include "anamorph/scan/pipeline.h"
+
+namespace anamorph::scan {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::path(ANAMORPH_BINARY_DIR) / "test_out" / "scan" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void WriteText(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
+
+std::string MessageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScanIo, ReadsXyzCsvWithNormalsAndIntensity) {
+  const fs::path d = TempDir("xyz");
+  WriteText(d / "a.xyz", "# comment\nx y z\n1 2 3\n4 5 6\n7 8 9.5\n");
+  WriteText(d / "b.csv", "1,2,3,0,0,1,0.5\n4,5,6,0,1,0,0.25\n");
+  const PointCloud a = LoadScan(d / "a.xyz", ImportOptions{"mm"});
+  ASSERT_EQ(a.size(), 3);
+  EXPECT_DOUBLE_EQ(a.P(2, 2), 9.5);
+  EXPECT_FALSE(a.HasNormals());
+  const PointCloud b = LoadScan(d / "b.csv", ImportOptions{"mm"});
+  ASSERT_EQ(b.size(), 2);
+  ASSERT_TRUE(b.HasNormals());
+  ASSERT_TRUE(b.HasIntensity());
+  EXPECT_DOUBLE_EQ(b.N(1, 1), 1.0);
+  EXPECT_DOUBLE_EQ(b.intensity[1], 0.25);
+}
+
+TEST(ScanIo, PlyRoundTripAndMetreGuess) {
+  const fs::path d = TempDir("ply");
+  PointCloud c;
+  c.P.resize(100, 3);
+  for (int i = 0; i < 100; ++i) c.P.row(i) << 0.001 * i, 0.002 * i, 0.5;  // metres
+  SaveScan(d / "m.ply", c);
+  ImportSummary s;
+  const PointCloud back = LoadScan(d / "m.ply", {}, &s);
+  ASSERT_EQ(back.size(), 100);
+  EXPECT_DOUBLE_EQ(s.scale_to_mm, 1000.0);
+  EXPECT_FALSE(s.warning.empty());
+  EXPECT_NEAR(back.P(99, 1), 198.0, 1e-3);
+  EXPECT_NEAR(back.P(99, 2), 500.0, 1e-3);
+  // Meshes (STL) load as their vertices.
+  mesh::SaveMesh(d / "s.stl", mesh::MakeIcosphere(2, 100.0));
+  EXPECT_EQ(LoadScan(d / "s.stl").size(), 162);
+}
+
+TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {
+  const fs::path d = TempDir("bad");
+  WriteText(d / "empty.ply", "");
+  WriteText(d / "scan.abc", "1 2 3\n");
+  WriteText(d / "nan.xyz", "1 2 3\n4 nan 6\n");
+  EXPECT_NE(MessageOf([&] { LoadScan(d / "empty.ply"); }).find("empty"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadScan(d / "scan.abc"); }).find("unknown format"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadScan(d / "nan.xyz"); }).find("point 1 has a NaN"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadScan(d / "missing.ply"); }).find("does not exist"), std::string::npos);
+  // The command's entry point writes nothing on bad input.
+  const fs::path out = d / "out";
+  EXPECT_THROW(RunScan({d / "nan.xyz"}, out, ScanOptions{}), Error);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace anamorph::scan

@@ -1,0 +1,51 @@
+// End to end on the synthetic scanner: three partial scans of a 1000 mm dome
+// (and a saddle) with ripple, noise, outliers, holes, bench and clamp ring.
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "anamorph/scan/pipeline.h"
+#include "truth.h"
+
+namespace anamorph::scan {
+namespace {
+
+SimulateOptions Scene(const std::string& shape) {
+  SimulateOptions o;
+  o.shape = shape;
+  o.radius_mm = shape == "dome" ? 1000 : 1500;
+  o.points_per_scan = 250000;
+  return o;
+}
+
+void CheckRecovery(const std::string& shape) {
+  const SimulatedScans sim = SimulateScans(Scene(shape));
+  ScanOptions opt;
+  const ScanResult r = ProcessScans(sim.scans, opt);
+  for (int k = 0; k < 3; ++k) {
+    const double mis = testing::MisalignmentRms(sim, k, r.registration.first_from_scan[k], true);
+    const double shift = testing::MisalignmentRms(sim, k, r.registration.first_from_scan[k], false);
+    std::cout << shape << " scan " << k << ": surface misalignment " << mis << " mm, displacement " << shift
+              << " mm, rms " << r.registration.rms_mm[k]
+              << " constraint " << r.registration.constraint[k] << " contrast " << r.registration.coarse_contrast[k]
+              << "\n";
+    EXPECT_LE(mis, 0.05) << "scan " << k;
+    EXPECT_LE(shift, 0.25) << "scan " << k;
+  }
+  const double ra = sim.options.aperture_mm / 2;
+  const testing::SurfaceError e = testing::CompareToTruth(sim, r.mirror.V, r.mirror.N, ra - 5);
+  std::cout << shape << ": zernike order " << r.fit.zernike_order << ", fit rms " << r.fit.rms_mm << " mm, height rms "
+            << e.height_rms_mm << " mm, normal mean " << e.normal_mean_deg << " deg, max " << e.normal_max_deg
+            << " deg, aperture " << r.fit.aperture_diameter_mm << ", R " << r.fit.sphere_radius_mm
+            << " slope err " << r.fit.slope_error_mrad << " mrad\n";
+  for (auto& [k, v] : r.seconds) std::cout << "  " << k << " " << v << " s\n";
+  EXPECT_LE(e.height_rms_mm, 0.05);
+  EXPECT_LE(e.normal_mean_deg, 0.05);
+  EXPECT_GT(e.samples, 1000);
+}
+
+TEST(ScanPipeline, RecoversDome) { CheckRecovery("dome"); }
+TEST(ScanPipeline, RecoversSaddle) { CheckRecovery("saddle"); }
+
+}  // namespace
+}  // namespace anamorph::scan
