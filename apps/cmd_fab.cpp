@@ -45,8 +45,8 @@ const bool registered = RegisterCommand(
       AddCommonFlags(cmd, flags);
       cmd.add_option("MESH", a.mesh, "Input mesh (PLY, OBJ or STL), e.g. from anamorph sculpt")->required();
       cmd.add_option("--out", a.out, "Output folder")->required();
-      cmd.add_option("--wall", a.wall, "Wall thickness in mm; 0 casts solid (default 4)")->check(CLI::NonNegativeNumber);
-      cmd.add_option("--voxel", a.voxel, "Voxel size of the hollowing in mm (default wall/4)")->check(CLI::NonNegativeNumber);
+      cmd.add_option("--wall", a.wall, "Wall thickness in mm; 0 casts solid (default 4)")->check(CLI::Range(0.0, 100.0));
+      cmd.add_option("--voxel", a.voxel, "Voxel size of the hollowing in mm (default wall/4)")->check(CLI::Range(0.0, 50.0));
       cmd.add_option("--shrink", a.shrink, "Shrink allowance in percent (default 2.0; use the foundry's figure)");
       cmd.add_option("--alloy", a.alloy, "silicon-bronze (8.5 g/cm3) or tin-bronze (8.8 g/cm3)")
           ->check(CLI::IsMember({"silicon-bronze", "tin-bronze"}));
@@ -56,7 +56,7 @@ const bool registered = RegisterCommand(
       cmd.add_option("--hole-at", a.hole_at, "Extra drain hole at x,y,z (mm), repeatable");
       cmd.add_option("--hole-diameter", a.hole_diameter, "Drain hole diameter in mm (default 6)");
       cmd.add_option("--base", a.base, "Cut a flat base this many mm above the lowest point (default 0 = none)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(CLI::Range(0.0, 10000.0));
       cmd.add_option("--tolerance", a.tolerance, "Detail tolerance of the repair in mm (default 0.3)");
       cmd.add_option("--formats", a.formats, "Comma-separated: stl,3mf,ply,obj (default stl,3mf)");
       cmd.add_option("--build-dir", a.build_dir, "Printer's up direction x,y,z for overhangs (default 0,0,1)");

@@ -10,8 +10,8 @@
 namespace anamorph::fab {
 
 void AlphaWrapOptions::Check() const {
-  if (!(alpha_mm > 0.0)) throw Error("alpha_wrap.alpha_mm = " + std::to_string(alpha_mm) + ": must be > 0");
-  if (!(offset_mm > 0.0)) throw Error("alpha_wrap.offset_mm = " + std::to_string(offset_mm) + ": must be > 0");
+  if (!(alpha_mm > 0.0)) throw Error("alpha_wrap.alpha_mm = " + Str(alpha_mm) + ": must be > 0");
+  if (!(offset_mm > 0.0)) throw Error("alpha_wrap.offset_mm = " + Str(offset_mm) + ": must be > 0");
 }
 
 mesh::TriMesh AlphaWrap(const mesh::TriMesh& soup, const AlphaWrapOptions& options) {

@@ -8,7 +8,7 @@
 namespace anamorph::fab {
 
 void BaseCutOptions::Check() const {
-  if (!(height_mm >= 0.0)) throw Error("base.height_mm = " + std::to_string(height_mm) + ": must be >= 0");
+  if (!(height_mm >= 0.0)) throw Error("base.height_mm = " + Str(height_mm) + ": must be >= 0");
 }
 
 mesh::TriMesh CutBase(const mesh::TriMesh& solid, const BaseCutOptions& options, double* plane_z) {
@@ -18,8 +18,8 @@ mesh::TriMesh CutBase(const mesh::TriMesh& solid, const BaseCutOptions& options,
   if (plane_z) *plane_z = z;
   if (options.height_mm == 0.0) return solid;
   if (z >= box.max().z()) {
-    throw Error("base.height_mm = " + std::to_string(options.height_mm) + ": must be below the part's height " +
-                std::to_string(box.sizes().z()) + " mm");
+    throw Error("base.height_mm = " + Str(options.height_mm) + ": must be below the part's height " +
+                Str(box.sizes().z()) + " mm");
   }
   const Eigen::Vector3d margin = Eigen::Vector3d::Constant(1.0 + 0.1 * box.sizes().maxCoeff());
   Eigen::Vector3d lo = box.min() - margin, hi = box.max() + margin;

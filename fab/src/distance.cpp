@@ -21,7 +21,7 @@ using Primitive = CGAL::AABB_triangle_primitive<Kernel, Triangles::const_iterato
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 void SamplingOptions::Check() const {
-  if (!(spacing_mm > 0.0)) throw Error("sampling.spacing_mm = " + std::to_string(spacing_mm) + ": must be > 0");
+  if (!(spacing_mm > 0.0)) throw Error("sampling.spacing_mm = " + Str(spacing_mm) + ": must be > 0");
   if (max_samples < 1) throw Error("sampling.max_samples = " + std::to_string(max_samples) + ": must be >= 1");
 }
 

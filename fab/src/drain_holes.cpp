@@ -12,7 +12,7 @@
 namespace anamorph::fab {
 
 void DrainHoleOptions::Check() const {
-  if (!(diameter_mm > 0.0)) throw Error("holes.diameter_mm = " + std::to_string(diameter_mm) + ": must be > 0");
+  if (!(diameter_mm > 0.0)) throw Error("holes.diameter_mm = " + Str(diameter_mm) + ": must be > 0");
   if (segments < 8) throw Error("holes.segments = " + std::to_string(segments) + ": must be >= 8");
   for (std::size_t i = 0; i < positions.size(); ++i) {
     if (!positions[i].allFinite()) throw Error("holes.positions[" + std::to_string(i) + "]: must be finite");

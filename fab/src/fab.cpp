@@ -23,7 +23,7 @@ void FabOptions::Check() const {
   wall.Check();
   if (threads < 0) throw Error("threads = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");
   if (!(density_g_cm3 > 0.0 && density_g_cm3 < 30.0)) {
-    throw Error("density_g_cm3 = " + std::to_string(density_g_cm3) + ": must be in (0, 30); bronze is 8.5 to 8.8");
+    throw Error("density_g_cm3 = " + Str(density_g_cm3) + ": must be in (0, 30); bronze is 8.5 to 8.8");
   }
   for (const std::string& format : formats) {
     if (format != "stl" && format != "3mf" && format != "ply" && format != "obj") {

@@ -15,13 +15,13 @@
 namespace anamorph::fab {
 
 void HollowOptions::Check() const {
-  if (!(wall_mm > 0.0)) throw Error("hollow.wall_mm = " + std::to_string(wall_mm) + ": must be > 0");
-  if (!(voxel_mm >= 0.0)) throw Error("hollow.voxel_mm = " + std::to_string(voxel_mm) + ": must be >= 0 (0 = wall/4)");
+  if (!(wall_mm > 0.0)) throw Error("hollow.wall_mm = " + Str(wall_mm) + ": must be > 0");
+  if (!(voxel_mm >= 0.0)) throw Error("hollow.voxel_mm = " + Str(voxel_mm) + ": must be >= 0 (0 = wall/4)");
   if (voxel_mm > wall_mm / 2.0) {
-    throw Error("hollow.voxel_mm = " + std::to_string(voxel_mm) + ": must be <= wall_mm / 2 = " +
-                std::to_string(wall_mm / 2.0) + " to resolve the wall");
+    throw Error("hollow.voxel_mm = " + Str(voxel_mm) + ": must be <= wall_mm / 2 = " +
+                Str(wall_mm / 2.0) + " to resolve the wall");
   }
-  if (!(min_cavity_mm3 >= 0.0)) throw Error("hollow.min_cavity_mm3 = " + std::to_string(min_cavity_mm3) + ": must be >= 0");
+  if (!(min_cavity_mm3 >= 0.0)) throw Error("hollow.min_cavity_mm3 = " + Str(min_cavity_mm3) + ": must be >= 0");
 }
 
 namespace {
@@ -124,12 +124,12 @@ HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
   }
   kept.conservativeResize(n, 3);
   if (out.dropped_cavities > 0) {
-    out.warnings.push_back(std::to_string(out.dropped_cavities) + " cavities smaller than " + std::to_string(min_cavity) +
+    out.warnings.push_back(std::to_string(out.dropped_cavities) + " cavities smaller than " + Str(min_cavity) +
                            " mm^3 left solid");
   }
   if (out.cavities == 0) {
-    throw Error("hollow.wall_mm = " + std::to_string(options.wall_mm) +
-                ": leaves no cavity larger than " + std::to_string(min_cavity) +
+    throw Error("hollow.wall_mm = " + Str(options.wall_mm) +
+                ": leaves no cavity larger than " + Str(min_cavity) +
                 " mm^3; use a thinner wall or cast the part solid (--wall 0)");
   }
   // Compact the vertices of the kept faces.

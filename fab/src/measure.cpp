@@ -20,15 +20,15 @@ double SurfaceArea(const mesh::TriMesh& mesh) {
 
 void OverhangOptions::Check() const {
   if (!build_direction.allFinite() || build_direction.norm() < 1e-12) {
-    throw Error("overhang.build_direction = (" + std::to_string(build_direction.x()) + ", " +
-                std::to_string(build_direction.y()) + ", " + std::to_string(build_direction.z()) +
+    throw Error("overhang.build_direction = (" + Str(build_direction.x()) + ", " +
+                Str(build_direction.y()) + ", " + Str(build_direction.z()) +
                 "): must be a non-zero finite vector");
   }
   if (!(angle_deg > 0.0 && angle_deg < 90.0)) {
-    throw Error("overhang.angle_deg = " + std::to_string(angle_deg) + ": must be in (0, 90)");
+    throw Error("overhang.angle_deg = " + Str(angle_deg) + ": must be in (0, 90)");
   }
   if (!(plate_tolerance_mm >= 0.0)) {
-    throw Error("overhang.plate_tolerance_mm = " + std::to_string(plate_tolerance_mm) + ": must be >= 0");
+    throw Error("overhang.plate_tolerance_mm = " + Str(plate_tolerance_mm) + ": must be >= 0");
   }
 }
 

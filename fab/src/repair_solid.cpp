@@ -27,10 +27,10 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 using internal::SurfaceMesh;
 
 void RepairOptions::Check() const {
-  if (!(tolerance_mm > 0.0)) throw Error("repair.tolerance_mm = " + std::to_string(tolerance_mm) + ": must be > 0");
-  if (!(max_hole_mm >= 0.0)) throw Error("repair.max_hole_mm = " + std::to_string(max_hole_mm) + ": must be >= 0");
+  if (!(tolerance_mm > 0.0)) throw Error("repair.tolerance_mm = " + Str(tolerance_mm) + ": must be > 0");
+  if (!(max_hole_mm >= 0.0)) throw Error("repair.max_hole_mm = " + Str(max_hole_mm) + ": must be >= 0");
   if (!(min_component_fraction >= 0.0 && min_component_fraction < 1.0)) {
-    throw Error("repair.min_component_fraction = " + std::to_string(min_component_fraction) + ": must be in [0, 1)");
+    throw Error("repair.min_component_fraction = " + Str(min_component_fraction) + ": must be in [0, 1)");
   }
   if (alpha_wrap_attempts < 1) {
     throw Error("repair.alpha_wrap_attempts = " + std::to_string(alpha_wrap_attempts) + ": must be >= 1");
@@ -170,7 +170,7 @@ mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& optio
     if (flat > 0) detail += " (" + std::to_string(flat) + " without fairing)";
     if (left > 0) {
       detail += ", " + std::to_string(left) + " left open";
-      out.warnings.push_back(std::to_string(left) + " holes larger than " + std::to_string(max_hole) +
+      out.warnings.push_back(std::to_string(left) + " holes larger than " + Str(max_hole) +
                              " mm (repair.max_hole_mm) were not filled");
     }
     out.steps.push_back({"holes", detail, Since(start)});
@@ -181,7 +181,7 @@ mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& optio
   int removed = 0;
   mesh::TriMesh current = DropSmallComponents(internal::FromSurfaceMesh(sm), options.min_component_fraction, &removed);
   out.steps.push_back({"components", std::to_string(removed) + " components below " +
-                                         std::to_string(options.min_component_fraction * 100.0) + " % of the area removed",
+                                         Str(options.min_component_fraction * 100.0) + " % of the area removed",
                        Since(start)});
 
   // 7. Orientation so that the shells bound a volume (outer outward, cavities inward).

@@ -7,7 +7,7 @@ namespace anamorph::fab {
 
 void ShrinkOptions::Check() const {
   if (!(percent > -50.0 && percent < 50.0)) {
-    throw Error("shrink.percent = " + std::to_string(percent) + ": must be in (-50, 50); bronze is about 1.5 to 2.5");
+    throw Error("shrink.percent = " + Str(percent) + ": must be in (-50, 50); bronze is about 1.5 to 2.5");
   }
 }
 
