@@ -165,6 +165,21 @@ std::optional<SurfaceHit> OpticsScene::Intersect(const Ray& ray, const QueryOpti
   return best;
 }
 
+bool OpticsScene::Occluded(const Ray& ray, const QueryOptions& options) const {
+  const double t_min = std::max(options.t_min, options.skip_below);
+  if (!impl_->element_of_geometry.empty()) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay r = embree::MakeRayHit(ray, t_min, options.t_max).ray;
+    rtcOccluded1(impl_->meshes, &context, &r);
+    if (r.tfar < 0) return true;  // Embree marks an occluded ray with tfar = -inf
+  }
+  for (const auto& [e, p] : impl_->patches) {
+    if (elements_[e].patches[p].Intersect(ray.origin, ray.direction, t_min, options.t_max)) return true;
+  }
+  return false;
+}
+
 std::optional<SurfaceHit> OpticsScene::IntersectElement(int element, const Ray& ray, double t_min, double t_max,
                                                         bool smoothing) const {
   const OpticalElement& e = elements_[element];

@@ -58,6 +58,13 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
   // wall against the water it holds).
   const double coincident = 1e-6 * scene.scale();
   for (;;) {
+    // After an interaction most rays leave the optics: an any-hit query says so cheaply.
+    if (occluder == nullptr && path.bounces > 0 && !scene.Occluded(ray, query)) {
+      path.last_origin = ray.origin;
+      path.last_direction = ray.direction;
+      path.end = PathEnd::kEscaped;
+      return path;
+    }
     const std::optional<SurfaceHit> hit = scene.Intersect(ray, query);
     if (occluder != nullptr) {
       const double t_limit = hit ? hit->t : query.t_max;

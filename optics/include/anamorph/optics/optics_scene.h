@@ -41,6 +41,9 @@ class OpticsScene {
   OpticsScene& operator=(const OpticsScene&) = delete;
 
   std::optional<SurfaceHit> Intersect(const Ray& ray, const QueryOptions& options) const;
+  // Whether any element lies along the ray in (max(t_min, skip_below), t_max):
+  // a cheaper any-hit query for rays that usually leave the optics.
+  bool Occluded(const Ray& ray, const QueryOptions& options) const;
   // Nearest hit on one element with t in (t_min, t_max): finds interfaces
   // that coincide with another (glass wall against water).
   std::optional<SurfaceHit> IntersectElement(int element, const Ray& ray, double t_min, double t_max,
