@@ -81,6 +81,7 @@ double SearchRingRotation(const Points& reference, const Points& moving, double 
   // (a bolt landing on the plain ring top is evidence against the rotation);
   // cells the other scan did not see count 0, so the overlap size adds no bias.
   const int min_matched = 10;
+  int bad_total = 0;
   auto one_way = [&](const Points& f, const std::unordered_map<long long, double>& image, double angle, int* good_out) {
     const double c = std::cos(angle), s = std::sin(angle);
     int good = 0, bad = 0;
@@ -91,7 +92,7 @@ double SearchRingRotation(const Points& reference, const Points& moving, double 
       if (std::abs(f(i, 2) - it->second) < 1.5) ++good;
       else ++bad;
     }
-    if (good_out) *good_out += good;
+    if (good_out) *good_out += good, bad_total += bad;
     return good - bad;
   };
   auto score = [&](double angle, int* count) {
@@ -108,7 +109,12 @@ double SearchRingRotation(const Points& reference, const Points& moving, double 
     if (scores[k] < scores[best]) best = k;
   }
   int best_good = 0;
+  bad_total = 0;
   score(-M_PI + best * step, &best_good);
+  if (bad_total > best_good / 2)
+    throw Error("coarse registration: no rotation makes the fixtures agree (at the best one, " +
+                std::to_string(bad_total) + " feature cells disagree and " + std::to_string(best_good) +
+                " agree); the scans do not overlap, or the fixture moved between scans");
   if (best_good < min_matched)
     throw Error("coarse registration: the scans share no region of the fixture (fewer than " +
                 std::to_string(min_matched) +

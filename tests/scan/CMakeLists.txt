@@ -1,4 +1,12 @@
 anamorph_add_test(scan_tests
-  SOURCES io_test.cpp pipeline_test.cpp
-  LIBS anamorph::scan)
+  SOURCES io_test.cpp pipeline_test.cpp register_test.cpp zernike_test.cpp pcl_baseline.cpp
+  LIBS anamorph::scan ${PCL_LIBRARIES})
 target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(scan_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+if(COLMAP_EXECUTABLE)
+  anamorph_add_test(scan_photos_tests
+    SOURCES photos_test.cpp
+    LIBS anamorph::scan opencv_core opencv_imgproc opencv_imgcodecs opencv_aruco)
+  target_include_directories(scan_photos_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(scan_photos_tests PRIVATE ANAMORPH_TEST_COLMAP="${COLMAP_EXECUTABLE}")
+endif()

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "anamorph/scan/pipeline.h"
+#include "pcl_baseline.h"
 #include "truth.h"
 
 namespace anamorph::scan {
@@ -42,6 +43,19 @@ void CheckRecovery(const std::string& shape) {
   EXPECT_LE(e.height_rms_mm, 0.05);
   EXPECT_LE(e.normal_mean_deg, 0.05);
   EXPECT_GT(e.samples, 1000);
+  if (shape == "dome") {
+    // The standard PCL pipeline on the same registered points, normals from
+    // triangles (sign-free comparison: the triangulation's winding is arbitrary).
+    mesh::TriMesh base = testing::PclBaselineMesh(r.mirror_points, 2.0, 8.0);
+    const Eigen::Vector3d up = sim.scan_from_fixture[0].linear() * Eigen::Vector3d::UnitZ();
+    for (Eigen::Index i = 0; i < base.N.rows(); ++i)
+      if (base.N.row(i).dot(up) < 0) base.N.row(i) *= -1;
+    const testing::SurfaceError b = testing::CompareToTruth(sim, base.V, base.N, ra - 15);
+    std::cout << "PCL MLS + greedy triangulation: normal mean " << b.normal_mean_deg << " deg over " << b.samples
+              << " vertices; ours " << e.normal_mean_deg << " deg (" << b.normal_mean_deg / e.normal_mean_deg << " x)\n";
+    EXPECT_GT(b.samples, 1000);
+    EXPECT_GE(b.normal_mean_deg, 5 * e.normal_mean_deg);
+  }
 }
 
 TEST(ScanPipeline, RecoversDome) { CheckRecovery("dome"); }
