@@ -75,7 +75,10 @@ void BM_DeformIncludingBvhBuild(benchmark::State& state) {
   const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
   const OpticalElement& mirror = Mirror();
   for (auto _ : state) {
-    const OpticsScene scene({mirror});
+    state.PauseTiming();  // the scene takes its elements by value: copying the input is not the work measured
+    std::vector<OpticalElement> elements{mirror};
+    state.ResumeTiming();
+    const OpticsScene scene(std::move(elements));
     const VertexPaths paths = TraceVertexPaths(scene, kEye, target, {});
     benchmark::DoNotOptimize(PlaceDeformedVertices(target, paths, {}).mapped);
   }

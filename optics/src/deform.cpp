@@ -80,8 +80,8 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
   result.d_min = result.mapped > 0 ? d_min : 0;
   result.d_max = d_max;
   const double base = options.delta ? *options.delta * result.diagonal : result.d_min;
-  result.mesh = target;
-  result.mesh.N.resize(0, 3);
+  result.mesh.V = target.V;  // normals of the target would be wrong for the deformed shape
+  result.mesh.C = target.C;
   for (int v = 0; v < n; ++v) {
     if (!placed(v)) continue;
     const double s = base + options.mu * (paths.distance[v] - result.d_min);
@@ -89,8 +89,8 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
   }
   // An odd number of reflections mirrors the image: flip those faces so the
   // surface stays outward (decided per face by its vertices' majority).
-  std::vector<Eigen::Vector3i> kept;
-  kept.reserve(target.NumFaces());
+  result.mesh.F.resize(target.NumFaces(), 3);
+  int kept = 0;
   for (int f = 0; f < target.NumFaces(); ++f) {
     Eigen::Vector3i face = target.F.row(f).transpose();
     int odd = 0, unplaced = 0;
@@ -115,10 +115,9 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
       std::swap(face[1], face[2]);
       ++result.flipped_faces;
     }
-    kept.push_back(face);
+    result.mesh.F.row(kept++) = face.transpose();
   }
-  result.mesh.F.resize(static_cast<int>(kept.size()), 3);
-  for (size_t f = 0; f < kept.size(); ++f) result.mesh.F.row(static_cast<int>(f)) = kept[f].transpose();
+  result.mesh.F.conservativeResize(kept, 3);
   return result;
 }
 
