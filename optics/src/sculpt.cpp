@@ -126,6 +126,9 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
   WriteViewPng(dir / "view_physical.png", target.V, deformed.mesh.F, physical, camera);
   WriteErrorPng(dir / "error.png", stats, intended, physical);
   WriteArtifactPng(dir / "view_artifacts.png", target.V, deformed.mesh.F, physical, camera, artifacts);
+  std::vector<const mesh::TriMesh*> optic_meshes;
+  for (const OpticalElement& e : scene.elements()) optic_meshes.push_back(&e.mesh);
+  WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh);
   WriteMaskPng(dir / "mask_R.png", artifacts, kReflection);
   WriteMaskPng(dir / "mask_O.png", artifacts, kOcclusion);
   WriteMaskPng(dir / "mask_P.png", artifacts, kPath);
@@ -160,7 +163,7 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
                                        {"w2_path", inst.artifacts.w_path}}},
                           {"tolerance_px", inst.artifacts.tolerance_px},
                           {"stretched_faces", artifacts.stretched_faces},
-                          {"images", {"view_artifacts.png", "mask_R.png", "mask_O.png", "mask_P.png"}}};
+                          {"images", {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"}}};
   timing["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
   summary["timing_s"] = timing;
   const std::string text = summary.dump(2) + "\n";

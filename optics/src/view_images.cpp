@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
 
 namespace anamorph::optics {
@@ -55,6 +56,56 @@ void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& V
   std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  E %.0f px", report.R, report.O, report.P, report.E);
   cv::putText(image, legend, cv::Point(8, image.rows - 10), cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
+  WritePng(path, image);
+}
+
+void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,
+                      const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size) {
+  Eigen::Vector3d forward = viewer.look_at - viewer.eye;
+  forward.z() = 0;
+  forward = forward.norm() > 0 ? forward.normalized() : Eigen::Vector3d::UnitX();
+  auto plane = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.dot(forward), p.z()); };
+  // Fit everything into the picture with a margin.
+  Eigen::AlignedBox2d extent;
+  extent.extend(plane(viewer.eye));
+  for (const mesh::TriMesh* m : optics) {
+    for (int v = 0; v < m->NumVertices(); ++v) extent.extend(plane(m->V.row(v).transpose()));
+  }
+  for (int v = 0; v < sculpture.NumVertices(); ++v) extent.extend(plane(sculpture.V.row(v).transpose()));
+  const double span = std::max(extent.sizes().maxCoeff(), 1e-9) * 1.15;
+  const Eigen::Vector2d centre = extent.center();
+  auto pixel = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d q = (plane(p) - centre) / span;
+    return cv::Point(static_cast<int>((0.5 + q.x()) * size), static_cast<int>((0.5 - q.y()) * size));
+  };
+  cv::Mat image(size, size, CV_8UC3, cv::Scalar(250, 250, 250));
+  auto draw = [&](const mesh::TriMesh& m, const cv::Scalar& colour) {
+    const int stride = std::max(1, m.NumFaces() / 200000);  // a picture, not a render: bound the cost
+    for (int f = 0; f < m.NumFaces(); f += stride) {
+      const cv::Point corners[3] = {pixel(m.V.row(m.F(f, 0))), pixel(m.V.row(m.F(f, 1))), pixel(m.V.row(m.F(f, 2)))};
+      cv::fillConvexPoly(image, corners, 3, colour, cv::LINE_AA);
+    }
+  };
+  for (const mesh::TriMesh* m : optics) draw(*m, cv::Scalar(170, 120, 60));
+  draw(sculpture, cv::Scalar(120, 150, 190));
+  // The sculpture's bounding box (its 12 edges) and its size.
+  const Eigen::AlignedBox3d box = mesh::BoundingBox(sculpture.V);
+  for (int a = 0; a < 8; ++a) {
+    for (int bit = 1; bit < 8; bit <<= 1) {
+      const int b = a | bit;
+      if (b == a) continue;
+      cv::line(image, pixel(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(a))),
+               pixel(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(b))), cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    }
+  }
+  cv::line(image, pixel(viewer.eye), pixel(viewer.look_at), cv::Scalar(60, 60, 220), 1, cv::LINE_AA);
+  cv::circle(image, pixel(viewer.eye), 5, cv::Scalar(40, 40, 220), cv::FILLED, cv::LINE_AA);
+  char text[160];
+  const Eigen::Vector3d s = box.sizes();
+  std::snprintf(text, sizeof text, "sculpture %.0f x %.0f x %.0f mm (x y z)", s.x(), s.y(), s.z());
+  cv::putText(image, text, cv::Point(10, size - 14), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  cv::putText(image, "side view: eye (red), optics (blue), deformed sculpture (tan)", cv::Point(10, 22),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   WritePng(path, image);
 }
 

@@ -47,7 +47,15 @@ TEST(Sculpt, SphereMirrorIsRightToAPixel) {
   EXPECT_EQ(sculpture.NumFaces(), target.NumFaces());
   EXPECT_GT(mesh::SignedVolume(sculpture.V, sculpture.F), 0);
   EXPECT_TRUE(mesh::LoadMesh(out / "optics" / "ball.ply").HasNormals());
-  for (const char* image : {"view_intended.png", "view_physical.png", "error.png"}) EXPECT_TRUE(fs::exists(out / image));
+  for (const char* image : {"view_intended.png", "view_physical.png", "error.png", "view_artifacts.png", "side_view.png",
+                            "mask_R.png", "mask_O.png", "mask_P.png"}) {
+    EXPECT_TRUE(fs::exists(out / image)) << image;
+  }
+  // The classic convex case is free of artifacts.
+  EXPECT_EQ(j["artifacts"]["R"], 0);
+  EXPECT_EQ(j["artifacts"]["O"], 0);
+  EXPECT_EQ(j["artifacts"]["P"], 0);
+  EXPECT_DOUBLE_EQ(j["artifacts"]["weights"]["w0_reflection"].get<double>(), 0.1);
   fs::remove_all(out);
 }
 

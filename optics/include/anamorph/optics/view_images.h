@@ -1,6 +1,7 @@
 #pragma once
 // PNG pictures of the view buffers, for a person to judge at a glance.
 #include <filesystem>
+#include <vector>
 
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/artifacts.h"
@@ -25,6 +26,13 @@ void WriteErrorPng(const std::filesystem::path& path, const VerificationStats& s
 // legend giving the R, O, P counts and E.
 void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& target_vertices, const mesh::Faces& faces,
                       const ViewBuffer& physical, const Camera& camera, const ArtifactReport& report);
+
+// A side view of the whole installation (paper §4: the editor shows the final
+// size): the eye and its line of sight, the optics, the deformed sculpture and
+// its bounding box with the size in mm. Horizontal axis: the viewing direction
+// projected on the floor; vertical axis: +Z.
+void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,
+                      const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size = 768);
 
 // White where the pixel is of `which` class, black elsewhere.
 void WriteMaskPng(const std::filesystem::path& path, const ArtifactReport& report, ArtifactClass which);
