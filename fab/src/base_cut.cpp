@@ -4,6 +4,7 @@
 #include "anamorph/fab/solids.h"
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/primitives.h"
 
 namespace anamorph::fab {
 
@@ -24,7 +25,7 @@ mesh::TriMesh CutBase(const mesh::TriMesh& solid, const BaseCutOptions& options,
   const Eigen::Vector3d margin = Eigen::Vector3d::Constant(1.0 + 0.1 * box.sizes().maxCoeff());
   Eigen::Vector3d lo = box.min() - margin, hi = box.max() + margin;
   hi.z() = z;
-  return Difference(solid, MakeBox(lo, hi), "base cut");
+  return Difference(solid, mesh::MakeBox(lo, hi), "base cut");
 }
 
 }  // namespace anamorph::fab

@@ -38,21 +38,4 @@ mesh::TriMesh MakeCylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, d
   return out;
 }
 
-mesh::TriMesh MakeBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  if (!((hi - lo).minCoeff() > 0.0)) throw Error("box: hi must exceed lo on every axis");
-  mesh::TriMesh out;
-  out.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) {
-    out.V.row(i) << ((i & 1) ? hi.x() : lo.x()), ((i & 2) ? hi.y() : lo.y()), ((i & 4) ? hi.z() : lo.z());
-  }
-  out.F.resize(12, 3);
-  out.F << 0, 2, 3, 0, 3, 1,  // z = lo
-      4, 5, 7, 4, 7, 6,       // z = hi
-      0, 1, 5, 0, 5, 4,       // y = lo
-      2, 6, 7, 2, 7, 3,       // y = hi
-      0, 4, 6, 0, 6, 2,       // x = lo
-      1, 3, 7, 1, 7, 5;       // x = hi
-  return out;
-}
-
 }  // namespace anamorph::fab

@@ -26,7 +26,7 @@ TEST(Solids, CylinderAndBoxAreOutwardSolids) {
   EXPECT_TRUE(ValidateSolid(c).IsSolid());
   // A regular 64-gon prism: (n/2) r^2 sin(2 pi / n) h.
   EXPECT_NEAR(mesh::SignedVolume(c.V, c.F), 32 * 4.0 * std::sin(2 * kPi / 64) * 10.0, 1e-9);
-  const mesh::TriMesh b = MakeBox({0, 0, 0}, {1, 2, 3});
+  const mesh::TriMesh b = mesh::MakeBox({0, 0, 0}, {1, 2, 3});
   EXPECT_TRUE(ValidateSolid(b).IsSolid());
   EXPECT_NEAR(mesh::SignedVolume(b.V, b.F), 6.0, 1e-12);
 }
@@ -80,7 +80,7 @@ TEST(DrainHoles, GivenPositionIsDrilledAlongTheNormal) {
 }
 
 TEST(Shrink, ScalesAboutTheFloorCentre) {
-  const mesh::TriMesh box = MakeBox({0, 0, 5}, {10, 20, 30});
+  const mesh::TriMesh box = mesh::MakeBox({0, 0, 5}, {10, 20, 30});
   Eigen::Vector3d origin;
   const mesh::TriMesh scaled = ApplyShrink(box, {.percent = 2.0}, &origin);
   EXPECT_TRUE(origin.isApprox(Eigen::Vector3d(5, 10, 5)));

@@ -15,7 +15,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-TEST(Measure, SurfaceAreaOfABox) { EXPECT_NEAR(SurfaceArea(MakeBox({0, 0, 0}, {1, 2, 3})), 22.0, 1e-12); }
+TEST(Measure, SurfaceAreaOfABox) { EXPECT_NEAR(SurfaceArea(mesh::MakeBox({0, 0, 0}, {1, 2, 3})), 22.0, 1e-12); }
 
 TEST(Measure, OverhangOfASphereIsTheLowerCap) {
   const double r = 20.0;
@@ -37,7 +37,7 @@ TEST(Measure, OverhangOfASphereIsTheLowerCap) {
 }
 
 TEST(Measure, BoxOnThePlateHasNoOverhang) {
-  EXPECT_NEAR(OverhangArea(MakeBox({0, 0, 0}, {10, 10, 10}), {}), 0.0, 1e-12);
+  EXPECT_NEAR(OverhangArea(mesh::MakeBox({0, 0, 0}, {10, 10, 10}), {}), 0.0, 1e-12);
 }
 
 TEST(Measure, MassFromDensity) {

@@ -58,3 +58,16 @@ TEST(Primitives, TorusKnotIsAClosedOutwardTube) {
 
 }  // namespace
 }  // namespace anamorph::mesh
+
+namespace anamorph::mesh {
+namespace {
+
+TEST(Primitives, BoxIsClosedAndOutward) {
+  const TriMesh box = MakeBox({1, 2, 3}, {2, 4, 6});
+  EXPECT_EQ(box.NumFaces(), 12);
+  EXPECT_NEAR(SignedVolume(box.V, box.F), 1.0 * 2.0 * 3.0, 1e-12);
+  EXPECT_THROW(MakeBox({0, 0, 0}, {1, 0, 1}), Error);
+}
+
+}  // namespace
+}  // namespace anamorph::mesh

@@ -1,5 +1,6 @@
 #pragma once
 // Small scenes built directly in tests.
+#include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
 #include "anamorph/optics/optical_element.h"
 #include "anamorph/optics/shapes.h"
@@ -21,28 +22,11 @@ inline OpticalElement ShapeElement(const std::string& name, const ShapeSpec& sha
   return e;
 }
 
-// An axis-aligned closed box mesh [lo, hi], outward, with flat normals per corner.
-inline mesh::TriMesh BoxMesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  mesh::TriMesh m;
-  m.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) {
-    m.V.row(i) << (i & 1 ? hi.x() : lo.x()), (i & 2 ? hi.y() : lo.y()), (i & 4 ? hi.z() : lo.z());
-  }
-  m.F.resize(12, 3);
-  m.F << 0, 2, 3, 0, 3, 1,  // z = lo
-      4, 5, 7, 4, 7, 6,     // z = hi
-      0, 1, 5, 0, 5, 4,     // y = lo
-      2, 6, 7, 2, 7, 3,     // y = hi
-      0, 4, 6, 0, 6, 2,     // x = lo
-      1, 3, 7, 1, 7, 5;     // x = hi
-  return m;
-}
-
 // Box as a dielectric element. Vertex normals of a box are meaningless, so
 // the smoothing quadrics are the face planes: corners are split per face.
 inline OpticalElement BoxElement(const std::string& name, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                                  double ior) {
-  const mesh::TriMesh shared = BoxMesh(lo, hi);
+  const mesh::TriMesh shared = mesh::MakeBox(lo, hi);
   OpticalElement e;
   e.name = name;
   e.material = Material::kDielectric;

@@ -10,7 +10,6 @@ namespace anamorph::fab {
 // with capped ends (triangle fans around a centre vertex).
 mesh::TriMesh MakeCylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, int segments = 48);
 
-// Axis-aligned box from `lo` to `hi` (12 triangles).
-mesh::TriMesh MakeBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+// Boxes: mesh::MakeBox (anamorph/mesh/primitives.h).
 
 }  // namespace anamorph::fab

@@ -11,6 +11,9 @@ TriMesh MakeIcosphere(int subdivisions, double radius = 1.0);
 // Latitude/longitude sphere: a different triangulation of the same surface.
 TriMesh MakeUvSphere(int rings, int segments, double radius = 1.0);
 
+// Axis-aligned closed box from `lo` to `hi`, 8 vertices and 12 outward triangles.
+TriMesh MakeBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+
 struct TorusKnotOptions {
   int p = 2;                  // turns around the torus axis
   int q = 3;                  // turns through the hole
