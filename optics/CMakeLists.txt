@@ -1,12 +1,18 @@
 anamorph_add_module(optics
+  src/artifact_energy.cpp
   src/artifacts.cpp
   src/camera.cpp
   src/deform.cpp
   src/embree_util.cpp
   src/installation.cpp
+  src/installation_moves.cpp
+  src/installation_writer.cpp
   src/json_reader.cpp
   src/mesh_scene.cpp
   src/optics_scene.cpp
+  src/optimize.cpp
+  src/optimize_spec.cpp
+  src/pattern_search.cpp
   src/quadric_patch.cpp
   src/render.cpp
   src/sculpt.cpp

@@ -1,7 +1,8 @@
 // Speed of the optical core on two cores: deformation of 10k..1M vertices
 // against a 1M-triangle freeform mirror (with and without the BVH build),
 // the same rays cast with bare rtcIntersect1 as the reference, and the
-// verification render at 1024x1024.
+// verification render at 1024x1024, and one evaluation of the artifact
+// energy E (what `anamorph optimize` repeats) for a 100k-vertex sculpture.
 //   build/bench/optics_bench --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
@@ -11,8 +12,10 @@
 
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
+#include "anamorph/optics/artifact_energy.h"
 #include "anamorph/optics/camera.h"
 #include "anamorph/optics/deform.h"
+#include "anamorph/optics/installation.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/verification.h"
 
@@ -172,10 +175,36 @@ void BM_VerificationRender1024(benchmark::State& state) {
   state.counters["agreement"] = agreement;
 }
 
+// One evaluation of E at 512 x 512 on the bundled dome (a 1000 mm concave
+// mirror) with a 100k-vertex torus knot. Arg 0: a new delta (deform, physical
+// render, classification: the optimiser's common case); arg 1: a viewer move
+// (the vertex paths are traced and the intended view rendered again too).
+void BM_ArtifactEnergy512(benchmark::State& state) {
+  Installation base = LoadInstallation(std::string(ANAMORPH_SOURCE_DIR) + "/examples/dome/installation.json");
+  base.sculpture.torus_knot->segments = 2000;
+  base.sculpture.torus_knot->sides = 50;
+  base.viewer.width = base.viewer.height = 512;
+  const ArtifactEnergy energy(base);
+  benchmark::DoNotOptimize(energy.Evaluate(base).E);  // the base geometry is cached, as in a search
+  const bool move_viewer = state.range(0) == 1;
+  int k = 0;
+  double E = 0;
+  for (auto _ : state) {
+    Installation candidate = base;
+    ++k;
+    candidate.deformation.delta = *base.deformation.delta * (1 + 0.01 * k);
+    if (move_viewer) candidate.viewer.eye.x() += k, candidate.viewer.look_at.x() += k;
+    E = energy.Evaluate(candidate).E;
+  }
+  state.counters["E"] = E;
+  state.counters["vertices"] = 2000 * 50;
+}
+
 BENCHMARK(BM_DeformIncludingBvhBuild)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DeformTraceOnly)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbree)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VerificationRender1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ArtifactEnergy512)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace anamorph::optics

@@ -138,6 +138,53 @@ void ReadRender(ObjectReader r, CameraSpec& viewer) {
   r.Finish();
 }
 
+// A per-axis limit given as one number for all axes or as [x, y, z].
+Eigen::Vector3d ReadLimits(ObjectReader& r, const std::string& key) {
+  if (!r.Has(key)) return Eigen::Vector3d::Zero();
+  if (r.Raw(key).is_number()) return Eigen::Vector3d::Constant(r.Number(key));
+  return r.Vector3(key);
+}
+
+Interval ReadInterval(ObjectReader& r, const std::string& key) {
+  const nlohmann::json& j = r.Raw(key);
+  if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number()) {
+    r.Fail(key, "must be [min, max], two numbers");
+  }
+  return {j[0].get<double>(), j[1].get<double>()};
+}
+
+MoveLimits ReadMoveLimits(ObjectReader r) {
+  MoveLimits m;
+  m.translate_mm = ReadLimits(r, "translate_mm");
+  m.rotate_deg = ReadLimits(r, "rotate_deg");
+  r.Finish();
+  return m;
+}
+
+void ReadOptimize(ObjectReader r, OptimizeSpec& o) {
+  if (r.Has("delta")) o.delta = ReadInterval(r, "delta");
+  if (r.Has("mu")) o.mu = ReadInterval(r, "mu");
+  if (r.Has("viewer")) {
+    ObjectReader v = r.Object("viewer");
+    o.viewer_translate_mm = ReadLimits(v, "translate_mm");
+    v.Finish();
+  }
+  if (r.Has("sculpture")) o.sculpture = ReadMoveLimits(r.Object("sculpture"));
+  if (r.Has("optics")) o.optics = ReadMoveLimits(r.Object("optics"));
+  if (r.Has("workspace")) {
+    ObjectReader w = r.Object("workspace");
+    o.workspace = Eigen::AlignedBox3d(w.Vector3("min"), w.Vector3("max"));
+    w.Finish();
+  }
+  if (r.Has("max_size_mm")) o.max_size_mm = r.Number("max_size_mm");
+  o.min_coverage = r.Number("min_coverage", o.min_coverage);
+  o.budget = r.Integer("budget", o.budget);
+  o.seed = r.Integer("seed", o.seed);
+  r.Finish();
+  const std::string where = r.Where("x");
+  o.Check(where.substr(0, where.size() - 2));
+}
+
 ElementSpec ReadElement(ObjectReader r, const std::filesystem::path& base, int index) {
   ElementSpec e;
   e.name = r.String("name", "element" + std::to_string(index));
@@ -205,13 +252,17 @@ Installation LoadInstallation(const std::filesystem::path& file) {
   if (!in) throw Error("installation file '" + file.string() + "' cannot be opened; check the path");
   std::stringstream text;
   text << in.rdbuf();
+  return ParseInstallation(text.str(), file);
+}
+
+Installation ParseInstallation(const std::string& text, const std::filesystem::path& file) {
   nlohmann::json root;
   try {
-    root = nlohmann::json::parse(text.str(), nullptr, true, /*ignore_comments=*/true);
+    root = nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const nlohmann::json::parse_error& e) {
     throw Error("installation file '" + file.string() + "' is not valid JSON: " + e.what());
   } catch (const nlohmann::json::out_of_range& e) {
-    throw Error(DescribeNumberOverflow(text.str(), file, e.what()));
+    throw Error(DescribeNumberOverflow(text, file, e.what()));
   }
   Installation inst;
   inst.file = file;
@@ -242,16 +293,21 @@ Installation LoadInstallation(const std::filesystem::path& file) {
   if (r.Has("deformation")) ReadDeformation(r.Object("deformation"), inst);
   if (r.Has("render")) ReadRender(r.Object("render"), inst.viewer);
   if (r.Has("artifacts")) ReadArtifacts(r.Object("artifacts"), inst.artifacts);
+  if (r.Has("optimize")) ReadOptimize(r.Object("optimize"), inst.optimize);
   r.Finish();
   inst.viewer.Check();
   return inst;
 }
 
-mesh::TriMesh BuildTargetSculpture(const Installation& inst) {
+mesh::TriMesh LoadLocalSculpture(const Installation& inst) {
   mesh::TriMesh local = inst.sculpture.torus_knot ? mesh::MakeTorusKnot(*inst.sculpture.torus_knot)
                                                   : mesh::LoadMesh(inst.sculpture.mesh);
   mesh::ValidateMesh(local, inst.file.filename().string() + ": sculpture", {.allow_degenerate_faces = true});
-  return mesh::Transformed(local, inst.sculpture.placement.WorldFromLocal());
+  return local;
+}
+
+mesh::TriMesh BuildTargetSculpture(const Installation& inst) {
+  return mesh::Transformed(LoadLocalSculpture(inst), inst.sculpture.placement.WorldFromLocal());
 }
 
 std::vector<OpticalElement> BuildOpticalElements(const Installation& inst) {

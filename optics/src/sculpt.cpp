@@ -19,31 +19,35 @@
 #include "anamorph/optics/staging_dir.h"
 #include "anamorph/optics/verification.h"
 #include "anamorph/optics/view_images.h"
+#include "json_util.h"
 
 namespace anamorph::optics {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Prints each stage (unless quiet) and records its duration under its key.
 class StageTimer {
  public:
-  explicit StageTimer(bool quiet) : quiet_(quiet) {}
-  void Start(const char* what) {
+  StageTimer(bool quiet, std::map<std::string, double>& timing) : quiet_(quiet), timing_(timing) {}
+  ~StageTimer() { Stop(); }
+  void Start(const char* what, const char* key) {
+    Stop();
     if (!quiet_) std::fprintf(stderr, "[sculpt] %s...\n", what);
-    name_ = what;
+    key_ = key;
     start_ = Clock::now();
   }
-  void Stop(nlohmann::json& timing, const char* key) {
-    timing[key] = std::chrono::duration<double>(Clock::now() - start_).count();
+  void Stop() {
+    if (!key_.empty()) timing_[key_] = std::chrono::duration<double>(Clock::now() - start_).count();
+    key_.clear();
   }
 
  private:
   bool quiet_;
-  const char* name_ = "";
+  std::map<std::string, double>& timing_;
+  std::string key_;
   Clock::time_point start_;
 };
-
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 void CheckViewerOutside(const OpticsScene& scene, const Eigen::Vector3d& eye, const std::string& file) {
   for (int e = 0; e < static_cast<int>(scene.elements().size()); ++e) {
@@ -62,57 +66,54 @@ void SculptOptions::Check() const {
   }
 }
 
-SculptSummary RunSculpt(const std::filesystem::path& installation_file, const std::filesystem::path& out_dir,
-                        const SculptOptions& options) {
+SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   options.Check();
-  nlohmann::json timing;
-  StageTimer timer(options.quiet);
-  const auto t0 = Clock::now();
-
-  timer.Start("reading the installation");
-  Installation inst = LoadInstallation(installation_file);
+  SculptResult result;
+  StageTimer timer(options.quiet, result.timing_s);
   if (options.width > 0) inst.viewer.width = options.width;
   if (options.height > 0) inst.viewer.height = options.height;
-  const mesh::TriMesh target = BuildTargetSculpture(inst);
-  std::vector<OpticalElement> elements = BuildOpticalElements(inst);
-  timer.Stop(timing, "load");
   const std::string file = inst.file.filename().string();
 
-  timer.Start("building the optics scene");
-  const OpticsScene scene(std::move(elements));
-  CheckViewerOutside(scene, inst.viewer.eye, file);
-  timer.Stop(timing, "build_optics");
+  timer.Start("building the sculpture and the optics", "load");
+  result.target = BuildTargetSculpture(inst);
+  result.scene = std::make_unique<OpticsScene>(BuildOpticalElements(inst));
+  CheckViewerOutside(*result.scene, inst.viewer.eye, file);
 
-  timer.Start(("tracing " + std::to_string(target.NumVertices()) + " vertices").c_str());
-  const VertexPaths paths = TraceVertexPaths(scene, inst.viewer.eye, target, inst.trace);
-  timer.Stop(timing, "trace");
-  timer.Start("placing the deformed vertices");
-  DeformResult deformed = PlaceDeformedVertices(target, paths, inst.deformation);
-  timer.Stop(timing, "place");
-  if (deformed.mapped == 0) {
+  timer.Start(("tracing " + std::to_string(result.target.NumVertices()) + " vertices").c_str(), "trace");
+  const VertexPaths paths = TraceVertexPaths(*result.scene, inst.viewer.eye, result.target, inst.trace);
+  timer.Start("placing the deformed vertices", "place");
+  result.deformed = PlaceDeformedVertices(result.target, paths, inst.deformation);
+  if (result.deformed.mapped == 0) {
     throw Error(file + ": no vertex of the sculpture is seen through the optics from viewer.eye; move the sculpture "
                 "behind the mirror (or beyond the lens) as seen from the eye");
   }
 
-  timer.Start("rendering the verification views");
   const Camera camera(inst.viewer);
-  const MeshScene target_scene(target);
-  const MeshScene deformed_scene(deformed.mesh);
-  const ViewBuffer intended = RenderIntended(target_scene, camera);
-  timer.Stop(timing, "render_intended");
-  const auto t_phys = Clock::now();
-  const ViewBuffer physical = RenderPhysical(scene, deformed_scene, camera, inst.trace);
-  timing["render_physical"] = std::chrono::duration<double>(Clock::now() - t_phys).count();
-  const VerificationStats stats = Verify(target, deformed.mesh.F, intended, physical, camera);
-  const ArtifactReport artifacts = FindArtifacts(target, deformed, paths, intended, physical, camera, inst.artifacts);
+  timer.Start("rendering the intended view", "render_intended");
+  result.intended = RenderIntended(MeshScene(result.target), camera);
+  timer.Start("rendering the physical view", "render_physical");
+  result.physical = RenderPhysical(*result.scene, MeshScene(result.deformed.mesh), camera, inst.trace);
+  timer.Start("comparing the views", "classify");
+  result.stats = Verify(result.target, result.deformed.mesh.F, result.intended, result.physical, camera);
+  result.artifacts = FindArtifacts(result.target, result.deformed, paths, result.intended, result.physical, camera,
+                                   inst.artifacts);
+  timer.Stop();
+  result.installation = std::move(inst);
+  return result;
+}
 
-  timer.Start(("writing " + out_dir.string()).c_str());
-  StagingDir staging(out_dir);
-  const std::filesystem::path dir = staging.path();
+SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::path& dir) {
+  const Installation& inst = r.installation;
+  const OpticsScene& scene = *r.scene;
+  const DeformResult& deformed = r.deformed;
+  const VerificationStats& stats = r.stats;
+  const ArtifactReport& artifacts = r.artifacts;
+  const Camera camera(inst.viewer);
+
   mesh::TriMesh sculpture = deformed.mesh;
   sculpture.N = mesh::VertexNormals(sculpture.V, sculpture.F);
   mesh::SaveMesh(dir / "sculpture.ply", sculpture);
-  mesh::SaveMesh(dir / "target.ply", target);
+  mesh::SaveMesh(dir / "target.ply", r.target);
   std::filesystem::create_directories(dir / "optics");
   nlohmann::json optics = nlohmann::json::array();
   for (const OpticalElement& e : scene.elements()) {
@@ -122,10 +123,10 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
     o["ior"] = e.material == Material::kDielectric ? nlohmann::json(e.ior) : nlohmann::json(nullptr);
     optics.push_back(o);
   }
-  WriteViewPng(dir / "view_intended.png", target.V, target.F, intended, camera);
-  WriteViewPng(dir / "view_physical.png", target.V, deformed.mesh.F, physical, camera);
-  WriteErrorPng(dir / "error.png", stats, intended, physical);
-  WriteArtifactPng(dir / "view_artifacts.png", target.V, deformed.mesh.F, physical, camera, artifacts);
+  WriteViewPng(dir / "view_intended.png", r.target.V, r.target.F, r.intended, camera);
+  WriteViewPng(dir / "view_physical.png", r.target.V, deformed.mesh.F, r.physical, camera);
+  WriteErrorPng(dir / "error.png", stats, r.intended, r.physical);
+  WriteArtifactPng(dir / "view_artifacts.png", r.target.V, deformed.mesh.F, r.physical, camera, artifacts);
   std::vector<const mesh::TriMesh*> optic_meshes;
   for (const OpticalElement& e : scene.elements()) optic_meshes.push_back(&e.mesh);
   WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh);
@@ -157,22 +158,12 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
                              {"error_px_max", stats.error_px_max}, {"intended_pixels", stats.intended_pixels},
                              {"physical_pixels", stats.physical_pixels}, {"both_pixels", stats.both_pixels},
                              {"images", {"view_intended.png", "view_physical.png", "error.png"}}};
-  summary["artifacts"] = {{"R", artifacts.R}, {"O", artifacts.O}, {"P", artifacts.P}, {"E", artifacts.E},
-                          {"weights", {{"w0_reflection", inst.artifacts.w_reflection},
-                                       {"w1_occlusion", inst.artifacts.w_occlusion},
-                                       {"w2_path", inst.artifacts.w_path}}},
-                          {"tolerance_px", inst.artifacts.tolerance_px},
-                          {"stretched_faces", artifacts.stretched_faces},
-                          {"images", {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"}}};
-  timing["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
-  summary["timing_s"] = timing;
+  summary["artifacts"] = ArtifactCountsJson(artifacts, inst.artifacts);
+  summary["artifacts"]["images"] = {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"};
+  summary["timing_s"] = r.timing_s;
   const std::string text = summary.dump(2) + "\n";
   WriteTextAtomically(dir / "summary.json", text);
-  staging.Commit();
-  if (!options.quiet) {
-    std::fprintf(stderr, "[sculpt] %d of %d vertices mapped; agreement %.4f, error median %.3f px, p95 %.3f px\n",
-                 deformed.mapped, deformed.total, stats.agreement, stats.error_px_median, stats.error_px_p95);
-  }
+
   SculptSummary result;
   result.json = text;
   result.agreement = stats.agreement;
@@ -182,6 +173,25 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
   result.mapped = deformed.mapped;
   result.unmapped = deformed.unmapped;
   return result;
+}
+
+SculptSummary RunSculpt(const std::filesystem::path& installation_file, const std::filesystem::path& out_dir,
+                        const SculptOptions& options) {
+  options.Check();
+  const auto t0 = Clock::now();
+  if (!options.quiet) std::fprintf(stderr, "[sculpt] reading %s...\n", installation_file.string().c_str());
+  SculptResult result = ComputeSculpt(LoadInstallation(installation_file), options);
+  if (!options.quiet) std::fprintf(stderr, "[sculpt] writing %s...\n", out_dir.string().c_str());
+  StagingDir staging(out_dir);
+  result.timing_s["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  const SculptSummary summary = WriteSculptOutputs(result, staging.path());
+  staging.Commit();
+  if (!options.quiet) {
+    std::fprintf(stderr, "[sculpt] %d of %d vertices mapped; agreement %.4f, error median %.3f px, p95 %.3f px\n",
+                 summary.mapped, result.deformed.total, summary.agreement, summary.error_px_median,
+                 summary.error_px_p95);
+  }
+  return summary;
 }
 
 }  // namespace anamorph::optics

@@ -6,6 +6,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
+#include "anamorph/optics/mesh_scene.h"
 #include "test_scenes.h"
 
 namespace anamorph::optics {
@@ -61,6 +62,59 @@ TEST(Artifacts, ConvexMirrorWithSculptureOffAxisHasNoUndesiredReflections) {
   const ArtifactReport r = Analyse(scene, {0, -1200, 250}, {-12, 0, 8}, Ball({95, 0, -60}, 20), 15);
   EXPECT_EQ(r.R, 0);
   EXPECT_EQ(r.O, 0);
+}
+
+// R pixels seen in the mirror (not the deformed sculpture seen directly).
+struct ReflectedR {
+  int reflected = 0, direct = 0;
+  int mirror = 0;  // pixels whose ray meets the dome
+};
+
+ReflectedR ConcaveDomeR(double delta) {
+  ShapeSpec cap;
+  cap.type = ShapeType::kSphericalCap;
+  cap.radius = 1000;  // focal length 500 mm
+  cap.aperture = 1000;
+  const OpticsScene scene({testing::ShapeElement("dome", cap, Material::kMirror, 1,
+                                                 Eigen::Affine3d(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX())))});
+  const Eigen::Vector3d eye(0, -2500, 0);
+  const mesh::TriMesh target = Ball({0, 300, 0}, 60);
+  const VertexPaths paths = TraceVertexPaths(scene, eye, target, {});
+  DeformOptions options;
+  options.delta = delta;
+  const DeformResult deformed = PlaceDeformedVertices(target, paths, options);
+  CameraSpec spec;
+  spec.eye = eye;
+  spec.look_at = Eigen::Vector3d::Zero();
+  spec.fov_deg = 24;
+  spec.width = spec.height = 200;
+  const Camera camera(spec);
+  const ViewBuffer physical = RenderPhysical(scene, MeshScene(deformed.mesh), camera, {});
+  const ArtifactReport r = FindArtifacts(target, deformed, paths, RenderIntended(MeshScene(target), camera), physical,
+                                         camera, {});
+  ReflectedR out;
+  for (size_t i = 0; i < r.pixel_class.size(); ++i) {
+    out.mirror += physical.via_optics[i];
+    if (r.pixel_class[i] != kReflection) continue;
+    (physical.via_optics[i] ? out.reflected : out.direct)++;
+  }
+  return out;
+}
+
+TEST(Artifacts, ConcaveMirrorShowsUndesiredReflectionsOnlyBeyondItsFocalPoint) {
+  // The eye 2.5 m before a dome of radius 1 m: its reflected rays converge
+  // 625 mm before the dome (1/2500 + 1/s = 2/1000). Deformed sculpture
+  // 250-370 mm before the dome, inside the 500 mm focal length: one image.
+  const ReflectedR near = ConcaveDomeR(1.2);
+  EXPECT_EQ(near.reflected, 0);
+  EXPECT_EQ(near.direct, 0);
+  // 540-660 mm before it, beyond the focal point and around the point the
+  // rays converge to: every ray the dome sends back meets the sculpture, so
+  // it fills the whole dome, not just the intended silhouette (paper Fig. 9).
+  const ReflectedR far = ConcaveDomeR(2.6);
+  EXPECT_GT(far.mirror, 25000);
+  EXPECT_GT(far.reflected, 0.8 * far.mirror);
+  EXPECT_EQ(far.direct, 0);
 }
 
 TEST(Artifacts, GlassSphereSeenNearItsRimHasDifferentPaths) {

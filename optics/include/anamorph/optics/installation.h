@@ -16,6 +16,7 @@
 #include "anamorph/optics/deform.h"
 #include "anamorph/optics/material.h"
 #include "anamorph/optics/optical_element.h"
+#include "anamorph/optics/optimize_spec.h"
 #include "anamorph/optics/shapes.h"
 #include "anamorph/optics/trace_path.h"
 
@@ -53,11 +54,23 @@ struct Installation {
   DeformOptions deformation;
   TraceOptions trace;
   ArtifactOptions artifacts;
+  OptimizeSpec optimize;
 };
 
 // Reads and checks an installation file; relative paths resolve against its
 // folder. Throws anamorph::Error naming the file and key on any problem.
 Installation LoadInstallation(const std::filesystem::path& file);
+// The same for a document already in memory; `file` names it in messages
+// and its folder resolves relative paths.
+Installation ParseInstallation(const std::string& text, const std::filesystem::path& file);
+
+// The installation as a JSON document that LoadInstallation reads back to
+// the same values; file paths are written relative to `folder` (where the
+// document will be saved).
+std::string InstallationToJson(const Installation& installation, const std::filesystem::path& folder);
+
+// The target sculpture in its own frame (before its transform); checked.
+mesh::TriMesh LoadLocalSculpture(const Installation& installation);
 
 // The target sculpture placed in the world frame.
 mesh::TriMesh BuildTargetSculpture(const Installation& installation);

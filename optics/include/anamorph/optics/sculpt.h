@@ -2,7 +2,17 @@
 // `anamorph sculpt`: deform the target of an installation, verify it by
 // rendering, and write the results for other programs to take over.
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <string>
+
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/artifacts.h"
+#include "anamorph/optics/deform.h"
+#include "anamorph/optics/installation.h"
+#include "anamorph/optics/optics_scene.h"
+#include "anamorph/optics/render.h"
+#include "anamorph/optics/verification.h"
 
 namespace anamorph::optics {
 
@@ -12,15 +22,34 @@ struct SculptOptions {
   void Check() const;
 };
 
+// Everything `sculpt` computes, in memory.
+struct SculptResult {
+  Installation installation;             // as used (render size overridden by the options)
+  std::unique_ptr<OpticsScene> scene;    // the optical elements in the world frame
+  mesh::TriMesh target;                  // world frame
+  DeformResult deformed;
+  ViewBuffer intended, physical;
+  VerificationStats stats;
+  ArtifactReport artifacts;
+  std::map<std::string, double> timing_s;
+};
+
 struct SculptSummary {
   std::string json;  // the text of summary.json
   double agreement = 0, error_px_median = 0, error_px_p95 = 0, error_px_max = 0;
   int mapped = 0, unmapped = 0;
 };
 
-// Writes into out_dir: sculpture.ply, target.ply, optics/<name>.ply,
-// summary.json, view_intended.png, view_physical.png, error.png. Everything
-// is first written to a staging folder, so a failure leaves out_dir as it was.
+// Deforms, renders and classifies artifacts. Throws anamorph::Error when no
+// vertex is seen through the optics or the eye is inside an element.
+SculptResult ComputeSculpt(Installation installation, const SculptOptions& options);
+
+// Writes sculpture.ply, target.ply, optics/<name>.ply, the view PNGs, the
+// masks, the side view and summary.json into `dir` (an existing folder).
+SculptSummary WriteSculptOutputs(const SculptResult& result, const std::filesystem::path& dir);
+
+// ComputeSculpt + WriteSculptOutputs into out_dir. Everything is first
+// written to a staging folder, so a failure leaves out_dir as it was.
 SculptSummary RunSculpt(const std::filesystem::path& installation, const std::filesystem::path& out_dir,
                         const SculptOptions& options);
 

@@ -1,6 +1,7 @@
 #pragma once
 // PNG pictures of the view buffers, for a person to judge at a glance.
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "anamorph/mesh/tri_mesh.h"
@@ -33,6 +34,15 @@ void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& t
 // projected on the floor; vertical axis: +Z.
 void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,
                       const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size = 768);
+
+// E (best so far) against iteration, one polyline per search phase, with
+// the start and final values written out.
+struct EnergyCurve {
+  std::string label;                // e.g. "delta, mu"
+  std::vector<Eigen::Vector2d> points;  // (iteration, E)
+};
+void WriteEnergyPlotPng(const std::filesystem::path& path, const std::vector<EnergyCurve>& curves,
+                        int width = 640, int height = 400);
 
 // White where the pixel is of `which` class, black elsewhere.
 void WriteMaskPng(const std::filesystem::path& path, const ArtifactReport& report, ArtifactClass which);

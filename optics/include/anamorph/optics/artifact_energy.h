@@ -1,0 +1,66 @@
+#pragma once
+// E of a candidate installation (paper §3.6): deform the target, render the
+// physical view, classify artifacts. Built once per optimisation; the parts
+// a candidate shares with earlier ones (the optics scene, the traced vertex
+// paths and the intended view for a viewer and sculpture placement) are
+// reused, so a change of delta or mu costs one placement and one render.
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/artifacts.h"
+#include "anamorph/optics/installation.h"
+#include "anamorph/optics/optics_scene.h"
+
+namespace anamorph::optics {
+
+struct Evaluation {
+  int R = 0, O = 0, P = 0;
+  double E = 0;
+  int mapped = 0, total = 0;  // target vertices seen through the optics
+  int intended_pixels = 0;    // sculpture pixels of the intended view
+  Eigen::AlignedBox3d box;    // deformed sculpture, mm
+  double d_min = 0, diagonal = 0;  // as in DeformResult
+};
+
+// Limits a candidate must satisfy besides the parameter bounds.
+struct EnergyConstraints {
+  std::optional<Eigen::AlignedBox3d> workspace;
+  std::optional<double> max_size_mm;
+  int min_mapped = 1;
+  int min_intended_pixels = 1;
+};
+
+// 0 when `e` satisfies every constraint; otherwise the sum of the relative
+// excesses (> 0), and `why` (if given) names the first one violated.
+double ConstraintViolation(const Evaluation& e, const EnergyConstraints& c, std::string* why = nullptr);
+
+class ArtifactEnergy {
+ public:
+  // Renders at width x height (0: the installation's render size).
+  ArtifactEnergy(const Installation& base, int width = 0, int height = 0);
+  ~ArtifactEnergy();
+
+  // Thread-safe. `candidate` differs from `base` only in viewer, placements,
+  // deformation; anything else is taken from `base`.
+  Evaluation Evaluate(const Installation& candidate) const;
+
+ private:
+  struct Geometry;
+  std::shared_ptr<const Geometry> GeometryFor(const Installation& candidate) const;
+
+  Installation base_;
+  mesh::TriMesh local_sculpture_;
+  std::shared_ptr<const OpticsScene> base_scene_;
+  mutable std::mutex cache_mutex_;
+  mutable std::map<std::vector<double>, std::shared_ptr<const Geometry>> cache_;
+  mutable std::vector<std::vector<double>> cache_order_;  // oldest first
+};
+
+}  // namespace anamorph::optics

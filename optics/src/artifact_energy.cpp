@@ -1,0 +1,142 @@
+#include "anamorph/optics/artifact_energy.h"
+
+#include <algorithm>
+
+#include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/transform.h"
+#include "anamorph/optics/camera.h"
+#include "anamorph/optics/deform.h"
+#include "anamorph/optics/mesh_scene.h"
+#include "anamorph/optics/render.h"
+
+namespace anamorph::optics {
+namespace {
+
+constexpr size_t kCacheEntries = 8;
+
+void AppendPlacement(std::vector<double>& key, const Placement& p) {
+  key.insert(key.end(), {p.translate.x(), p.translate.y(), p.translate.z(), p.rotate_deg.x(), p.rotate_deg.y(),
+                         p.rotate_deg.z(), p.scale});
+}
+
+// Everything the traced geometry depends on.
+std::vector<double> GeometryKey(const Installation& inst) {
+  std::vector<double> key = {inst.viewer.eye.x(), inst.viewer.eye.y(), inst.viewer.eye.z(),
+                             inst.viewer.look_at.x(), inst.viewer.look_at.y(), inst.viewer.look_at.z()};
+  AppendPlacement(key, inst.sculpture.placement);
+  for (const ElementSpec& e : inst.optics) AppendPlacement(key, e.placement);
+  return key;
+}
+
+bool SameOpticsPlacement(const Installation& a, const Installation& b) {
+  for (size_t i = 0; i < a.optics.size(); ++i) {
+    const Placement &p = a.optics[i].placement, &q = b.optics[i].placement;
+    if (p.translate != q.translate || p.rotate_deg != q.rotate_deg || p.scale != q.scale) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+struct ArtifactEnergy::Geometry {
+  std::shared_ptr<const OpticsScene> scene;
+  CameraSpec viewer;
+  mesh::TriMesh target;  // world frame
+  VertexPaths paths;
+  ViewBuffer intended;
+  int intended_pixels = 0;
+};
+
+double ConstraintViolation(const Evaluation& e, const EnergyConstraints& c, std::string* why) {
+  double violation = 0;
+  const auto violate = [&](double amount, const std::string& what) {
+    if (amount <= 0) return;
+    if (why && violation == 0) *why = what;
+    violation += amount;
+  };
+  violate(e.mapped < c.min_mapped ? double(c.min_mapped - e.mapped) / std::max(1, c.min_mapped) : 0,
+          "only " + std::to_string(e.mapped) + " vertices are seen through the optics (need " +
+              std::to_string(c.min_mapped) + ")");
+  violate(e.intended_pixels < c.min_intended_pixels
+              ? double(c.min_intended_pixels - e.intended_pixels) / std::max(1, c.min_intended_pixels)
+              : 0,
+          "the intended view shrank to " + std::to_string(e.intended_pixels) + " pixels (need " +
+              std::to_string(c.min_intended_pixels) + ")");
+  if (e.box.isEmpty()) {
+    violate(1, "the deformed sculpture is empty");
+    return violation;
+  }
+  if (c.workspace) {
+    const double scale = c.workspace->sizes().norm();
+    const double outside = (c.workspace->min() - e.box.min()).cwiseMax(0).sum() + (e.box.max() - c.workspace->max()).cwiseMax(0).sum();
+    violate(outside / scale, "the deformed sculpture leaves the workspace box by " + Str(outside) + " mm");
+  }
+  if (c.max_size_mm) {
+    const double size = e.box.sizes().maxCoeff();
+    violate((size - *c.max_size_mm) / *c.max_size_mm,
+            "the deformed sculpture is " + Str(size) + " mm long (max_size_mm " + Str(*c.max_size_mm) + ")");
+  }
+  return violation;
+}
+
+ArtifactEnergy::ArtifactEnergy(const Installation& base, int width, int height) : base_(base) {
+  if (width > 0) base_.viewer.width = width;
+  if (height > 0) base_.viewer.height = height;
+  base_.viewer.Check();
+  local_sculpture_ = LoadLocalSculpture(base_);
+  base_scene_ = std::make_shared<OpticsScene>(BuildOpticalElements(base_));
+}
+
+ArtifactEnergy::~ArtifactEnergy() = default;
+
+std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(const Installation& candidate) const {
+  const std::vector<double> key = GeometryKey(candidate);
+  {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    const auto found = cache_.find(key);
+    if (found != cache_.end()) return found->second;
+  }
+  auto g = std::make_shared<Geometry>();
+  g->scene = SameOpticsPlacement(candidate, base_) ? base_scene_
+                                                    : std::make_shared<OpticsScene>(BuildOpticalElements(candidate));
+  g->viewer = base_.viewer;
+  g->viewer.eye = candidate.viewer.eye;
+  g->viewer.look_at = candidate.viewer.look_at;
+  g->target = mesh::Transformed(local_sculpture_, candidate.sculpture.placement.WorldFromLocal());
+  g->paths = TraceVertexPaths(*g->scene, g->viewer.eye, g->target, base_.trace);
+  g->intended = RenderIntended(MeshScene(g->target), Camera(g->viewer));
+  g->intended_pixels = static_cast<int>(std::count_if(g->intended.face.begin(), g->intended.face.end(), [](int f) { return f >= 0; }));
+  std::lock_guard<std::mutex> lock(cache_mutex_);
+  if (cache_.emplace(key, g).second) {
+    cache_order_.push_back(key);
+    if (cache_order_.size() > kCacheEntries) {
+      cache_.erase(cache_order_.front());
+      cache_order_.erase(cache_order_.begin());
+    }
+  }
+  return g;
+}
+
+Evaluation ArtifactEnergy::Evaluate(const Installation& candidate) const {
+  const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
+  const DeformResult deformed = PlaceDeformedVertices(g->target, g->paths, candidate.deformation);
+  Evaluation e;
+  e.mapped = deformed.mapped;
+  e.total = deformed.total;
+  e.intended_pixels = g->intended_pixels;
+  e.d_min = deformed.d_min;
+  e.diagonal = deformed.diagonal;
+  if (deformed.mapped == 0 || deformed.mesh.NumFaces() == 0) return e;  // box stays empty: infeasible
+  e.box = mesh::BoundingBox(deformed.mesh.V);
+  const Camera camera(g->viewer);
+  const ViewBuffer physical = RenderPhysical(*g->scene, MeshScene(deformed.mesh), camera, base_.trace);
+  const ArtifactReport a = FindArtifacts(g->target, deformed, g->paths, g->intended, physical, camera, base_.artifacts);
+  e.R = a.R;
+  e.O = a.O;
+  e.P = a.P;
+  e.E = a.E;
+  return e;
+}
+
+}  // namespace anamorph::optics

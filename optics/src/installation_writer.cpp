@@ -1,0 +1,110 @@
+#include <nlohmann/json.hpp>
+
+#include "anamorph/optics/installation.h"
+#include "json_util.h"
+
+namespace anamorph::optics {
+namespace {
+
+using nlohmann::json;
+
+json PlacementJson(const Placement& p) {
+  return {{"translate", Vec(p.translate)}, {"rotate_deg", Vec(p.rotate_deg)}, {"scale", p.scale}};
+}
+
+// Paths relative to the folder the document is saved in, so the folder can move.
+std::string PathFrom(const std::filesystem::path& file, const std::filesystem::path& folder) {
+  const std::filesystem::path absolute = std::filesystem::absolute(file).lexically_normal();
+  const std::filesystem::path relative = absolute.lexically_relative(std::filesystem::absolute(folder).lexically_normal());
+  return relative.empty() ? absolute.string() : relative.string();
+}
+
+json ShapeJson(const ShapeSpec& s) {
+  json j = {{"type", ToString(s.type)}};
+  switch (s.type) {
+    case ShapeType::kPlane:
+      j["width"] = s.width;
+      j["length"] = s.length;
+      break;
+    case ShapeType::kDisk:
+    case ShapeType::kSphere: j["radius"] = s.radius; break;
+    case ShapeType::kSphericalCap:
+      j["radius"] = s.radius;
+      j["aperture"] = s.aperture;
+      break;
+    case ShapeType::kParaboloid:
+      j["focal_length"] = s.focal_length;
+      j["aperture"] = s.aperture;
+      break;
+    case ShapeType::kCylinder:
+    case ShapeType::kCone:
+      j["radius"] = s.radius;
+      j["height"] = s.height;
+      j["capped"] = s.capped;
+      break;
+  }
+  j["resolution"] = s.resolution;
+  return j;
+}
+
+json LimitsJson(const MoveLimits& m) { return {{"translate_mm", Vec(m.translate_mm)}, {"rotate_deg", Vec(m.rotate_deg)}}; }
+
+json OptimizeJson(const OptimizeSpec& o) {
+  json j;
+  if (o.delta) j["delta"] = {o.delta->min, o.delta->max};
+  j["mu"] = {o.mu.min, o.mu.max};
+  j["viewer"] = {{"translate_mm", Vec(o.viewer_translate_mm)}};
+  j["sculpture"] = LimitsJson(o.sculpture);
+  j["optics"] = LimitsJson(o.optics);
+  if (o.workspace) j["workspace"] = {{"min", Vec(o.workspace->min())}, {"max", Vec(o.workspace->max())}};
+  if (o.max_size_mm) j["max_size_mm"] = *o.max_size_mm;
+  j["min_coverage"] = o.min_coverage;
+  j["budget"] = o.budget;
+  j["seed"] = o.seed;
+  return j;
+}
+
+}  // namespace
+
+std::string InstallationToJson(const Installation& inst, const std::filesystem::path& folder) {
+  json root;
+  root["viewer"] = {{"eye", Vec(inst.viewer.eye)}, {"look_at", Vec(inst.viewer.look_at)}, {"up", Vec(inst.viewer.up)},
+                    {"fov_deg", inst.viewer.fov_deg}};
+  json sculpture;
+  if (inst.sculpture.torus_knot) {
+    const mesh::TorusKnotOptions& k = *inst.sculpture.torus_knot;
+    sculpture["shape"] = {{"type", "torus_knot"}, {"p", k.p}, {"q", k.q}, {"radius", k.radius},
+                          {"tube_radius", k.tube_radius}, {"segments", k.segments}, {"sides", k.sides}};
+  } else {
+    sculpture["mesh"] = PathFrom(inst.sculpture.mesh, folder);
+  }
+  sculpture["transform"] = PlacementJson(inst.sculpture.placement);
+  root["sculpture"] = sculpture;
+  json optics = json::array();
+  for (const ElementSpec& e : inst.optics) {
+    json o = {{"name", e.name}, {"material", ToString(e.material)}};
+    if (e.material == Material::kDielectric) o["ior"] = e.ior;
+    if (e.shape) {
+      o["shape"] = ShapeJson(*e.shape);
+      o["trace"] = e.analytic ? "analytic" : "mesh";
+    } else {
+      o["mesh"] = PathFrom(e.mesh, folder);
+    }
+    o["transform"] = PlacementJson(e.placement);
+    optics.push_back(o);
+  }
+  root["optics"] = optics;
+  root["deformation"] = {{"delta", inst.deformation.delta ? json(*inst.deformation.delta) : json("auto")},
+                         {"mu", inst.deformation.mu},
+                         {"max_bounces", inst.trace.max_bounces},
+                         {"smoothing", inst.trace.smoothing},
+                         {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"}};
+  root["render"] = {{"width", inst.viewer.width}, {"height", inst.viewer.height}};
+  const ArtifactOptions& a = inst.artifacts;
+  root["artifacts"] = {{"w0_reflection", a.w_reflection}, {"w1_occlusion", a.w_occlusion}, {"w2_path", a.w_path},
+                       {"tolerance_px", a.tolerance_px}, {"max_stretch", a.max_stretch}};
+  root["optimize"] = OptimizeJson(inst.optimize);
+  return root.dump(2) + "\n";
+}
+
+}  // namespace anamorph::optics

@@ -1,0 +1,21 @@
+#pragma once
+// JSON pieces shared by the summaries of `sculpt` and `optimize`.
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+
+#include "anamorph/optics/artifacts.h"
+
+namespace anamorph::optics {
+
+inline nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// {R, O, P, E, weights, tolerance_px, stretched_faces}
+inline nlohmann::json ArtifactCountsJson(const ArtifactReport& a, const ArtifactOptions& options) {
+  return {{"R", a.R}, {"O", a.O}, {"P", a.P}, {"E", a.E},
+          {"weights", {{"w0_reflection", options.w_reflection}, {"w1_occlusion", options.w_occlusion},
+                       {"w2_path", options.w_path}}},
+          {"tolerance_px", options.tolerance_px}, {"stretched_faces", a.stretched_faces}};
+}
+
+}  // namespace anamorph::optics

@@ -1,0 +1,214 @@
+#include "anamorph/optics/optimize.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/error.h"
+#include "anamorph/optics/artifact_energy.h"
+#include "anamorph/optics/installation.h"
+#include "anamorph/optics/installation_moves.h"
+#include "anamorph/optics/pattern_search.h"
+#include "anamorph/optics/sculpt.h"
+#include "anamorph/optics/staging_dir.h"
+#include "anamorph/optics/view_images.h"
+#include "json_util.h"
+
+namespace anamorph::optics {
+namespace {
+
+using nlohmann::json;
+
+// Infeasible candidates rank above every feasible one, nearer ones first,
+// so the search can walk back into the feasible set.
+constexpr double kInfeasible = 1e12;
+
+json EvaluationJson(const Evaluation& e) {
+  return {{"R", e.R}, {"O", e.O}, {"P", e.P}, {"E", e.E}, {"mapped", e.mapped},
+          {"bbox_mm", {{"min", Vec(e.box.min())}, {"max", Vec(e.box.max())}, {"size", Vec(e.box.sizes())}}}};
+}
+
+struct Phase {
+  std::string label;
+  std::vector<int> indices;  // into the full parameter vector
+};
+
+}  // namespace
+
+void OptimizeOptions::Check() const {
+  if (budget < 0 || budget > 100000) throw Error("--budget " + std::to_string(budget) + ": must be in 1..100000 (0 = the installation's)");
+  if (seed < -1) throw Error("--seed " + std::to_string(seed) + ": must be >= 0");
+  if (width < 0 || height < 0 || width > 16384 || height > 16384) {
+    throw Error("render size " + std::to_string(width) + "x" + std::to_string(height) + ": each side must be in 8..16384");
+  }
+}
+
+OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, const std::filesystem::path& out_dir,
+                            const OptimizeOptions& options) {
+  options.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = [&](const char* format, auto... args) {
+    if (!options.quiet) {
+      std::fprintf(stderr, "[optimize] ");
+      std::fprintf(stderr, format, args...);
+      std::fprintf(stderr, "\n");
+    }
+  };
+  const Installation as_read = LoadInstallation(installation_file);
+  Installation base = as_read;
+  if (options.width > 0) base.viewer.width = options.width;
+  if (options.height > 0) base.viewer.height = options.height;
+  if (options.budget > 0) base.optimize.budget = options.budget;
+  if (options.seed >= 0) base.optimize.seed = options.seed;
+  const std::string file = base.file.filename().string();
+
+  log("building the optics and tracing the sculpture of %s", file.c_str());
+  const ArtifactEnergy energy(base);
+  const Evaluation start = energy.Evaluate(base);
+  if (start.mapped == 0) {
+    throw Error(file + ": no vertex of the sculpture is seen through the optics from viewer.eye; nothing to optimise");
+  }
+  const double delta0 = base.deformation.delta ? *base.deformation.delta : start.d_min / start.diagonal;
+  const mesh::TriMesh local = LoadLocalSculpture(base);
+  const InstallationMoves moves(base, mesh::BoundingBox(local.V).center(), delta0);
+
+  EnergyConstraints constraints;
+  constraints.workspace = base.optimize.workspace;
+  constraints.max_size_mm = base.optimize.max_size_mm;
+  constraints.min_mapped = start.mapped;  // every vertex seen through the optics stays so
+  constraints.min_intended_pixels = static_cast<int>(std::ceil(base.optimize.min_coverage * start.intended_pixels));
+  std::string start_violation;
+  const double start_infeasibility = ConstraintViolation(start, constraints, &start_violation);
+  if (start_infeasibility > 0) log("the start violates a constraint: %s", start_violation.c_str());
+
+  const auto objective = [&](const Eigen::VectorXd& x) {
+    const Evaluation e = energy.Evaluate(moves.Apply(x));
+    const double violation = ConstraintViolation(e, constraints);
+    return violation > 0 ? kInfeasible * (1 + violation) : e.E;
+  };
+  log("E = %.1f (R %d, O %d, P %d) at the start; budget %d evaluations, seed %d", start.E, start.R, start.O, start.P,
+      base.optimize.budget, base.optimize.seed);
+
+  // Phase 1: delta and mu only (paper: they do not change the intended
+  // image); phase 2: every allowed parameter.
+  const std::vector<SearchParameter>& all = moves.parameters();
+  std::vector<Phase> phases = {{"delta, mu", moves.DeformationParameters()}};
+  if (all.size() > 2) {
+    Phase everything{"all moves", {}};
+    for (int i = 0; i < static_cast<int>(all.size()); ++i) everything.indices.push_back(i);
+    phases.push_back(everything);
+  }
+  Eigen::VectorXd x = moves.Start();
+  double value = start_infeasibility > 0 ? kInfeasible * (1 + start_infeasibility) : start.E;
+  int evaluations = 1, iteration = 0;
+  json history = json::array();
+  std::vector<EnergyCurve> curves;
+  for (size_t k = 0; k < phases.size(); ++k) {
+    const Phase& phase = phases[k];
+    const int remaining = base.optimize.budget - evaluations;
+    if (remaining <= 0) break;
+    std::vector<SearchParameter> subset;
+    for (int i : phase.indices) {
+      SearchParameter p = all[i];
+      p.start = x[i];
+      subset.push_back(p);
+    }
+    PatternSearchOptions search;
+    // The first phase gets a third of the budget when a second one follows.
+    search.budget = k + 1 < phases.size() ? std::max(1, remaining / 3) : remaining;
+    search.seed = base.optimize.seed + static_cast<int>(k);
+    EnergyCurve curve{phase.label, {}};
+    search.progress = [&](const SearchRecord& r) {
+      const int done = evaluations + r.evaluations;
+      const double best = r.best >= kInfeasible ? NAN : r.best;
+      history.push_back({{"iteration", iteration}, {"phase", phase.label}, {"evaluations", done},
+                         {"E_best", r.best >= kInfeasible ? json(nullptr) : json(r.best)}, {"step", r.step},
+                         {"move", r.move}});
+      if (std::isfinite(best)) curve.points.emplace_back(iteration, best);
+      log("%-9s iteration %3d: E %8.1f after %3d evaluations (%s)", phase.label.c_str(), iteration, best, done,
+          r.move.c_str());
+      ++iteration;
+    };
+    const auto sub_objective = [&](const Eigen::VectorXd& y) {
+      Eigen::VectorXd full = x;
+      for (size_t j = 0; j < phase.indices.size(); ++j) full[phase.indices[j]] = y[j];
+      return objective(full);
+    };
+    const PatternSearchSummary result = PatternSearch(subset, sub_objective, search, &value);
+    evaluations += result.evaluations;
+    for (size_t j = 0; j < phase.indices.size(); ++j) x[phase.indices[j]] = result.best_x[j];
+    value = result.best;
+    if (!curve.points.empty()) curves.push_back(curve);
+  }
+
+  Installation best = moves.Apply(x);
+  const Evaluation after = energy.Evaluate(best);
+  std::string why;
+  if (ConstraintViolation(after, constraints, &why) > 0) {
+    throw Error(file + ": no placement within the optimize limits satisfies every constraint (" + why +
+                "); widen optimize.workspace or optimize.max_size_mm, or allow more moves");
+  }
+  log("E = %.1f (R %d, O %d, P %d) after %d evaluations; writing %s", after.E, after.R, after.O, after.P, evaluations,
+      out_dir.string().c_str());
+
+  StagingDir staging(out_dir);
+  const std::filesystem::path dir = staging.path();
+  // The improved installation keeps the file's own render size and optimize
+  // limits; the outputs beside it are rendered at the evaluation size, so
+  // their artifact counts are the ones optimize.json reports.
+  Installation to_write = best;
+  to_write.viewer.width = as_read.viewer.width;
+  to_write.viewer.height = as_read.viewer.height;
+  to_write.optimize = as_read.optimize;
+  const std::string installation_text = InstallationToJson(to_write, out_dir);
+  // What the user gets back must read and run: parse it as it will be read from out_dir.
+  const Installation written = ParseInstallation(installation_text, out_dir / "installation.json");
+  WriteTextAtomically(dir / "installation.json", installation_text);
+  SculptOptions sculpt_options;
+  sculpt_options.quiet = true;
+  sculpt_options.width = base.viewer.width;
+  sculpt_options.height = base.viewer.height;
+  const SculptResult sculpt = ComputeSculpt(written, sculpt_options);
+  WriteSculptOutputs(sculpt, dir);
+  if (curves.empty()) curves.push_back({"start", {Eigen::Vector2d(0, start.E)}});
+  WriteEnergyPlotPng(dir / "optimize_plot.png", curves);
+
+  json changed = json::array();
+  for (const InstallationMoves::Change& c : moves.Changes(x)) changed.push_back({{"name", c.name}, {"from", c.from}, {"to", c.to}});
+  json report;
+  report["installation"] = std::filesystem::absolute(base.file).lexically_normal().string();
+  report["E_before"] = start.E;
+  report["E_after"] = after.E;
+  report["before"] = EvaluationJson(start);
+  report["after"] = EvaluationJson(after);
+  report["weights"] = ArtifactCountsJson({}, base.artifacts)["weights"];
+  report["evaluations"] = evaluations;
+  report["budget"] = base.optimize.budget;
+  report["seed"] = base.optimize.seed;
+  report["render"] = {{"width", base.viewer.width}, {"height", base.viewer.height}};
+  report["changed"] = changed;
+  report["constraints"] = {{"min_mapped", constraints.min_mapped}, {"min_intended_pixels", constraints.min_intended_pixels},
+                           {"workspace", constraints.workspace ? json{{"min", Vec(constraints.workspace->min())},
+                                                                      {"max", Vec(constraints.workspace->max())}}
+                                                               : json(nullptr)},
+                           {"max_size_mm", constraints.max_size_mm ? json(*constraints.max_size_mm) : json(nullptr)}};
+  report["history"] = history;
+  report["images"] = {"optimize_plot.png", "view_artifacts.png", "side_view.png"};
+  report["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string text = report.dump(2) + "\n";
+  WriteTextAtomically(dir / "optimize.json", text);
+  staging.Commit();
+
+  OptimizeSummary summary;
+  summary.json = text;
+  summary.E_before = start.E;
+  summary.E_after = after.E;
+  summary.evaluations = evaluations;
+  return summary;
+}
+
+}  // namespace anamorph::optics

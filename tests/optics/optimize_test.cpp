@@ -1,0 +1,201 @@
+// `anamorph optimize`: the installation writer, the moves, the energy and
+// the whole search on the bundled occluded example.
+#include "anamorph/optics/optimize.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+#include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+#include "anamorph/optics/artifact_energy.h"
+#include "anamorph/optics/installation.h"
+#include "anamorph/optics/installation_moves.h"
+#include "anamorph/optics/sculpt.h"
+
+namespace anamorph::optics {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Example(const std::string& name) { return fs::path(ANAMORPH_SOURCE_DIR) / "examples" / name / "installation.json"; }
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("anamorph_optimize_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json ReadJson(const fs::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
+TEST(InstallationWriter, WritesWhatTheReaderReadsBack) {
+  for (const std::string name : {"dome", "glass-spheres", "sphere-mirror", "occluded"}) {
+    const Installation a = LoadInstallation(Example(name));
+    const fs::path elsewhere = FreshDir("writer_" + name);
+    const std::string text = InstallationToJson(a, elsewhere);
+    const Installation b = ParseInstallation(text, elsewhere / "installation.json");
+    EXPECT_EQ(InstallationToJson(b, elsewhere), text) << name;
+    EXPECT_EQ(b.viewer.eye, a.viewer.eye) << name;
+    EXPECT_EQ(b.sculpture.placement.translate, a.sculpture.placement.translate) << name;
+    ASSERT_EQ(b.optics.size(), a.optics.size()) << name;
+    // Mesh files written relative to the new folder still name the same files.
+    for (size_t i = 0; i < a.optics.size(); ++i) {
+      if (!a.optics[i].mesh.empty()) EXPECT_TRUE(fs::equivalent(a.optics[i].mesh, b.optics[i].mesh)) << name;
+    }
+    EXPECT_EQ(b.deformation.delta.has_value(), a.deformation.delta.has_value()) << name;
+  }
+}
+
+TEST(InstallationMoves, TurnsTheSculptureAboutItsCentreAndMovesTheViewerRigidly) {
+  const Installation base = LoadInstallation(Example("occluded"));
+  const mesh::TriMesh local = LoadLocalSculpture(base);
+  const Eigen::Vector3d centre = mesh::BoundingBox(local.V).center();
+  const InstallationMoves moves(base, centre, 0.6);
+  Eigen::VectorXd x = moves.Start();
+  int rz = -1, vx = -1;
+  for (int i = 0; i < static_cast<int>(moves.parameters().size()); ++i) {
+    if (moves.parameters()[i].name == "sculpture.rotate_deg.z") rz = i;
+    if (moves.parameters()[i].name == "viewer.translate_mm.x") vx = i;
+  }
+  ASSERT_GE(rz, 0);
+  ASSERT_GE(vx, 0);
+  x[rz] = 12;
+  x[vx] = -40;
+  const Installation moved = moves.Apply(x);
+  const Eigen::Vector3d before = base.sculpture.placement.WorldFromLocal() * centre;
+  const Eigen::Vector3d after = moved.sculpture.placement.WorldFromLocal() * centre;
+  EXPECT_LT((after - before).norm(), 1e-9);
+  EXPECT_DOUBLE_EQ(moved.sculpture.placement.rotate_deg.z(), base.sculpture.placement.rotate_deg.z() + 12);
+  EXPECT_EQ(moved.viewer.eye - base.viewer.eye, Eigen::Vector3d(-40, 0, 0));
+  EXPECT_EQ(moved.viewer.look_at - base.viewer.look_at, Eigen::Vector3d(-40, 0, 0));
+  ASSERT_EQ(moves.Changes(x).size(), 2u);
+  // Parameters the installation does not free are absent: the optics stay.
+  for (const SearchParameter& p : moves.parameters()) EXPECT_EQ(p.name.find("optics."), std::string::npos) << p.name;
+}
+
+TEST(ArtifactEnergy, AgreesWithSculpt) {
+  const Installation base = LoadInstallation(Example("occluded"));
+  const Evaluation e = ArtifactEnergy(base).Evaluate(base);
+  const SculptResult s = ComputeSculpt(base, {.quiet = true});
+  EXPECT_EQ(e.R, s.artifacts.R);
+  EXPECT_EQ(e.O, s.artifacts.O);
+  EXPECT_EQ(e.P, s.artifacts.P);
+  EXPECT_DOUBLE_EQ(e.E, s.artifacts.E);
+  EXPECT_EQ(e.mapped, s.deformed.mapped);
+}
+
+TEST(ConstraintViolation, NamesTheConstraintAndGrowsWithTheExcess) {
+  Evaluation e;
+  e.mapped = 100;
+  e.intended_pixels = 500;
+  e.box = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100, 100, 100));
+  EnergyConstraints c;
+  c.min_mapped = 100;
+  c.min_intended_pixels = 400;
+  c.workspace = Eigen::AlignedBox3d(Eigen::Vector3d(-10, -10, -10), Eigen::Vector3d(90, 200, 200));
+  std::string why;
+  const double small = ConstraintViolation(e, c, &why);
+  EXPECT_GT(small, 0);
+  EXPECT_NE(why.find("workspace"), std::string::npos) << why;
+  c.workspace->max().x() = 50;
+  EXPECT_GT(ConstraintViolation(e, c), small);
+  c.workspace->max().x() = 200;
+  EXPECT_EQ(ConstraintViolation(e, c), 0);
+  c.max_size_mm = 80;
+  why.clear();
+  EXPECT_GT(ConstraintViolation(e, c, &why), 0);
+  EXPECT_NE(why.find("max_size_mm"), std::string::npos) << why;
+}
+
+TEST(Optimize, HalvesTheEnergyOfTheOccludedExampleInsideTheWorkspace) {
+  const fs::path out = FreshDir("occluded");
+  OptimizeOptions options;
+  options.quiet = true;
+  const OptimizeSummary s = RunOptimize(Example("occluded"), out, options);
+  EXPECT_GT(s.E_before, 100);
+  EXPECT_LE(s.E_after, 0.5 * s.E_before);
+  const nlohmann::json report = ReadJson(out / "optimize.json");
+  EXPECT_DOUBLE_EQ(report["E_before"].get<double>(), s.E_before);
+  EXPECT_DOUBLE_EQ(report["E_after"].get<double>(), s.E_after);
+  EXPECT_LE(report["evaluations"].get<int>(), 120);
+  EXPECT_GT(report["history"].size(), 3u);
+  EXPECT_FALSE(report["changed"].empty());
+  for (const char* key : {"R", "O", "P", "E"}) {
+    EXPECT_TRUE(report["before"].contains(key));
+    EXPECT_TRUE(report["after"].contains(key));
+  }
+  // The improved installation reads back, and its deformed sculpture fits the workspace.
+  const Installation improved = LoadInstallation(out / "installation.json");
+  ASSERT_TRUE(improved.optimize.workspace);
+  const Eigen::AlignedBox3d box = mesh::BoundingBox(mesh::LoadMesh(out / "sculpture.ply").V);
+  EXPECT_TRUE(improved.optimize.workspace->contains(box)) << box.min().transpose() << " / " << box.max().transpose();
+  // The sculpt outputs beside it report the same energy.
+  const nlohmann::json summary = ReadJson(out / "summary.json");
+  EXPECT_DOUBLE_EQ(summary["artifacts"]["E"].get<double>(), s.E_after);
+  for (const char* file : {"optimize_plot.png", "view_artifacts.png", "side_view.png", "sculpture.ply"}) {
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+}
+
+TEST(Optimize, IsDeterministicForASeed) {
+  OptimizeOptions options;
+  options.quiet = true;
+  options.budget = 30;
+  options.width = options.height = 96;
+  const fs::path a = FreshDir("seed_a"), b = FreshDir("seed_b");
+  const OptimizeSummary sa = RunOptimize(Example("occluded"), a, options);
+  const OptimizeSummary sb = RunOptimize(Example("occluded"), b, options);
+  EXPECT_EQ(sa.E_after, sb.E_after);
+  EXPECT_EQ(ReadJson(a / "optimize.json")["changed"], ReadJson(b / "optimize.json")["changed"]);
+  EXPECT_EQ(ReadJson(a / "optimize.json")["history"], ReadJson(b / "optimize.json")["history"]);
+}
+
+TEST(Optimize, AnImpossibleWorkspaceIsReportedAndNothingIsWritten) {
+  const fs::path dir = FreshDir("impossible_in");
+  fs::create_directories(dir);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(Example("occluded")), nullptr, true, true);
+  j["optimize"]["workspace"] = {{"min", {5000, 5000, 5000}}, {"max", {5001, 5001, 5001}}};
+  std::ofstream(dir / "installation.json") << j.dump(2);
+  const fs::path out = FreshDir("impossible_out");
+  OptimizeOptions options;
+  options.quiet = true;
+  options.budget = 8;
+  options.width = options.height = 64;
+  try {
+    RunOptimize(dir / "installation.json", out, options);
+    FAIL() << "an impossible workspace was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("workspace"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(OptimizeSpec, BadLimitsNameTheKey) {
+  const fs::path dir = FreshDir("bad_spec");
+  fs::create_directories(dir);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(Example("occluded")), nullptr, true, true);
+  const auto expect_error = [&](const nlohmann::json& optimize, const std::string& needle) {
+    j["optimize"] = optimize;
+    std::ofstream(dir / "installation.json") << j.dump(2);
+    try {
+      LoadInstallation(dir / "installation.json");
+      ADD_FAILURE() << "accepted " << optimize.dump();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error({{"delta", {2.0, 1.0}}}, "optimize.delta");
+  expect_error({{"mu", {1.0}}}, "optimize.mu");
+  expect_error({{"sculpture", {{"rotate_deg", -5}}}}, "sculpture.rotate_deg");
+  expect_error({{"budget", 0}}, "optimize.budget");
+  expect_error({{"workspace", {{"min", {0, 0, 0}}, {"max", {1, -1, 1}}}}}, "optimize.workspace");
+  expect_error({{"speed", 3}}, "speed");
+}
+
+}  // namespace
+}  // namespace anamorph::optics
