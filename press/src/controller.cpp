@@ -618,6 +618,7 @@ void Controller::Log() {
   r.fault = row_fault_;
   row_fault_.clear();
   log_.Append(r);
+  if (o_.on_row) o_.on_row(r);
   rows_.push_back(r);
 }
 

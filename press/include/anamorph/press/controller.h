@@ -15,6 +15,8 @@
 
 namespace anamorph::press {
 
+struct LogRow;
+
 struct RunOptions {
   std::filesystem::path out_dir;
   bool quiet = false;
@@ -23,6 +25,9 @@ struct RunOptions {
   // Progress lines (default: stderr unless quiet).
   std::function<void(const std::string&)> progress;
   double progress_interval_s = 1.0;
+  // Called on the loop thread with every row written to run.csv (a live
+  // dashboard); it must return at once, e.g. copy the row into a buffer.
+  std::function<void(const LogRow&)> on_row;
   bool write_plot = true;
   // A faulted run in out_dir is latched: RunPress refuses to start again in
   // that folder unless reset is set (the operator's explicit reset).
