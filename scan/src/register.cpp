@@ -129,6 +129,97 @@ Eigen::Isometry3d Increment(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::
   return Translation(origin) * D * Translation(-origin);
 }
 
+
+// Fixture feature points of a scan mapped by `T` into the frame of fixture
+// `f`: what stands off the bench, outside the ring opening (bolts, blocks,
+// objects on the bench; the plain ring top is dropped later).
+Points FixtureFeatures(const PointCloud& scan, const Eigen::Isometry3d& T, const Fixture& f) {
+  std::vector<Eigen::Vector3d> kept;
+  for (Eigen::Index r = 0; r < scan.P.rows(); ++r) {
+    const Eigen::Vector3d p = T * Eigen::Vector3d(scan.P.row(r).transpose());
+    if (p.z() < 2) continue;
+    if (f.has_ring && std::hypot(p.x(), p.y()) < f.ring_inner_radius_mm + 2) continue;
+    kept.push_back(p);
+  }
+  Points F(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t r = 0; r < kept.size(); ++r) F.row(r) = kept[r].transpose();
+  return F;
+}
+
+std::string Percent(double f) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", 100 * f);
+  return buf;
+}
+
+// Every scan must be linked to the first through pairs that share surface
+// (min_overlap of either scan's points) and whose fixture features agree;
+// fills sum->pairs and throws naming the scans that are not linked.
+void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
+                  const std::vector<std::unique_ptr<Prepared>>& prep, const Accumulator& acc,
+                  const RegistrationOptions& o, RegistrationSummary* sum) {
+  const int n = static_cast<int>(scans.size());
+  const Fixture& f0 = fixtures[0];
+  std::vector<Points> features(n);
+  for (int i = 0; i < n; ++i)
+    if (f0.has_bench && fixtures[i].has_bench) features[i] = FixtureFeatures(scans[i], f0.fixture_from_scan * sum->first_from_scan[i], f0);
+  const double plain = f0.has_ring ? f0.ring_height_mm : -1e9;
+  std::vector<int> parent(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<const PairResidual*> best(n, nullptr);  // each scan's pair with the most shared surface
+  sum->pairs.clear();
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      PairResidual pr;
+      pr.i = i, pr.j = j;
+      pr.correspondences = acc.pair_count[i][j];
+      pr.overlap = static_cast<double>(acc.pair_count[i][j]) / std::max<Eigen::Index>(prep[i]->P.rows(), 1);
+      pr.reverse_overlap = static_cast<double>(acc.pair_count[j][i]) / std::max<Eigen::Index>(prep[j]->P.rows(), 1);
+      pr.rms_mm = pr.correspondences ? std::sqrt(acc.pair_sse[i][j] / pr.correspondences) : 0.0;
+      if (features[i].rows() > 0 && features[j].rows() > 0) {
+        const FixtureAgreement a = CompareFixtures(features[i], features[j], plain, 2 * o.height_cell_mm);
+        pr.fixture_agree = a.agree, pr.fixture_disagree = a.disagree;
+      }
+      sum->pairs.push_back(pr);
+    }
+  auto shared = [](const PairResidual& p) { return std::max(p.overlap, p.reverse_overlap); };
+  auto consistent = [&](const PairResidual& p) {
+    const int seen = p.fixture_agree + p.fixture_disagree;
+    return seen < 10 || p.fixture_disagree <= o.max_fixture_disagreement * seen;
+  };
+  for (const auto& p : sum->pairs) {
+    for (int k : {p.i, p.j})
+      if (!best[k] || shared(p) > shared(*best[k])) best[k] = &p;
+    if (shared(p) >= o.min_overlap && consistent(p)) parent[root(p.i)] = root(p.j);
+  }
+  std::string lonely;
+  for (int i = 1; i < n; ++i) {
+    if (root(i) == root(0)) continue;
+    std::string why = "under " + Percent(o.min_overlap) + " of its points have a partner in any other scan";
+    if (const PairResidual* p = best[i]; p && shared(*p) >= o.min_overlap) {
+      const int other = p->i == i ? p->j : p->i;
+      if (!consistent(*p))
+        why = "it meets scan " + std::to_string(other) + " only on symmetric parts (bench, ring, mirror): " +
+              std::to_string(p->fixture_disagree) + " of the " + std::to_string(p->fixture_agree + p->fixture_disagree) +
+              " fixture feature cells both scans see disagree (a spurious rotation of the ring)";
+      else
+        why = "it overlaps scan " + std::to_string(other) + ", but neither is linked to scan 0";
+    } else if (p) {
+      why += " (best: " + Percent(shared(*p)) + " with scan " + std::to_string(p->i == i ? p->j : p->i) + ")";
+    }
+    lonely += (lonely.empty() ? "" : "; ") + std::string("scan ") + std::to_string(i) + " ('" + scans[i].name +
+              "') does not overlap the other scans: " + why;
+  }
+  if (!lonely.empty())
+    throw Error("registration: " + lonely +
+                ". Partial scans of one mirror need about 30 % overlap between neighbours, including the clamp ring "
+                "with its bolts");
+}
+
 }  // namespace
 
 RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
@@ -174,32 +265,27 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
     if (o.assume_aligned) {
       sum.coarse_method[k] = "aligned";
     } else if (f0.has_bench && fk.has_bench) {
-      // Reference: placed scans in the first scan's fixture frame, above the bench.
-      // Fixture features: what stands off the bench and off the ring top,
-      // outside the ring opening (bolts, markers, objects on the bench).
-      auto feature = [](const Fixture& f, const Eigen::Vector3d& p) {
-        if (p.z() < 2) return false;
-        if (f.has_ring && std::hypot(p.x(), p.y()) < f.ring_inner_radius_mm + 2) return false;
-        return true;
-      };
-      std::vector<Eigen::Vector3d> ref, mov;
+      // Reference: placed scans in the first scan's fixture frame; moving: scan k
+      // in its own fixture frame.
+      std::vector<Points> placed;
+      Eigen::Index total = 0;
       for (int i = 0; i < k; ++i) {
-        const Eigen::Isometry3d T = f0.fixture_from_scan * sum.first_from_scan[i];
-        for (Eigen::Index r = 0; r < scans[i].P.rows(); ++r) {
-          const Eigen::Vector3d p = T * Eigen::Vector3d(scans[i].P.row(r).transpose());
-          if (feature(f0, p)) ref.push_back(p);
-        }
+        placed.push_back(FixtureFeatures(scans[i], f0.fixture_from_scan * sum.first_from_scan[i], f0));
+        total += placed.back().rows();
       }
-      for (Eigen::Index r = 0; r < scans[k].P.rows(); ++r) {
-        const Eigen::Vector3d p = fk.fixture_from_scan * Eigen::Vector3d(scans[k].P.row(r).transpose());
-        if (feature(fk, p)) mov.push_back(p);
-      }
-      Points R(ref.size(), 3), M(mov.size(), 3);
-      for (std::size_t r = 0; r < ref.size(); ++r) R.row(r) = ref[r].transpose();
-      for (std::size_t r = 0; r < mov.size(); ++r) M.row(r) = mov[r].transpose();
+      Points R(total, 3);
+      total = 0;
+      for (const auto& F : placed) R.middleRows(total, F.rows()) = F, total += F.rows();
+      const Points M = FixtureFeatures(scans[k], fk.fixture_from_scan, fk);
       double contrast = 0;
       int matched = 0;
-      const double angle = SearchRingRotation(R, M, fk.has_ring ? fk.ring_height_mm : -1e9, o, &contrast, &matched);
+      double angle = 0;
+      try {
+        angle = SearchRingRotation(R, M, fk.has_ring ? fk.ring_height_mm : -1e9, o, &contrast, &matched);
+      } catch (const Error& e) {
+        throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name +
+                    "') against the scans before it: " + e.what());
+      }
       sum.coarse_angle_deg[k] = angle * 180 / M_PI;
       sum.coarse_contrast[k] = contrast;
       sum.coarse_method[k] = f0.has_ring && fk.has_ring ? "fixture" : "bench";
@@ -272,27 +358,15 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(acc.own[i]);
     const double hi = eig.eigenvalues().maxCoeff();
     sum.constraint[i] = hi > 0 ? eig.eigenvalues().minCoeff() / hi : 0.0;
-    int partners = 0;
-    for (int j = 0; j < n; ++j) {
-      if (i == j) continue;
-      PairResidual pr;
-      pr.i = i, pr.j = j;
-      pr.correspondences = acc.pair_count[i][j];
-      pr.overlap = static_cast<double>(pr.correspondences) / std::max<Eigen::Index>(prep[i]->P.rows(), 1);
-      pr.rms_mm = pr.correspondences ? std::sqrt(acc.pair_sse[i][j] / pr.correspondences) : 0.0;
-      if (pr.overlap >= o.min_overlap) ++partners;
-      if (i < j) sum.pairs.push_back(pr);
-    }
-    if (partners == 0)
-      throw Error("registration: scan " + std::to_string(i) + " ('" + scans[i].name +
-                  "') does not overlap any other scan (under " + std::to_string(o.min_overlap * 100) +
-                  " % of its points have a partner); scans of one mirror need about 30 % overlap");
+  }
+  CheckOverlap(scans, fixtures, prep, acc, o, &sum);
+  for (int i = 0; i < n; ++i)
     if (sum.constraint[i] < o.min_constraint)
       throw Error("registration of scan " + std::to_string(i) + " ('" + scans[i].name +
                   "') is degenerate: the alignment leaves a motion unconstrained (Hessian eigenvalue ratio " +
                   std::to_string(sum.constraint[i]) + " < " + std::to_string(o.min_constraint) +
-                  "), as for a bare sphere or paraboloid; include the fixture (clamp ring, bolts, bench) in the scans");
-  }
+                  "), as for a bare sphere or paraboloid, or scans that barely overlap; include the fixture (clamp ring, "
+                  "bolts, bench) in the scans, with about 30 % overlap between neighbours");
   return sum;
 }
 

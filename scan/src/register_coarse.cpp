@@ -25,100 +25,121 @@ void RegistrationOptions::Check() const {
   if (joint_iterations < 0) fail("joint_iterations", joint_iterations, "must be >= 0");
   if (!(joint_distance_mm > 0)) fail("joint_distance_mm", joint_distance_mm, "must be > 0");
   if (!(min_overlap >= 0 && min_overlap < 1)) fail("min_overlap", min_overlap, "must be in [0, 1)");
+  if (!(max_fixture_disagreement >= 0 && max_fixture_disagreement <= 1))
+    fail("max_fixture_disagreement", max_fixture_disagreement, "must be in [0, 1]");
   if (!(min_constraint >= 0)) fail("min_constraint", min_constraint, "must be >= 0");
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 10)) fail("coarse_step_deg", coarse_step_deg, "must be in (0, 10]");
   if (!(height_cell_mm > 0)) fail("height_cell_mm", height_cell_mm, "must be > 0");
   if (!(min_coarse_contrast >= 1)) fail("min_coarse_contrast", min_coarse_contrast, "must be >= 1");
 }
 
-double SearchRingRotation(const Points& reference, const Points& moving, double plain_height,
-                          const RegistrationOptions& o, double* contrast, int* matched) {
-  const double cell = o.height_cell_mm;
-  auto key = [&](double x, double y) {
-    const long long ix = static_cast<long long>(std::floor(x / cell)) + (1LL << 20);
-    const long long iy = static_cast<long long>(std::floor(y / cell)) + (1LL << 20);
-    return (ix << 21) | iy;
-  };
-  // Height images: mean z of flat cells (>= 3 points, spread < 0.5 mm).
-  // Walls, edges and isolated outliers are left out: they are symmetric or
-  // random and would bias the count towards the largest overlap.
-  struct Cell {
-    double sum = 0, sum2 = 0;
-    int n = 0;
-  };
-  auto build = [&](const Points& P) {
+namespace {
+
+// Height image of fixture points (fixture frame): mean z of flat cells (>= 3
+// points, spread < 0.5 mm). Walls, edges and isolated outliers are left out:
+// they are symmetric or random and would bias the count towards the largest
+// overlap.
+class HeightImage {
+ public:
+  HeightImage(const Points& P, double cell) : cell_(cell) {
+    struct Cell {
+      double sum = 0, sum2 = 0;
+      int n = 0;
+    };
     std::unordered_map<long long, Cell> image;
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
-      Cell& c = image[key(P(i, 0), P(i, 1))];
+      Cell& c = image[Key(P(i, 0), P(i, 1))];
       c.sum += P(i, 2);
       c.sum2 += P(i, 2) * P(i, 2);
       ++c.n;
     }
-    std::unordered_map<long long, double> flat;
     for (const auto& [k, c] : image) {
       if (c.n < 3) continue;
       const double m = c.sum / c.n;
-      if (c.sum2 / c.n - m * m < 0.25) flat[k] = m;
+      if (c.sum2 / c.n - m * m < 0.25) flat_[k] = m;
     }
-    return flat;
-  };
-  // Both directions: features of each scan tested against the other's image.
-  auto features = [&](const std::unordered_map<long long, double>& cells) {
-    Points f(static_cast<Eigen::Index>(cells.size()), 3);
+  }
+
+  // Cell centres and heights of the flat cells off the plain ring top: the
+  // features (bolt heads, blocks, objects) that break the symmetry.
+  Points Features(double plain_height) const {
+    Points f(static_cast<Eigen::Index>(flat_.size()), 3);
     Eigen::Index r = 0;
-    for (const auto& [k, z] : cells) {
+    for (const auto& [k, z] : flat_) {
       if (std::abs(z - plain_height) < 2) continue;
       const long long ix = (k >> 21) - (1LL << 20), iy = (k & ((1LL << 21) - 1)) - (1LL << 20);
-      f.row(r++) << (ix + 0.5) * cell, (iy + 0.5) * cell, z;
+      f.row(r++) << (ix + 0.5) * cell_, (iy + 0.5) * cell_, z;
     }
     f.conservativeResize(r, 3);
     return f;
-  };
-  const auto ref_image = build(reference), mov_image = build(moving);
-  const Points ref_features = features(ref_image), mov_features = features(mov_image);
-  // Score: feature cells that land on an observed flat cell of the other scan
-  // count +1 when the heights agree (within 1.5 mm) and -1 when they do not
-  // (a bolt landing on the plain ring top is evidence against the rotation);
-  // cells the other scan did not see count 0, so the overlap size adds no bias.
-  const int min_matched = 10;
-  int bad_total = 0;
-  auto one_way = [&](const Points& f, const std::unordered_map<long long, double>& image, double angle, int* good_out) {
+  }
+
+  // Features rotated by `angle` about Z that land on an observed flat cell:
+  // heights agreeing within 1.5 mm (+1) or not (-1); unobserved cells count 0,
+  // so the size of the overlap adds no bias.
+  FixtureAgreement Compare(const Points& features, double angle) const {
     const double c = std::cos(angle), s = std::sin(angle);
-    int good = 0, bad = 0;
-    for (Eigen::Index i = 0; i < f.rows(); ++i) {
-      const double x = c * f(i, 0) - s * f(i, 1), y = s * f(i, 0) + c * f(i, 1);
-      const auto it = image.find(key(x, y));
-      if (it == image.end()) continue;
-      if (std::abs(f(i, 2) - it->second) < 1.5) ++good;
-      else ++bad;
+    FixtureAgreement a;
+    for (Eigen::Index i = 0; i < features.rows(); ++i) {
+      const double x = c * features(i, 0) - s * features(i, 1), y = s * features(i, 0) + c * features(i, 1);
+      const auto it = flat_.find(Key(x, y));
+      if (it == flat_.end()) continue;
+      if (std::abs(features(i, 2) - it->second) < 1.5) ++a.agree;
+      else ++a.disagree;
     }
-    if (good_out) *good_out += good, bad_total += bad;
-    return good - bad;
+    return a;
+  }
+
+ private:
+  long long Key(double x, double y) const {
+    const long long ix = static_cast<long long>(std::floor(x / cell_)) + (1LL << 20);
+    const long long iy = static_cast<long long>(std::floor(y / cell_)) + (1LL << 20);
+    return (ix << 21) | iy;
+  }
+  double cell_;
+  std::unordered_map<long long, double> flat_;
+};
+
+}  // namespace
+
+FixtureAgreement CompareFixtures(const Points& a, const Points& b, double plain_height, double cell_mm) {
+  const HeightImage ia(a, cell_mm), ib(b, cell_mm);
+  FixtureAgreement x = ib.Compare(ia.Features(plain_height), 0), y = ia.Compare(ib.Features(plain_height), 0);
+  return {x.agree + y.agree, x.disagree + y.disagree};
+}
+
+double SearchRingRotation(const Points& reference, const Points& moving, double plain_height,
+                          const RegistrationOptions& o, double* contrast, int* matched) {
+  const HeightImage ref_image(reference, o.height_cell_mm), mov_image(moving, o.height_cell_mm);
+  const Points ref_features = ref_image.Features(plain_height), mov_features = mov_image.Features(plain_height);
+  // Both directions: features of each scan tested against the other's image.
+  auto agreement = [&](double angle) {
+    const FixtureAgreement a = ref_image.Compare(mov_features, angle), b = mov_image.Compare(ref_features, -angle);
+    return FixtureAgreement{a.agree + b.agree, a.disagree + b.disagree};
   };
-  auto score = [&](double angle, int* count) {
-    if (count) *count = 0;
-    const int v = one_way(mov_features, ref_image, angle, count) + one_way(ref_features, mov_image, -angle, count);
-    return -static_cast<double>(v);
+  auto score = [&](double angle) {
+    const FixtureAgreement a = agreement(angle);
+    return -static_cast<double>(a.agree - a.disagree);
   };
+  const int min_matched = 10;
   const double step = o.coarse_step_deg * M_PI / 180;
   const int steps = static_cast<int>(std::round(2 * M_PI / step));
   std::vector<double> scores(steps);
   int best = 0;
   for (int k = 0; k < steps; ++k) {
-    scores[k] = score(-M_PI + k * step, nullptr);
+    scores[k] = score(-M_PI + k * step);
     if (scores[k] < scores[best]) best = k;
   }
-  int best_good = 0;
-  bad_total = 0;
-  score(-M_PI + best * step, &best_good);
-  if (bad_total > best_good / 2)
+  const FixtureAgreement at_best = agreement(-M_PI + best * step);
+  if (at_best.disagree > at_best.agree / 2)
     throw Error("coarse registration: no rotation makes the fixtures agree (at the best one, " +
-                std::to_string(bad_total) + " feature cells disagree and " + std::to_string(best_good) +
+                std::to_string(at_best.disagree) + " feature cells disagree and " + std::to_string(at_best.agree) +
                 " agree); the scans do not overlap, or the fixture moved between scans");
-  if (best_good < min_matched)
+  if (at_best.agree < min_matched)
     throw Error("coarse registration: the scans share no region of the fixture (fewer than " +
                 std::to_string(min_matched) +
-                " fixture points in common at any rotation); scan with more overlap (about 30 %) between neighbours");
+                " fixture points in common at any rotation); the scans do not overlap: scan with more overlap "
+                "(about 30 %) between neighbours");
   // Runner-up: the best score at least 10 degrees away.
   double runner = 0;
   for (int k = 0; k < steps; ++k) {
@@ -129,12 +150,10 @@ double SearchRingRotation(const Points& reference, const Points& moving, double 
   double best_angle = -M_PI + best * step, best_score = scores[best];
   for (int k = -10; k <= 10; ++k) {
     const double a = -M_PI + best * step + k * step / 10;
-    const double sc = score(a, nullptr);
+    const double sc = score(a);
     if (sc < best_score) best_score = sc, best_angle = a;
   }
-  int n = 0;
-  score(best_angle, &n);
-  if (matched) *matched = n;
+  if (matched) *matched = agreement(best_angle).agree;
   if (contrast) *contrast = runner < 0 ? best_score / runner : 1e9;
   if (best_score >= 0 && contrast) *contrast = 0;
   return best_angle;

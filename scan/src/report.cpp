@@ -119,7 +119,14 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   j["registration"] = reg;
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : r.registration.pairs)
-    pairs.push_back({{"i", p.i}, {"j", p.j}, {"rms_mm", p.rms_mm}, {"overlap", p.overlap}, {"correspondences", p.correspondences}});
+    pairs.push_back({{"i", p.i},
+                     {"j", p.j},
+                     {"rms_mm", p.rms_mm},
+                     {"overlap", p.overlap},
+                     {"reverse_overlap", p.reverse_overlap},
+                     {"correspondences", p.correspondences},
+                     {"fixture_cells_agree", p.fixture_agree},
+                     {"fixture_cells_disagree", p.fixture_disagree}});
   j["registration_pairs"] = pairs;
   const FitSummary& f = r.fit;
   nlohmann::json fit;

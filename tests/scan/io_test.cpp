@@ -9,6 +9,7 @@
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/scan/io.h"
 #include "anamorph/scan/pipeline.h"
+#include "anamorph/scan/simulate.h"
 
 namespace anamorph::scan {
 namespace {
@@ -71,13 +72,33 @@ TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {
   WriteText(d / "empty.ply", "");
   WriteText(d / "scan.abc", "1 2 3\n");
   WriteText(d / "nan.xyz", "1 2 3\n4 nan 6\n");
-  EXPECT_NE(MessageOf([&] { LoadScan(d / "empty.ply"); }).find("empty"), std::string::npos);
-  EXPECT_NE(MessageOf([&] { LoadScan(d / "scan.abc"); }).find("unknown format"), std::string::npos);
-  EXPECT_NE(MessageOf([&] { LoadScan(d / "nan.xyz"); }).find("point 1 has a NaN"), std::string::npos);
-  EXPECT_NE(MessageOf([&] { LoadScan(d / "missing.ply"); }).find("does not exist"), std::string::npos);
-  // The command's entry point writes nothing on bad input.
+  // Each through the command's entry point: a message naming the file and the
+  // problem, and no output folder.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"empty.ply", "is empty"}, {"scan.abc", "unknown format '.abc'"},
+      {"nan.xyz", "point 1 has a NaN"}, {"missing.ply", "does not exist"}};
+  for (const auto& [file, expected] : cases) {
+    const fs::path out = d / ("out_" + file);
+    const std::string msg = MessageOf([&] { RunScan({d / file}, out, ScanOptions{}); });
+    EXPECT_NE(msg.find(expected), std::string::npos) << file << ": " << msg;
+    EXPECT_NE(msg.find(file), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(out)) << file;
+  }
+}
+
+TEST(ScanIo, ScansThatDoNotOverlapWriteNothing) {
+  const fs::path d = TempDir("no_overlap");
+  SimulateOptions o;
+  o.scans = 4;
+  o.overlap = 0;
+  o.points_per_scan = 100000;
+  o.seed = 6;  // a spurious ring rotation that only the final fixture check refuses
+  const SimulatedScans sim = SimulateScans(o);
+  SaveScan(d / "a.ply", sim.scans[0]);
+  SaveScan(d / "b.ply", sim.scans[2]);
   const fs::path out = d / "out";
-  EXPECT_THROW(RunScan({d / "nan.xyz"}, out, ScanOptions{}), Error);
+  const std::string msg = MessageOf([&] { RunScan({d / "a.ply", d / "b.ply"}, out, ScanOptions{}); });
+  EXPECT_NE(msg.find("scan 1 ('b.ply') does not overlap"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -1,5 +1,6 @@
-// Registration failure modes: a symmetric surface with no fixture, or a ring
-// without asymmetric features (under-constrained), is refused, not returned wrong.
+// Registration failure modes: a symmetric surface with no fixture, a ring
+// without asymmetric features (under-constrained), or scans that do not
+// overlap, are refused, not returned wrong.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -62,6 +63,47 @@ TEST(ScanRegister, RingWithoutAsymmetricFeaturesIsDegenerate) {
   const std::vector<PointCloud> two = {sim.scans[0], sim.scans[1]};
   const std::string msg = MessageOf([&] { RegisterScans(two, fx); });
   EXPECT_TRUE(msg.find("degenerate") != std::string::npos || msg.find("share no region") != std::string::npos) << msg;
+}
+
+TEST(ScanRegister, ScansThatDoNotOverlapAreRefused) {
+  // Four 90 degree sectors without overlap; scan 0 against the opposite one.
+  // Seed 1: the rotation search finds no shared fixture; seeds 6 and 25: a
+  // spurious rotation slides the symmetric ring and dome onto each other and
+  // only the final fixture check (bolts/blocks disagreeing) catches it.
+  for (unsigned seed : {1u, 6u, 25u}) {
+    SimulateOptions o;
+    o.scans = 4;
+    o.overlap = 0;
+    o.points_per_scan = 100000;
+    o.seed = seed;
+    const SimulatedScans sim = SimulateScans(o);
+    const std::vector<PointCloud> two = {sim.scans[0], sim.scans[2]};
+    const std::vector<Fixture> fx = {FindFixture(two[0]), FindFixture(two[1])};
+    const std::string msg = MessageOf([&] { RegisterScans(two, fx); });
+    std::cout << "seed " << seed << ": " << msg << "\n";
+    EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("scan 1 ('simulated scan 2')"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("degenerate"), std::string::npos) << msg;
+  }
+}
+
+TEST(ScanRegister, OverlappingScansPassTheFixtureCheck) {
+  // The true alignment: every pair shares about 30 % and no fixture cell disagrees.
+  SimulateOptions o;
+  o.points_per_scan = 100000;
+  o.seed = 3;
+  const SimulatedScans sim = SimulateScans(o);
+  std::vector<Fixture> fx;
+  for (const auto& s : sim.scans) fx.push_back(FindFixture(s));
+  const RegistrationSummary r = RegisterScans(sim.scans, fx);
+  ASSERT_EQ(r.pairs.size(), 3u);
+  for (const auto& p : r.pairs) {
+    std::cout << "pair " << p.i << "-" << p.j << ": overlap " << p.overlap << " / " << p.reverse_overlap
+              << ", fixture cells agree " << p.fixture_agree << ", disagree " << p.fixture_disagree << "\n";
+    EXPECT_GT(std::min(p.overlap, p.reverse_overlap), 0.2);
+    EXPECT_GE(p.fixture_agree, 10);
+    EXPECT_LE(p.fixture_disagree, 0.05 * p.fixture_agree);
+  }
 }
 
 }  // namespace

@@ -10,7 +10,11 @@
 //  3. joint: Gauss-Newton point-to-plane refinement of all poses at once.
 // An alignment whose point-to-plane Hessian is (nearly) singular, or whose
 // rotation search has no distinct optimum, is reported as degenerate and
-// rejected with anamorph::Error.
+// rejected with anamorph::Error. So is a scan that does not overlap the
+// others: every scan must be linked to the first through pairs that share
+// enough surface and whose fixture features agree at the final poses (a
+// symmetric ring and dome can otherwise be slid onto each other by a
+// spurious rotation).
 #include <Eigen/Geometry>
 #include <string>
 #include <vector>
@@ -29,19 +33,29 @@ struct RegistrationOptions {
   int joint_iterations = 5;
   double joint_distance_mm = 0.8;   // correspondence distance of the joint refinement
   double min_overlap = 0.03;        // fraction of a scan's points that must find a partner
+  // Largest fraction of the fixture feature cells two scans both see that may
+  // disagree at the final poses (true overlaps of the simulated fixture measure 0).
+  double max_fixture_disagreement = 0.05;
   double min_constraint = 1e-3;     // smallest / largest eigenvalue of the pose Hessian
   double coarse_step_deg = 1.0;     // rotation search step (refined to step / 10)
   double height_cell_mm = 2.0;      // height-image cell of the rotation search
   double min_coarse_contrast = 1.1;  // runner-up / best score of the rotation search
-  int max_threads = 2;
   void Check() const;
 };
 
 struct PairResidual {
   int i = 0, j = 0;
-  int correspondences = 0;
-  double overlap = 0;  // fraction of scan i's points with a partner in scan j
-  double rms_mm = 0;   // RMS point-to-plane distance
+  int correspondences = 0;     // of scan i's points in scan j
+  double overlap = 0;          // fraction of scan i's points with a partner in scan j
+  double reverse_overlap = 0;  // fraction of scan j's points with a partner in scan i
+  double rms_mm = 0;           // RMS point-to-plane distance
+  int fixture_agree = 0;       // fixture feature cells seen by both scans, heights agreeing
+  int fixture_disagree = 0;    // ... and not agreeing
+};
+
+// Feature cells of a height-image comparison of two fixture point sets.
+struct FixtureAgreement {
+  int agree = 0, disagree = 0;
 };
 
 struct RegistrationSummary {
@@ -68,5 +82,10 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
 // agreeing cells. Throws if the scans share no feature.
 double SearchRingRotation(const Points& reference, const Points& moving, double plain_height,
                           const RegistrationOptions& options, double* contrast, int* matched);
+
+// The same comparison at one pose: fixture points of two scans, both in one
+// fixture frame, on height images of `cell_mm` cells; features of each are
+// tested against the other's image.
+FixtureAgreement CompareFixtures(const Points& a, const Points& b, double plain_height, double cell_mm);
 
 }  // namespace anamorph::scan
