@@ -4,15 +4,22 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
 #include "anamorph/mesh/error.h"
+#include "edge_topology.h"
 
 namespace anamorph::fab::internal {
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 
+std::vector<Point> ToPoints(const mesh::TriMesh& mesh) {
+  std::vector<Point> points;
+  points.reserve(mesh.NumVertices());
+  for (int v = 0; v < mesh.NumVertices(); ++v) points.emplace_back(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2));
+  return points;
+}
+
 Soup ToSoup(const mesh::TriMesh& mesh) {
   Soup soup;
-  soup.points.reserve(mesh.NumVertices());
-  for (int v = 0; v < mesh.NumVertices(); ++v) soup.points.emplace_back(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2));
+  soup.points = ToPoints(mesh);
   soup.polygons.reserve(mesh.NumFaces());
   for (int f = 0; f < mesh.NumFaces(); ++f) {
     soup.polygons.push_back({static_cast<std::size_t>(mesh.F(f, 0)), static_cast<std::size_t>(mesh.F(f, 1)),
@@ -46,13 +53,28 @@ std::size_t OrientedSurfaceMesh(Soup soup, SurfaceMesh& out) {
 }
 
 SurfaceMesh ToSurfaceMesh(const mesh::TriMesh& mesh) {
-  Soup soup = ToSoup(mesh);
-  if (!PMP::is_polygon_soup_a_polygon_mesh(soup.polygons)) {
+  // Checked on the indices first (linear), so the faces can be added one by
+  // one; CGAL's soup conversion does the same checks far more slowly.
+  const EdgeTopology topology = AnalyseEdges(mesh.F, mesh.NumVertices());
+  bool repeats = false;
+  for (int f = 0; f < mesh.NumFaces() && !repeats; ++f) {
+    repeats = mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) || mesh.F(f, 2) == mesh.F(f, 0);
+  }
+  if (repeats || topology.non_manifold_edges > 0 || topology.non_manifold_vertices > 0 ||
+      topology.misoriented_edges > 0) {
     throw Error("internal: mesh with " + std::to_string(mesh.NumFaces()) +
                 " faces is not a combinatorial 2-manifold; repair it first (anamorph fab runs the repair)");
   }
   SurfaceMesh sm;
-  PMP::polygon_soup_to_polygon_mesh(soup.points, soup.polygons, sm);
+  sm.reserve(static_cast<SurfaceMesh::size_type>(mesh.NumVertices()),
+             static_cast<SurfaceMesh::size_type>(3 * mesh.NumFaces() / 2 + topology.border_edges),
+             static_cast<SurfaceMesh::size_type>(mesh.NumFaces()));
+  for (int v = 0; v < mesh.NumVertices(); ++v) sm.add_vertex(Point(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2)));
+  using V = SurfaceMesh::Vertex_index;
+  for (int f = 0; f < mesh.NumFaces(); ++f) {
+    const SurfaceMesh::Face_index added = sm.add_face(V(mesh.F(f, 0)), V(mesh.F(f, 1)), V(mesh.F(f, 2)));
+    if (added == SurfaceMesh::null_face()) throw Error("internal: face " + std::to_string(f) + " could not be added");
+  }
   return sm;
 }
 

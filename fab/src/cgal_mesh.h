@@ -21,6 +21,7 @@ struct Soup {
   std::vector<std::vector<std::size_t>> polygons;
 };
 
+std::vector<Point> ToPoints(const mesh::TriMesh& mesh);
 Soup ToSoup(const mesh::TriMesh& mesh);
 mesh::TriMesh SoupToTriMesh(const Soup& soup);
 

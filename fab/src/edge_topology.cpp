@@ -1,7 +1,5 @@
 #include "edge_topology.h"
 
-#include <tbb/parallel_sort.h>
-
 #include <algorithm>
 #include <numeric>
 #include <vector>
@@ -20,26 +18,38 @@ struct UnionFind {
 };
 
 struct HalfEdge {
-  int lo, hi;    // sorted vertex pair
-  int face, k;   // face and its corner at which the edge starts
-  bool forward;  // true when the face runs lo -> hi
+  int hi;      // larger vertex of the edge (the smaller one is the bucket)
+  int corner;  // 3 * face + k: the edge runs from corner k to corner k + 1
 };
 
 }  // namespace
 
 EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
   const int nf = static_cast<int>(F.rows());
-  std::vector<HalfEdge> edges;
-  edges.reserve(3 * static_cast<std::size_t>(nf));
+  // Half-edges bucketed by their smaller vertex (a counting sort: linear, and
+  // it keeps the mesh's locality), then ordered by the larger one inside each
+  // small bucket, so the faces of one undirected edge are adjacent.
+  std::vector<int> start(static_cast<std::size_t>(vertex_count) + 2, 0);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) ++start[std::min(F(f, k), F(f, (k + 1) % 3)) + 2];
+  for (int v = 0; v < vertex_count; ++v) start[v + 2] += start[v + 1];
+  std::vector<HalfEdge> edges(3 * static_cast<std::size_t>(nf));
   for (int f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
-      edges.push_back({std::min(a, b), std::max(a, b), f, k, a < b});
+      edges[start[std::min(a, b) + 1]++] = {std::max(a, b), 3 * f + k};
     }
   }
-  tbb::parallel_sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
-  });
+  // Now bucket v is edges[start[v], start[v + 1]).
+  for (int v = 0; v < vertex_count; ++v) {
+    std::sort(edges.begin() + start[v], edges.begin() + start[v + 1], [](const HalfEdge& x, const HalfEdge& y) {
+      return x.hi != y.hi ? x.hi < y.hi : x.corner < y.corner;
+    });
+  }
+  auto forward = [&](const HalfEdge& e) {  // the face runs from the smaller vertex to the larger
+    return F(e.corner / 3, e.corner % 3) < e.hi;
+  };
+
   EdgeTopology out;
   UnionFind faces(nf);
   UnionFind corners(3 * nf);  // corner (f, k) = 3f + k; joined across manifold edges
@@ -48,20 +58,22 @@ EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
       if (F(f, k) == v) return 3 * f + k;
     return 3 * f;
   };
-  for (std::size_t i = 0; i < edges.size();) {
-    std::size_t j = i;
-    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-    const std::size_t n = j - i;
-    if (n == 1) ++out.border_edges;
-    if (n > 2) ++out.non_manifold_edges;
-    for (std::size_t e = i + 1; e < j; ++e) faces.Join(edges[i].face, edges[e].face);
-    if (n == 2) {
-      if (edges[i].forward == edges[i + 1].forward) ++out.misoriented_edges;
-      const int f = edges[i].face, g = edges[i + 1].face;
-      corners.Join(corner_of(f, edges[i].lo), corner_of(g, edges[i].lo));
-      corners.Join(corner_of(f, edges[i].hi), corner_of(g, edges[i].hi));
+  for (int v = 0; v < vertex_count; ++v) {
+    for (int i = start[v]; i < start[v + 1];) {
+      int j = i;
+      while (j < start[v + 1] && edges[j].hi == edges[i].hi) ++j;
+      const int n = j - i;
+      if (n == 1) ++out.border_edges;
+      if (n > 2) ++out.non_manifold_edges;
+      for (int e = i + 1; e < j; ++e) faces.Join(edges[i].corner / 3, edges[e].corner / 3);
+      if (n == 2) {
+        if (forward(edges[i]) == forward(edges[i + 1])) ++out.misoriented_edges;
+        const int f = edges[i].corner / 3, g = edges[i + 1].corner / 3, hi = edges[i].hi;
+        corners.Join(corner_of(f, v), corner_of(g, v));
+        corners.Join(corner_of(f, hi), corner_of(g, hi));
+      }
+      i = j;
     }
-    i = j;
   }
   // A vertex is manifold when all its corners fall in one fan.
   std::vector<int> fan(vertex_count, -1);
