@@ -4,6 +4,7 @@ anamorph_add_module(fab
   src/alpha_wrap.cpp
   src/base_cut.cpp
   src/boolean.cpp
+  src/bounds_volume.cpp
   src/cgal_mesh.cpp
   src/distance.cpp
   src/drain_holes.cpp
@@ -16,13 +17,15 @@ anamorph_add_module(fab
   src/repair_solid.cpp
   src/report.cpp
   src/run_fab.cpp
+  src/self_intersections.cpp
   src/shrink.cpp
   src/solids.cpp
   src/validate_solid.cpp
   src/wall_thickness.cpp)
 target_include_directories(anamorph_fab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(anamorph_fab SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
-# CGAL's parallel self-intersection test and our distance queries use TBB;
+# The self-intersection test (its slabs in parallel; CGAL's own on
+# non-manifold input) and the distance queries use TBB;
 # hole fairing uses Eigen's sparse solvers.
 target_compile_definitions(anamorph_fab PRIVATE CGAL_LINKED_WITH_TBB CGAL_EIGEN3_ENABLED)
 target_link_libraries(anamorph_fab

@@ -1,6 +1,5 @@
 #include "anamorph/fab/validate_solid.h"
 
-#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include <iterator>
@@ -8,8 +7,10 @@
 #include "anamorph/fab/measure.h"
 #include "anamorph/mesh/signed_volume.h"
 #include "anamorph/mesh/validate.h"
+#include "bounds_volume.h"
 #include "cgal_mesh.h"
 #include "edge_topology.h"
+#include "self_intersections.h"
 
 namespace anamorph::fab {
 
@@ -67,30 +68,35 @@ SolidCheck ValidateSolid(const mesh::TriMesh& mesh, const ValidateSolidOptions& 
   check.volume_mm3 = mesh::SignedVolume(mesh.V, mesh.F);
   check.area_mm2 = SurfaceArea(mesh);
 
-  internal::Soup soup = internal::ToSoup(mesh);
-  for (const auto& polygon : soup.polygons) {
-    if (CGAL::collinear(soup.points[polygon[0]], soup.points[polygon[1]], soup.points[polygon[2]])) {
-      ++check.degenerate_faces;
+  // One copy of the points in CGAL's kernel, shared by the exact checks below.
+  const std::vector<internal::Point> points = internal::ToPoints(mesh);
+  if (check.manifold && check.oriented) {
+    const internal::SelfIntersections found =
+        internal::FindSelfIntersections(points, mesh.F, options.self_intersections);
+    check.degenerate_faces = found.degenerate_faces;
+    if (options.self_intersections) {
+      // Counted as CGAL counts them: a degenerate face is one "pair".
+      check.self_intersections = static_cast<int>(found.pairs) + found.degenerate_faces;
+    }
+  } else {
+    for (int f = 0; f < mesh.NumFaces(); ++f) {
+      if (CGAL::collinear(points[mesh.F(f, 0)], points[mesh.F(f, 1)], points[mesh.F(f, 2)])) ++check.degenerate_faces;
+    }
+    if (options.self_intersections) {
+      // CGAL orients the soup first (splitting non-manifold vertices and
+      // edges), so that faces sharing two vertices share an edge.
+      internal::SurfaceMesh sm;
+      internal::OrientedSurfaceMesh(internal::ToSoup(mesh), sm);
+      std::size_t pairs = 0;
+      PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(sm), sm, CountingIterator{&pairs});
+      check.self_intersections = static_cast<int>(pairs);
     }
   }
-  // A manifold, consistently wound soup converts directly; otherwise CGAL
-  // orients it first (splitting non-manifold vertices).
-  internal::SurfaceMesh sm;
-  if (check.manifold && check.oriented) {
-    sm = internal::ToSurfaceMesh(mesh);
-  } else {
-    internal::OrientedSurfaceMesh(std::move(soup), sm);
-  }
-  if (options.self_intersections) {
-    std::size_t pairs = 0;
-    PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(sm), sm, CountingIterator{&pairs});
-    check.self_intersections = static_cast<int>(pairs);
-    check.self_intersecting = pairs > 0;
-  }
+  check.self_intersecting = check.self_intersections > 0;
   if (check.closed && check.manifold && check.oriented && !check.self_intersecting && check.degenerate_faces == 0) {
-    // CGAL also accepts an inside-out shell (bounding the complement); a
-    // casting needs the outward one.
-    check.bounds_volume = check.volume_mm3 > 0.0 && PMP::does_bound_a_volume(sm);
+    // Like CGAL, BoundsVolume also accepts an inside-out shell (bounding the
+    // complement); a casting needs the outward one.
+    check.bounds_volume = check.volume_mm3 > 0.0 && internal::BoundsVolume(points, mesh.F, topology);
   }
   return check;
 }

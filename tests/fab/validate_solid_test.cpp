@@ -1,9 +1,12 @@
 #include "anamorph/fab/validate_solid.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/primitives.h"
@@ -11,6 +14,42 @@
 
 namespace anamorph::fab {
 namespace {
+
+// Shells put together into one mesh; `true` turns a shell inside out.
+mesh::TriMesh Shells(const std::vector<std::pair<mesh::TriMesh, bool>>& shells) {
+  mesh::TriMesh out;
+  int nv = 0, nf = 0;
+  for (const auto& [m, flip] : shells) nv += m.NumVertices(), nf += m.NumFaces();
+  out.V.resize(nv, 3);
+  out.F.resize(nf, 3);
+  nv = nf = 0;
+  for (const auto& [m, flip] : shells) {
+    mesh::Faces f = m.F;
+    if (flip) f.col(1).swap(f.col(2));
+    out.V.middleRows(nv, m.NumVertices()) = m.V;
+    out.F.middleRows(nf, m.NumFaces()) = (f.array() + nv).matrix();
+    nv += m.NumVertices();
+    nf += m.NumFaces();
+  }
+  return out;
+}
+
+mesh::TriMesh Ball(double radius, const Eigen::RowVector3d& centre = Eigen::RowVector3d::Zero()) {
+  mesh::TriMesh m = mesh::MakeIcosphere(3, radius);
+  m.V.rowwise() += centre;
+  return m;
+}
+
+// A sculpture with every 7th vertex pushed about and every 50th moved onto its
+// neighbour: crossing, touching and folded faces of every kind.
+mesh::TriMesh Crumpled(int segments, int sides, double amount_mm) {
+  mesh::TriMesh m = testing::MakeSculpture({.segments = segments, .sides = sides});
+  for (int v = 0; v < m.NumVertices(); v += 7) {
+    m.V.row(v) += amount_mm * Eigen::RowVector3d(std::sin(v), std::cos(1.3 * v), std::sin(2.1 * v));
+  }
+  for (int v = 0; v + 1 < m.NumVertices(); v += 50) m.V.row(v) = m.V.row(v + 1);
+  return m;
+}
 
 TEST(ValidateSolid, SphereIsAValidSolid) {
   const mesh::TriMesh sphere = mesh::MakeIcosphere(3, 10.0);
@@ -66,8 +105,41 @@ TEST(ValidateSolid, OverlappingSpheresSelfIntersect) {
   const SolidCheck c = ValidateSolid(both);
   EXPECT_EQ(c.components, 2);
   EXPECT_TRUE(c.self_intersecting);
-  EXPECT_GT(c.self_intersections, 10);
+  EXPECT_EQ(c.self_intersections, 126);  // CGAL's PMP::self_intersections finds 126 pairs
   EXPECT_FALSE(c.IsSolid());
+}
+
+TEST(ValidateSolid, SelfIntersectionsAreCountedAsCgalCountsThem) {
+  // The counts of CGAL's PMP::self_intersections on the same meshes.
+  EXPECT_EQ(ValidateSolid(Crumpled(120, 16, 0.8)).self_intersections, 702);
+  const mesh::TriMesh large = Crumpled(500, 24, 1.0);  // 24 000 faces: split into slabs
+  EXPECT_EQ(ValidateSolid(large).self_intersections, 5099);
+  // The same on one thread (fewer slabs).
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  EXPECT_EQ(ValidateSolid(large).self_intersections, 5099);
+}
+
+TEST(ValidateSolid, NestedShellsMustAlternateInOrientation) {
+  const SolidCheck shell = ValidateSolid(Shells({{Ball(10.0), false}, {Ball(7.0), true}}));
+  EXPECT_EQ(shell.components, 2);
+  EXPECT_TRUE(shell.IsSolid());
+  // A cavity wound outward is a second solid inside the first, not a void.
+  const SolidCheck doubled = ValidateSolid(Shells({{Ball(10.0), false}, {Ball(7.0), false}}));
+  EXPECT_TRUE(doubled.closed && doubled.manifold && doubled.oriented && !doubled.self_intersecting);
+  EXPECT_FALSE(doubled.bounds_volume);
+  // A solid island inside the void, and two voids side by side.
+  EXPECT_TRUE(ValidateSolid(Shells({{Ball(10.0), false}, {Ball(7.0), true}, {Ball(4.0), false}})).IsSolid());
+  EXPECT_FALSE(ValidateSolid(Shells({{Ball(10.0), false}, {Ball(7.0), true}, {Ball(4.0), true}})).bounds_volume);
+  EXPECT_TRUE(ValidateSolid(Shells({{Ball(20.0), false},
+                                    {Ball(7.0, {9, 0, 0}), true},
+                                    {Ball(3.0, {9, 0, 0}), false},
+                                    {Ball(5.0, {-8, 0, 0}), true}}))
+                  .IsSolid());
+}
+
+TEST(ValidateSolid, SeparateShellsMustBothFaceOutward) {
+  EXPECT_TRUE(ValidateSolid(Shells({{Ball(10.0), false}, {Ball(7.0, {30, 0, 0}), false}})).IsSolid());
+  EXPECT_FALSE(ValidateSolid(Shells({{Ball(10.0), false}, {Ball(7.0, {30, 0, 0}), true}})).bounds_volume);
 }
 
 TEST(ValidateSolid, NonManifoldEdgeIsFound) {
