@@ -50,6 +50,7 @@ add_subdirectory(scan)
 add_subdirectory(press)
 add_subdirectory(fab)
 add_subdirectory(apps)
+add_subdirectory(studio)  # after apps: it links itself into the anamorph program
 
 if(ANAMORPH_BUILD_TESTS)
   enable_testing()

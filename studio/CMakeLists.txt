@@ -1,0 +1,57 @@
+# studio: `anamorph studio PIECE`, the editor and the press dashboard in the
+# browser. cpp-httplib stays inside src/studio_server.cpp (PRIVATE).
+anamorph_add_module(studio
+  src/access.cpp
+  src/background_job.cpp
+  src/editor_session.cpp
+  src/editor_state.cpp
+  src/mesh_buffer.cpp
+  src/piece_files.cpp
+  src/press_dashboard.cpp
+  src/studio_server.cpp)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)  # GLOBAL: tests/studio use it too
+find_package(Threads REQUIRED)
+# Only piece/'s header-only folder layout is used (not its library).
+target_include_directories(anamorph_studio PUBLIC ${PROJECT_SOURCE_DIR}/piece/include)
+target_link_libraries(anamorph_studio
+  PUBLIC anamorph::optics anamorph::mesh
+  PRIVATE anamorph::fab anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+
+# The front-end: npm ci into the build, then the page, its scripts and
+# three.js copied into build/studio/web, which the server serves (no network).
+set(STUDIO_WEB_DIR ${CMAKE_CURRENT_BINARY_DIR}/web)
+set(STUDIO_NPM_DIR ${CMAKE_CURRENT_BINARY_DIR}/npm)
+set(STUDIO_NODE_MODULES ${STUDIO_NPM_DIR}/node_modules PARENT_SCOPE)
+target_compile_definitions(anamorph_studio PRIVATE ANAMORPH_STUDIO_WEB_DIR="${STUDIO_WEB_DIR}")
+find_program(NPM_EXECUTABLE npm REQUIRED)
+add_custom_command(
+  OUTPUT ${STUDIO_NPM_DIR}/npm-ci.stamp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${STUDIO_NPM_DIR}
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/web/package.json
+          ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json ${STUDIO_NPM_DIR}/
+  COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${STUDIO_NPM_DIR}/npm-ci.stamp
+  WORKING_DIRECTORY ${STUDIO_NPM_DIR}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/package.json ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json
+  COMMENT "studio: npm ci (three.js, playwright-core)"
+  VERBATIM)
+file(GLOB studio_web_sources CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/*.html ${CMAKE_CURRENT_SOURCE_DIR}/web/*.js ${CMAKE_CURRENT_SOURCE_DIR}/web/*.css)
+set(three ${STUDIO_NPM_DIR}/node_modules/three)
+add_custom_command(
+  OUTPUT ${STUDIO_WEB_DIR}/web.stamp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${STUDIO_WEB_DIR}/vendor
+  COMMAND ${CMAKE_COMMAND} -E copy ${studio_web_sources} ${STUDIO_WEB_DIR}/
+  COMMAND ${CMAKE_COMMAND} -E copy ${three}/build/three.module.js ${three}/build/three.core.js
+          ${three}/examples/jsm/controls/OrbitControls.js ${three}/LICENSE ${STUDIO_WEB_DIR}/vendor/
+  COMMAND ${CMAKE_COMMAND} -E touch ${STUDIO_WEB_DIR}/web.stamp
+  DEPENDS ${studio_web_sources} ${STUDIO_NPM_DIR}/npm-ci.stamp
+  COMMENT "studio: web files into ${STUDIO_WEB_DIR}"
+  VERBATIM)
+add_custom_target(studio_web ALL DEPENDS ${STUDIO_WEB_DIR}/web.stamp)
+
+# `anamorph studio` (apps/cmd_studio.cpp) needs this library and the web files.
+if(TARGET anamorph)
+  target_link_libraries(anamorph PRIVATE anamorph::studio)
+  add_dependencies(anamorph studio_web)
+endif()

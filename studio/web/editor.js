@@ -1,0 +1,277 @@
+// The editor: controls -> POST preview (latest wins here too: one request in
+// flight, later changes merged into the next) -> numbers, preview image, 3D.
+import { api, apiBlobUrl, pieceFromPath, tokenQuery } from '/static/api.js';
+
+const piece = pieceFromPath();
+const base = `/api/pieces/${encodeURIComponent(piece)}`;
+const $ = (id) => document.getElementById(id);
+let view = null;          // View3D, when WebGL works
+let parseMesh = null;
+let state = null;         // the editor state as the server last confirmed it
+let pending = null;       // changes not sent yet
+let inFlight = false;
+let lastSculpture = null, lastOptics = null;
+
+function message(text, isError = true) {
+  $('message').textContent = text || '';
+  $('message').style.color = isError ? '#ffb4b4' : '#b4ffc8';
+}
+
+function setSaved(saved) {
+  const badge = $('saved-indicator');
+  badge.textContent = saved ? 'saved' : 'unsaved changes';
+  badge.className = 'badge ' + (saved ? 'ok' : 'warn');
+}
+
+// Merges a change into the pending one ("optics" entries by index).
+function merge(into, change) {
+  const out = into ? structuredClone(into) : {};
+  for (const [key, value] of Object.entries(change)) {
+    if (key === 'optics') {
+      out.optics = out.optics || value.map(() => null);
+      value.forEach((v, i) => { if (v) out.optics[i] = { ...(out.optics[i] || {}), ...v }; });
+    } else if (value && typeof value === 'object' && !Array.isArray(value)) {
+      out[key] = { ...(out[key] || {}), ...value };
+    } else {
+      out[key] = value;
+    }
+  }
+  return out;
+}
+
+function change(c) {
+  pending = merge(pending, c);
+  setSaved(false);
+  if (!inFlight) send();
+}
+
+async function send() {
+  if (!pending) return;
+  inFlight = true;
+  const body = pending;
+  pending = null;
+  try {
+    const summary = await api(`${base}/preview`, { method: 'POST', body });
+    await show(summary);
+    message('');
+  } catch (e) {
+    message(e.message);
+  } finally {
+    inFlight = false;
+    if (pending) send();
+  }
+}
+
+function fmt(x, digits = 1) {
+  return typeof x === 'number' ? x.toFixed(digits) : '–';
+}
+
+async function show(summary) {
+  state = summary.state;
+  $('version').textContent = summary.version;
+  $('stat-R').textContent = summary.R;
+  $('stat-O').textContent = summary.O;
+  $('stat-P').textContent = summary.P;
+  $('stat-E').textContent = fmt(summary.E, 4);
+  $('stat-mapped').textContent = `${summary.mapped} / ${summary.total}`;
+  $('stat-delta').textContent = fmt(summary.delta_used, 3);
+  $('stat-constraints').textContent = summary.constraints_ok ? 'ok' : summary.constraint;
+  $('stat-constraints').className = 'num' + (summary.constraints_ok ? '' : ' red');
+  $('stat-ms').textContent = `${Math.round(summary.seconds * 1000)} ms`;
+  const size = summary.box ? summary.box.size_mm : null;
+  $('bbox-size').textContent = size ? size.map((s) => s.toFixed(0)).join(' × ') : '–';
+  $('bbox-size').dataset.size = size ? JSON.stringify(size) : '';
+  const img = $('preview-img');
+  const old = img.src;
+  img.src = await apiBlobUrl(`${base}/preview.png?v=${summary.version}`);
+  img.dataset.version = summary.version;
+  if (old.startsWith('blob:')) URL.revokeObjectURL(old);
+  if (view) await show3d(summary);
+}
+
+async function show3d(summary) {
+  const s = summary.state;
+  const meshes = [api(`${base}/mesh/deformed`)];
+  const sculptureMoved = JSON.stringify(s.sculpture) !== lastSculpture;
+  const opticsMoved = JSON.stringify(s.optics) !== lastOptics;
+  if (sculptureMoved) meshes.push(api(`${base}/mesh/target`));
+  const [deformed, target] = await Promise.all(meshes);
+  view.setDeformed(parseMesh(deformed));
+  if (target) view.setTarget(parseMesh(target));
+  if (opticsMoved) {
+    const optics = await Promise.all(s.optics.map((_, k) => api(`${base}/mesh/optic-${k}`)));
+    view.setOptics(optics.map(parseMesh));
+  }
+  lastSculpture = JSON.stringify(s.sculpture);
+  lastOptics = JSON.stringify(s.optics);
+  view.setViewer(s.viewer.eye, s.viewer.look_at);
+  view.setBox('bbox', summary.box, 0xf08a3c);
+  view.frame();
+  view.render();
+}
+
+// One labelled slider with a number box; onInput(value) on every move.
+function slider(parent, id, label, value, min, max, step, onInput) {
+  const row = document.createElement('div');
+  row.className = 'row';
+  row.innerHTML = `<label for="${id}">${label}</label><input type="range" id="${id}"><input type="number" id="${id}-value">`;
+  parent.appendChild(row);
+  const range = row.children[1], number = row.children[2];
+  Object.assign(range, { min, max, step, value });
+  Object.assign(number, { step, value });
+  range.addEventListener('input', () => { number.value = range.value; onInput(Number(range.value)); });
+  number.addEventListener('change', () => {
+    if (!Number.isFinite(Number(number.value))) return;
+    range.value = number.value;
+    onInput(Number(number.value));
+  });
+  return { range, number, set(v) { range.value = v; number.value = v; } };
+}
+
+function group(title) {
+  const fieldset = document.createElement('fieldset');
+  fieldset.innerHTML = `<legend>${title}</legend>`;
+  $('controls').appendChild(fieldset);
+  return fieldset;
+}
+
+function vectorSliders(parent, prefix, label, vector, span, step, onInput) {
+  const current = [...vector];
+  ['x', 'y', 'z'].forEach((axis, k) => {
+    slider(parent, `${prefix}-${axis}`, `${label} ${axis}`, vector[k], vector[k] - span, vector[k] + span, step, (v) => {
+      current[k] = v;
+      onInput([...current]);
+    });
+  });
+}
+
+function buildControls(info) {
+  const s = info.state;
+  $('controls').innerHTML = '';
+  const deform = group('Deformation');
+  const delta0 = s.delta === 'auto' ? 0.5 : s.delta;
+  slider(deform, 'delta', 'δ', delta0, 0.02, Math.max(4, delta0 * 2), 0.01, (v) => change({ delta: v }));
+  slider(deform, 'mu', 'μ', s.mu, 0.05, Math.max(3, s.mu * 2), 0.01, (v) => change({ mu: v }));
+  const viewer = group('Viewer (eye, mm)');
+  vectorSliders(viewer, 'eye', 'eye', s.viewer.eye, 1500, 5, (v) => change({ viewer: { eye: v } }));
+  const sculpture = group('Sculpture (mm, degrees)');
+  vectorSliders(sculpture, 'sculpture-t', 'move', s.sculpture.translate, 800, 5, (v) => change({ sculpture: { translate: v } }));
+  vectorSliders(sculpture, 'sculpture-r', 'turn', s.sculpture.rotate_deg, 180, 1, (v) => change({ sculpture: { rotate_deg: v } }));
+  info.optics.forEach((optic, i) => {
+    const g = group(`Optic “${optic.name}” (${optic.material})`);
+    const entry = (p) => info.optics.map((_, k) => (k === i ? p : null));
+    vectorSliders(g, `optic${i}-t`, 'move', s.optics[i].translate, 500, 5, (v) => change({ optics: entry({ translate: v }) }));
+    vectorSliders(g, `optic${i}-r`, 'turn', s.optics[i].rotate_deg, 180, 1, (v) => change({ optics: entry({ rotate_deg: v }) }));
+  });
+}
+
+async function load() {
+  const info = await api(`${base}/state`);
+  $('title').textContent = `anamorph studio — ${info.piece}`;
+  document.title = `${info.piece} — anamorph studio`;
+  $('press-link').href = `/piece/${encodeURIComponent(piece)}/press${tokenQuery}`;
+  setSaved(info.saved);
+  buildControls(info);
+  if (view && info.workspace) view.setBox('workspace', info.workspace, 0x3fbf6f);
+  pending = merge(pending, {});  // the first preview shows the state as it is
+  send();
+}
+
+async function save() {
+  while (inFlight || pending) await new Promise((r) => setTimeout(r, 30));
+  const result = await api(`${base}/save`, { method: 'POST', body: {} });
+  setSaved(true);
+  message(`saved ${result.saved}`, false);
+}
+
+async function pollJob(path, onStatus) {
+  for (;;) {
+    const status = await api(path);
+    onStatus(status);
+    if (status.state !== 'running') return status;
+    await new Promise((r) => setTimeout(r, 400));
+  }
+}
+
+async function optimise() {
+  try {
+    await save();
+    await api(`${base}/optimize`, { method: 'POST', body: {} });
+    $('cancel-optimise').disabled = false;
+    const status = await pollJob(`${base}/optimize`, (s) => {
+      const last = s.progress.length ? s.progress[s.progress.length - 1] : null;
+      if (last && typeof last === 'object') {
+        $('optimise-progress').max = last.budget || 1;
+        $('optimise-progress').value = last.evaluations || 0;
+        $('optimise-status').textContent = `${s.state}: ${last.phase} iteration ${last.iteration}, E best ${fmt(last.E_best, 4)}`;
+      } else {
+        $('optimise-status').textContent = s.state;
+      }
+    });
+    $('cancel-optimise').disabled = true;
+    if (status.state === 'done') {
+      $('optimise-status').textContent = `done: E ${fmt(status.result.E_before, 4)} → ${fmt(status.result.E_after, 4)}`;
+      $('apply-optimised').disabled = false;
+    } else {
+      $('optimise-status').textContent = `${status.state}: ${status.error}`;
+    }
+  } catch (e) {
+    message(e.message);
+  }
+}
+
+async function exportPiece() {
+  try {
+    await save();
+    await api(`${base}/export`, { method: 'POST', body: {} });
+    const status = await pollJob(`${base}/export`, (s) => {
+      const last = s.progress.length ? s.progress[s.progress.length - 1] : '';
+      $('export-status').textContent = `${s.state}: ${typeof last === 'string' ? last : ''}`;
+    });
+    if (status.state === 'done') {
+      $('export-status').innerHTML = `done: <a href="${base}/files/fab/report.html${tokenQuery}" target="_blank">fab/report.html</a>`;
+    } else {
+      $('export-status').textContent = `${status.state}: ${status.error}`;
+    }
+  } catch (e) {
+    message(e.message);
+  }
+}
+
+async function upload(file) {
+  try {
+    if (file.size > 64 * 1024 * 1024) message('this file is large; the studio may refuse it (see --max-upload-mb)');
+    const body = await file.arrayBuffer();
+    await api(`${base}/sculpture/${encodeURIComponent(file.name)}`, { method: 'PUT', body, raw: true });
+    lastSculpture = null;
+    message(`sculpture ${file.name} loaded (unsaved)`, false);
+    change({});
+  } catch (e) {
+    message(e.message);
+  }
+}
+
+$('save').addEventListener('click', () => save().catch((e) => message(e.message)));
+$('optimise').addEventListener('click', optimise);
+$('cancel-optimise').addEventListener('click', () => api(`${base}/optimize`, { method: 'DELETE' }).catch((e) => message(e.message)));
+$('apply-optimised').addEventListener('click', async () => {
+  try {
+    const info = await api(`${base}/optimize/apply`, { method: 'POST', body: {} });
+    buildControls(info);
+    setSaved(info.saved);
+    change({});
+  } catch (e) {
+    message(e.message);
+  }
+});
+$('export').addEventListener('click', exportPiece);
+$('upload').addEventListener('change', (e) => { if (e.target.files.length) upload(e.target.files[0]); });
+
+try {
+  const module = await import('/static/view3d.js');
+  parseMesh = module.parseMesh;
+  view = new module.View3D($('view3d'));
+} catch (e) {
+  $('overlay').textContent = `3D view unavailable (${e.message}); the preview and numbers still update`;
+}
+load().catch((e) => message(e.message));

@@ -1,0 +1,64 @@
+// Shared by the browser tests: a piece folder from an example, the studio
+// program on an ephemeral loopback port, and Debian's chromium through
+// playwright-core (installed into the build by npm ci).
+import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
+import fs from 'node:fs';
+import path from 'node:path';
+
+const env = (name) => {
+  const value = process.env[name];
+  if (!value) throw new Error(`${name} is not set: run this test through ctest`);
+  return value;
+};
+
+export const artifacts = env('STUDIO_ARTIFACTS');
+fs.mkdirSync(artifacts, { recursive: true });
+
+export function makePiece(name, example = 'occluded') {
+  const dir = path.join(artifacts, 'pieces', name, example);
+  fs.rmSync(path.dirname(dir), { recursive: true, force: true });
+  fs.mkdirSync(dir, { recursive: true });
+  fs.copyFileSync(path.join(env('ANAMORPH_SOURCE_DIR'), 'examples', example, 'installation.json'),
+                  path.join(dir, 'installation.json'));
+  return dir;
+}
+
+// Starts `anamorph studio ARGS --port 0` and resolves with its address.
+export function startStudio(args) {
+  return new Promise((resolve, reject) => {
+    const child = spawn(env('ANAMORPH_PROGRAM'), ['studio', ...args, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '', err = '';
+    const timer = setTimeout(() => { child.kill('SIGKILL'); reject(new Error(`studio did not start:\n${err}`)); }, 60000);
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/studio: (http:\/\/\S+)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve({
+          url: m[1],
+          origin: new URL(m[1]).origin,
+          stderr: () => err,
+          stop: () => new Promise((done) => { child.once('exit', done); child.kill('SIGTERM'); }),
+        });
+      }
+    });
+    child.stderr.on('data', (d) => { err += d; });
+    child.once('exit', (code) => { clearTimeout(timer); reject(new Error(`studio exited with ${code}:\n${err}`)); });
+  });
+}
+
+export async function launch() {
+  const require = createRequire(path.join(env('STUDIO_NODE_MODULES'), 'noop.js'));
+  const { chromium } = require('playwright-core');
+  return chromium.launch({
+    executablePath: env('STUDIO_CHROMIUM'),
+    headless: true,
+    // WebGL without a GPU: the software rasteriser.
+    args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+  });
+}
+
+export function shot(page, name) {
+  return page.screenshot({ path: path.join(artifacts, `${name}.png`) });
+}

@@ -1,0 +1,77 @@
+// The editor in a real browser: move the δ slider, see the preview and the
+// bounding box change, save, reload (and restart the studio) and see the
+// saved value.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { launch, makePiece, shot, startStudio } from './browser_helper.mjs';
+
+async function readout(page) {
+  return page.evaluate(async () => {
+    const img = document.getElementById('preview-img');
+    const bytes = new Uint8Array(await (await fetch(img.src)).arrayBuffer());
+    let hash = 0;
+    for (const b of bytes) hash = (hash * 31 + b) >>> 0;
+    return {
+      version: Number(img.dataset.version),
+      size: document.getElementById('bbox-size').textContent,
+      delta: document.getElementById('stat-delta').textContent,
+      E: document.getElementById('stat-E').textContent,
+      png: `${bytes.length}:${hash}`,
+    };
+  });
+}
+
+const previewShown = (page, minVersion = 1) =>
+  page.waitForFunction((v) => Number(document.getElementById('preview-img').dataset.version || 0) >= v, minVersion);
+
+test('editor: δ slider, preview, box, save and reload', async () => {
+  const piece = makePiece('editor');
+  let studio = await startStudio([piece]);
+  const browser = await launch();
+  try {
+    const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(studio.url);
+    await previewShown(page);
+    const before = await readout(page);
+    assert.equal(before.delta, '0.600');
+    assert.match(before.size, /^\d+ × \d+ × \d+$/);
+    await shot(page, 'editor-start');
+
+    // Twenty key presses on the slider: a burst of input events, 0.01 each.
+    await page.focus('#delta');
+    for (let i = 0; i < 20; ++i) await page.keyboard.press('ArrowRight');
+    await page.waitForFunction(() => document.getElementById('stat-delta').textContent === '0.800', null, { timeout: 60000 });
+    const after = await readout(page);
+    assert.ok(after.version > before.version, `version ${before.version} -> ${after.version}`);
+    assert.notEqual(after.size, before.size, 'the deformed sculpture\'s box changes with δ');
+    assert.notEqual(after.png, before.png, 'the preview image changes with δ');
+    assert.equal(await page.inputValue('#delta-value'), '0.8');
+    await shot(page, 'editor-delta-0.8');
+    // Bursts are coalesced: fewer computations than events.
+    const state = await page.evaluate(async () => (await fetch(`/api/pieces/editor/state`)).json());
+    assert.equal(state.saved, false);
+    assert.ok(state.previews_computed < 21, `${state.previews_computed} previews for 21 changes`);
+
+    await page.click('#save');
+    await page.waitForFunction(() => document.getElementById('saved-indicator').textContent === 'saved');
+    await page.reload();
+    await previewShown(page);
+    assert.equal(await page.inputValue('#delta'), '0.8');
+    assert.equal(await page.textContent('#saved-indicator'), 'saved');
+
+    // A new studio reads the saved file.
+    await studio.stop();
+    studio = await startStudio([piece]);
+    await page.goto(studio.url);
+    await previewShown(page);
+    assert.equal(await page.inputValue('#delta'), '0.8');
+    assert.equal((await readout(page)).size, after.size);
+    await shot(page, 'editor-after-restart');
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    await studio.stop();
+  }
+});

@@ -1,0 +1,47 @@
+// The press dashboard in a real browser against the simulator: the plots
+// grow, the stop button vents.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { launch, makePiece, shot, startStudio } from './browser_helper.mjs';
+
+const samples = (page) => page.evaluate(() => Number(document.getElementById('samples-count').textContent));
+
+test('press dashboard: live plot, stop, vented', async () => {
+  const piece = makePiece('press');
+  const studio = await startStudio([piece, '--press-simulator']);
+  const browser = await launch();
+  try {
+    const page = await browser.newPage({ viewport: { width: 1300, height: 800 } });
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(new URL('/piece/press/press', studio.origin).href);
+    await page.waitForFunction(() => document.getElementById('link-badge').textContent === 'live');
+    await page.click('#start');
+    await page.waitForFunction(() => Number(document.getElementById('samples-count').textContent) > 50, null, { timeout: 60000 });
+    const first = await samples(page);
+    await page.waitForFunction((n) => Number(document.getElementById('samples-count').textContent) > n + 25, first, { timeout: 60000 });
+    assert.ok((await samples(page)) > first, 'the plot grows');
+    // The pressure plot has been drawn (coloured pixels on the dark background).
+    const drawn = await page.evaluate(() => {
+      const c = document.getElementById('plot-pressure');
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i + 2] > 200 && d[i] < 150) ++n;  // the blue line
+      return n;
+    });
+    assert.ok(drawn > 100, `${drawn} pixels of the pressure line`);
+    assert.notEqual(await page.textContent('#press-state'), 'faulted');
+    await shot(page, 'press-running');
+
+    await page.click('#stop');
+    await page.waitForFunction(() => document.getElementById('press-state').textContent === 'faulted', null, { timeout: 30000 });
+    await page.waitForFunction(() => document.getElementById('vent-state').textContent.startsWith('open'));
+    assert.match(await page.textContent('#faults'), /STOPPED/);
+    assert.equal(await page.evaluate(() => getComputedStyle(document.querySelector('#faults li')).color), 'rgb(255, 90, 95)');
+    await shot(page, 'press-stopped');
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    await studio.stop();
+  }
+});
