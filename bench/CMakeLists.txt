@@ -8,7 +8,7 @@ function(anamorph_add_benchmark name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endfunction()
 # Each module's benchmarks live in bench/<module>/.
-foreach(module optics scan press fab)
+foreach(module optics scan press fab studio)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -29,7 +29,8 @@ AccessResult CheckAccess(const AccessPolicy& policy, const AccessRequest& r) {
   const std::string host = Lower(r.host);
   if (policy.loopback) {
     const std::string port = ":" + std::to_string(policy.port);
-    const bool local = host == "127.0.0.1" + port || host == "localhost" + port || host == "[::1]" + port;
+    const bool local = host == "127.0.0.1" + port || host == "localhost" + port || host == "[::1]" + port ||
+                       (!policy.bind.empty() && host == Lower(policy.bind) + port);
     if (!local)
       return {403, "Host '" + r.host + "' refused: open the studio as http://127.0.0.1" + port + "/"};
   }

@@ -45,6 +45,10 @@ int IntOption(const json& j, const std::string& key, int fallback, int min, int 
   return v;
 }
 
+double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
 optics::EnergyConstraints ConstraintsOf(const optics::Installation& inst) {
   optics::EnergyConstraints c;
   c.workspace = inst.optimize.workspace;
@@ -106,11 +110,13 @@ PreviewResult EditorSession::Compute(const Request& request) {
   const auto t0 = std::chrono::steady_clock::now();
   const optics::Installation candidate = ApplyEditorState(request.base, request.state);
   const optics::ArtifactEnergy::Preview p = request.energy->EvaluatePreview(candidate);
+  const auto t_evaluated = std::chrono::steady_clock::now();
   PreviewResult r;
   r.state = request.state;
   const std::vector<unsigned char> png =
       optics::EncodeArtifactPng(p.target.V, p.deformed.mesh.F, p.physical, optics::Camera(p.camera), p.artifacts);
   r.png.assign(png.begin(), png.end());
+  const auto t_png = std::chrono::steady_clock::now();
   r.deformed_mesh = std::make_shared<const std::string>(EncodeMeshBuffer(p.deformed.mesh));
   // The target and the optics move only with their placements: reuse their buffers otherwise.
   const bool same_energy = last_energy_ == request.energy.get();
@@ -149,7 +155,8 @@ PreviewResult EditorSession::Compute(const Request& request) {
                         {"torn_faces", p.deformed.torn_faces},
                         {"constraints_ok", violation == 0.0},
                         {"constraint", why},
-                        {"seconds", r.seconds}}
+                        {"seconds", r.seconds},
+                        {"timing_s", {{"evaluate", Seconds(t0, t_evaluated)}, {"png", Seconds(t_evaluated, t_png)}}}}
                        .dump();
   return r;
 }

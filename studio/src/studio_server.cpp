@@ -150,7 +150,7 @@ void StudioServer::Impl::Routes() {
     AccessRequest a{req.method, req.path, req.get_header_value("Host"), req.get_header_value("Origin"),
                     req.get_header_value("Content-Type"), req.get_header_value("X-Studio-Token")};
     if (a.token.empty()) a.token = req.get_param_value("token");
-    const AccessResult r = CheckAccess({IsLoopbackAddress(options.bind), port, token}, a);
+    const AccessResult r = CheckAccess({IsLoopbackAddress(options.bind), port, options.bind, token}, a);
     if (r.status == 0) return httplib::Server::HandlerResponse::Unhandled;
     SendError(res, r.status, r.message);
     return httplib::Server::HandlerResponse::Handled;
@@ -167,8 +167,10 @@ void StudioServer::Impl::Routes() {
       SendError(res, res.status, "request refused (" + std::to_string(res.status) + ")");
   });
 
-  server.Get("/", Guard([this](const httplib::Request&, httplib::Response& res) {
-    if (order.size() == 1) return res.set_redirect("/piece/" + order.front() + "/");
+  server.Get("/", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    // The token travels on to the page, which sends it with every request.
+    const std::string query = req.has_param("token") ? "?token=" + req.get_param_value("token") : "";
+    if (order.size() == 1) return res.set_redirect("/piece/" + order.front() + "/" + query);
     ServeStatic(res, "index.html");
   }));
   server.Get(R"(/static/(.+))", Guard([this](const httplib::Request& req, httplib::Response& res) {

@@ -24,8 +24,9 @@ AccessRequest Post(const std::string& path, const std::string& type = "applicati
 }
 
 TEST(Access, LoopbackAcceptsOnlyLocalHostNames) {
-  const AccessPolicy p{true, 8080, ""};
+  const AccessPolicy p{true, 8080, "127.0.0.2", ""};
   EXPECT_EQ(CheckAccess(p, Get("/api/pieces")).status, 0);
+  EXPECT_EQ(CheckAccess(p, Get("/api/pieces", "127.0.0.2:8080")).status, 0);
   EXPECT_EQ(CheckAccess(p, Get("/api/pieces", "localhost:8080")).status, 0);
   EXPECT_EQ(CheckAccess(p, Get("/api/pieces", "[::1]:8080")).status, 0);
   const AccessResult rebound = CheckAccess(p, Get("/api/pieces", "evil.example:8080"));
@@ -35,7 +36,7 @@ TEST(Access, LoopbackAcceptsOnlyLocalHostNames) {
 }
 
 TEST(Access, TokenGuardsTheApiOnly) {
-  const AccessPolicy p{false, 8080, "0123456789abcdef0123"};
+  const AccessPolicy p{false, 8080, "0.0.0.0", "0123456789abcdef0123"};
   EXPECT_EQ(CheckAccess(p, Get("/api/pieces", "studio.lan:8080")).status, 401);
   AccessRequest r = Get("/api/pieces", "studio.lan:8080");
   r.token = "0123456789abcdef0123";
@@ -46,7 +47,7 @@ TEST(Access, TokenGuardsTheApiOnly) {
 }
 
 TEST(Access, CrossSiteChangesAreRefused) {
-  const AccessPolicy p{true, 8080, ""};
+  const AccessPolicy p{true, 8080, "127.0.0.1", ""};
   EXPECT_EQ(CheckAccess(p, Post("/api/pieces/a/save")).status, 0);
   AccessRequest foreign = Post("/api/pieces/a/save");
   foreign.origin = "http://evil.example";

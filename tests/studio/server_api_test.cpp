@@ -202,6 +202,10 @@ TEST_F(StudioTest, RemoteModeNeedsTheToken) {
   EXPECT_EQ(without->status, 401);
   EXPECT_EQ(client_->Get(Api("/state?token=0123456789abcdef-test").c_str())->status, 200);
   EXPECT_EQ(client_->Get(Api("/state").c_str(), {{"X-Studio-Token", "0123456789abcdef-test"}})->status, 200);
+  // The printed address leads to the editor with the token kept for the page.
+  const auto home = client_->Get("/?token=0123456789abcdef-test");
+  EXPECT_EQ(home->status, 302);
+  EXPECT_EQ(home->get_header_value("Location"), "/piece/" + piece_.filename().string() + "/?token=0123456789abcdef-test");
 }
 
 TEST_F(StudioTest, OptimiseNeedsASavedPieceAndCanBeCancelled) {

@@ -11,6 +11,8 @@ namespace anamorph::studio {
 struct AccessPolicy {
   bool loopback = true;
   int port = 0;
+  std::string bind;   // the address listened on; also accepted as Host
+
   std::string token;  // required on /api/ when not empty
 };
 
