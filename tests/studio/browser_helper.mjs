@@ -15,9 +15,10 @@ const env = (name) => {
 export const artifacts = env('STUDIO_ARTIFACTS');
 fs.mkdirSync(artifacts, { recursive: true });
 
+// The piece folder is named `name`, which is also the piece's name in URLs.
 export function makePiece(name, example = 'occluded') {
-  const dir = path.join(artifacts, 'pieces', name, example);
-  fs.rmSync(path.dirname(dir), { recursive: true, force: true });
+  const dir = path.join(artifacts, 'pieces', name);
+  fs.rmSync(dir, { recursive: true, force: true });
   fs.mkdirSync(dir, { recursive: true });
   fs.copyFileSync(path.join(env('ANAMORPH_SOURCE_DIR'), 'examples', example, 'installation.json'),
                   path.join(dir, 'installation.json'));
