@@ -76,6 +76,7 @@ scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
   o.mesh.resolution_mm = f.resolution;
   o.mesh.canonical = f.canonical;
   o.reference = f.reference;
+  o.threads = common.threads;
   if (!common.quiet) o.progress = [](const std::string& s) { std::cerr << "scan: " << s << "\n"; };
   return o;
 }

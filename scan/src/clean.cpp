@@ -16,6 +16,7 @@
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "threads.h"
 
 namespace anamorph::scan {
 namespace {
@@ -150,9 +151,9 @@ bool FindDominantPlane(const PointCloud& cloud, double threshold_mm, Plane* plan
   return true;
 }
 
-Points EstimateNormals(const PointCloud& cloud, int neighbors, const Eigen::Vector3d& viewpoint) {
+Points EstimateNormals(const PointCloud& cloud, int neighbors, const Eigen::Vector3d& viewpoint, int threads) {
   const Eigen::Vector3d origin = Centroid(cloud);
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(2);
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(static_cast<unsigned>(ResolveThreads(threads)));
   ne.setInputCloud(ToPcl(cloud, origin));
   ne.setKSearch(neighbors);
   const Eigen::Vector3d vp = viewpoint - origin;

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "threads.h"
 #include "anamorph/scan/zernike.h"
 
 namespace anamorph::scan {
@@ -147,6 +148,7 @@ void FitOptions::Check() const {
   if (!(outlier_sigmas > 1)) fail("outlier_sigmas", std::to_string(outlier_sigmas), "must be > 1");
   if (!(aperture_radius_mm >= 0)) fail("aperture_radius_mm", std::to_string(aperture_radius_mm), "must be >= 0");
   if (!(up.norm() > 0)) fail("up", "(0, 0, 0)", "must be a non-zero vector");
+  if (threads < 0) fail("threads", std::to_string(threads), "must be >= 0 (0: all cores)");
 }
 
 Eigen::VectorXd Residuals(const SurfaceModel& model, const Points& world_points) {
@@ -243,7 +245,7 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
     so.max_num_iterations = 50;
-    so.num_threads = 2;
+    so.num_threads = ResolveThreads(o.threads);
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary cs;
     ceres::Solve(so, &problem, &cs);

@@ -1,11 +1,17 @@
 #include "anamorph/scan/pipeline.h"
 
 #include <Eigen/Eigenvalues>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <numeric>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
+#include "threads.h"
 
 namespace anamorph::scan {
 namespace fs = std::filesystem;
@@ -76,45 +82,53 @@ void ScanOptions::Check() const {
   if (!(aperture_diameter_mm >= 0))
     throw Error("aperture_diameter_mm = " + std::to_string(aperture_diameter_mm) + ": must be >= 0");
   if (!(edge_margin_mm >= 0)) throw Error("edge_margin_mm = " + std::to_string(edge_margin_mm) + ": must be >= 0");
+  if (threads < 0) throw Error("threads = " + std::to_string(threads) + ": must be >= 0 (0: all cores)");
 }
 
-ScanResult ProcessScans(std::vector<PointCloud> scans, const ScanOptions& o) {
-  o.Check();
-  if (scans.empty()) throw Error("scan: no input scans given");
+namespace {
+
+ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int threads) {
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
   ScanResult res;
+  res.threads = threads;
   Timer timer;
-  for (std::size_t i = 0; i < scans.size(); ++i)
-    ValidateCloud(scans[i], scans[i].name.empty() ? "scan " + std::to_string(i) : scans[i].name);
+  const int n = static_cast<int>(scans.size());
+  for (int i = 0; i < n; ++i) ValidateCloud(scans[i], scans[i].name.empty() ? "scan " + std::to_string(i) : scans[i].name);
   res.points_in = Total(scans);
   res.counts.push_back({"import", res.points_in});
+  // Per-scan steps run in parallel over the scans (each scan's result does not
+  // depend on the others, so neither does the outcome on the thread count).
+  auto each = [&](const std::function<void(int)>& step) { tbb::parallel_for(0, n, [&](int i) { step(i); }); };
   // Crop.
-  for (auto& s : scans) s = Select(s, CropIndices(s, o.crop));
+  each([&](int i) { scans[i] = Select(scans[i], CropIndices(scans[i], o.crop)); });
   res.counts.push_back({"crop", Total(scans)});
-  for (std::size_t i = 0; i < scans.size(); ++i)
+  for (int i = 0; i < n; ++i)
     if (scans[i].size() < 100)
       throw Error("scan '" + scans[i].name + "': only " + std::to_string(scans[i].size()) +
                   " points left after the crop; widen the crop box or radius");
   // Clean: outliers, optional voxel grid.
-  if (o.remove_outliers)
-    for (auto& s : scans) s = Select(s, StatisticalInliers(s, o.outliers));
-  res.counts.push_back({"outliers", Total(scans)});
-  if (o.voxel_mm > 0)
-    for (auto& s : scans) s = VoxelDownsample(s, o.voxel_mm);
+  std::vector<long long> after_outliers(n);
+  each([&](int i) {
+    if (o.remove_outliers) scans[i] = Select(scans[i], StatisticalInliers(scans[i], o.outliers));
+    after_outliers[i] = scans[i].size();
+    if (o.voxel_mm > 0) scans[i] = VoxelDownsample(scans[i], o.voxel_mm);
+  });
+  res.counts.push_back({"outliers", std::accumulate(after_outliers.begin(), after_outliers.end(), 0LL)});
   res.counts.push_back({"voxel", Total(scans)});
   res.seconds.push_back({"import_crop_clean", timer.Lap()});
-  say("cleaned " + std::to_string(scans.size()) + " scans: " + std::to_string(Total(scans)) + " points");
+  say("cleaned " + std::to_string(n) + " scans: " + std::to_string(Total(scans)) + " points");
   // Fixture.
-  std::vector<Fixture> fixtures;
-  for (const auto& s : scans) {
-    fixtures.push_back(FindFixture(s, o.fixture));
-    if (!fixtures.back().note.empty()) res.warnings.push_back(s.name + ": " + fixtures.back().note);
-  }
+  std::vector<Fixture> fixtures(n);
+  each([&](int i) { fixtures[i] = FindFixture(scans[i], o.fixture); });
+  for (int i = 0; i < n; ++i)
+    if (!fixtures[i].note.empty()) res.warnings.push_back(scans[i].name + ": " + fixtures[i].note);
   res.seconds.push_back({"fixture", timer.Lap()});
   // Register.
-  res.registration = RegisterScans(scans, fixtures, o.registration);
+  RegistrationOptions ro = o.registration;
+  ro.threads = threads;
+  res.registration = RegisterScans(scans, fixtures, ro);
   for (const auto& w : res.registration.warnings) res.warnings.push_back(w);
   res.seconds.push_back({"registration", timer.Lap()});
   say("registered: rms per scan (mm):" + [&] {
@@ -153,6 +167,7 @@ ScanResult ProcessScans(std::vector<PointCloud> scans, const ScanOptions& o) {
   if (o.die_diameter_mm > 0) crop_radius = o.die_diameter_mm / 2;
   else if (f0.has_ring) crop_radius = f0.ring_inner_radius_mm - o.edge_margin_mm;
   FitOptions fo = o.fit;
+  fo.threads = threads;
   if (f0.has_bench) {
     fo.up = f0.bench.normal;
     const Eigen::Isometry3d scan_from_fixture = f0.fixture_from_scan.inverse();
@@ -229,6 +244,16 @@ ScanResult ProcessScans(std::vector<PointCloud> scans, const ScanOptions& o) {
     res.seconds.push_back({"reference", timer.Lap()});
   }
   return res;
+}
+
+}  // namespace
+
+ScanResult ProcessScans(std::vector<PointCloud> scans, const ScanOptions& o) {
+  o.Check();
+  if (scans.empty()) throw Error("scan: no input scans given");
+  const int threads = ResolveThreads(o.threads);
+  tbb::task_arena arena(threads);
+  return arena.execute([&] { return Process(std::move(scans), o, threads); });
 }
 
 }  // namespace anamorph::scan

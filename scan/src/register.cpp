@@ -7,6 +7,8 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstdio>
@@ -16,6 +18,7 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/clean.h"
+#include "threads.h"
 
 namespace anamorph::scan {
 namespace {
@@ -64,6 +67,18 @@ struct Accumulator {
   std::vector<std::vector<int>> pair_count;
 };
 
+// One block of work: points [begin, end) of scan i against scan j.
+struct Partial {
+  int i = 0, j = 0;
+  Eigen::Index begin = 0, end = 0;
+  Eigen::Matrix<double, 6, 6> JJ = Eigen::Matrix<double, 6, 6>::Zero(), own = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> Jr = Eigen::Matrix<double, 6, 1>::Zero();
+  double sse = 0;
+  int count = 0;
+};
+
+// Blocks of a fixed size, summed in a fixed order afterwards, so the result
+// does not depend on the number of threads.
 void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<Eigen::Isometry3d>& pose,
                 const Eigen::Vector3d& origin, double max_distance, double max_plane_distance, Accumulator* acc) {
   const int n = static_cast<int>(prep.size());
@@ -75,49 +90,71 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
   acc->pair_sse.assign(n, std::vector<double>(n, 0.0));
   acc->pair_count.assign(n, std::vector<int>(n, 0));
   const double max_d2 = max_distance * max_distance;
+  std::vector<Eigen::Vector3d> centre(n);
+  std::vector<double> scale(n);
   for (int i = 0; i < n; ++i) {
     const Prepared& a = *prep[i];
-    const Eigen::Vector3d ci = pose[i] * a.centroid;
+    centre[i] = pose[i] * a.centroid;
     double scale2 = 0;
     for (Eigen::Index k = 0; k < a.P.rows(); ++k)
-      scale2 += (pose[i] * Eigen::Vector3d(a.P.row(k).transpose()) - ci).squaredNorm();
-    const double L = std::sqrt(scale2 / std::max<Eigen::Index>(a.P.rows(), 1));
+      scale2 += (pose[i] * Eigen::Vector3d(a.P.row(k).transpose()) - centre[i]).squaredNorm();
+    scale[i] = std::max(std::sqrt(scale2 / std::max<Eigen::Index>(a.P.rows(), 1)), 1e-9);
+  }
+  constexpr Eigen::Index kBlock = 4096;
+  std::vector<Partial> parts;
+  for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       if (i == j) continue;
-      const Prepared& b = *prep[j];
-      const Eigen::Isometry3d j_from_i = pose[j].inverse() * pose[i];
-      pcl::Indices nn(1);
-      std::vector<float> d2(1);
-      for (Eigen::Index k = 0; k < a.P.rows(); ++k) {
-        const Eigen::Vector3d pj = j_from_i * Eigen::Vector3d(a.P.row(k).transpose());
-        const Eigen::Vector3d rel = pj - b.centroid;
-        const pcl::PointXYZ query(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
-        if (b.tree.nearestKSearch(query, 1, nn, d2) < 1 || d2[0] > max_d2) continue;
-        const Eigen::Vector3d q = b.P.row(nn[0]).transpose();
-        const Eigen::Vector3d nq = b.N.row(nn[0]).transpose();
-        const double r = nq.dot(pj - q);
-        if (std::abs(r) > max_plane_distance) continue;
-        const Eigen::Vector3d x = pose[i] * Eigen::Vector3d(a.P.row(k).transpose());
-        const Eigen::Vector3d m = pose[j].linear() * nq;
-        Eigen::Matrix<double, 6, 1> J;
-        J.head<3>() = (x - origin).cross(m);
-        J.tail<3>() = m;
-        acc->H.block<6, 6>(6 * i, 6 * i) += J * J.transpose();
-        acc->H.block<6, 6>(6 * j, 6 * j) += J * J.transpose();
-        acc->H.block<6, 6>(6 * i, 6 * j) -= J * J.transpose();
-        acc->H.block<6, 6>(6 * j, 6 * i) -= J * J.transpose();
-        acc->g.segment<6>(6 * i) += J * r;
-        acc->g.segment<6>(6 * j) -= J * r;
-        Eigen::Matrix<double, 6, 1> Jo;
-        Jo.head<3>() = (x - ci).cross(m) / std::max(L, 1e-9);
-        Jo.tail<3>() = m;
-        acc->own[i] += Jo * Jo.transpose();
-        acc->sse[i] += r * r;
-        ++acc->count[i];
-        acc->pair_sse[i][j] += r * r;
-        ++acc->pair_count[i][j];
+      for (Eigen::Index b = 0; b < prep[i]->P.rows(); b += kBlock) {
+        Partial p;
+        p.i = i, p.j = j, p.begin = b, p.end = std::min(prep[i]->P.rows(), b + kBlock);
+        parts.push_back(p);
       }
     }
+  tbb::parallel_for(std::size_t{0}, parts.size(), [&](std::size_t t) {
+    Partial& part = parts[t];
+    const Prepared& a = *prep[part.i];
+    const Prepared& b = *prep[part.j];
+    const Eigen::Isometry3d j_from_i = pose[part.j].inverse() * pose[part.i];
+    pcl::Indices nn(1);
+    std::vector<float> d2(1);
+    for (Eigen::Index k = part.begin; k < part.end; ++k) {
+      const Eigen::Vector3d pj = j_from_i * Eigen::Vector3d(a.P.row(k).transpose());
+      const Eigen::Vector3d rel = pj - b.centroid;
+      const pcl::PointXYZ query(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
+      if (b.tree.nearestKSearch(query, 1, nn, d2) < 1 || d2[0] > max_d2) continue;
+      const Eigen::Vector3d q = b.P.row(nn[0]).transpose();
+      const Eigen::Vector3d nq = b.N.row(nn[0]).transpose();
+      const double r = nq.dot(pj - q);
+      if (std::abs(r) > max_plane_distance) continue;
+      const Eigen::Vector3d x = pose[part.i] * Eigen::Vector3d(a.P.row(k).transpose());
+      const Eigen::Vector3d m = pose[part.j].linear() * nq;
+      Eigen::Matrix<double, 6, 1> J;
+      J.head<3>() = (x - origin).cross(m);
+      J.tail<3>() = m;
+      part.JJ += J * J.transpose();
+      part.Jr += J * r;
+      Eigen::Matrix<double, 6, 1> Jo;
+      Jo.head<3>() = (x - centre[part.i]).cross(m) / scale[part.i];
+      Jo.tail<3>() = m;
+      part.own += Jo * Jo.transpose();
+      part.sse += r * r;
+      ++part.count;
+    }
+  });
+  for (const Partial& p : parts) {
+    const int i = p.i, j = p.j;
+    acc->H.block<6, 6>(6 * i, 6 * i) += p.JJ;
+    acc->H.block<6, 6>(6 * j, 6 * j) += p.JJ;
+    acc->H.block<6, 6>(6 * i, 6 * j) -= p.JJ;
+    acc->H.block<6, 6>(6 * j, 6 * i) -= p.JJ;
+    acc->g.segment<6>(6 * i) += p.Jr;
+    acc->g.segment<6>(6 * j) -= p.Jr;
+    acc->own[i] += p.own;
+    acc->sse[i] += p.sse;
+    acc->count[i] += p.count;
+    acc->pair_sse[i][j] += p.sse;
+    acc->pair_count[i][j] += p.count;
   }
 }
 
@@ -220,11 +257,8 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
                 "with its bolts");
 }
 
-}  // namespace
-
-RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
-                                  const RegistrationOptions& o) {
-  o.Check();
+RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
+                                    const RegistrationOptions& o) {
   const int n = static_cast<int>(scans.size());
   if (n == 0) throw Error("registration: no scans given");
   if (static_cast<int>(fixtures.size()) != n) throw Error("registration: one fixture per scan is required");
@@ -240,7 +274,7 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
     p->P = ds.P;
     p->centroid = ds.P.colwise().mean().transpose();
     Eigen::Vector3d up = fixtures[i].has_bench ? fixtures[i].bench.normal : Eigen::Vector3d::UnitZ();
-    p->N = EstimateNormals(ds, o.normal_neighbors, p->centroid + 1e4 * up);
+    p->N = EstimateNormals(ds, o.normal_neighbors, p->centroid + 1e4 * up, o.threads);
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     cloud->resize(static_cast<std::size_t>(p->P.rows()));
     for (Eigen::Index k = 0; k < p->P.rows(); ++k) {
@@ -368,6 +402,15 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
                   "), as for a bare sphere or paraboloid, or scans that barely overlap; include the fixture (clamp ring, "
                   "bolts, bench) in the scans, with about 30 % overlap between neighbours");
   return sum;
+}
+
+}  // namespace
+
+RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
+                                  const RegistrationOptions& o) {
+  o.Check();
+  tbb::task_arena arena(ResolveThreads(o.threads));
+  return arena.execute([&] { return RegisterOnArena(scans, fixtures, o); });
 }
 
 }  // namespace anamorph::scan

@@ -1,4 +1,5 @@
-// Rotation search about the ring axis on height images (fixture frame).
+// Rotation search about the ring axis on height images (fixture frame), and
+// the same comparison of two scans at their final poses.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -6,6 +7,8 @@
 #include <limits>
 #include <random>
 #include <unordered_map>
+
+#include <tbb/parallel_for.h>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/register.h"
@@ -31,6 +34,7 @@ void RegistrationOptions::Check() const {
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 10)) fail("coarse_step_deg", coarse_step_deg, "must be in (0, 10]");
   if (!(height_cell_mm > 0)) fail("height_cell_mm", height_cell_mm, "must be > 0");
   if (!(min_coarse_contrast >= 1)) fail("min_coarse_contrast", min_coarse_contrast, "must be >= 1");
+  if (threads < 0) fail("threads", threads, "must be >= 0 (0: all cores)");
 }
 
 namespace {
@@ -125,11 +129,10 @@ double SearchRingRotation(const Points& reference, const Points& moving, double 
   const double step = o.coarse_step_deg * M_PI / 180;
   const int steps = static_cast<int>(std::round(2 * M_PI / step));
   std::vector<double> scores(steps);
+  tbb::parallel_for(0, steps, [&](int k) { scores[k] = score(-M_PI + k * step); });
   int best = 0;
-  for (int k = 0; k < steps; ++k) {
-    scores[k] = score(-M_PI + k * step);
+  for (int k = 0; k < steps; ++k)
     if (scores[k] < scores[best]) best = k;
-  }
   const FixtureAgreement at_best = agreement(-M_PI + best * step);
   if (at_best.disagree > at_best.agree / 2)
     throw Error("coarse registration: no rotation makes the fixtures agree (at the best one, " +

@@ -169,6 +169,7 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   nlohmann::json secs = nlohmann::json::object();
   for (const auto& [k, v] : r.seconds) secs[k] = v;
   j["seconds"] = secs;
+  j["threads"] = r.threads;
   j["warnings"] = r.warnings;
   return j.dump(2) + "\n";
 }

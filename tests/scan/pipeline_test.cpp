@@ -2,6 +2,8 @@
 // (and a saddle) with ripple, noise, outliers, holes, bench and clamp ring.
 #include <gtest/gtest.h>
 
+#include <tbb/task_arena.h>
+
 #include <iostream>
 
 #include "anamorph/scan/pipeline.h"
@@ -56,6 +58,34 @@ void CheckRecovery(const std::string& shape) {
     EXPECT_GT(b.samples, 1000);
     EXPECT_GE(b.normal_mean_deg, 5 * e.normal_mean_deg);
   }
+}
+
+TEST(ScanPipeline, ThreadCountIsHonouredAndDoesNotChangeTheResult) {
+  SimulateOptions so = Scene("dome");
+  so.points_per_scan = 100000;
+  so.seed = 3;
+  const SimulatedScans sim = SimulateScans(so);
+  std::vector<ScanResult> results;
+  for (int threads : {1, 2}) {
+    ScanOptions o;
+    o.threads = threads;
+    int concurrency = 0;  // of the task arena the steps run in, seen from the progress callback
+    o.progress = [&](const std::string&) { concurrency = std::max(concurrency, tbb::this_task_arena::max_concurrency()); };
+    results.push_back(ProcessScans(sim.scans, o));
+    std::cout << threads << " thread(s):";
+    for (const auto& [step, seconds] : results.back().seconds) std::cout << " " << step << " " << seconds << " s";
+    std::cout << "\n";
+    EXPECT_EQ(results.back().threads, threads);
+    EXPECT_EQ(concurrency, threads);
+  }
+  const ScanResult &a = results[0], &b = results[1];
+  for (int k = 0; k < 3; ++k)
+    EXPECT_LT((a.registration.first_from_scan[k].matrix() - b.registration.first_from_scan[k].matrix()).cwiseAbs().maxCoeff(),
+              1e-9);
+  EXPECT_NEAR(a.fit.rms_mm, b.fit.rms_mm, 1e-12);
+  ASSERT_EQ(a.mirror.V.rows(), b.mirror.V.rows());
+  EXPECT_LT((a.mirror.V - b.mirror.V).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((a.mirror.N - b.mirror.N).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(ScanPipeline, RecoversDome) { CheckRecovery("dome"); }

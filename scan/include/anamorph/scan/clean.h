@@ -45,7 +45,7 @@ bool FindDominantPlane(const PointCloud& cloud, double threshold_mm, Plane* plan
                        unsigned seed = 1);
 
 // Surface normals by PCL NormalEstimationOMP (k nearest neighbours), oriented
-// towards `viewpoint`.
-Points EstimateNormals(const PointCloud& cloud, int neighbors, const Eigen::Vector3d& viewpoint);
+// towards `viewpoint`, on `threads` threads (0: all cores).
+Points EstimateNormals(const PointCloud& cloud, int neighbors, const Eigen::Vector3d& viewpoint, int threads = 0);
 
 }  // namespace anamorph::scan

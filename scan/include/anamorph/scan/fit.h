@@ -29,6 +29,7 @@ struct FitOptions {
   // Aperture centre hint in the world frame (e.g. the clamp-ring centre); NaN: centroid.
   Eigen::Vector3d aperture_center = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   unsigned seed = 1;
+  int threads = 0;                // Ceres threads of the base fit (0: all cores)
   void Check() const;
 };
 

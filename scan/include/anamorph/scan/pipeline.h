@@ -31,6 +31,9 @@ struct ScanOptions {
   FitOptions fit;
   MirrorMeshOptions mesh;
   std::string reference;             // optional reference surface (mesh file), compared after best rigid fit
+  // Worker threads of every step (0: all cores); overrides registration.threads
+  // and fit.threads. Results do not depend on it.
+  int threads = 0;
   std::function<void(const std::string&)> progress;  // optional progress lines
   void Check() const;
 };
@@ -51,6 +54,7 @@ struct ScanResult {
   std::vector<StepCount> counts;      // after each step, summed over scans
   std::vector<std::pair<std::string, double>> seconds;  // time per step
   std::vector<std::string> warnings;
+  int threads = 1;                    // worker threads used
   // Reference comparison (when ScanOptions::reference is set).
   bool has_reference = false;
   double reference_rms_mm = 0, reference_pv_mm = 0;

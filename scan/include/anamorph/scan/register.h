@@ -40,6 +40,7 @@ struct RegistrationOptions {
   double coarse_step_deg = 1.0;     // rotation search step (refined to step / 10)
   double height_cell_mm = 2.0;      // height-image cell of the rotation search
   double min_coarse_contrast = 1.1;  // runner-up / best score of the rotation search
+  int threads = 0;                  // worker threads (0: all cores); results do not depend on it
   void Check() const;
 };
 
