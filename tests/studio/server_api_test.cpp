@@ -248,3 +248,53 @@ TEST_F(StudioTest, OptimiseRunsWithProgressAndItsResultCanBeApplied) {
 
 }  // namespace
 }  // namespace anamorph::studio::testing
+
+namespace anamorph::studio::testing {
+namespace {
+
+TEST_F(StudioTest, ExportSculptsThenFabricatesTheSavedPiece) {
+  StartStudio();
+  ASSERT_EQ(Post(Api("/preview"), R"({"mu": 0.9})")->status, 200);
+  const auto refused = Post(Api("/export"), "{}");
+  ASSERT_EQ(refused->status, 409);
+  EXPECT_NE(Json(refused)["error"].get<std::string>().find("Save first"), std::string::npos);
+  ASSERT_EQ(Post(Api("/save"), "{}")->status, 200);
+  const auto started = Post(Api("/export"), R"({"images": false})");
+  ASSERT_EQ(started->status, 202) << started->body;
+  nlohmann::json status;
+  for (int i = 0; i < 6000; ++i) {  // bounded: 10 minutes
+    status = Json(client_->Get(Api("/export").c_str()));
+    if (status["state"] != "running") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(status["state"], "done") << status.dump();
+  // No optimised sculpture: the saved installation was sculpted first.
+  EXPECT_TRUE(std::filesystem::exists(piece_ / "sculpt/sculpture.ply"));
+  EXPECT_TRUE(std::filesystem::exists(piece_ / "fab/report.json"));
+  EXPECT_TRUE(std::filesystem::exists(piece_ / "fab/casting.stl"));
+  EXPECT_GT(status["result"]["mass_g"].get<double>(), 0) << status["result"].dump().substr(0, 300);
+  EXPECT_EQ(client_->Get(Api("/files/fab/report.json").c_str())->status, 200);
+}
+
+TEST_F(StudioTest, ConcurrentSavesNeverLeaveAHalfFile) {
+  StartStudio();
+  std::vector<std::future<int>> done;
+  for (int k = 0; k < 6; ++k) {
+    done.push_back(std::async(std::launch::async, [this, k] {
+      httplib::Client c("127.0.0.1", server_->port());
+      c.set_read_timeout(120, 0);
+      const auto p = c.Post(Api("/preview").c_str(), nlohmann::json{{"delta", 0.5 + 0.05 * k}}.dump(), "application/json");
+      const auto s = c.Post(Api("/save").c_str(), "{}", "application/json");
+      return p && s && p->status == 200 ? s->status : -1;
+    }));
+  }
+  for (auto& d : done) EXPECT_EQ(d.get(), 200);
+  const optics::Installation saved = optics::LoadInstallation(piece_ / "installation.json");
+  const auto state = Json(client_->Get(Api("/state").c_str()));
+  EXPECT_DOUBLE_EQ(*saved.deformation.delta, state["state"]["delta"].get<double>());
+  EXPECT_TRUE(state["saved"].get<bool>());
+  for (const auto& e : std::filesystem::directory_iterator(piece_)) EXPECT_EQ(e.path().filename(), "installation.json");
+}
+
+}  // namespace
+}  // namespace anamorph::studio::testing
