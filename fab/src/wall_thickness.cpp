@@ -1,5 +1,7 @@
 #include "anamorph/fab/wall_thickness.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <numeric>
 
@@ -28,12 +30,15 @@ WallThickness MeasureShellWall(const mesh::TriMesh& outer, const mesh::TriMesh& 
                                const WallThicknessOptions& options) {
   options.Check();
   if (outer.NumFaces() == 0 || cavity.NumFaces() == 0) throw Error("wall thickness: needs an outer and a cavity surface");
-  const double total = static_cast<double>(outer.NumVertices() + cavity.NumVertices());
-  const int outer_limit = std::max(1, static_cast<int>(options.max_samples * outer.NumVertices() / total));
+  // The samples are shared in proportion to the vertex counts (in floating
+  // point: max_samples times a vertex count overflows an int).
+  const double outer_share = static_cast<double>(outer.NumVertices()) / (outer.NumVertices() + cavity.NumVertices());
+  const int outer_limit = std::max(1, static_cast<int>(options.max_samples * outer_share));
   const int cavity_limit = std::max(1, options.max_samples - outer_limit);
   const mesh::Vertices a = Thinned(outer.V, outer_limit), b = Thinned(cavity.V, cavity_limit);
-  std::vector<double> d = DistancesToSurface(a, cavity);
-  const std::vector<double> e = DistancesToSurface(b, outer);
+  // Both directions at once: each builds its search tree on one thread.
+  std::vector<double> d, e;
+  tbb::parallel_invoke([&] { d = DistancesToSurface(a, cavity); }, [&] { e = DistancesToSurface(b, outer); });
   d.insert(d.end(), e.begin(), e.end());
   WallThickness out;
   out.samples = static_cast<int>(d.size());

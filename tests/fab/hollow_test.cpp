@@ -23,6 +23,8 @@ TEST(Hollow, HundredMillimetreSphereGetsAFourMillimetreWall) {
   EXPECT_EQ(h.cavities, 1);
   EXPECT_DOUBLE_EQ(h.voxel_mm, 1.0);
   const WallThickness wall = MeasureShellWall(h.outer, h.cavity);
+  // Fewer vertices than max_samples: every vertex of both surfaces counts.
+  EXPECT_EQ(wall.samples, h.outer.NumVertices() + h.cavity.NumVertices());
   EXPECT_GE(wall.min_mm, 3.8);
   EXPECT_NEAR(wall.median_mm, 4.0, 0.1);
   const double analytic = Ball(50.0) - Ball(46.0);
