@@ -81,13 +81,18 @@ std::vector<double> DistancesToSurface(const mesh::Vertices& points, const mesh:
   const Triangles triangles = ToTriangles(surface);
   if (triangles.empty()) throw Error("distance: the target surface has no non-degenerate triangles");
   Tree tree(triangles.begin(), triangles.end());
-  tree.accelerate_distance_queries();
+  // Samples come in surface order, so the previous answer is a close hint
+  // for the next query: no k-d tree of hints to build (a sequential step).
+  tree.do_not_accelerate_distance_queries();
+  tree.build();
   std::vector<double> out(static_cast<std::size_t>(points.rows()));
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, points.rows(), 1024),
                     [&](const tbb::blocked_range<Eigen::Index>& range) {
+                      internal::Point hint = triangles.front()[0];
                       for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
                         const internal::Point p(points(i, 0), points(i, 1), points(i, 2));
-                        out[static_cast<std::size_t>(i)] = std::sqrt(CGAL::to_double(tree.squared_distance(p)));
+                        hint = tree.closest_point(p, hint);
+                        out[static_cast<std::size_t>(i)] = std::sqrt(CGAL::squared_distance(p, hint));
                       }
                     });
   return out;
