@@ -58,9 +58,13 @@ HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
   }
   const std::vector<openvdb::Vec4I> no_quads;
   auto transform = openvdb::math::Transform::createLinearTransform(voxel);
-  const float interior_band = static_cast<float>(options.wall_mm / voxel + 3.0);
+  // Only the level set at -wall is meshed, so the band reaches just past it
+  // (a cell crossing it has corners within a voxel of it) and barely outside:
+  // every band voxel costs closest-triangle searches. Wider bands give the
+  // same cavity.
+  const float interior_band = static_cast<float>(options.wall_mm / voxel + 1.5);
   openvdb::FloatGrid::Ptr sdf = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
-      *transform, points, triangles, no_quads, 3.0f, interior_band);
+      *transform, points, triangles, no_quads, 1.0f, interior_band);
 
   float lowest = 0.0f;
   for (auto it = sdf->cbeginValueOn(); it; ++it) lowest = std::min(lowest, *it);

@@ -22,7 +22,7 @@ struct HollowResult {
   mesh::TriMesh shell;   // outer followed by cavity: the hollow solid
   int cavities = 0;      // connected cavity surfaces kept
   int dropped_cavities = 0;
-  double deepest_mm = 0.0;  // largest distance of an interior voxel from the surface (up to wall + 3 voxels)
+  double deepest_mm = 0.0;  // largest distance of an interior voxel from the surface (up to wall + 1.5 voxels)
   double voxel_mm = 0.0;
   std::vector<std::string> warnings;
 };
