@@ -1,6 +1,7 @@
 #include "anamorph/studio/studio_server.h"
 
 #include <atomic>
+#include <chrono>
 #include <fstream>
 #include <map>
 #include <random>
@@ -346,6 +347,8 @@ void StudioServer::Start() {
     throw Error("cannot listen on " + m.options.bind + ":" + std::to_string(m.options.port) +
                 " (in use, or not an address of this machine); try --port 0 for a free port");
   m.thread = std::thread([&m] { m.server.listen_after_bind(); });
+  // Until the loop runs, the library's stop() would not end it: wait for it (bounded).
+  for (int i = 0; i < 500 && !m.server.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
 }
 
 void StudioServer::Stop() {

@@ -35,7 +35,9 @@ export class View3D {
     sun.position.set(1, -2, 3);
     this.scene.add(sun);
     this.materials = {
-      optic: new THREE.MeshStandardMaterial({ color: 0xb8c0cc, metalness: 0.6, roughness: 0.25, side: THREE.DoubleSide }),
+      // Translucent, so the target behind a mirror (where the viewer perceives it) shows through.
+      optic: new THREE.MeshStandardMaterial({ color: 0xb8c0cc, metalness: 0.5, roughness: 0.3, side: THREE.DoubleSide,
+                                              transparent: true, opacity: 0.55, depthWrite: false }),
       target: new THREE.MeshStandardMaterial({ color: 0x5b8def, transparent: true, opacity: 0.45, side: THREE.DoubleSide }),
       deformed: new THREE.MeshStandardMaterial({ color: 0xf08a3c, roughness: 0.6, side: THREE.DoubleSide }),
     };
