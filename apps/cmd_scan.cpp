@@ -7,6 +7,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/scan/io.h"
+#include "anamorph/scan/markers.h"
 #include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/simulate.h"
@@ -32,6 +33,7 @@ struct PipelineFlags {
   std::vector<double> crop_box, crop_center;
   double crop_radius = 0, die = 0, aperture = 0, voxel = 0, resolution = 2.0, margin = 3;
   std::string model = "sphere", reference;
+  std::vector<std::string> markers;
   int max_order = 20;
   bool canonical = false, aligned = false, no_outliers = false, keep_bench = false;
 };
@@ -53,6 +55,10 @@ void AddPipelineFlags(CLI::App& c, PipelineFlags& f) {
   c.add_option("--resolution", f.resolution, "Edge length of the output mesh (mm)")->capture_default_str();
   c.add_flag("--canonical", f.canonical, "Write the mesh in the mirror's own frame instead of the first scan's");
   c.add_option("--reference", f.reference, "Reference surface mesh (press prediction, CAD) to compare against");
+  c.add_option("--markers", f.markers,
+               "Reference-marker files (id,x,y,z per line, the scan's frame and unit), one per scan in the scans' "
+               "order, comma separated; '-' for a scan without markers")
+      ->delimiter(',');
 }
 
 scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
@@ -77,6 +83,7 @@ scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
   o.mesh.canonical = f.canonical;
   o.reference = f.reference;
   o.threads = common.threads;
+  o.marker_files.assign(f.markers.begin(), f.markers.end());
   if (!common.quiet) o.progress = [](const std::string& s) { std::cerr << "scan: " << s << "\n"; };
   return o;
 }
@@ -126,6 +133,8 @@ const bool registered = RegisterCommand(
       sim->add_option("--blocks", so.blocks, "Blocks on the clamp ring")->capture_default_str();
       sim->add_option("--max-rotation", so.max_rotation_deg, "Largest random rotation of a scan (deg)")->capture_default_str();
       sim->add_option("--max-translation", so.max_translation_mm, "Largest random translation of a scan (mm)")->capture_default_str();
+      sim->add_option("--markers", so.markers, "Reference markers on the bench (written as scan_<i>.markers.csv)")
+          ->capture_default_str();
       sim->add_option("--seed", so.seed, "Random seed")->capture_default_str();
       AddCommonFlags(*sim, flags);
       sim->footer("Example: anamorph scan simulate --shape saddle --radius 1500 --out out/sim");
@@ -141,6 +150,9 @@ const bool registered = RegisterCommand(
         for (std::size_t i = 0; i < s.scans.size(); ++i) {
           const auto file = std::filesystem::path(sim_out) / ("scan_" + std::to_string(i) + ".ply");
           scan::SaveScan(file, s.scans[i]);
+          if (so.markers > 0)
+            scan::SaveMarkers(std::filesystem::path(sim_out) / ("scan_" + std::to_string(i) + ".markers.csv"),
+                              s.scans[i].markers);
           const Eigen::Matrix4d m = s.scan_from_fixture[i].matrix();
           json << "    {\"file\": \"" << file.filename().string() << "\", \"points\": " << s.scans[i].size()
                << ", \"scan_from_fixture\": [";

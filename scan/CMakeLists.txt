@@ -5,6 +5,7 @@ anamorph_add_module(scan
   src/fit.cpp
   src/fixture.cpp
   src/io.cpp
+  src/markers.cpp
   src/mirror_mesh.cpp
   src/photos.cpp
   src/pipeline.cpp

@@ -90,6 +90,7 @@ PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_mm) {
   grid.filter(out);
   PointCloud result;
   result.name = cloud.name;
+  result.markers = cloud.markers;
   result.P.resize(static_cast<Eigen::Index>(out.size()), 3);
   for (std::size_t i = 0; i < out.size(); ++i)
     result.P.row(i) = Eigen::Vector3d(out[i].x, out[i].y, out[i].z).transpose() + origin.transpose();

@@ -1,10 +1,13 @@
 #include "anamorph/scan/point_cloud.h"
 
+#include <algorithm>
+
 namespace anamorph::scan {
 
 PointCloud Select(const PointCloud& cloud, const std::vector<int>& keep) {
   PointCloud out;
   out.name = cloud.name;
+  out.markers = cloud.markers;
   const int n = static_cast<int>(keep.size());
   out.P.resize(n, 3);
   if (cloud.HasNormals()) out.N.resize(n, 3);
@@ -23,6 +26,7 @@ PointCloud Transformed(const PointCloud& cloud, const Eigen::Isometry3d& target_
   const Eigen::Vector3d t = target_from_source.translation();
   out.P = (cloud.P * R.transpose()).rowwise() + t.transpose();
   if (cloud.HasNormals()) out.N = cloud.N * R.transpose();
+  for (auto& m : out.markers) m.p = target_from_source * m.p;
   return out;
 }
 
@@ -40,6 +44,9 @@ PointCloud Merge(const std::vector<PointCloud>& parts) {
   if (intensity) out.intensity.resize(total);
   Eigen::Index at = 0;
   for (const auto& p : parts) {
+    for (const auto& m : p.markers)
+      if (std::none_of(out.markers.begin(), out.markers.end(), [&](const Marker& o) { return o.id == m.id; }))
+        out.markers.push_back(m);
     out.P.middleRows(at, p.P.rows()) = p.P;
     if (normals) out.N.middleRows(at, p.P.rows()) = p.N;
     if (intensity) out.intensity.segment(at, p.P.rows()) = p.intensity;

@@ -13,11 +13,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <thread>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/clean.h"
+#include "anamorph/scan/markers.h"
 #include "threads.h"
 
 namespace anamorph::scan {
@@ -65,7 +67,18 @@ struct Accumulator {
   std::vector<int> count;
   std::vector<std::vector<double>> pair_sse;
   std::vector<std::vector<int>> pair_count;
+  std::vector<std::vector<int>> pair_markers;          // shared markers of scans i < j
+  std::vector<std::vector<double>> pair_marker_sse;    // their squared distances, mm^2
 };
+
+// Marker ids shared by two scans: (index in a, index in b).
+std::vector<std::pair<int, int>> SharedMarkers(const std::vector<Marker>& a, const std::vector<Marker>& b) {
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t x = 0; x < a.size(); ++x)
+    for (std::size_t y = 0; y < b.size(); ++y)
+      if (a[x].id == b[y].id) out.emplace_back(static_cast<int>(x), static_cast<int>(y));
+  return out;
+}
 
 // One block of work: points [begin, end) of scan i against scan j.
 struct Partial {
@@ -79,8 +92,12 @@ struct Partial {
 
 // Blocks of a fixed size, summed in a fixed order afterwards, so the result
 // does not depend on the number of threads.
-void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<Eigen::Isometry3d>& pose,
-                const Eigen::Vector3d& origin, double max_distance, double max_plane_distance, Accumulator* acc) {
+// Shared markers add three point-to-point rows each (one per axis), weighted
+// by (surface sigma / marker_sigma_mm)^2, the surface sigma being the current
+// RMS point-to-plane residual.
+void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<PointCloud>& scans,
+                const std::vector<Eigen::Isometry3d>& pose, const Eigen::Vector3d& origin, double max_distance,
+                double max_plane_distance, double marker_sigma_mm, Accumulator* acc) {
   const int n = static_cast<int>(prep.size());
   acc->H = Eigen::MatrixXd::Zero(6 * n, 6 * n);
   acc->g = Eigen::VectorXd::Zero(6 * n);
@@ -89,6 +106,8 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
   acc->count.assign(n, 0);
   acc->pair_sse.assign(n, std::vector<double>(n, 0.0));
   acc->pair_count.assign(n, std::vector<int>(n, 0));
+  acc->pair_markers.assign(n, std::vector<int>(n, 0));
+  acc->pair_marker_sse.assign(n, std::vector<double>(n, 0.0));
   const double max_d2 = max_distance * max_distance;
   std::vector<Eigen::Vector3d> centre(n);
   std::vector<double> scale(n);
@@ -156,6 +175,38 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
     acc->pair_sse[i][j] += p.sse;
     acc->pair_count[i][j] += p.count;
   }
+  double sse = 0;
+  long long count = 0;
+  for (int i = 0; i < n; ++i) sse += acc->sse[i], count += acc->count[i];
+  const double surface_sigma = std::max(count ? std::sqrt(sse / count) : max_plane_distance, 0.01);
+  const double w = std::pow(surface_sigma / marker_sigma_mm, 2);
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (const auto& [a, b] : SharedMarkers(scans[i].markers, scans[j].markers)) {
+        const Eigen::Vector3d xi = pose[i] * scans[i].markers[a].p, xj = pose[j] * scans[j].markers[b].p;
+        const Eigen::Vector3d x = (xi + xj) / 2, r = xi - xj;
+        for (int axis = 0; axis < 3; ++axis) {
+          const Eigen::Vector3d m = Eigen::Vector3d::Unit(axis);
+          Eigen::Matrix<double, 6, 1> J;
+          J.head<3>() = (x - origin).cross(m);
+          J.tail<3>() = m;
+          const Eigen::Matrix<double, 6, 6> JJ = w * J * J.transpose();
+          acc->H.block<6, 6>(6 * i, 6 * i) += JJ;
+          acc->H.block<6, 6>(6 * j, 6 * j) += JJ;
+          acc->H.block<6, 6>(6 * i, 6 * j) -= JJ;
+          acc->H.block<6, 6>(6 * j, 6 * i) -= JJ;
+          acc->g.segment<6>(6 * i) += w * J * r[axis];
+          acc->g.segment<6>(6 * j) -= w * J * r[axis];
+          for (int k : {i, j}) {
+            Eigen::Matrix<double, 6, 1> Jo;
+            Jo.head<3>() = (x - centre[k]).cross(m) / scale[k];
+            Jo.tail<3>() = m;
+            acc->own[k] += w * Jo * Jo.transpose();
+          }
+        }
+        ++acc->pair_markers[i][j];
+        acc->pair_marker_sse[i][j] += r.squaredNorm();
+      }
 }
 
 Eigen::Isometry3d Increment(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::Vector3d& origin) {
@@ -217,6 +268,8 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
       pr.overlap = static_cast<double>(acc.pair_count[i][j]) / std::max<Eigen::Index>(prep[i]->P.rows(), 1);
       pr.reverse_overlap = static_cast<double>(acc.pair_count[j][i]) / std::max<Eigen::Index>(prep[j]->P.rows(), 1);
       pr.rms_mm = pr.correspondences ? std::sqrt(acc.pair_sse[i][j] / pr.correspondences) : 0.0;
+      pr.markers = acc.pair_markers[i][j];
+      pr.marker_rms_mm = pr.markers ? std::sqrt(acc.pair_marker_sse[i][j] / pr.markers) : 0.0;
       if (features[i].rows() > 0 && features[j].rows() > 0) {
         const FixtureAgreement a = CompareFixtures(features[i], features[j], plain, 2 * o.height_cell_mm);
         pr.fixture_agree = a.agree, pr.fixture_disagree = a.disagree;
@@ -257,6 +310,39 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
                 "with its bolts");
 }
 
+// Coarse pose of scan k from the markers it shares with the scans placed
+// before it (their mean position in the first scan's frame, the placed scans
+// at `marker_pose`: their own marker fit, not the ICP result, which may slide
+// along a motion the surfaces leave free). False, with a warning, when there
+// are markers but fewer than 3 usable shared ones.
+bool MarkerGuess(const std::vector<PointCloud>& scans, int k, const std::vector<Eigen::Isometry3d>& marker_pose,
+                 const RegistrationOptions& o, RegistrationSummary* sum, Eigen::Isometry3d* guess) {
+  if (scans[k].markers.empty()) return false;
+  std::map<std::string, std::pair<Eigen::Vector3d, int>> seen;
+  for (int i = 0; i < k; ++i)
+    for (const auto& m : scans[i].markers) {
+      auto& [p, count] = seen.try_emplace(m.id, Eigen::Vector3d::Zero(), 0).first->second;
+      p += marker_pose[i] * m.p, ++count;
+    }
+  std::vector<Marker> known;
+  for (const auto& [id, pc] : seen) known.push_back({id, pc.first / pc.second});
+  const MarkerAlignment ma = AlignMarkers(scans[k].markers, known);
+  if (!ma.ok) {
+    sum->warnings.push_back("scan " + std::to_string(k) + " ('" + scans[k].name + "') shares " +
+                            std::to_string(ma.shared) +
+                            " marker(s) with the scans before it (3 not in a line are needed); coarse alignment from "
+                            "the fixture");
+    return false;
+  }
+  if (ma.worst_mm > o.marker_tolerance_mm)
+    throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name + "'): marker '" + ma.worst_id +
+                "' lies " + std::to_string(ma.worst_mm) + " mm from its place in the scans before it (" +
+                std::to_string(ma.shared) + " shared markers, tolerance " + std::to_string(o.marker_tolerance_mm) +
+                " mm); a marker moved between scans, or two markers share an id");
+  *guess = ma.fixed_from_moving;
+  return true;
+}
+
 RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
                                     const RegistrationOptions& o) {
   const int n = static_cast<int>(scans.size());
@@ -292,12 +378,15 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
   }
 
   // Sequential: coarse + ICP of scan k against the scans placed before it.
+  std::vector<Eigen::Isometry3d> marker_pose(n, Eigen::Isometry3d::Identity());
   for (int k = 1; k < n; ++k) {
     Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
     const Fixture& f0 = fixtures[0];
     const Fixture& fk = fixtures[k];
     if (o.assume_aligned) {
       sum.coarse_method[k] = "aligned";
+    } else if (MarkerGuess(scans, k, marker_pose, o, &sum, &guess)) {
+      sum.coarse_method[k] = "markers";
     } else if (f0.has_bench && fk.has_bench) {
       // Reference: placed scans in the first scan's fixture frame; moving: scan k
       // in its own fixture frame.
@@ -368,13 +457,14 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
     Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
     D.matrix() = delta.cast<double>();
     sum.first_from_scan[k] = Translation(origin) * D * Translation(-origin) * guess;
+    marker_pose[k] = sum.coarse_method[k] == "markers" ? guess : sum.first_from_scan[k];
   }
 
   // Joint refinement of all poses (scan 0 fixed).
   Accumulator acc;
   const double max_nn = 1.5 * o.voxel_mm;
   for (int it = 0; it < o.joint_iterations; ++it) {
-    Accumulate(prep, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, &acc);
+    Accumulate(prep, scans, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, o.marker_sigma_mm, &acc);
     const int m = 6 * (n - 1);
     Eigen::MatrixXd H = acc.H.bottomRightCorner(m, m);
     const Eigen::VectorXd g = acc.g.tail(m);
@@ -384,7 +474,7 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
       sum.first_from_scan[k] = Increment(xi.segment<6>(6 * (k - 1)), origin) * sum.first_from_scan[k];
     if (xi.cwiseAbs().maxCoeff() < 1e-9) break;
   }
-  Accumulate(prep, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, &acc);
+  Accumulate(prep, scans, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, o.marker_sigma_mm, &acc);
   sum.rms_mm.resize(n);
   sum.constraint.resize(n);
   for (int i = 0; i < n; ++i) {

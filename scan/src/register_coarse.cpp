@@ -34,6 +34,8 @@ void RegistrationOptions::Check() const {
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 10)) fail("coarse_step_deg", coarse_step_deg, "must be in (0, 10]");
   if (!(height_cell_mm > 0)) fail("height_cell_mm", height_cell_mm, "must be > 0");
   if (!(min_coarse_contrast >= 1)) fail("min_coarse_contrast", min_coarse_contrast, "must be >= 1");
+  if (!(marker_sigma_mm > 0)) fail("marker_sigma_mm", marker_sigma_mm, "must be > 0");
+  if (!(marker_tolerance_mm > 0)) fail("marker_tolerance_mm", marker_tolerance_mm, "must be > 0");
   if (threads < 0) fail("threads", threads, "must be >= 0 (0: all cores)");
 }
 

@@ -10,6 +10,7 @@
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
+#include "anamorph/scan/markers.h"
 #include "anamorph/scan/pipeline.h"
 
 namespace anamorph::scan {
@@ -126,7 +127,9 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
                      {"reverse_overlap", p.reverse_overlap},
                      {"correspondences", p.correspondences},
                      {"fixture_cells_agree", p.fixture_agree},
-                     {"fixture_cells_disagree", p.fixture_disagree}});
+                     {"fixture_cells_disagree", p.fixture_disagree},
+                     {"markers", p.markers},
+                     {"marker_rms_mm", p.marker_rms_mm}});
   j["registration_pairs"] = pairs;
   const FitSummary& f = r.fit;
   nlohmann::json fit;
@@ -179,11 +182,16 @@ ScanResult RunScan(const std::vector<fs::path>& inputs, const fs::path& out_dir,
   if (inputs.empty()) throw Error("scan: give at least one scan file");
   std::vector<PointCloud> scans;
   std::vector<std::string> names, warnings;
-  for (const auto& p : inputs) {
+  if (!o.marker_files.empty() && o.marker_files.size() != inputs.size())
+    throw Error("scan: " + std::to_string(o.marker_files.size()) + " marker files for " + std::to_string(inputs.size()) +
+                " scans; give one per scan, in the scans' order ('-' for a scan without markers)");
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
     ImportSummary is;
-    scans.push_back(LoadScan(p, o.import, &is));
+    scans.push_back(LoadScan(inputs[i], o.import, &is));
     if (!is.warning.empty()) warnings.push_back(is.warning);
-    names.push_back(p.string());
+    names.push_back(inputs[i].string());
+    if (!o.marker_files.empty() && !o.marker_files[i].empty() && o.marker_files[i] != "-")
+      scans.back().markers = LoadMarkers(o.marker_files[i], is.scale_to_mm);  // the scan's unit
   }
   ScanResult r = ProcessScans(std::move(scans), o);
   r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());

@@ -47,6 +47,11 @@ void SimulateOptions::Check() const {
   if (!(ripple_period_mm > 0)) fail("ripple_period_mm", ripple_period_mm, "must be > 0");
   if (!(max_rotation_deg >= 0 && max_rotation_deg <= 180)) fail("max_rotation_deg", max_rotation_deg, "must be in [0, 180]");
   if (!(max_translation_mm >= 0)) fail("max_translation_mm", max_translation_mm, "must be >= 0");
+  if (markers < 0 || markers > 1000) fail("markers", markers, "must be in [0, 1000]");
+  if (!(marker_noise_mm >= 0)) fail("marker_noise_mm", marker_noise_mm, "must be >= 0");
+  if (!(marker_dropout >= 0 && marker_dropout < 1)) fail("marker_dropout", marker_dropout, "must be in [0, 1)");
+  if (markers > 0 && !(bench_size_mm / 2 - 15 > ring_outer_mm / 2 + 15))
+    fail("bench_size_mm", bench_size_mm, "leaves no room for markers around the ring (needs > ring_outer_mm + 60)");
 }
 
 double SimulatedScans::MirrorHeight(double x, double y) const {
@@ -119,6 +124,18 @@ SimulatedScans SimulateScans(const SimulateOptions& o) {
   const double area_blocks = o.blocks * (30 * 14 + 2 * 44 * o.block_height_mm);
   const double area_bench = o.bench_size_mm * o.bench_size_mm - kPi * Ro * Ro;
   const double total = area_mirror + area_top + area_wall + area_bolts + area_blocks + area_bench;
+  // Markers: uniform over the bench annulus around the ring, own random stream.
+  std::mt19937 marker_rng(o.seed * 7919u + 17u);
+  std::uniform_real_distribution<double> MU(0, 1);
+  std::normal_distribution<double> MG(0, 1);  // not G: a normal distribution caches draws of its engine
+  {
+    const double r_lo = Ro + 15, r_hi = o.bench_size_mm / 2 - 15;
+    for (int m = 0; m < o.markers; ++m) {
+      const double r = std::sqrt(r_lo * r_lo + MU(marker_rng) * (r_hi * r_hi - r_lo * r_lo));
+      const double phi = 2 * kPi * MU(marker_rng);
+      out.markers.push_back({std::to_string(m + 1), Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), 0.0)});
+    }
+  }
   const double sector = 2 * kPi / o.scans / (1 - o.overlap);
   const double half = std::min(kPi, sector / 2);
   const double density = o.points_per_scan / (total * std::min(1.0, sector / (2 * kPi)));
@@ -244,6 +261,11 @@ SimulatedScans SimulateScans(const SimulateOptions& o) {
     cloud.name = "simulated scan " + std::to_string(s);
     cloud.P.resize(static_cast<Eigen::Index>(pts.size()), 3);
     for (std::size_t i = 0; i < pts.size(); ++i) cloud.P.row(i) = (scan_from_fixture * pts[i]).transpose();
+    for (const Marker& m : out.markers) {
+      const bool seen = in_sector(m.p.x(), m.p.y()) && MU(marker_rng) >= o.marker_dropout;
+      const Eigen::Vector3d noise = o.marker_noise_mm * Eigen::Vector3d(MG(marker_rng), MG(marker_rng), MG(marker_rng));
+      if (seen) cloud.markers.push_back({m.id, scan_from_fixture * (m.p + noise)});
+    }
     out.scans.push_back(std::move(cloud));
     out.scan_from_fixture.push_back(scan_from_fixture);
   }

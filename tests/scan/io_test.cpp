@@ -8,6 +8,7 @@
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/scan/io.h"
+#include "anamorph/scan/markers.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/simulate.h"
 
@@ -67,6 +68,46 @@ TEST(ScanIo, PlyRoundTripAndMetreGuess) {
   EXPECT_EQ(LoadScan(d / "s.stl").size(), 162);
 }
 
+TEST(ScanIo, MarkerFiles) {
+  const fs::path d = TempDir("markers");
+  WriteText(d / "a.csv", "# exported by the scanner\nid,x,y,z\n7,1.5,2,3\nR12;-4;5.25;6\n");
+  const std::vector<Marker> m = LoadMarkers(d / "a.csv", 10.0);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[1].id, "R12");
+  EXPECT_DOUBLE_EQ(m[0].p.x(), 15.0);
+  EXPECT_DOUBLE_EQ(m[1].p.y(), 52.5);
+  SaveMarkers(d / "b.csv", m);
+  const std::vector<Marker> back = LoadMarkers(d / "b.csv");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_DOUBLE_EQ(back[1].p.z(), 60.0);
+  WriteText(d / "header_only.csv", "id,x,y,z\n");
+  EXPECT_TRUE(LoadMarkers(d / "header_only.csv").empty());
+  WriteText(d / "empty.csv", "");
+  WriteText(d / "three.csv", "1,2,3\n");
+  WriteText(d / "twice.csv", "5,0,0,0\n6,1,1,1\n5,2,2,2\n");
+  WriteText(d / "nan.csv", "5,0,nan,0\n");
+  EXPECT_NE(MessageOf([&] { LoadMarkers(d / "empty.csv"); }).find("is empty"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadMarkers(d / "three.csv"); }).find("line 1: 3 fields; expected 4"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadMarkers(d / "twice.csv"); }).find("line 3: marker id '5' repeats line 1"),
+            std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadMarkers(d / "nan.csv"); }).find("not a finite number"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { LoadMarkers(d / "missing.csv"); }).find("cannot be opened"), std::string::npos);
+  // Rigid alignment from shared markers; collinear markers leave a rotation free.
+  std::vector<Marker> fixed = {{"a", {0, 0, 0}}, {"b", {100, 0, 0}}, {"c", {0, 80, 5}}, {"d", {50, 50, 0}}};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  T.translation() << 10, -20, 30;
+  std::vector<Marker> moving;
+  for (const auto& f : fixed) moving.push_back({f.id, T.inverse() * f.p});
+  moving.push_back({"only here", {1, 2, 3}});
+  const MarkerAlignment a = AlignMarkers(moving, fixed);
+  EXPECT_TRUE(a.ok);
+  EXPECT_EQ(a.shared, 4);
+  EXPECT_LT((a.fixed_from_moving.matrix() - T.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  const std::vector<Marker> line = {{"a", {0, 0, 0}}, {"b", {100, 0, 0}}, {"d", {50, 0, 0}}};
+  EXPECT_FALSE(AlignMarkers(line, line).ok);
+}
+
 TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {
   const fs::path d = TempDir("bad");
   WriteText(d / "empty.ply", "");
@@ -84,6 +125,21 @@ TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {
     EXPECT_NE(msg.find(file), std::string::npos) << msg;
     EXPECT_FALSE(fs::exists(out)) << file;
   }
+}
+
+TEST(ScanIo, MarkerFileCountMustMatchTheScans) {
+  const fs::path d = TempDir("marker_count");
+  PointCloud c;
+  c.P = Points::Random(500, 3) * 100;
+  SaveScan(d / "a.ply", c);
+  SaveScan(d / "b.ply", c);
+  WriteText(d / "a.csv", "1,0,0,0\n");
+  ScanOptions o;
+  o.marker_files = {d / "a.csv"};
+  const fs::path out = d / "out";
+  const std::string msg = MessageOf([&] { RunScan({d / "a.ply", d / "b.ply"}, out, o); });
+  EXPECT_NE(msg.find("1 marker files for 2 scans"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(ScanIo, ScansThatDoNotOverlapWriteNothing) {

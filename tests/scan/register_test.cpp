@@ -9,6 +9,7 @@
 #include "anamorph/scan/fixture.h"
 #include "anamorph/scan/register.h"
 #include "anamorph/scan/simulate.h"
+#include "truth.h"
 
 namespace anamorph::scan {
 namespace {
@@ -104,6 +105,61 @@ TEST(ScanRegister, OverlappingScansPassTheFixtureCheck) {
     EXPECT_GE(p.fixture_agree, 10);
     EXPECT_LE(p.fixture_disagree, 0.05 * p.fixture_agree);
   }
+}
+
+TEST(ScanRegister, MarkersRecoverTheMotionsOfASymmetricFixture) {
+  // A plain ring without bolts or blocks: the fixture leaves the rotation
+  // about its axis free (refused below); 30 reference markers on the bench,
+  // exported by the scanner with 0.03 mm noise, fix it.
+  SimulateOptions o;
+  o.points_per_scan = 100000;
+  o.bolts = 0;
+  o.blocks = 0;
+  o.markers = 30;
+  o.seed = 3;
+  const SimulatedScans sim = SimulateScans(o);
+  std::vector<Fixture> fx;
+  for (const auto& s : sim.scans) fx.push_back(FindFixture(s));
+  std::vector<PointCloud> bare = sim.scans;
+  for (auto& s : bare) s.markers.clear();
+  const std::string msg = MessageOf([&] { RegisterScans(bare, fx); });
+  EXPECT_TRUE(msg.find("degenerate") != std::string::npos || msg.find("share no region") != std::string::npos) << msg;
+
+  const RegistrationSummary r = RegisterScans(sim.scans, fx);
+  for (int k = 1; k < 3; ++k) {
+    const double mis = testing::MisalignmentRms(sim, k, r.first_from_scan[k], true);
+    const double shift = testing::MisalignmentRms(sim, k, r.first_from_scan[k], false);
+    std::cout << "scan " << k << ": coarse " << r.coarse_method[k] << ", " << sim.scans[k].markers.size()
+              << " markers, surface misalignment " << mis << " mm, displacement " << shift << " mm, constraint "
+              << r.constraint[k] << "\n";
+    EXPECT_EQ(r.coarse_method[k], "markers");
+    EXPECT_LE(mis, 0.05);
+    EXPECT_LE(shift, 0.1);
+  }
+  for (const auto& p : r.pairs) {
+    std::cout << "pair " << p.i << "-" << p.j << ": " << p.markers << " shared markers, rms " << p.marker_rms_mm << " mm\n";
+    EXPECT_GE(p.markers, 3);
+    EXPECT_LT(p.marker_rms_mm, 0.1);
+  }
+}
+
+TEST(ScanRegister, AMovedMarkerIsNamed) {
+  SimulateOptions o;
+  o.points_per_scan = 60000;
+  o.scans = 2;
+  o.markers = 30;
+  o.seed = 3;
+  SimulatedScans sim = SimulateScans(o);
+  // Marker present in both scans, moved by 5 mm in the second.
+  std::string id;
+  for (const auto& a : sim.scans[0].markers)
+    for (auto& b : sim.scans[1].markers)
+      if (a.id == b.id && id.empty()) id = b.id, b.p.x() += 5;
+  ASSERT_FALSE(id.empty());
+  std::vector<Fixture> fx = {FindFixture(sim.scans[0]), FindFixture(sim.scans[1])};
+  const std::string msg = MessageOf([&] { RegisterScans(sim.scans, fx); });
+  EXPECT_NE(msg.find("marker '" + id + "' lies"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("moved"), std::string::npos) << msg;
 }
 
 }  // namespace

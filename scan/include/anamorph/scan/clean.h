@@ -29,7 +29,8 @@ struct OutlierOptions {
 // PCL StatisticalOutlierRemoval: indices of the inliers.
 std::vector<int> StatisticalInliers(const PointCloud& cloud, const OutlierOptions& options);
 
-// PCL VoxelGrid: centroid of each occupied voxel (normals/intensity dropped).
+// PCL VoxelGrid: centroid of each occupied voxel (normals/intensity dropped,
+// markers kept).
 PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_mm);
 
 struct Plane {

@@ -18,6 +18,9 @@ namespace anamorph::scan {
 
 struct ScanOptions {
   ImportOptions import;
+  // RunScan only: reference-marker files (markers.h format), one per input
+  // scan in the same order ("" or "-": that scan has none); empty: no markers.
+  std::vector<std::filesystem::path> marker_files;
   CropOptions crop;                  // per scan, in its own frame
   bool remove_outliers = true;
   OutlierOptions outliers;

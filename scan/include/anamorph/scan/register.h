@@ -1,13 +1,17 @@
 #pragma once
 // Registration of partial scans of one mirror into the frame of the first.
 // Mirrors are (nearly) symmetric, so registration relies on the fixture:
-//  1. coarse: bench plane + clamp-ring centre fix five degrees of freedom; the
-//     rotation about the ring axis is searched over the full circle by
-//     comparing height images of what stands on the bench (ring, bolts,
-//     objects) on the region both scans see;
+//  1. coarse: from reference markers when the scan shares at least 3 (not in
+//     a line) with the scans placed before it (PointCloud::markers, e.g. read
+//     with LoadMarkers); otherwise from the fixture: bench plane + clamp-ring
+//     centre fix five degrees of freedom, and the rotation about the ring axis
+//     is searched over the full circle by comparing height images of what
+//     stands on the bench (ring, bolts, objects) on the region both scans see;
 //  2. fine: PCL point-to-plane ICP against the scans placed so far, with a
 //     shrinking correspondence distance;
-//  3. joint: Gauss-Newton point-to-plane refinement of all poses at once.
+//  3. joint: Gauss-Newton point-to-plane refinement of all poses at once,
+//     with the shared markers as point-to-point terms (so markers also
+//     constrain motions a symmetric surface leaves free).
 // An alignment whose point-to-plane Hessian is (nearly) singular, or whose
 // rotation search has no distinct optimum, is reported as degenerate and
 // rejected with anamorph::Error. So is a scan that does not overlap the
@@ -40,6 +44,8 @@ struct RegistrationOptions {
   double coarse_step_deg = 1.0;     // rotation search step (refined to step / 10)
   double height_cell_mm = 2.0;      // height-image cell of the rotation search
   double min_coarse_contrast = 1.1;  // runner-up / best score of the rotation search
+  double marker_sigma_mm = 0.05;    // precision of the scanner's marker centres (weights the marker terms)
+  double marker_tolerance_mm = 1.0; // largest marker residual after the coarse marker fit
   int threads = 0;                  // worker threads (0: all cores); results do not depend on it
   void Check() const;
 };
@@ -52,6 +58,8 @@ struct PairResidual {
   double rms_mm = 0;           // RMS point-to-plane distance
   int fixture_agree = 0;       // fixture feature cells seen by both scans, heights agreeing
   int fixture_disagree = 0;    // ... and not agreeing
+  int markers = 0;             // reference markers both scans located
+  double marker_rms_mm = 0;    // RMS distance between their two positions at the final poses
 };
 
 // Feature cells of a height-image comparison of two fixture point sets.
@@ -65,7 +73,7 @@ struct RegistrationSummary {
   std::vector<double> constraint;                  // per scan: eigenvalue ratio of the pose Hessian
   std::vector<double> coarse_angle_deg;            // rotation found about the ring axis
   std::vector<double> coarse_contrast;             // runner-up / best score
-  std::vector<std::string> coarse_method;          // "fixture", "aligned" or "none"
+  std::vector<std::string> coarse_method;          // "markers", "fixture", "bench", "aligned" or "none"
   std::vector<PairResidual> pairs;
   std::vector<std::string> warnings;
 };

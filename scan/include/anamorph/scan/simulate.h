@@ -15,7 +15,11 @@
 // plus a polishing ripple ripple_amplitude * cos(2 pi r / ripple_period).
 // Each scan sees an azimuth sector (scans * sector = 360 deg + overlap), has
 // Gaussian noise, outliers, specular drop-out holes on the mirror, and is
-// returned in its own scanner frame after a random rigid motion.
+// returned in its own scanner frame after a random rigid motion. Optional
+// reference markers (flat stickers on the bench around the ring, ids "1",
+// "2", ...) are exported with each scan that sees them, located with their
+// own noise; they are drawn from a separate random stream, so adding them
+// leaves the points unchanged.
 #include <Eigen/Geometry>
 #include <string>
 #include <vector>
@@ -50,6 +54,9 @@ struct SimulateOptions {
   double hole_radius_mm = 12;
   double max_rotation_deg = 20;      // random motion of each scan
   double max_translation_mm = 100;
+  int markers = 0;                   // reference markers on the bench
+  double marker_noise_mm = 0.03;     // Gaussian, per coordinate, of the located centres
+  double marker_dropout = 0.1;       // probability that a scan misses a marker it sees
   unsigned seed = 7;
   void Check() const;
 };
@@ -57,6 +64,7 @@ struct SimulateOptions {
 struct SimulatedScans {
   std::vector<PointCloud> scans;                  // each in its own scanner frame
   std::vector<Eigen::Isometry3d> scan_from_fixture;
+  std::vector<Marker> markers;                    // true marker centres, fixture frame
   // Ground truth in the fixture frame (shape dome/saddle; for meshes the
   // height is interpolated from the mesh).
   SimulateOptions options;
