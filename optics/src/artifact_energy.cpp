@@ -118,25 +118,30 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
   return g;
 }
 
-Evaluation ArtifactEnergy::Evaluate(const Installation& candidate) const {
+ArtifactEnergy::Preview ArtifactEnergy::EvaluatePreview(const Installation& candidate) const {
   const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
-  const DeformResult deformed = PlaceDeformedVertices(g->target, g->paths, candidate.deformation);
-  Evaluation e;
-  e.mapped = deformed.mapped;
-  e.total = deformed.total;
+  Preview p;
+  p.target = g->target;
+  p.camera = g->viewer;
+  p.deformed = PlaceDeformedVertices(g->target, g->paths, candidate.deformation);
+  Evaluation& e = p.evaluation;
+  e.mapped = p.deformed.mapped;
+  e.total = p.deformed.total;
   e.intended_pixels = g->intended_pixels;
-  e.d_min = deformed.d_min;
-  e.diagonal = deformed.diagonal;
-  if (deformed.mapped == 0 || deformed.mesh.NumFaces() == 0) return e;  // box stays empty: infeasible
-  e.box = mesh::BoundingBox(deformed.mesh.V);
+  e.d_min = p.deformed.d_min;
+  e.diagonal = p.deformed.diagonal;
+  if (p.deformed.mapped == 0 || p.deformed.mesh.NumFaces() == 0) return p;  // box stays empty: infeasible
+  e.box = mesh::BoundingBox(p.deformed.mesh.V);
   const Camera camera(g->viewer);
-  const ViewBuffer physical = RenderPhysical(*g->scene, MeshScene(deformed.mesh), camera, base_.trace);
-  const ArtifactReport a = FindArtifacts(g->target, deformed, g->paths, g->intended, physical, camera, base_.artifacts);
-  e.R = a.R;
-  e.O = a.O;
-  e.P = a.P;
-  e.E = a.E;
-  return e;
+  p.physical = RenderPhysical(*g->scene, MeshScene(p.deformed.mesh), camera, base_.trace);
+  p.artifacts = FindArtifacts(g->target, p.deformed, g->paths, g->intended, p.physical, camera, base_.artifacts);
+  e.R = p.artifacts.R;
+  e.O = p.artifacts.O;
+  e.P = p.artifacts.P;
+  e.E = p.artifacts.E;
+  return p;
 }
+
+Evaluation ArtifactEnergy::Evaluate(const Installation& candidate) const { return EvaluatePreview(candidate).evaluation; }
 
 }  // namespace anamorph::optics

@@ -125,9 +125,15 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
     search.progress = [&](const SearchRecord& r) {
       const int done = evaluations + r.evaluations;
       const double best = r.best >= kInfeasible ? NAN : r.best;
-      history.push_back({{"iteration", iteration}, {"phase", phase.label}, {"evaluations", done},
-                         {"E_best", r.best >= kInfeasible ? json(nullptr) : json(r.best)}, {"step", r.step},
-                         {"move", r.move}});
+      json entry = {{"iteration", iteration}, {"phase", phase.label}, {"evaluations", done},
+                    {"E_best", r.best >= kInfeasible ? json(nullptr) : json(r.best)}, {"step", r.step},
+                    {"move", r.move}};
+      history.push_back(entry);
+      if (options.progress) {
+        entry["budget"] = base.optimize.budget;
+        options.progress(entry.dump());
+      }
+      if (options.cancelled && options.cancelled()) throw Error("optimisation cancelled; nothing was written");
       if (std::isfinite(best)) curve.points.emplace_back(iteration, best);
       log("%-9s iteration %3d: E %8.1f after %3d evaluations (%s)", phase.label.c_str(), iteration, best, done,
           r.move.c_str());

@@ -43,8 +43,10 @@ void WriteViewPng(const std::filesystem::path& path, const mesh::Vertices& V, co
   WritePng(path, ShadeView(V, faces, view, camera));
 }
 
-void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& V, const mesh::Faces& faces,
-                      const ViewBuffer& physical, const Camera& camera, const ArtifactReport& report) {
+namespace {
+
+cv::Mat ArtifactImage(const mesh::Vertices& V, const mesh::Faces& faces, const ViewBuffer& physical, const Camera& camera,
+                      const ArtifactReport& report) {
   cv::Mat image = ShadeView(V, faces, physical, camera);
   for (int y = 0; y < image.rows; ++y) {
     for (int x = 0; x < image.cols; ++x) {
@@ -56,7 +58,23 @@ void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& V
   std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  E %.0f px", report.R, report.O, report.P, report.E);
   cv::putText(image, legend, cv::Point(8, image.rows - 10), cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
-  WritePng(path, image);
+  return image;
+}
+
+}  // namespace
+
+void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& V, const mesh::Faces& faces,
+                      const ViewBuffer& physical, const Camera& camera, const ArtifactReport& report) {
+  WritePng(path, ArtifactImage(V, faces, physical, camera, report));
+}
+
+std::vector<unsigned char> EncodeArtifactPng(const mesh::Vertices& V, const mesh::Faces& faces, const ViewBuffer& physical,
+                                             const Camera& camera, const ArtifactReport& report) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", ArtifactImage(V, faces, physical, camera, report), png)) {
+    throw Error("cannot encode the artifact preview as PNG");
+  }
+  return png;
 }
 
 void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,

@@ -15,6 +15,9 @@
 
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/artifacts.h"
+#include "anamorph/optics/camera.h"
+#include "anamorph/optics/deform.h"
+#include "anamorph/optics/render.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/optics_scene.h"
 
@@ -50,6 +53,17 @@ class ArtifactEnergy {
   // Thread-safe. `candidate` differs from `base` only in viewer, placements,
   // deformation; anything else is taken from `base`.
   Evaluation Evaluate(const Installation& candidate) const;
+
+  // The same evaluation with what an interactive preview shows.
+  struct Preview {
+    Evaluation evaluation;
+    mesh::TriMesh target;    // world frame
+    DeformResult deformed;   // deformed.mesh: the deformed sculpture
+    ViewBuffer physical;     // faces index deformed.mesh
+    ArtifactReport artifacts;
+    CameraSpec camera;       // the view rendered
+  };
+  Preview EvaluatePreview(const Installation& candidate) const;
 
  private:
   struct Geometry;

@@ -4,6 +4,7 @@
 // (they keep the intended view), then every move the installation's
 // "optimize" key allows, with a parallel pattern search and random kicks.
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace anamorph::optics {
@@ -13,6 +14,12 @@ struct OptimizeOptions {
   int seed = -1;              // -1 = the installation's (default 1)
   int width = 0, height = 0;  // evaluation and output render size; 0 = the installation's
   bool quiet = false;         // no progress on stderr
+  // Called after every search iteration with a one-line JSON object
+  // {"iteration", "phase", "evaluations", "budget", "E_best", "move"}, e.g. for a live progress bar.
+  std::function<void(const std::string& progress_json)> progress;
+  // Polled between iterations; returning true stops the search with
+  // anamorph::Error("optimisation cancelled") and nothing written.
+  std::function<bool()> cancelled;
   void Check() const;
 };
 

@@ -28,6 +28,11 @@ void WriteErrorPng(const std::filesystem::path& path, const VerificationStats& s
 void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& target_vertices, const mesh::Faces& faces,
                       const ViewBuffer& physical, const Camera& camera, const ArtifactReport& report);
 
+// The same picture as PNG bytes in memory (for a live preview).
+std::vector<unsigned char> EncodeArtifactPng(const mesh::Vertices& target_vertices, const mesh::Faces& faces,
+                                             const ViewBuffer& physical, const Camera& camera,
+                                             const ArtifactReport& report);
+
 // A side view of the whole installation (paper §4: the editor shows the final
 // size): the eye and its line of sight, the optics, the deformed sculpture and
 // its bounding box with the size in mm. Horizontal axis: the viewing direction
