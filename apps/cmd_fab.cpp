@@ -4,6 +4,7 @@
 
 #include "anamorph/fab/fab.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/piece/steps.h"
 #include "command.h"
 
 namespace anamorph::apps {
@@ -43,8 +44,8 @@ const bool registered = RegisterCommand(
       };
       static Args a;
       AddCommonFlags(cmd, flags);
-      cmd.add_option("MESH", a.mesh, "Input mesh (PLY, OBJ or STL), e.g. from anamorph sculpt")->required();
-      cmd.add_option("--out", a.out, "Output folder")->required();
+      cmd.add_option("MESH", a.mesh, "Input mesh (PLY, OBJ or STL), e.g. from anamorph sculpt, or a piece folder")->required();
+      cmd.add_option("--out", a.out, "Output folder (default for a piece: PIECE/fab)");
       cmd.add_option("--wall", a.wall, "Wall thickness in mm; 0 casts solid (default 4)")->check(CLI::Range(0.0, 100.0));
       cmd.add_option("--voxel", a.voxel, "Voxel size of the hollowing in mm (default wall/4)")->check(CLI::Range(0.0, 50.0));
       cmd.add_option("--shrink", a.shrink, "Shrink allowance in percent (default 2.0; use the foundry's figure)");
@@ -65,7 +66,8 @@ const bool registered = RegisterCommand(
       cmd.add_flag("--no-images", a.no_images, "Skip the PNG images of the report");
       cmd.footer(
           "Writes DIR/casting.stl, DIR/casting.3mf, DIR/report.json, DIR/report.html (+ PNG images).\n"
-          "Example: anamorph fab sculpture.ply --out out/fab --wall 4 --shrink 1.8 --base 2");
+          "Example: anamorph fab sculpture.ply --out out/fab --wall 4 --shrink 1.8 --base 2\n"
+          "         anamorph fab my-piece");
       cmd.callback([&] {
         fab::FabOptions options;
         options.repair = !a.no_repair;
@@ -94,7 +96,11 @@ const bool registered = RegisterCommand(
         options.threads = flags.threads;
         fab::Progress progress;
         if (!flags.quiet) progress = [](const std::string& text) { std::cerr << "fab: " << text << "\n"; };
-        const fab::FabOutput out = fab::RunFab(a.mesh, a.out, options, progress);
+        const bool is_piece = piece::PieceLayout::IsPiece(a.mesh) && a.out.empty();
+        if (!is_piece && a.out.empty()) throw Error("--out is required unless MESH is a piece folder");
+        if (is_piece) a.out = piece::PieceLayout(a.mesh).fab().string();
+        const fab::FabOutput out = is_piece ? piece::RunFabStep(piece::PieceLayout(a.mesh), options, progress)
+                                            : fab::RunFab(a.mesh, a.out, options, progress);
         if (flags.json) std::cout << out.report_json << "\n";
         if (!flags.quiet) {
           const fab::FabResult& r = out.result;

@@ -20,6 +20,8 @@
 #include "anamorph/press/run_log.h"
 #include "anamorph/press/run_plot.h"
 #include "anamorph/press/simulator.h"
+#include "anamorph/press/simulator_for_config.h"
+#include "anamorph/piece/steps.h"
 #include "command.h"
 
 namespace anamorph::apps {
@@ -54,7 +56,27 @@ struct RunArgs {
   bool reset = false;
 };
 
+int RunPieceCommand(const RunArgs& a, const CommonFlags& flags) {
+  InstallSignalHandlers();
+  const piece::PieceLayout p(a.config);
+  piece::PressStepOptions o;
+  o.modbus_url = a.modbus;
+  o.gauge_device = a.gauge;
+  o.target_height_mm = a.target;
+  o.stop = &g_stop;
+  o.reset = a.reset;
+  o.quiet = flags.quiet;
+  const press::RunSummary s = piece::RunPressStep(p, o, StepWarnings(flags));
+  if (flags.json) std::cout << s.ToJson();
+  else
+    std::cout << "state: " << s.state << "\nfinal height: " << s.final_height_mm << " mm (target " << s.target_height_mm
+              << " mm)\nsummary: " << (p.press() / "summary.json").string() << "\n";
+  return s.state == "done" ? kOk : kSafetyStop;
+}
+
 int RunCommand(const RunArgs& a, const CommonFlags& flags) {
+  if (piece::PieceLayout::IsPiece(a.config) && a.out.empty()) return RunPieceCommand(a, flags);
+  if (a.out.empty()) throw Error("--out is required unless CONFIG is a piece folder");
   press::PressConfig c = press::LoadPressConfig(a.config);
   if (!a.modbus.empty()) c.modbus.url = a.modbus;
   if (!a.gauge.empty()) {
@@ -89,13 +111,7 @@ struct SimArgs {
 
 int SimulateCommand(const SimArgs& a, const CommonFlags& flags) {
   const press::PressConfig c = LoadConfigOrDefault(a.config);
-  press::SimulatorOptions o;
-  o.map = c.map;
-  o.unit_id = c.modbus.unit_id;
-  o.physics.material = c.material;
-  o.physics.material.k_mpa *= a.material_scale;
-  o.physics.sheet = c.sheet();
-  o.physics.cavity_volume_l = c.cavity_volume_l;
+  press::SimulatorOptions o = press::SimulatorOptionsFor(c, a.material_scale);
   o.physics.trapped_air_l = a.trapped_air;
   o.tcp_url = a.modbus == "none" ? "" : a.modbus;
   o.rtu_pty = !a.rtu.empty();
@@ -242,14 +258,15 @@ const bool registered = RegisterCommand(
       static RunArgs run_args;
       auto* run = cmd.add_subcommand("run", "Form a dome to the target height (exit 3 on a safety stop)");
       AddCommonFlags(*run, flags);
-      run->add_option("CONFIG", run_args.config, "Press configuration (JSON)")->required()->check(CLI::ExistingFile);
-      run->add_option("--out", run_args.out, "Output folder: run.csv, summary.json, run.png")->required();
+      run->add_option("CONFIG", run_args.config, "Press configuration (JSON), or a piece folder")->required()->check(CLI::ExistingPath);
+      run->add_option("--out", run_args.out, "Output folder: run.csv, summary.json, run.png (default for a piece: PIECE/press)");
       run->add_option("--target-height", run_args.target, "Target height after springback [mm] (overrides the file)");
       run->add_option("--modbus", run_args.modbus, "tcp://HOST:PORT or rtu:DEVICE?baud=115200 (overrides the file)");
       run->add_option("--gauge", run_args.gauge, "Gauge serial device, or \"modbus\" (overrides the file)");
       run->add_flag("--reset", run_args.reset, "Clear the latch of a faulted run in the same folder");
       run->callback([&] { exit_code = RunCommand(run_args, flags); });
-      run->footer("Example: anamorph press run examples/press/press.json --out out/press --modbus tcp://127.0.0.1:1502 --gauge /dev/pts/3");
+      run->footer("Example: anamorph press run examples/press/press.json --out out/press --modbus tcp://127.0.0.1:1502 --gauge /dev/pts/3\n"
+                  "         anamorph press run my-piece --modbus tcp://127.0.0.1:1502 --gauge /dev/pts/3");
 
       static SimArgs sim_args;
       auto* sim = cmd.add_subcommand("simulate", "Serve a simulated press (Modbus TCP/RTU and a gauge pty) until stopped");

@@ -27,4 +27,7 @@ bool RegisterCommand(const std::string& name, const std::string& summary, Comman
 // Adds --quiet, --json and --threads to a command.
 void AddCommonFlags(CLI::App& command, CommonFlags& flags);
 
+// Where a piece step's progress and warnings go: stderr unless --quiet.
+std::function<void(const std::string&)> StepWarnings(const CommonFlags& flags);
+
 }  // namespace anamorph::apps

@@ -4,6 +4,8 @@
 #include <map>
 #include <memory>
 
+#include <tbb/global_control.h>
+
 #include "anamorph/mesh/error.h"
 #include "command.h"
 
@@ -30,7 +32,21 @@ bool RegisterCommand(const std::string& name, const std::string& summary, Comman
 void AddCommonFlags(CLI::App& command, CommonFlags& flags) {
   command.add_flag("-q,--quiet", flags.quiet, "No progress output on stderr");
   command.add_flag("--json", flags.json, "Print the JSON summary on stdout");
-  command.add_option("--threads", flags.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  command.add_option("--threads", flags.threads, "Worker threads (0 = all cores)")
+      ->check(CLI::NonNegativeNumber)
+      ->each([](const std::string& value) {
+        // Every parallel loop of every module runs on TBB: one limit covers them all.
+        static std::unique_ptr<tbb::global_control> limit;
+        const int threads = std::stoi(value);
+        limit = threads > 0 ? std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                                    static_cast<size_t>(threads))
+                            : nullptr;
+      });
+}
+
+std::function<void(const std::string&)> StepWarnings(const CommonFlags& flags) {
+  if (flags.quiet) return {};
+  return [](const std::string& line) { std::cerr << line << "\n"; };
 }
 
 }  // namespace anamorph::apps

@@ -16,6 +16,7 @@ anamorph_add_module(press
   src/run_log.cpp
   src/run_plot.cpp
   src/simulator.cpp
+  src/simulator_for_config.cpp
   src/swift_fit.cpp)
 target_link_libraries(anamorph_press
   PUBLIC anamorph::mesh

@@ -15,7 +15,7 @@ packages=(
   libcgal-dev libopenvdb-dev lib3mf-dev
   libassimp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcpp-httplib-dev
+  libcpp-httplib-dev libssl-dev
   chromium
 )
 

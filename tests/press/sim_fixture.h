@@ -8,6 +8,7 @@
 #include "anamorph/press/controller.h"
 #include "anamorph/press/press_config.h"
 #include "anamorph/press/simulator.h"
+#include "anamorph/press/simulator_for_config.h"
 
 namespace anamorph::press::testing {
 
@@ -23,16 +24,7 @@ inline std::filesystem::path TestOutDir(const std::string& name) {
 }
 
 // Simulator options matching a configuration (true material = configured x k_scale).
-inline SimulatorOptions SimOptionsFor(const PressConfig& c, double k_scale = 1.0) {
-  SimulatorOptions o;
-  o.map = c.map;
-  o.unit_id = c.modbus.unit_id;
-  o.physics.material = c.material;
-  o.physics.material.k_mpa *= k_scale;
-  o.physics.sheet = c.sheet();
-  o.physics.cavity_volume_l = c.cavity_volume_l;
-  return o;
-}
+inline SimulatorOptions SimOptionsFor(const PressConfig& c, double k_scale = 1.0) { return SimulatorOptionsFor(c, k_scale); }
 
 struct SimRun {
   RunSummary summary;

@@ -1,0 +1,19 @@
+# The workshop loop on a piece folder: layout, step records and staleness,
+# each step run with the conventional paths, the demo and the piece report.
+find_package(OpenSSL REQUIRED)
+anamorph_add_module(piece
+  src/base64.cpp
+  src/demo.cpp
+  src/fab_step.cpp
+  src/new_piece.cpp
+  src/press_step.cpp
+  src/report.cpp
+  src/scan_step.cpp
+  src/sculpt_step.cpp
+  src/stale_warnings.cpp
+  src/status.cpp
+  src/step_record.cpp)
+target_link_libraries(anamorph_piece
+  PUBLIC anamorph::mesh anamorph::optics anamorph::scan anamorph::press anamorph::fab nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto)
+target_compile_definitions(anamorph_piece PRIVATE ANAMORPH_VERSION="${PROJECT_VERSION}")

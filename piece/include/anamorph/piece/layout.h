@@ -1,0 +1,41 @@
+#pragma once
+// The conventional files of a piece folder: one piece of art carried from a
+// flat sheet to a casting. Every command given a piece folder reads and
+// writes these, so the steps run in order without repeating paths
+// (docs/piece.md).
+//
+//   PIECE/installation.json   viewer, sculpture, optics (the mirror is scan/mirror.ply)
+//   PIECE/press.json          press configuration (register map, die, sheet, target height)
+//   PIECE/material.json       sheet material (Swift law), updated by `press calibrate`
+//   PIECE/scans/              raw scans of the polished mirror (input of `scan`)
+//   PIECE/press/  PIECE/scan/  PIECE/sculpt/  PIECE/optimize/  PIECE/fab/  PIECE/report/
+//                             each step's outputs, with step.json (what it was run with)
+#include <filesystem>
+
+namespace anamorph::piece {
+
+class PieceLayout {
+ public:
+  explicit PieceLayout(std::filesystem::path root) : root_(std::move(root)) {}
+  // A piece folder is a folder holding installation.json.
+  static bool IsPiece(const std::filesystem::path& path) {
+    return std::filesystem::is_directory(path) && std::filesystem::is_regular_file(path / "installation.json");
+  }
+
+  const std::filesystem::path& root() const { return root_; }
+  std::filesystem::path installation() const { return root_ / "installation.json"; }
+  std::filesystem::path press_config() const { return root_ / "press.json"; }
+  std::filesystem::path material() const { return root_ / "material.json"; }
+  std::filesystem::path scans() const { return root_ / "scans"; }
+  std::filesystem::path press() const { return root_ / "press"; }
+  std::filesystem::path scan() const { return root_ / "scan"; }
+  std::filesystem::path sculpt() const { return root_ / "sculpt"; }
+  std::filesystem::path optimize() const { return root_ / "optimize"; }
+  std::filesystem::path fab() const { return root_ / "fab"; }
+  std::filesystem::path report() const { return root_ / "report"; }
+
+ private:
+  std::filesystem::path root_;
+};
+
+}  // namespace anamorph::piece

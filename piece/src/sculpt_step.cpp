@@ -1,0 +1,53 @@
+#include "anamorph/mesh/error.h"
+#include "anamorph/optics/installation.h"
+#include "anamorph/piece/step_record.h"
+#include "anamorph/piece/steps.h"
+#include "stale_warnings.h"
+
+namespace anamorph::piece {
+namespace {
+
+// The installation and every file it names: what sculpt and optimize depend on.
+std::vector<std::filesystem::path> InstallationInputs(const PieceLayout& piece) {
+  const optics::Installation inst = optics::LoadInstallation(piece.installation());
+  std::vector<std::filesystem::path> inputs = {piece.installation()};
+  if (!inst.sculpture.mesh.empty()) inputs.push_back(inst.sculpture.mesh);
+  for (const optics::ElementSpec& e : inst.optics) {
+    if (!e.mesh.empty()) inputs.push_back(e.mesh);
+  }
+  return inputs;
+}
+
+void WarnStale(const PieceLayout& piece, const std::string& step, const StepProgress& progress) {
+  if (!progress) return;
+  for (const std::string& w : internal::StaleUpstreamWarnings(piece, step)) progress("warning: " + w);
+}
+
+}  // namespace
+
+optics::SculptSummary RunSculptStep(const PieceLayout& piece, const optics::SculptOptions& options,
+                                    const StepProgress& progress) {
+  WarnStale(piece, "sculpt", progress);
+  StepRecord record = MakeStepRecord(piece, "sculpt", InstallationInputs(piece));
+  const optics::SculptSummary s = optics::RunSculpt(piece.installation(), piece.sculpt(), options);
+  record.options = {{"width", options.width}, {"height", options.height}};
+  const nlohmann::json summary = nlohmann::json::parse(s.json);
+  record.results = {{"agreement", s.agreement}, {"error_px_p95", s.error_px_p95}, {"mapped", s.mapped},
+                    {"artifacts", summary["artifacts"]}, {"bbox_mm", summary["sculpture"]["bbox_mm"]}};
+  if (s.unmapped > 0) record.warnings.push_back(std::to_string(s.unmapped) + " vertices are not seen through the optics");
+  WriteStepRecord(piece.sculpt(), record);
+  return s;
+}
+
+optics::OptimizeSummary RunOptimizeStep(const PieceLayout& piece, const optics::OptimizeOptions& options,
+                                        const StepProgress& progress) {
+  WarnStale(piece, "optimize", progress);
+  StepRecord record = MakeStepRecord(piece, "optimize", InstallationInputs(piece));
+  const optics::OptimizeSummary s = optics::RunOptimize(piece.installation(), piece.optimize(), options);
+  record.options = {{"budget", options.budget}, {"seed", options.seed}, {"width", options.width}};
+  record.results = {{"E_before", s.E_before}, {"E_after", s.E_after}, {"evaluations", s.evaluations}};
+  WriteStepRecord(piece.optimize(), record);
+  return s;
+}
+
+}  // namespace anamorph::piece

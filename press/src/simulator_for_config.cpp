@@ -1,0 +1,16 @@
+#include "anamorph/press/simulator_for_config.h"
+
+namespace anamorph::press {
+
+SimulatorOptions SimulatorOptionsFor(const PressConfig& c, double k_scale) {
+  SimulatorOptions o;
+  o.map = c.map;
+  o.unit_id = c.modbus.unit_id;
+  o.physics.material = c.material;
+  o.physics.material.k_mpa *= k_scale;
+  o.physics.sheet = c.sheet();
+  o.physics.cavity_volume_l = c.cavity_volume_l;
+  return o;
+}
+
+}  // namespace anamorph::press
