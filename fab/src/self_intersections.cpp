@@ -1,6 +1,7 @@
 #include "self_intersections.h"
 
 #include <CGAL/box_intersection_d.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -63,42 +64,48 @@ class PairTest {
 SelfIntersections FindSelfIntersections(const std::vector<Point>& points, const mesh::Faces& F, bool find_pairs) {
   SelfIntersections out;
   const int nf = static_cast<int>(F.rows());
-  std::vector<FaceBox> boxes;
-  boxes.reserve(nf);
+  constexpr std::size_t kDegenerate = std::numeric_limits<std::size_t>::max();
+  std::vector<FaceBox> boxes(nf);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nf, 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int f = range.begin(); f != range.end(); ++f) {
+      const Point &p = points[F(f, 0)], &q = points[F(f, 1)], &r = points[F(f, 2)];
+      FaceBox& box = boxes[f];
+      // CGAL reports a degenerate face on its own and leaves it out of the pairs.
+      box.face = CGAL::collinear(p, q, r) ? kDegenerate : static_cast<std::size_t>(f);
+      for (int d = 0; d < 3; ++d) {
+        box.lo[d] = std::min({p[d], q[d], r[d]});
+        box.hi[d] = std::max({p[d], q[d], r[d]});
+      }
+    }
+  });
   double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
                   std::numeric_limits<double>::infinity()};
   double hi[3] = {-lo[0], -lo[1], -lo[2]};
-  for (int f = 0; f < nf; ++f) {
-    const Point &p = points[F(f, 0)], &q = points[F(f, 1)], &r = points[F(f, 2)];
-    // CGAL reports a degenerate face on its own and leaves it out of the pairs.
-    if (CGAL::collinear(p, q, r)) {
+  for (const FaceBox& box : boxes) {
+    if (box.face == kDegenerate) {
       ++out.degenerate_faces;
       continue;
     }
-    FaceBox box;
-    box.face = static_cast<std::size_t>(f);
-    for (int d = 0; d < 3; ++d) {
-      box.lo[d] = std::min({p[d], q[d], r[d]});
-      box.hi[d] = std::max({p[d], q[d], r[d]});
-      lo[d] = std::min(lo[d], box.lo[d]);
-      hi[d] = std::max(hi[d], box.hi[d]);
-    }
-    boxes.push_back(box);
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], box.lo[d]), hi[d] = std::max(hi[d], box.hi[d]);
   }
-  if (!find_pairs || boxes.size() < 2) return out;
+  const int usable = nf - out.degenerate_faces;
+  if (!find_pairs || usable < 2) return out;
 
-  // Slabs across the longest axis, cut at quantiles of the box centres so each
-  // holds about as many faces; a few slabs per thread even out the load. A box
-  // goes into every slab it overlaps, and a pair is tested only in the slab
-  // where the overlap of the two boxes begins, so exactly once.
+  // Slabs across the longest axis, cut at quantiles of (a sample of) the box
+  // centres so each holds about as many faces; a few slabs per thread even
+  // out the load. A box goes into every slab it overlaps, and a pair is tested
+  // only in the slab where the overlap of the two boxes begins, so exactly once.
   int axis = 0;
   for (int d = 1; d < 3; ++d)
     if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
-  const int slabs = boxes.size() < 20000 ? 1 : 4 * std::max(1, tbb::this_task_arena::max_concurrency());
+  const int slabs = usable < 20000 ? 1 : 4 * std::max(1, tbb::this_task_arena::max_concurrency());
   std::vector<double> cuts(slabs + 1);
   {
-    std::vector<double> centres(boxes.size());
-    for (std::size_t i = 0; i < boxes.size(); ++i) centres[i] = 0.5 * (boxes[i].lo[axis] + boxes[i].hi[axis]);
+    std::vector<double> centres;
+    const int step = std::max(1, nf / 100000);
+    for (int f = 0; f < nf; f += step) {
+      if (boxes[f].face != kDegenerate) centres.push_back(0.5 * (boxes[f].lo[axis] + boxes[f].hi[axis]));
+    }
     for (int s = 1; s < slabs; ++s) {
       const auto at = centres.begin() + static_cast<std::ptrdiff_t>(centres.size() * s / slabs);
       std::nth_element(centres.begin(), at, centres.end());
@@ -108,17 +115,15 @@ SelfIntersections FindSelfIntersections(const std::vector<Point>& points, const 
   cuts[0] = -std::numeric_limits<double>::infinity();
   cuts[slabs] = std::numeric_limits<double>::infinity();
   std::sort(cuts.begin(), cuts.end());
-  auto slab_of = [&](double x) {  // the slab s with cuts[s] <= x < cuts[s + 1]
-    return static_cast<int>(std::upper_bound(cuts.begin() + 1, cuts.end() - 1, x) - cuts.begin()) - 1;
-  };
-  std::vector<std::vector<FaceBox>> parts(slabs);
-  for (const FaceBox& box : boxes)
-    for (int s = slab_of(box.lo[axis]), last = slab_of(box.hi[axis]); s <= last; ++s) parts[s].push_back(box);
-  boxes = {};
 
   const PairTest intersect(points, F);
   std::vector<std::size_t> found(slabs, 0);
   tbb::parallel_for(0, slabs, [&](int s) {
+    std::vector<FaceBox> part;
+    part.reserve(static_cast<std::size_t>(1.2 * usable / slabs) + 16);
+    for (const FaceBox& box : boxes) {
+      if (box.face != kDegenerate && box.lo[axis] < cuts[s + 1] && box.hi[axis] >= cuts[s]) part.push_back(box);
+    }
     std::size_t n = 0;
     auto callback = [&](const FaceBox& x, const FaceBox& y) {
       const double begin = std::max(x.lo[axis], y.lo[axis]);
@@ -126,7 +131,7 @@ SelfIntersections FindSelfIntersections(const std::vector<Point>& points, const 
       if (intersect(static_cast<int>(x.face), static_cast<int>(y.face))) ++n;
     };
     // Closed boxes: triangles that only touch still count.
-    CGAL::box_self_intersection_d<CGAL::Sequential_tag>(parts[s].begin(), parts[s].end(), callback,
+    CGAL::box_self_intersection_d<CGAL::Sequential_tag>(part.begin(), part.end(), callback,
                                                         CGAL::Box_intersection_d::Box_traits_d<FaceBox>(), 2000,
                                                         CGAL::Box_intersection_d::CLOSED);
     found[s] = n;

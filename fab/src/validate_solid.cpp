@@ -1,6 +1,7 @@
 #include "anamorph/fab/validate_solid.h"
 
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <tbb/parallel_invoke.h>
 
 #include <iterator>
 
@@ -56,7 +57,18 @@ SolidCheck ValidateSolid(const mesh::TriMesh& mesh, const ValidateSolidOptions& 
   SolidCheck check;
   check.vertices = mesh.NumVertices();
   check.triangles = mesh.NumFaces();
-  const internal::EdgeTopology topology = internal::AnalyseEdges(mesh.F, mesh.NumVertices());
+  // The edge analysis (sequential) runs beside the self-intersection test
+  // (parallel), which assumes what the analysis then confirms for a
+  // manifold, consistently wound mesh; otherwise its pairs are not used.
+  // One copy of the points in CGAL's kernel serves all the exact checks.
+  internal::EdgeTopology topology;
+  std::vector<internal::Point> points;
+  internal::SelfIntersections found;
+  tbb::parallel_invoke([&] { topology = internal::AnalyseEdges(mesh.F, mesh.NumVertices()); },
+                       [&] {
+                         points = internal::ToPoints(mesh);
+                         found = internal::FindSelfIntersections(points, mesh.F, options.self_intersections);
+                       });
   check.border_edges = topology.border_edges;
   check.non_manifold_edges = topology.non_manifold_edges;
   check.non_manifold_vertices = topology.non_manifold_vertices;
@@ -68,29 +80,18 @@ SolidCheck ValidateSolid(const mesh::TriMesh& mesh, const ValidateSolidOptions& 
   check.volume_mm3 = mesh::SignedVolume(mesh.V, mesh.F);
   check.area_mm2 = SurfaceArea(mesh);
 
-  // One copy of the points in CGAL's kernel, shared by the exact checks below.
-  const std::vector<internal::Point> points = internal::ToPoints(mesh);
-  if (check.manifold && check.oriented) {
-    const internal::SelfIntersections found =
-        internal::FindSelfIntersections(points, mesh.F, options.self_intersections);
-    check.degenerate_faces = found.degenerate_faces;
-    if (options.self_intersections) {
-      // Counted as CGAL counts them: a degenerate face is one "pair".
-      check.self_intersections = static_cast<int>(found.pairs) + found.degenerate_faces;
-    }
-  } else {
-    for (int f = 0; f < mesh.NumFaces(); ++f) {
-      if (CGAL::collinear(points[mesh.F(f, 0)], points[mesh.F(f, 1)], points[mesh.F(f, 2)])) ++check.degenerate_faces;
-    }
-    if (options.self_intersections) {
-      // CGAL orients the soup first (splitting non-manifold vertices and
-      // edges), so that faces sharing two vertices share an edge.
-      internal::SurfaceMesh sm;
-      internal::OrientedSurfaceMesh(internal::ToSoup(mesh), sm);
-      std::size_t pairs = 0;
-      PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(sm), sm, CountingIterator{&pairs});
-      check.self_intersections = static_cast<int>(pairs);
-    }
+  check.degenerate_faces = found.degenerate_faces;
+  if (options.self_intersections && check.manifold && check.oriented) {
+    // Counted as CGAL counts them: a degenerate face is one "pair".
+    check.self_intersections = static_cast<int>(found.pairs) + found.degenerate_faces;
+  } else if (options.self_intersections) {
+    // CGAL orients the soup first (splitting non-manifold vertices and
+    // edges), so that faces sharing two vertices share an edge.
+    internal::SurfaceMesh sm;
+    internal::OrientedSurfaceMesh(internal::ToSoup(mesh), sm);
+    std::size_t pairs = 0;
+    PMP::self_intersections<CGAL::Parallel_if_available_tag>(faces(sm), sm, CountingIterator{&pairs});
+    check.self_intersections = static_cast<int>(pairs);
   }
   check.self_intersecting = check.self_intersections > 0;
   if (check.closed && check.manifold && check.oriented && !check.self_intersecting && check.degenerate_faces == 0) {
