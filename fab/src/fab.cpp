@@ -1,6 +1,7 @@
 #include "anamorph/fab/fab.h"
 
 #include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
 
 #include <chrono>
 #include <memory>
@@ -99,25 +100,37 @@ FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const
     r.voxel_mm = hollow.voxel_mm;
     r.deepest_mm = hollow.deepest_mm;
     r.warnings.insert(r.warnings.end(), hollow.warnings.begin(), hollow.warnings.end());
-    start = Clock::now();
+    part = hollow.shell;
+    const bool drill =
+        options.drain_holes && (options.hole_options.at_lowest_points || !options.hole_options.positions.empty());
     say("measuring the wall");
-    r.wall = MeasureShellWall(hollow.outer, hollow.cavity, options.wall);
-    r.wall_measured = true;
-    r.seconds["wall"] = Since(start);
+    if (drill) say("cutting drain holes");
+    // Both only read the hollow result, and the boolean is sequential while
+    // the distance queries are parallel: side by side they keep both threads
+    // busy (their times overlap in `seconds`).
+    double wall_seconds = 0.0, hole_seconds = 0.0;
+    tbb::parallel_invoke(
+        [&] {
+          const auto begin = Clock::now();
+          r.wall = MeasureShellWall(hollow.outer, hollow.cavity, options.wall);
+          r.wall_measured = true;
+          wall_seconds = Since(begin);
+        },
+        [&] {
+          if (!drill) return;
+          const auto begin = Clock::now();
+          part = CutDrainHoles(hollow.shell, hollow.outer, hollow.cavity, options.hollow_options.wall_mm,
+                               options.hole_options, &r.holes);
+          hole_seconds = Since(begin);
+        });
+    r.seconds["wall"] = wall_seconds;
+    if (drill) r.seconds["holes"] = hole_seconds;
     if (r.wall.min_mm < 0.9 * options.hollow_options.wall_mm) {
       std::ostringstream warning;
       warning << "the thinnest wall is " << r.wall.min_mm << " mm (target " << options.hollow_options.wall_mm
               << " mm) near (" << r.wall.thinnest_at.x() << ", " << r.wall.thinnest_at.y() << ", "
               << r.wall.thinnest_at.z() << ")";
       r.warnings.push_back(warning.str());
-    }
-    part = hollow.shell;
-    if (options.drain_holes && (options.hole_options.at_lowest_points || !options.hole_options.positions.empty())) {
-      start = Clock::now();
-      say("cutting drain holes");
-      part = CutDrainHoles(hollow.shell, hollow.outer, hollow.cavity, options.hollow_options.wall_mm,
-                           options.hole_options, &r.holes);
-      r.seconds["holes"] = Since(start);
     }
     if (r.holes.empty()) {
       r.warnings.push_back("the cavity has no drain hole: investment cannot fill it and wax cannot drain; "

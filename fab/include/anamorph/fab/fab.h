@@ -71,7 +71,7 @@ struct FabResult {
   double mass_g = 0.0;           // cast volume x chosen density
   double overhang_area_mm2 = 0.0;
   std::vector<bool> overhanging;  // per face of `casting`
-  std::map<std::string, double> seconds;  // per step
+  std::map<std::string, double> seconds;  // per step ("wall" and "holes" run side by side)
   std::vector<std::string> warnings;
 };
 
