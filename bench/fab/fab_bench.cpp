@@ -1,8 +1,11 @@
 // Speed of the fab pipeline on a 1M-triangle deformed sculpture of about
 // 400 mm (issue 6): validation, hollowing at 1 mm voxels, the whole pipeline
 // without alpha wrap, and the alpha wrap on its own. Prints figures only.
+// "Time" is wall-clock, "CPU" the CPU time of the whole process (all
+// threads): on a shared machine the wall-clock time grows with the load, the
+// CPU time much less.
 //
-//   build/bench/fab_bench --benchmark_min_time=1x   (one iteration each)
+//   build/bench/fab_bench --benchmark_filter='Validate|Hollow|Pipeline' --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
 #include "anamorph/fab/alpha_wrap.h"
@@ -29,7 +32,7 @@ void BM_Validate(benchmark::State& state) {
   }
   state.counters["triangles"] = m.NumFaces();
 }
-BENCHMARK(BM_Validate)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Validate)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_Hollow1mm(benchmark::State& state) {
   const mesh::TriMesh& m = Sculpture();
@@ -41,7 +44,7 @@ void BM_Hollow1mm(benchmark::State& state) {
     state.counters["cavity_triangles"] = h.cavity.NumFaces();
   }
 }
-BENCHMARK(BM_Hollow1mm)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Hollow1mm)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_PipelineWithoutAlphaWrap(benchmark::State& state) {
   const mesh::TriMesh& m = Sculpture();
@@ -54,7 +57,7 @@ void BM_PipelineWithoutAlphaWrap(benchmark::State& state) {
     for (const auto& [step, seconds] : r.seconds) state.counters["s_" + step] = seconds;
   }
 }
-BENCHMARK(BM_PipelineWithoutAlphaWrap)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_PipelineWithoutAlphaWrap)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime();
 
 // Alpha wrap at the default tolerance 0.3 mm (alpha 1.2 mm, offset 0.1 mm)
 // and at a coarser 0.6 mm tolerance.
@@ -70,7 +73,7 @@ void BM_AlphaWrap(benchmark::State& state) {
   }
   state.counters["alpha_mm"] = options.alpha_mm;
 }
-BENCHMARK(BM_AlphaWrap)->Arg(6)->Arg(3)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_AlphaWrap)->Arg(6)->Arg(3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace anamorph::fab
