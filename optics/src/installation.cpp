@@ -326,7 +326,7 @@ std::vector<OpticalElement> BuildOpticalElements(const Installation& inst) {
       e.closed = spec.shape->IsClosed();
       if (spec.analytic) {
         e.patches = ShapePatches(*spec.shape);
-        for (auto& p : e.patches) p.world_from_local = world_from_local;
+        for (auto& p : e.patches) p.SetWorldFromLocal(world_from_local);
       }
     } else {
       local = mesh::LoadMesh(spec.mesh);

@@ -9,11 +9,16 @@ bool LocalClip::Contains(const Eigen::Vector3d& p) const {
          p.x() * p.x() + p.y() * p.y() <= radial_max * radial_max;
 }
 
+void QuadricPatch::SetWorldFromLocal(const Eigen::Affine3d& world_from_local) {
+  world_from_local_ = world_from_local;
+  local_from_world_ = world_from_local.inverse();
+  normal_to_world_ = world_from_local.linear().inverse().transpose();
+}
+
 std::optional<double> QuadricPatch::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                               double t_min, double t_max) const {
-  const Eigen::Affine3d local_from_world = world_from_local.inverse();
-  const Eigen::Vector3d o = local_from_world * origin;
-  const Eigen::Vector3d d = local_from_world.linear() * direction;  // same t in both frames
+  const Eigen::Vector3d o = local_from_world_ * origin;
+  const Eigen::Vector3d d = local_from_world_.linear() * direction;  // same t in both frames
   const Eigen::Vector3d Ad = A * d;
   const double qa = d.dot(Ad);
   const double qb = o.dot(Ad) + b.dot(d);  // half the linear coefficient
@@ -42,9 +47,9 @@ std::optional<double> QuadricPatch::Intersect(const Eigen::Vector3d& origin, con
 }
 
 Eigen::Vector3d QuadricPatch::Normal(const Eigen::Vector3d& world_point) const {
-  const Eigen::Vector3d p = world_from_local.inverse() * world_point;
+  const Eigen::Vector3d p = local_from_world_ * world_point;
   const Eigen::Vector3d gradient = A * p + b;
-  return (world_from_local.linear().inverse().transpose() * gradient).normalized();
+  return (normal_to_world_ * gradient).normalized();
 }
 
 }  // namespace anamorph::optics

@@ -70,7 +70,7 @@ TEST(Shapes, ClosedShapesEncloseTheirVolume) {
 
 TEST(Shapes, AnalyticIntersectionOfASphereIsExact) {
   QuadricPatch sphere = ShapePatches(Spec(ShapeType::kSphere))[0];
-  sphere.world_from_local = Eigen::Translation3d(10, 20, 30) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY());
+  sphere.SetWorldFromLocal(Eigen::Translation3d(10, 20, 30) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()));
   const Eigen::Vector3d origin(10, 20, -500), direction = Eigen::Vector3d(0.05, 0, 1).normalized();
   const auto t = sphere.Intersect(origin, direction, 0, 1e9);
   ASSERT_TRUE(t);

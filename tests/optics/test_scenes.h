@@ -17,7 +17,7 @@ inline OpticalElement ShapeElement(const std::string& name, const ShapeSpec& sha
   e.mesh = mesh::Transformed(TessellateShape(shape), world_from_local);
   if (analytic) {
     e.patches = ShapePatches(shape);
-    for (auto& p : e.patches) p.world_from_local = world_from_local;
+    for (auto& p : e.patches) p.SetWorldFromLocal(world_from_local);
   }
   return e;
 }

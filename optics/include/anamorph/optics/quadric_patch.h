@@ -24,7 +24,10 @@ struct QuadricPatch {
   double c = 0;
   LocalClip clip;
   // The gradient of F points to the outside of the shape (F < 0 inside).
-  Eigen::Affine3d world_from_local = Eigen::Affine3d::Identity();
+
+  // Places the patch; the inverse is kept, since every ray needs it.
+  void SetWorldFromLocal(const Eigen::Affine3d& world_from_local);
+  const Eigen::Affine3d& world_from_local() const { return world_from_local_; }
 
   // Smallest t in (t_min, t_max) with origin + t * direction on the patch.
   // Works in double precision in the local frame; direction need not be unit.
@@ -32,6 +35,11 @@ struct QuadricPatch {
                                   double t_max) const;
   // Unit outward normal at a world point on the patch.
   Eigen::Vector3d Normal(const Eigen::Vector3d& world_point) const;
+
+ private:
+  Eigen::Affine3d world_from_local_ = Eigen::Affine3d::Identity();
+  Eigen::Affine3d local_from_world_ = Eigen::Affine3d::Identity();
+  Eigen::Matrix3d normal_to_world_ = Eigen::Matrix3d::Identity();  // inverse transpose of the linear part
 };
 
 }  // namespace anamorph::optics
