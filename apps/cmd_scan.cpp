@@ -32,7 +32,7 @@ struct PipelineFlags {
   std::string units = "auto";
   std::vector<double> crop_box, crop_center;
   double crop_radius = 0, die = 0, aperture = 0, voxel = 0, resolution = 2.0, margin = 3;
-  std::string model = "sphere", reference;
+  std::string model = "sphere", reference, aperture_shape = "auto";
   std::vector<std::string> markers;
   int max_order = 20;
   bool canonical = false, aligned = false, no_outliers = false, keep_bench = false;
@@ -51,7 +51,12 @@ void AddPipelineFlags(CLI::App& c, PipelineFlags& f) {
   c.add_flag("--keep-bench", f.keep_bench, "Do not remove the bench plane");
   c.add_flag("--aligned", f.aligned, "The scans already share one frame: skip the coarse alignment");
   c.add_option("--model", f.model, "Base surface: sphere or conic")->capture_default_str();
-  c.add_option("--max-order", f.max_order, "Largest Zernike radial order tried by cross-validation (-1: none)")->capture_default_str();
+  c.add_option("--max-order", f.max_order,
+               "Largest residual order (Zernike radial order / Legendre degree) tried by cross-validation (-1: none)")
+      ->capture_default_str();
+  c.add_option("--aperture-shape", f.aperture_shape,
+               "Aperture: auto (from the points' footprint), round (Zernike residual) or rectangle (Legendre)")
+      ->capture_default_str();
   c.add_option("--resolution", f.resolution, "Edge length of the output mesh (mm)")->capture_default_str();
   c.add_flag("--canonical", f.canonical, "Write the mesh in the mirror's own frame instead of the first scan's");
   c.add_option("--reference", f.reference, "Reference surface mesh (press prediction, CAD) to compare against");
@@ -78,7 +83,8 @@ scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
   o.remove_bench = !f.keep_bench;
   o.registration.assume_aligned = f.aligned;
   o.fit.model = f.model;
-  o.fit.max_zernike_order = f.max_order;
+  o.fit.max_order = f.max_order;
+  o.fit.aperture = f.aperture_shape;
   o.mesh.resolution_mm = f.resolution;
   o.mesh.canonical = f.canonical;
   o.reference = f.reference;
@@ -91,9 +97,10 @@ scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
 void PrintResult(const scan::ScanResult& r, const std::filesystem::path& out, const CommonFlags& flags) {
   if (flags.json) std::cout << ReadText(out / "summary.json");
   if (!flags.quiet) {
-    std::cerr << "scan: fit rms " << r.fit.rms_mm << " mm, best-fit sphere R = " << r.fit.sphere_radius_mm
-              << " mm, aperture " << r.fit.aperture_diameter_mm << " mm, slope error " << r.fit.slope_error_mrad
-              << " mrad\n";
+    std::cerr << "scan: fit rms " << r.fit.rms_mm << " mm, best-fit sphere R = " << r.fit.sphere_radius_mm << " mm, "
+              << r.fit.aperture << " aperture " << r.fit.aperture_size_mm.x() << " x " << r.fit.aperture_size_mm.y()
+              << " mm (" << r.fit.basis << " order " << r.fit.residual_order << "), slope error "
+              << r.fit.slope_error_mrad << " mrad\n";
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
     std::cerr << "scan: wrote " << (out / "mirror.ply").string() << ", summary.json, deviation.png\n";
   }
@@ -121,6 +128,12 @@ const bool registered = RegisterCommand(
       sim->add_option("--mesh", sim_mesh, "Mirror mesh to scan (sets --shape mesh)");
       sim->add_option("--radius", so.radius_mm, "Dome sphere radius / saddle curvature radius (mm)")->capture_default_str();
       sim->add_option("--aperture", so.aperture_mm, "Mirror aperture = ring opening (mm)")->capture_default_str();
+      sim->add_option("--mirror-shape", so.mirror_shape, "round (fills the ring opening) or rectangle (inside it)")
+          ->capture_default_str();
+      sim->add_option("--mirror-width", so.mirror_width_mm, "Rectangle side along its x (mm)")->capture_default_str();
+      sim->add_option("--mirror-depth", so.mirror_depth_mm, "Rectangle side along its y (mm)")->capture_default_str();
+      sim->add_option("--mirror-angle", so.mirror_angle_deg, "Rectangle x side from the fixture x axis (deg)")
+          ->capture_default_str();
       sim->add_option("--ripple", so.ripple_amplitude_mm, "Polishing ripple amplitude (mm)")->capture_default_str();
       sim->add_option("--ripple-period", so.ripple_period_mm, "Polishing ripple period (mm)")->capture_default_str();
       sim->add_option("--scans", so.scans, "Number of partial scans")->capture_default_str();

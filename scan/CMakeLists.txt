@@ -1,10 +1,12 @@
 # scan: import, clean, register and fit scans of a polished mirror (issue 4).
 # PCL's registration headers are confined to src/register.cpp (slow to compile).
 anamorph_add_module(scan
+  src/aperture.cpp
   src/clean.cpp
   src/fit.cpp
   src/fixture.cpp
   src/io.cpp
+  src/legendre.cpp
   src/markers.cpp
   src/mirror_mesh.cpp
   src/photos.cpp

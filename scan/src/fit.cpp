@@ -1,5 +1,6 @@
 // Global smooth mirror model: algebraic sphere start, Ceres geometric
-// refinement with a Cauchy loss, then a cross-validated Zernike residual.
+// refinement with a Cauchy loss, then a cross-validated residual height field
+// (Zernike on a disk, Legendre on a rectangle).
 #include "anamorph/scan/fit.h"
 
 #include <Eigen/Eigenvalues>
@@ -12,7 +13,8 @@
 
 #include "anamorph/mesh/error.h"
 #include "threads.h"
-#include "anamorph/scan/zernike.h"
+#include "anamorph/scan/aperture.h"
+#include "residual_basis.h"
 
 namespace anamorph::scan {
 namespace {
@@ -53,7 +55,7 @@ double RobustSigma(const std::vector<double>& r) {
   return 1.4826 * Median(dev);
 }
 
-struct ZernikeFit {
+struct ResidualFit {
   int order = -1;
   std::vector<double> coeff;
   std::vector<int> cv_orders;
@@ -62,12 +64,12 @@ struct ZernikeFit {
   double rms = 0;
 };
 
-// Cross-validated least squares of d over the Zernike basis at (u, v).
-ZernikeFit FitZernike(const Eigen::MatrixX2d& uv, const Eigen::VectorXd& d, const FitOptions& o) {
-  ZernikeFit fit;
-  const int max_order = o.max_zernike_order;
-  const int min_order = std::min(o.min_zernike_order, max_order);
-  const ZernikeBasis basis(max_order);
+// Cross-validated least squares of d over the residual basis at (u, v).
+ResidualFit FitResidual(bool round, const Eigen::MatrixX2d& uv, const Eigen::VectorXd& d, const FitOptions& o) {
+  ResidualFit fit;
+  const int max_order = o.max_order;
+  const int min_order = std::min(o.min_order, max_order);
+  const ResidualBasis basis(round, max_order);
   const int M = basis.count();
   const int K = o.folds;
   const Eigen::Index N = uv.rows();
@@ -110,7 +112,7 @@ ZernikeFit FitZernike(const Eigen::MatrixX2d& uv, const Eigen::VectorXd& d, cons
   };
   double best = std::numeric_limits<double>::infinity();
   for (int n = min_order; n <= max_order; ++n) {
-    const int m = ZernikeCount(n);
+    const int m = ResidualCount(n);
     if (m * 3 > N) break;  // too few points for this order
     double sse = 0;
     for (int f = 0; f < K; ++f) {
@@ -123,7 +125,7 @@ ZernikeFit FitZernike(const Eigen::MatrixX2d& uv, const Eigen::VectorXd& d, cons
     if (rms < best) best = rms, fit.order = n;
   }
   if (fit.order < 0) return fit;
-  const int m = ZernikeCount(fit.order);
+  const int m = ResidualCount(fit.order);
   const Eigen::VectorXd a = solve(G_all.topLeftCorner(m, m), b_all.head(m));
   fit.coeff.assign(a.data(), a.data() + m);
   fit.gram = G_all.topLeftCorner(m, m);
@@ -139,9 +141,10 @@ void FitOptions::Check() const {
     throw Error("fit." + field + " = " + value + ": " + rule);
   };
   if (model != "sphere" && model != "conic") fail("model", "'" + model + "'", "must be 'sphere' or 'conic'");
-  if (max_zernike_order < -1 || max_zernike_order > 40)
-    fail("max_zernike_order", std::to_string(max_zernike_order), "must be in [-1, 40]");
-  if (min_zernike_order < 0) fail("min_zernike_order", std::to_string(min_zernike_order), "must be >= 0");
+  if (aperture != "auto" && aperture != "round" && aperture != "rectangle")
+    fail("aperture", "'" + aperture + "'", "must be 'auto', 'round' or 'rectangle'");
+  if (max_order < -1 || max_order > 40) fail("max_order", std::to_string(max_order), "must be in [-1, 40]");
+  if (min_order < 0) fail("min_order", std::to_string(min_order), "must be >= 0");
   if (folds < 2) fail("folds", std::to_string(folds), "must be >= 2");
   if (max_points < 100) fail("max_points", std::to_string(max_points), "must be >= 100");
   if (!(robust_scale_mm > 0)) fail("robust_scale_mm", std::to_string(robust_scale_mm), "must be > 0");
@@ -160,8 +163,7 @@ Eigen::VectorXd Residuals(const SurfaceModel& model, const Points& world_points)
   model.Evaluate(xy, &h, nullptr);
   Eigen::VectorXd r = q.col(2) - h;
   for (Eigen::Index i = 0; i < r.size(); ++i)
-    if (std::hypot(q(i, 0) - model.xc, q(i, 1) - model.yc) > model.aperture_radius)
-      r[i] = std::numeric_limits<double>::quiet_NaN();
+    if (!model.InAperture(q(i, 0), q(i, 1))) r[i] = std::numeric_limits<double>::quiet_NaN();
   return r;
 }
 
@@ -257,7 +259,7 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   Eigen::VectorXd base;
   {
     SurfaceModel b = model;
-    b.zernike_order = -1;
+    b.residual_order = -1;
     b.Evaluate(xy, &base, nullptr);
   }
   const Eigen::VectorXd d = Q.col(2) - base;
@@ -265,52 +267,54 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
     std::vector<double> dv(d.data(), d.data() + N);
     sum.base_rms_mm = std::sqrt(d.squaredNorm() / N);
   }
-  if (o.aperture_center.allFinite()) {
-    model.xc = 0, model.yc = 0;
-  } else {
-    model.xc = xy.col(0).mean(), model.yc = xy.col(1).mean();
+  {
+    ApertureOptions ao;
+    ao.shape = o.aperture;
+    ao.radius_mm = o.aperture_radius_mm;
+    if (o.aperture_center.allFinite()) ao.center = Eigen::Vector2d::Zero();  // the origin is on the hint's axis
+    const Aperture ap = FitAperture(xy, ao);
+    model.aperture = ap.shape;
+    model.xc = ap.center.x(), model.yc = ap.center.y();
+    if (ap.shape == "rectangle") {
+      model.half_x = ap.half_x_mm, model.half_y = ap.half_y_mm, model.aperture_angle = ap.angle;
+      model.aperture_radius = std::hypot(ap.half_x_mm, ap.half_y_mm);
+    } else {
+      model.aperture_radius = ap.radius_mm;
+    }
+    sum.disk_coverage = ap.disk_coverage, sum.rect_coverage = ap.rect_coverage;
   }
-  std::vector<double> radius(N);
-  for (Eigen::Index i = 0; i < N; ++i) radius[i] = std::hypot(xy(i, 0) - model.xc, xy(i, 1) - model.yc);
-  if (o.aperture_radius_mm > 0) {
-    model.aperture_radius = o.aperture_radius_mm;
-  } else {
-    std::vector<double> sorted = radius;
-    const auto at = sorted.begin() + static_cast<std::ptrdiff_t>(0.999 * (sorted.size() - 1));
-    std::nth_element(sorted.begin(), at, sorted.end());
-    model.aperture_radius = *at;
-  }
+  std::vector<char> inside(N);
+  for (Eigen::Index i = 0; i < N; ++i) inside[i] = model.InAperture(xy(i, 0), xy(i, 1));
   std::vector<char> inlier(N, 1);
   {
     std::vector<double> dv(d.data(), d.data() + N);
     const double med = Median(dv), sigma = RobustSigma(dv);
     for (Eigen::Index i = 0; i < N; ++i)
-      inlier[i] = radius[i] <= model.aperture_radius && std::abs(d[i] - med) <= 3 * o.outlier_sigmas * sigma;
+      inlier[i] = inside[i] && std::abs(d[i] - med) <= 3 * o.outlier_sigmas * sigma;
   }
-  ZernikeFit zf;
-  for (int pass = 0; pass < 2 && o.max_zernike_order >= 0; ++pass) {
+  ResidualFit zf;
+  for (int pass = 0; pass < 2 && o.max_order >= 0; ++pass) {
     std::vector<Eigen::Index> rows;
     for (Eigen::Index i = 0; i < N; ++i)
       if (inlier[i]) rows.push_back(i);
     Eigen::MatrixX2d uv(rows.size(), 2);
     Eigen::VectorXd dd(rows.size());
     for (std::size_t r = 0; r < rows.size(); ++r) {
-      uv(r, 0) = (xy(rows[r], 0) - model.xc) / model.aperture_radius;
-      uv(r, 1) = (xy(rows[r], 1) - model.yc) / model.aperture_radius;
+      uv.row(r) = model.ToUnit(xy(rows[r], 0), xy(rows[r], 1)).transpose();
       dd[r] = d[rows[r]];
     }
-    zf = FitZernike(uv, dd, o);
-    model.zernike_order = zf.order;
-    model.zernike = zf.coeff;
+    zf = FitResidual(model.Round(), uv, dd, o);
+    model.residual_order = zf.order;
+    model.residual = zf.coeff;
     // Reject with the full model's residuals.
     Eigen::VectorXd h;
     model.Evaluate(xy, &h, nullptr);
     std::vector<double> res;
     for (Eigen::Index i = 0; i < N; ++i)
-      if (radius[i] <= model.aperture_radius) res.push_back(Q(i, 2) - h[i]);
+      if (inside[i]) res.push_back(Q(i, 2) - h[i]);
     const double med = Median(res), sigma = RobustSigma(res);
     for (Eigen::Index i = 0; i < N; ++i)
-      inlier[i] = radius[i] <= model.aperture_radius && std::abs(Q(i, 2) - h[i] - med) <= o.outlier_sigmas * sigma;
+      inlier[i] = inside[i] && std::abs(Q(i, 2) - h[i] - med) <= o.outlier_sigmas * sigma;
   }
   // Final statistics.
   Eigen::VectorXd h;
@@ -318,7 +322,7 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   double sse = 0;
   int used = 0, rejected = 0;
   for (Eigen::Index i = 0; i < N; ++i) {
-    if (radius[i] > model.aperture_radius) continue;
+    if (!inside[i]) continue;
     if (inlier[i]) {
       sse += (Q(i, 2) - h[i]) * (Q(i, 2) - h[i]);
       ++used;
@@ -329,7 +333,9 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   sum.points_used = used;
   sum.points_rejected = rejected;
   sum.rms_mm = used ? std::sqrt(sse / used) : 0;
-  sum.zernike_order = model.zernike_order;
+  sum.residual_order = model.residual_order;
+  sum.aperture = model.aperture;
+  sum.basis = model.Basis();
   sum.cv_orders = zf.cv_orders;
   sum.cv_rms_mm = zf.cv_rms;
   sum.sphere_radius_mm = model.SphereRadius();
@@ -337,27 +343,33 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   sum.focal_length_mm = sum.sphere_radius_mm / 2;
   sum.conic_constant = model.conic;
   sum.aperture_diameter_mm = 2 * model.aperture_radius;
+  sum.aperture_size_mm = model.Round() ? Eigen::Vector2d::Constant(2 * model.aperture_radius)
+                                       : Eigen::Vector2d(2 * model.half_x, 2 * model.half_y);
+  sum.aperture_angle_deg = model.Round() ? 0.0 : model.aperture_angle * 180 / M_PI;
 
   // Slope standard error from the coefficient covariance sigma^2 G^-1, and
   // the steepest slope, on a grid over the aperture.
   {
-    const int m = model.zernike_order >= 0 ? ZernikeCount(model.zernike_order) : 0;
+    const int m = model.residual_order >= 0 ? ResidualCount(model.residual_order) : 0;
     Eigen::MatrixXd cov;
     if (m > 0) cov = sum.rms_mm * sum.rms_mm * zf.gram.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
-    const ZernikeBasis basis(std::max(model.zernike_order, 0));
+    const ResidualBasis basis(model.Round(), std::max(model.residual_order, 0));
+    const Eigen::Matrix2d J = model.UnitJacobian();
     std::vector<double> z(basis.count()), zu(basis.count()), zv(basis.count());
     double var_sum = 0, max_slope = 0;
     int samples = 0;
     for (int iy = -30; iy <= 30; ++iy)
       for (int ix = -30; ix <= 30; ++ix) {
         const double u = ix / 30.0, v = iy / 30.0;
-        if (u * u + v * v > 1) continue;
-        const double x = model.xc + u * model.aperture_radius, y = model.yc + v * model.aperture_radius;
-        max_slope = std::max(max_slope, model.Gradient(x, y).norm());
+        if (model.Round() && u * u + v * v > 1) continue;
+        const Eigen::Vector2d p = model.FromUnit(u, v);
+        max_slope = std::max(max_slope, model.Gradient(p.x(), p.y()).norm());
         if (m > 0) {
           basis.Evaluate(u, v, z.data(), zu.data(), zv.data());
           const Eigen::Map<const Eigen::VectorXd> gu(zu.data(), m), gv(zv.data(), m);
-          var_sum += (gu.dot(cov * gu) + gv.dot(cov * gv)) / (model.aperture_radius * model.aperture_radius);
+          // Slope components d/dx, d/dy of the residual as linear forms of the coefficients.
+          const Eigen::VectorXd sx = J(0, 0) * gu + J(1, 0) * gv, sy = J(0, 1) * gu + J(1, 1) * gv;
+          var_sum += sx.dot(cov * sx) + sy.dot(cov * sy);
         }
         ++samples;
       }

@@ -11,8 +11,11 @@ void MirrorMeshOptions::Check() const {
   if (!(resolution_mm > 0)) throw Error("mesh.resolution_mm = " + std::to_string(resolution_mm) + ": must be > 0");
 }
 
-mesh::TriMesh MakeMirrorMesh(const SurfaceModel& model, const MirrorMeshOptions& options) {
-  options.Check();
+namespace {
+
+// Round aperture: concentric rings, ring i with 6 i vertices.
+void DiskGrid(const SurfaceModel& model, const MirrorMeshOptions& options, Eigen::MatrixX2d* xy_out,
+              std::vector<Eigen::Vector3i>* faces_out) {
   const double ra = model.aperture_radius;
   const int rings = std::max(1, static_cast<int>(std::ceil(ra / options.resolution_mm)));
   if (rings > 5000)
@@ -32,7 +35,7 @@ mesh::TriMesh MakeMirrorMesh(const SurfaceModel& model, const MirrorMeshOptions&
       xy.row(first[i] + k) << model.xc + r * std::cos(phi), model.yc + r * std::sin(phi);
     }
   }
-  std::vector<Eigen::Vector3i> faces;
+  std::vector<Eigen::Vector3i>& faces = *faces_out;
   auto add = [&](int a, int b, int c) {
     const Eigen::Vector2d p = xy.row(a), q = xy.row(b), s = xy.row(c);
     const double area = (q - p).x() * (s - p).y() - (q - p).y() * (s - p).x();
@@ -58,6 +61,39 @@ mesh::TriMesh MakeMirrorMesh(const SurfaceModel& model, const MirrorMeshOptions&
       }
     }
   }
+  *xy_out = std::move(xy);
+}
+
+// Rectangular aperture: a regular grid over the rectangle, two triangles per cell.
+void RectangleGrid(const SurfaceModel& model, const MirrorMeshOptions& options, Eigen::MatrixX2d* xy,
+                   std::vector<Eigen::Vector3i>* faces) {
+  const int nx = std::max(1, static_cast<int>(std::ceil(2 * model.half_x / options.resolution_mm)));
+  const int ny = std::max(1, static_cast<int>(std::ceil(2 * model.half_y / options.resolution_mm)));
+  if (static_cast<double>(nx + 1) * (ny + 1) > 1e8)
+    throw Error("mesh.resolution_mm = " + std::to_string(options.resolution_mm) + ": gives " + std::to_string(nx) +
+                " x " + std::to_string(ny) + " cells over the aperture; use a coarser resolution");
+  xy->resize((nx + 1) * (ny + 1), 2);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      xy->row(j * (nx + 1) + i) = model.FromUnit(2.0 * i / nx - 1, 2.0 * j / ny - 1).transpose();
+  // Counter-clockwise in (u, v); the map to (x, y) is a rotation and scaling, so also in (x, y).
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+      faces->emplace_back(a, b, d);
+      faces->emplace_back(a, d, c);
+    }
+}
+
+}  // namespace
+
+mesh::TriMesh MakeMirrorMesh(const SurfaceModel& model, const MirrorMeshOptions& options) {
+  options.Check();
+  Eigen::MatrixX2d xy;
+  std::vector<Eigen::Vector3i> faces;
+  if (model.Round()) DiskGrid(model, options, &xy, &faces);
+  else RectangleGrid(model, options, &xy, &faces);
+  const int nv = static_cast<int>(xy.rows());
   Eigen::VectorXd h;
   Eigen::MatrixX2d g;
   model.Evaluate(xy, &h, &g);

@@ -47,7 +47,7 @@ void AlignToModel(const SurfaceModel& model, Points* P) {
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     for (Eigen::Index i = 0; i < P->rows(); ++i) {
-      if (std::hypot((*P)(i, 0) - model.xc, (*P)(i, 1) - model.yc) > model.aperture_radius) continue;
+      if (!model.InAperture((*P)(i, 0), (*P)(i, 1))) continue;
       const Eigen::Vector3d p = P->row(i).transpose();
       const Eigen::Vector3d n(-g(i, 0), -g(i, 1), 1.0);  // unnormalised
       const double r = p.z() - h[i];                     // = n . (p - surface point) for small motion
@@ -229,7 +229,7 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
     double sse = 0, lo = 1e300, hi = -1e300;
     int n = 0;
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
-      if (std::hypot(P(i, 0) - res.model.xc, P(i, 1) - res.model.yc) > res.model.aperture_radius) {
+      if (!res.model.InAperture(P(i, 0), P(i, 1))) {
         res.reference_deviation[i] = std::numeric_limits<double>::quiet_NaN();
         continue;
       }

@@ -61,7 +61,7 @@ void WriteDeviationMap(const fs::path& path, const SurfaceModel& model, const Po
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       const double dx = (x + 0.5) / size * 2 - 1, dy = (y + 0.5) / size * 2 - 1;
-      if (dx * dx + dy * dy > 1 || cnt_b.at<double>(y, x) < 0.5) continue;
+      if (!model.InAperture(model.xc + dx * ra, model.yc - dy * ra) || cnt_b.at<double>(y, x) < 0.5) continue;
       const double v = sum_b.at<double>(y, x) / cnt_b.at<double>(y, x);
       grey.at<uchar>(y, x) = static_cast<uchar>(std::clamp(127.5 + 127.5 * v / scale, 0.0, 255.0));
       valid.at<uchar>(y, x) = 255;
@@ -71,11 +71,23 @@ void WriteDeviationMap(const fs::path& path, const SurfaceModel& model, const Po
   cv::Mat canvas(size + 2 * margin, size + 2 * margin + bar, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat roi = canvas(cv::Rect(margin, margin, size, size));
   roi.setTo(cv::Scalar(200, 200, 200));
-  cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(230, 230, 230), cv::FILLED);
+  // Aperture outline in pixels: the disk, or the rectangle's corners.
+  std::vector<cv::Point> outline;
+  for (const auto& [u, v] : std::vector<std::pair<double, double>>{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const Eigen::Vector2d p = model.FromUnit(u, v);
+    outline.emplace_back(static_cast<int>((p.x() - model.xc + ra) / (2 * ra) * size),
+                         static_cast<int>((ra - (p.y() - model.yc)) / (2 * ra) * size));
+  }
+  if (model.Round()) cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(230, 230, 230), cv::FILLED);
+  else cv::fillConvexPoly(roi, outline, cv::Scalar(230, 230, 230));
   colour.copyTo(roi, valid);
-  cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (model.Round()) cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  else cv::polylines(roi, outline, true, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(canvas, title, cv::Point(margin, 26), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(canvas, "aperture " + Format(2 * ra, 1) + " mm", cv::Point(margin, size + margin + 28),
+  const std::string aperture = model.Round() ? "aperture " + Format(2 * ra, 1) + " mm"
+                                             : "aperture " + Format(2 * model.half_x, 1) + " x " +
+                                                   Format(2 * model.half_y, 1) + " mm";
+  cv::putText(canvas, aperture, cv::Point(margin, size + margin + 28),
               cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   // Colour bar in mm.
   const int bx = size + 2 * margin + 10, bw = 20;
@@ -133,7 +145,7 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   j["registration_pairs"] = pairs;
   const FitSummary& f = r.fit;
   nlohmann::json fit;
-  fit["model"] = f.model + (f.zernike_order >= 0 ? "+zernike" : "");
+  fit["model"] = f.model + (f.residual_order >= 0 ? "+" + f.basis : "");
   fit["base"] = f.model;
   fit["rms_mm"] = f.rms_mm;
   fit["base_rms_mm"] = f.base_rms_mm;
@@ -141,9 +153,19 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   fit["sphere_center_mm"] = f.sphere_center_mm.allFinite() ? Vec(f.sphere_center_mm) : nlohmann::json(nullptr);
   fit["focal_length_mm"] = std::isfinite(f.focal_length_mm) ? nlohmann::json(f.focal_length_mm) : nlohmann::json(nullptr);
   fit["conic_constant"] = f.conic_constant;
-  fit["zernike_order"] = f.zernike_order;
-  fit["zernike_ordering"] = "OSA/ANSI j = (n(n+2)+m)/2, RMS-normalised on the unit disk (Noll normalisation)";
-  fit["zernike_coefficients_mm"] = r.model.zernike;
+  fit["aperture"] = f.aperture;
+  fit["aperture_size_mm"] = {f.aperture_size_mm.x(), f.aperture_size_mm.y()};
+  fit["aperture_angle_deg"] = f.aperture_angle_deg;
+  fit["aperture_coverage"] = {{"disk", f.disk_coverage}, {"rectangle", f.rect_coverage}};
+  fit["basis"] = f.basis;
+  fit["residual_order"] = f.residual_order;
+  fit["residual_ordering"] =
+      f.basis == "zernike"
+          ? "Zernike, OSA/ANSI j = (n(n+2)+m)/2, RMS-normalised on the unit disk (Noll normalisation), "
+            "u = (x - xc) / r, v = (y - yc) / r"
+          : "Legendre tensor product, k = n(n+1)/2 + j for P_i(u) P_j(v), n = i + j, RMS-normalised on the unit "
+            "square (sqrt((2i+1)(2j+1))), (u hx, v hy) = Rot(-angle) (x - xc, y - yc)";
+  fit["residual_coefficients_mm"] = r.model.residual;
   nlohmann::json cv = nlohmann::json::array();
   for (std::size_t k = 0; k < f.cv_orders.size(); ++k) cv.push_back({{"order", f.cv_orders[k]}, {"rms_mm", f.cv_rms_mm[k]}});
   fit["cross_validation"] = cv;

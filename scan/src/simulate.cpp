@@ -26,6 +26,15 @@ void SimulateOptions::Check() const {
   if (shape != "dome" && shape != "saddle" && shape != "mesh")
     throw Error("simulate.shape = '" + shape + "': must be 'dome', 'saddle' or 'mesh'");
   if (shape == "mesh" && mesh.NumFaces() == 0) throw Error("simulate.shape = 'mesh': no mesh given (pass --mesh FILE)");
+  if (mirror_shape != "round" && mirror_shape != "rectangle")
+    throw Error("simulate.mirror_shape = '" + mirror_shape + "': must be 'round' or 'rectangle'");
+  if (mirror_shape == "rectangle") {
+    if (shape == "mesh") throw Error("simulate.mirror_shape = 'rectangle': only for the dome and saddle shapes");
+    if (!(mirror_width_mm > 0)) fail("mirror_width_mm", mirror_width_mm, "must be > 0");
+    if (!(mirror_depth_mm > 0)) fail("mirror_depth_mm", mirror_depth_mm, "must be > 0");
+    if (!(std::hypot(mirror_width_mm, mirror_depth_mm) < aperture_mm))
+      fail("mirror_width_mm", mirror_width_mm, "with mirror_depth_mm, the rectangle's diagonal must be < aperture_mm");
+  }
   if (!(radius_mm > 0)) fail("radius_mm", radius_mm, "must be > 0");
   if (!(aperture_mm > 0)) fail("aperture_mm", aperture_mm, "must be > 0");
   if (shape == "dome" && !(aperture_mm < 2 * radius_mm)) fail("aperture_mm", aperture_mm, "must be < 2 * radius_mm");
@@ -52,6 +61,13 @@ void SimulateOptions::Check() const {
   if (!(marker_dropout >= 0 && marker_dropout < 1)) fail("marker_dropout", marker_dropout, "must be in [0, 1)");
   if (markers > 0 && !(bench_size_mm / 2 - 15 > ring_outer_mm / 2 + 15))
     fail("bench_size_mm", bench_size_mm, "leaves no room for markers around the ring (needs > ring_outer_mm + 60)");
+}
+
+bool SimulatedScans::OnMirror(double x, double y) const {
+  const SimulateOptions& o = options;
+  if (o.mirror_shape != "rectangle") return std::hypot(x, y) <= o.aperture_mm / 2;
+  const double a = o.mirror_angle_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
+  return std::abs(c * x + s * y) <= o.mirror_width_mm / 2 && std::abs(-s * x + c * y) <= o.mirror_depth_mm / 2;
 }
 
 double SimulatedScans::MirrorHeight(double x, double y) const {
@@ -185,7 +201,9 @@ SimulatedScans SimulateScans(const SimulateOptions& o) {
       for (int i = 0, n = count(area_mirror); i < n; ++i) {
         double x, y;
         polar(0, ra, &x, &y);
-        if (!in_hole(x, y)) pts.emplace_back(x, y, out.MirrorHeight(x, y));
+        if (in_hole(x, y)) continue;
+        if (o.mirror_shape == "rectangle" && !out.OnMirror(x, y)) pts.emplace_back(x, y, 0.0);  // bench in the opening
+        else pts.emplace_back(x, y, out.MirrorHeight(x, y));
       }
     }
     for (int i = 0, n = count(area_top); i < n; ++i) {

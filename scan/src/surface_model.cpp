@@ -1,9 +1,10 @@
 #include "anamorph/scan/surface_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "anamorph/scan/zernike.h"
+#include "residual_basis.h"
 
 namespace anamorph::scan {
 namespace {
@@ -18,6 +19,25 @@ void ConicSag(double c, double k, double s, double* sag, double* dsag_ds) {
 
 }  // namespace
 
+Eigen::Matrix2d SurfaceModel::UnitJacobian() const {
+  if (Round()) return Eigen::Matrix2d::Identity() / aperture_radius;
+  const double c = std::cos(aperture_angle), s = std::sin(aperture_angle);
+  Eigen::Matrix2d J;
+  J << c / half_x, s / half_x, -s / half_y, c / half_y;
+  return J;
+}
+
+Eigen::Vector2d SurfaceModel::ToUnit(double x, double y) const { return UnitJacobian() * Eigen::Vector2d(x - xc, y - yc); }
+
+Eigen::Vector2d SurfaceModel::FromUnit(double u, double v) const {
+  return Eigen::Vector2d(xc, yc) + UnitJacobian().inverse() * Eigen::Vector2d(u, v);
+}
+
+bool SurfaceModel::InAperture(double x, double y) const {
+  const Eigen::Vector2d uv = ToUnit(x, y);
+  return Round() ? uv.squaredNorm() <= 1 : std::abs(uv.x()) <= 1 && std::abs(uv.y()) <= 1;
+}
+
 double SurfaceModel::BaseHeight(double x, double y) const {
   double sag, d;
   const double dx = x - x0, dy = y - y0;
@@ -26,31 +46,16 @@ double SurfaceModel::BaseHeight(double x, double y) const {
 }
 
 double SurfaceModel::Height(double x, double y) const {
-  double h = BaseHeight(x, y);
-  if (zernike_order >= 0) {
-    const ZernikeBasis basis(zernike_order);  // cheap relative to callers that need many points? see MirrorMesh
-    std::vector<double> z(basis.count());
-    basis.Evaluate((x - xc) / aperture_radius, (y - yc) / aperture_radius, z.data());
-    for (int j = 0; j < basis.count(); ++j) h += zernike[j] * z[j];
-  }
-  return h;
+  Eigen::VectorXd h;
+  Evaluate(Eigen::RowVector2d(x, y), &h, nullptr);
+  return h[0];
 }
 
 Eigen::Vector2d SurfaceModel::Gradient(double x, double y) const {
-  double sag, d;
-  const double dx = x - x0, dy = y - y0;
-  ConicSag(curvature, conic, dx * dx + dy * dy, &sag, &d);
-  Eigen::Vector2d g(2 * dx * d, 2 * dy * d);
-  if (zernike_order >= 0) {
-    const ZernikeBasis basis(zernike_order);
-    std::vector<double> z(basis.count()), zu(basis.count()), zv(basis.count());
-    basis.Evaluate((x - xc) / aperture_radius, (y - yc) / aperture_radius, z.data(), zu.data(), zv.data());
-    for (int j = 0; j < basis.count(); ++j) {
-      g.x() += zernike[j] * zu[j] / aperture_radius;
-      g.y() += zernike[j] * zv[j] / aperture_radius;
-    }
-  }
-  return g;
+  Eigen::VectorXd h;
+  Eigen::MatrixX2d g;
+  Evaluate(Eigen::RowVector2d(x, y), &h, &g);
+  return g.row(0).transpose();
 }
 
 Eigen::Vector3d SurfaceModel::Normal(double x, double y) const {
@@ -67,16 +72,12 @@ Eigen::Vector3d SurfaceModel::SphereCenter() const {
   return Eigen::Vector3d(x0, y0, z0 + 1.0 / curvature);
 }
 
-}  // namespace anamorph::scan
-
-namespace anamorph::scan {
-
 void SurfaceModel::Evaluate(const Eigen::MatrixX2d& xy, Eigen::VectorXd* h, Eigen::MatrixX2d* gradient) const {
   const Eigen::Index n = xy.rows();
   h->resize(n);
   if (gradient) gradient->resize(n, 2);
-  const int order = std::max(zernike_order, 0);
-  const ZernikeBasis basis(order);
+  const ResidualBasis basis(Round(), std::max(residual_order, 0));
+  const Eigen::Matrix2d J = UnitJacobian();
   std::vector<double> z(basis.count()), zu(basis.count()), zv(basis.count());
   for (Eigen::Index i = 0; i < n; ++i) {
     const double x = xy(i, 0), y = xy(i, 1);
@@ -84,16 +85,17 @@ void SurfaceModel::Evaluate(const Eigen::MatrixX2d& xy, Eigen::VectorXd* h, Eige
     const double dx = x - x0, dy = y - y0;
     ConicSag(curvature, conic, dx * dx + dy * dy, &sag, &d);
     double value = z0 + sag, gx = 2 * dx * d, gy = 2 * dy * d;
-    if (zernike_order >= 0) {
-      basis.Evaluate((x - xc) / aperture_radius, (y - yc) / aperture_radius, z.data(),
-                     gradient ? zu.data() : nullptr, gradient ? zv.data() : nullptr);
+    if (residual_order >= 0) {
+      const Eigen::Vector2d uv = J * Eigen::Vector2d(x - xc, y - yc);
+      basis.Evaluate(uv.x(), uv.y(), z.data(), gradient ? zu.data() : nullptr, gradient ? zv.data() : nullptr);
+      double du = 0, dv = 0;
       for (int j = 0; j < basis.count(); ++j) {
-        value += zernike[j] * z[j];
-        if (gradient) {
-          gx += zernike[j] * zu[j] / aperture_radius;
-          gy += zernike[j] * zv[j] / aperture_radius;
-        }
+        value += residual[j] * z[j];
+        if (gradient) du += residual[j] * zu[j], dv += residual[j] * zv[j];
       }
+      // Chain rule: d/dx = du/dx d/du + dv/dx d/dv.
+      gx += J(0, 0) * du + J(1, 0) * dv;
+      gy += J(0, 1) * du + J(1, 1) * dv;
     }
     (*h)[i] = value;
     if (gradient) gradient->row(i) << gx, gy;

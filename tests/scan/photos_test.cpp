@@ -138,7 +138,7 @@ TEST(ScanPhotos, ColmapDomeRadiusWithinOnePercent) {
   // Scaled cloud -> the usual pipeline (one scan, bench plane removed, mirror fitted).
   ScanOptions o;
   o.registration.assume_aligned = true;
-  o.fit.max_zernike_order = 4;
+  o.fit.max_order = 4;
   o.die_diameter_mm = 2 * kAperture - 10;  // crop to the dome (the die circle), away from the rim
   o.fit.robust_scale_mm = 0.3;
   const ScanResult r = ProcessScans({pr.cloud}, o);

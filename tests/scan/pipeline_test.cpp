@@ -37,7 +37,7 @@ void CheckRecovery(const std::string& shape) {
   }
   const double ra = sim.options.aperture_mm / 2;
   const testing::SurfaceError e = testing::CompareToTruth(sim, r.mirror.V, r.mirror.N, ra - 5);
-  std::cout << shape << ": zernike order " << r.fit.zernike_order << ", fit rms " << r.fit.rms_mm << " mm, height rms "
+  std::cout << shape << ": " << r.fit.aperture << " aperture, " << r.fit.basis << " order " << r.fit.residual_order << ", fit rms " << r.fit.rms_mm << " mm, height rms "
             << e.height_rms_mm << " mm, normal mean " << e.normal_mean_deg << " deg, max " << e.normal_max_deg
             << " deg, aperture " << r.fit.aperture_diameter_mm << ", R " << r.fit.sphere_radius_mm
             << " slope err " << r.fit.slope_error_mrad << " mrad\n";
@@ -90,6 +90,50 @@ TEST(ScanPipeline, ThreadCountIsHonouredAndDoesNotChangeTheResult) {
 
 TEST(ScanPipeline, RecoversDome) { CheckRecovery("dome"); }
 TEST(ScanPipeline, RecoversSaddle) { CheckRecovery("saddle"); }
+
+TEST(ScanPipeline, RecoversRectangularSaddle) {
+  // A 240 x 160 mm saddle (R = 1500 mm) turned by 20 deg inside the ring
+  // opening, the bench showing through around it; same ripple, noise,
+  // outliers, holes and motions as the round mirrors.
+  SimulateOptions so = Scene("saddle");
+  so.mirror_shape = "rectangle";
+  so.mirror_angle_deg = 20;
+  const SimulatedScans sim = SimulateScans(so);
+  const ScanResult r = ProcessScans(sim.scans, ScanOptions{});
+  for (int k = 1; k < 3; ++k) {
+    const double mis = testing::MisalignmentRms(sim, k, r.registration.first_from_scan[k], true);
+    std::cout << "rectangle scan " << k << ": surface misalignment " << mis << " mm\n";
+    EXPECT_LE(mis, 0.05) << "scan " << k;
+  }
+  const testing::SurfaceError e = testing::CompareToTruthInset(sim, r.mirror.V, r.mirror.N, 5);
+  const double w = std::max(r.fit.aperture_size_mm.x(), r.fit.aperture_size_mm.y());
+  const double d = std::min(r.fit.aperture_size_mm.x(), r.fit.aperture_size_mm.y());
+  std::cout << "rectangle: " << r.fit.aperture << " aperture " << w << " x " << d << " mm (coverage disk "
+            << r.fit.disk_coverage << ", rectangle " << r.fit.rect_coverage << "), " << r.fit.basis << " order "
+            << r.fit.residual_order << ", fit rms " << r.fit.rms_mm << " mm, height rms " << e.height_rms_mm
+            << " mm, normal mean " << e.normal_mean_deg << " deg, max " << e.normal_max_deg << " deg over "
+            << e.samples << " vertices, slope err " << r.fit.slope_error_mrad << " mrad\n";
+  EXPECT_EQ(r.fit.aperture, "rectangle");
+  EXPECT_EQ(r.fit.basis, "legendre");
+  EXPECT_NEAR(w, 240, 2);
+  EXPECT_NEAR(d, 160, 2);
+  EXPECT_GE(r.fit.residual_order, 4);
+  EXPECT_GT(e.samples, 1000);
+  EXPECT_LE(e.height_rms_mm, 0.05);
+  EXPECT_LE(e.normal_mean_deg, 0.05);
+  // The mesh covers the rectangle, not the ring opening.
+  const Eigen::Isometry3d fixture_from_first = sim.scan_from_fixture[0].inverse();
+  int off = 0;
+  for (Eigen::Index i = 0; i < r.mirror.V.rows(); ++i) {
+    const Eigen::Vector3d q = fixture_from_first * Eigen::Vector3d(r.mirror.V.row(i).transpose());
+    // 2 mm: the aperture comes from the 0.1 % / 99.9 % quantiles of noisy points.
+    bool near = false;
+    for (double dx : {-2.0, 0.0, 2.0})
+      for (double dy : {-2.0, 0.0, 2.0}) near = near || sim.OnMirror(q.x() + dx, q.y() + dy);
+    if (!near) ++off;
+  }
+  EXPECT_EQ(off, 0);
+}
 
 }  // namespace
 }  // namespace anamorph::scan

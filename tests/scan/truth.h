@@ -1,6 +1,8 @@
 #pragma once
 // Ground-truth comparisons for the scan tests (synthetic scanner).
 #include <cmath>
+#include <functional>
+#include <vector>
 
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/scan/simulate.h"
@@ -15,15 +17,15 @@ struct SurfaceError {
 };
 
 // Errors of mesh vertices/normals (first scan's frame) against the truth, over
-// vertices within `radius` of the ring axis.
+// vertices whose fixture-frame (x, y) is `inside`.
 inline SurfaceError CompareToTruth(const SimulatedScans& sim, const mesh::Vertices& V, const mesh::Vertices& N,
-                                   double radius) {
+                                   const std::function<bool(double, double)>& inside) {
   const Eigen::Isometry3d fixture_from_first = sim.scan_from_fixture[0].inverse();
   SurfaceError e;
   double sse = 0, sum = 0;
   for (Eigen::Index i = 0; i < V.rows(); ++i) {
     const Eigen::Vector3d q = fixture_from_first * Eigen::Vector3d(V.row(i).transpose());
-    if (std::hypot(q.x(), q.y()) > radius) continue;
+    if (!inside(q.x(), q.y())) continue;
     const double dh = q.z() - sim.MirrorHeight(q.x(), q.y());
     Eigen::Vector3d n = fixture_from_first.linear() * N.row(i).transpose();
     const double c = std::clamp(n.normalized().dot(sim.MirrorNormal(q.x(), q.y())), -1.0, 1.0);
@@ -35,6 +37,22 @@ inline SurfaceError CompareToTruth(const SimulatedScans& sim, const mesh::Vertic
   }
   if (e.samples) e.height_rms_mm = std::sqrt(sse / e.samples), e.normal_mean_deg = sum / e.samples;
   return e;
+}
+
+// ... over vertices within `radius` of the ring axis.
+inline SurfaceError CompareToTruth(const SimulatedScans& sim, const mesh::Vertices& V, const mesh::Vertices& N,
+                                   double radius) {
+  return CompareToTruth(sim, V, N, [&](double x, double y) { return std::hypot(x, y) <= radius; });
+}
+
+// ... over vertices at least `inset` inside the mirror's outline.
+inline SurfaceError CompareToTruthInset(const SimulatedScans& sim, const mesh::Vertices& V, const mesh::Vertices& N,
+                                        double inset) {
+  return CompareToTruth(sim, V, N, [&](double x, double y) {
+    for (const auto& [dx, dy] : std::vector<std::pair<double, double>>{{0, 0}, {inset, 0}, {-inset, 0}, {0, inset}, {0, -inset}})
+      if (!sim.OnMirror(x + dx, y + dy)) return false;
+    return true;
+  });
 }
 
 // RMS misalignment of scan k's mirror points between the estimated and the

@@ -1,9 +1,10 @@
 #pragma once
 // One global smooth model of the mirror from its (registered, cleaned) points:
 // a best-fit sphere or conic (algebraic start, then geometric refinement with
-// a robust Cauchy loss in Ceres) plus a Zernike residual height field whose
-// order is chosen by K-fold cross-validation, so a polishing ripple is kept
-// and noise is not.
+// a robust Cauchy loss in Ceres) plus a residual height field over the
+// aperture (aperture.h: disk or rectangle) - Zernike terms for a disk,
+// tensor-product Legendre terms for a rectangle - whose order is chosen by
+// K-fold cross-validation, so a polishing ripple is kept and noise is not.
 #include <Eigen/Core>
 #include <limits>
 #include <string>
@@ -16,13 +17,14 @@ namespace anamorph::scan {
 
 struct FitOptions {
   std::string model = "sphere";   // base surface: "sphere" or "conic"
-  int max_zernike_order = 20;     // largest radial order tried by cross-validation (-1: base only)
-  int min_zernike_order = 2;      // smallest order tried
+  std::string aperture = "auto";  // "auto" (from the footprint), "round" (Zernike) or "rectangle" (Legendre)
+  int max_order = 20;             // largest residual order tried by cross-validation (-1: base only)
+  int min_order = 2;              // smallest order tried
   int folds = 5;                  // cross-validation folds
   int max_points = 200000;        // random subset used for the fit (all if fewer)
   double robust_scale_mm = 0.5;   // Cauchy loss scale of the base fit
   double outlier_sigmas = 4.0;    // residuals beyond this many robust sigmas are dropped
-  double aperture_radius_mm = 0;  // 0: from the data (99.9th percentile of the radius)
+  double aperture_radius_mm = 0;  // round aperture radius; 0: from the data (99.9th percentile of the radius)
   // Frame hint: the mirror's +Z is the side of its normal plane facing `up`
   // (world frame). Default: +Z of the input.
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
@@ -43,8 +45,13 @@ struct FitSummary {
   Eigen::Vector3d sphere_center_mm = Eigen::Vector3d::Zero();  // world frame
   double focal_length_mm = 0;      // R / 2
   double conic_constant = 0;
-  double aperture_diameter_mm = 0;
-  int zernike_order = -1;           // chosen order
+  std::string aperture = "round";  // "round" or "rectangle"
+  std::string basis = "zernike";    // residual basis: "zernike" (round) or "legendre" (rectangle)
+  double aperture_diameter_mm = 0;  // round: diameter; rectangle: diagonal
+  Eigen::Vector2d aperture_size_mm = Eigen::Vector2d::Zero();  // rectangle sides (round: diameter twice)
+  double aperture_angle_deg = 0;    // rectangle: its first side from the mirror frame's x axis
+  double disk_coverage = 0, rect_coverage = 0;  // aperture.h
+  int residual_order = -1;          // chosen order
   std::vector<double> cv_rms_mm;    // cross-validated RMS per order tried
   std::vector<int> cv_orders;
   double slope_error_mrad = 0;      // RMS slope standard error of the model over the aperture
@@ -57,7 +64,7 @@ struct FitSummary {
 SurfaceModel FitSurface(const Points& world_points, const FitOptions& options, FitSummary* summary = nullptr);
 
 // Signed residuals (point height minus model height, along the mirror frame's
-// Z) of world points; NaN for points outside the aperture.
+// Z) of world points; NaN for points outside the aperture (disk or rectangle).
 Eigen::VectorXd Residuals(const SurfaceModel& model, const Points& world_points);
 
 }  // namespace anamorph::scan

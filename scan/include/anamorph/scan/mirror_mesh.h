@@ -1,6 +1,7 @@
 #pragma once
 // The output mirror mesh, generated from the fitted model (not from the
-// points): a disk of concentric rings over the aperture, vertex heights and
+// points): over a round aperture a disk of concentric rings (ring i has 6 i
+// vertices), over a rectangle a regular grid; vertex heights and
 // unit normals from the model's analytic derivatives, faces wound
 // counter-clockwise seen from the reflective (+Z) side, millimetres.
 #include "anamorph/mesh/tri_mesh.h"

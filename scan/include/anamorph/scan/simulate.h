@@ -8,7 +8,8 @@
 // with `bolts` cylindrical bolt heads on its top at irregular angles and
 // `blocks` rectangular blocks (clamps, reference blocks) nearer the opening,
 // at fixed irregular angles (0, 37, 101, 158, 199, 246, 290, 331, ... deg). The
-// mirror surface spans the ring opening:
+// mirror surface spans the ring opening (with mirror_shape "rectangle", a
+// rectangle inside it; the bench shows through the rest of the opening):
 //   dome:   z = ring_height + sqrt(R^2 - r^2) - sqrt(R^2 - ra^2)    (convex, radius R)
 //   saddle: z = ring_height + saddle_lift + (x^2 - y^2) / (2 R)
 //   mesh:   the given mesh, its lowest point lifted to ring_height
@@ -35,6 +36,10 @@ struct SimulateOptions {
   double radius_mm = 1000;           // dome sphere radius / saddle curvature radius
   double saddle_lift_mm = 15;        // saddle centre height above the ring top
   double aperture_mm = 300;          // mirror aperture = ring inner diameter
+  std::string mirror_shape = "round";  // "round" (fills the opening) or "rectangle"
+  double mirror_width_mm = 240;      // rectangle side along its own x
+  double mirror_depth_mm = 160;      // rectangle side along its own y
+  double mirror_angle_deg = 0;       // rectangle x side from the fixture's x axis
   double ripple_amplitude_mm = 0.03; // polishing ripple
   double ripple_period_mm = 100;
   double ring_outer_mm = 440;        // clamp ring outer diameter
@@ -68,6 +73,7 @@ struct SimulatedScans {
   // Ground truth in the fixture frame (shape dome/saddle; for meshes the
   // height is interpolated from the mesh).
   SimulateOptions options;
+  bool OnMirror(double x, double y) const;  // inside the mirror's outline (fixture frame)
   double MirrorHeight(double x, double y) const;
   Eigen::Vector3d MirrorNormal(double x, double y) const;
   // Ground truth pose of scan i in the frame of scan 0.
