@@ -5,6 +5,7 @@ anamorph_add_module(scan
   src/clean.cpp
   src/fit.cpp
   src/fixture.cpp
+  src/height_field.cpp
   src/io.cpp
   src/legendre.cpp
   src/markers.cpp

@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
 #include "anamorph/mesh/error.h"
 #include "threads.h"
 #include "anamorph/scan/aperture.h"
+#include "anamorph/scan/height_field.h"
 #include "residual_basis.h"
 
 namespace anamorph::scan {
@@ -40,6 +42,14 @@ struct ConicResidual {
   }
   double x_, y_, z_;
 };
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string Percent(double f) { return Fixed(100 * f, 1) + " %"; }
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -151,6 +161,8 @@ void FitOptions::Check() const {
   if (!(outlier_sigmas > 1)) fail("outlier_sigmas", std::to_string(outlier_sigmas), "must be > 1");
   if (!(aperture_radius_mm >= 0)) fail("aperture_radius_mm", std::to_string(aperture_radius_mm), "must be >= 0");
   if (!(up.norm() > 0)) fail("up", "(0, 0, 0)", "must be a non-zero vector");
+  if (!(max_folded_fraction >= 0 && max_folded_fraction < 1))
+    fail("max_folded_fraction", std::to_string(max_folded_fraction), "must be in [0, 1)");
   if (threads < 0) fail("threads", std::to_string(threads), "must be >= 0 (0: all cores)");
 }
 
@@ -183,13 +195,16 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   Points P(order.size(), 3);
   for (std::size_t i = 0; i < order.size(); ++i) P.row(i) = world_points.row(order[i]);
 
-  // Mirror frame from PCA: +Z along the least-variance axis, facing `up`.
+  // Mirror frame: +Z along the least-variance axis facing `up`, or, when the
+  // points fold over in it, the fallback axis of height_field.h; X along the
+  // largest-variance axis.
+  const FitAxis fit_axis = ChooseFitAxis(P, o.up, o.max_folded_fraction);
   const Eigen::RowVector3d mean = P.colwise().mean();
   const Points C = P.rowwise() - mean;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C);
-  Eigen::Vector3d ez = eig.eigenvectors().col(0);
-  if (ez.dot(o.up) < 0) ez = -ez;
+  const Eigen::Vector3d ez = fit_axis.axis;
   Eigen::Vector3d ex = eig.eigenvectors().col(2);
+  if (std::abs(ex.dot(ez)) > 0.9) ex = eig.eigenvectors().col(1);
   ex = (ex - ex.dot(ez) * ez).normalized();
   const Eigen::Vector3d ey = ez.cross(ex);
   SurfaceModel model;
@@ -203,7 +218,34 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   }
   model.world_from_mirror.translation() = origin;
   const Eigen::Matrix3d Rt = model.world_from_mirror.linear().transpose();
-  const Points Q = (P.rowwise() - origin.transpose()) * Rt.transpose();
+  Points Q = (P.rowwise() - origin.transpose()) * Rt.transpose();
+  sum.folded_fraction = fit_axis.folded_fraction;
+  sum.frame_tilt_deg = fit_axis.tilt_deg;
+  if (fit_axis.tilt_deg > 1e-9 && fit_axis.height_field)
+    sum.warnings.push_back("the mirror folds over along its least-variance axis (" +
+                           Percent(fit_axis.pca_folded_fraction) + " of the aperture cells hold several heights); " +
+                           "fitted as a height field along an axis tilted by " + Fixed(fit_axis.tilt_deg, 1) +
+                           " deg from it, in which it is single-valued");
+  if (!fit_axis.height_field) {
+    // Fallback: fit the single-valued part; the folded cells are left out.
+    std::vector<char> folded;
+    CheckHeightField(Q, &folded);
+    Points kept(Q.rows(), 3);
+    Eigen::Index at = 0;
+    for (Eigen::Index i = 0; i < Q.rows(); ++i)
+      if (!folded[i]) kept.row(at++) = Q.row(i);
+    sum.points_folded = static_cast<int>(Q.rows() - at);
+    kept.conservativeResize(at, 3);
+    Q = std::move(kept);
+    sum.height_field = false;
+    sum.warnings.push_back(
+        "the mirror is not a height field in any fit frame tried: " + Percent(fit_axis.folded_fraction) +
+        " of the aperture cells hold several surface heights (fold-over or walls steeper than about 80 deg) along "
+        "the best axis found; the " + std::to_string(sum.points_folded) +
+        " points there were left out and the model, mesh and normals are a height field over the single-valued "
+        "part only; scan and fit the mirror in parts");
+    if (Q.rows() < 50) throw Error("mirror fit: fewer than 50 points left outside the folded part of the mirror");
+  }
   const Eigen::Index N = Q.rows();
 
   // Algebraic start: A |p|^2 + B x + C y + D z + E = 2 z (stable for planes).
@@ -376,12 +418,10 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
     sum.slope_error_mrad = 1000 * std::sqrt(var_sum / std::max(samples, 1));
     sum.max_slope_deg = std::atan(max_slope) * 180 / M_PI;
   }
-  if (sum.max_slope_deg > 60) {
-    sum.height_field = false;
-    sum.warning = "the mirror is not a height field over its aperture (steepest model slope " +
-                  std::to_string(sum.max_slope_deg) +
-                  " deg > 60 deg): normals near the rim are unreliable; scan and fit it in parts";
-  }
+  if (sum.max_slope_deg > 60)
+    sum.warnings.push_back("steepest model slope " + Fixed(sum.max_slope_deg, 1) +
+                           " deg > 60 deg: few points per area near the rim, normals there are less certain; "
+                           "a fit frame closer to the local normal (scanning and fitting in parts) helps");
   if (summary) *summary = sum;
   return model;
 }

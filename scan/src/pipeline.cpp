@@ -192,7 +192,7 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   res.seconds.push_back({"segmentation", timer.Lap()});
   say("fitting " + std::to_string(all.rows()) + " mirror points");
   res.model = FitSurface(all, fo, &res.fit);
-  if (!res.fit.warning.empty()) res.warnings.push_back(res.fit.warning);
+  res.warnings.insert(res.warnings.end(), res.fit.warnings.begin(), res.fit.warnings.end());
   res.points_used = res.fit.points_used;
   res.mirror_points = std::move(all);
   res.seconds.push_back({"fit", timer.Lap()});

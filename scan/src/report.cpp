@@ -175,6 +175,9 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   fit["slope_error_deg"] = f.slope_error_mrad * 1e-3 * 180 / M_PI;
   fit["max_slope_deg"] = f.max_slope_deg;
   fit["height_field"] = f.height_field;
+  fit["folded_fraction"] = f.folded_fraction;
+  fit["frame_tilt_deg"] = f.frame_tilt_deg;
+  fit["points_folded"] = f.points_folded;
   const Eigen::Isometry3d& W = r.model.world_from_mirror;
   fit["world_from_mirror"] = Pose(W);
   fit["vertex_mm"] = {r.model.x0, r.model.y0, r.model.z0};

@@ -102,5 +102,78 @@ TEST(ScanFit, RectangularSaddleUsesLegendre) {
   EXPECT_LE(mean_deg, 0.05);
 }
 
+// Distance along the true normal and normal angle between the model and a
+// true surface point w with unit normal n (world frame).
+void ModelError(const SurfaceModel& m, const Eigen::Vector3d& w, const Eigen::Vector3d& n, double* distance,
+                double* angle_deg) {
+  const Eigen::Vector3d q = m.world_from_mirror.inverse() * w;
+  const Eigen::Vector3d p = m.world_from_mirror * Eigen::Vector3d(q.x(), q.y(), m.Height(q.x(), q.y()));
+  *distance = (p - w).dot(n);
+  const Eigen::Vector3d nm = m.world_from_mirror.linear() * m.Normal(q.x(), q.y());
+  *angle_deg = std::acos(std::clamp(std::abs(nm.dot(n)), -1.0, 1.0)) * 180 / M_PI;
+}
+
+TEST(ScanFit, StripFoldingAlongItsThinAxisIsFittedInABetterFrame) {
+  // A 30 mm wide strip bent to a cylinder (R = 100 mm, +-50 deg): its
+  // least-variance axis is the cylinder axis, along which it is seen edge-on.
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::normal_distribution<double> G(0, 0.05);
+  const double R = 100, span = 50 * M_PI / 180;
+  Points P(60000, 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double phi = span * U(rng), y = 15 * U(rng);
+    P.row(i) << R * std::sin(phi) + G(rng), y + G(rng), R * (1 - std::cos(phi)) + G(rng);
+  }
+  FitSummary s;
+  const SurfaceModel m = FitSurface(P, FitOptions{}, &s);
+  for (const auto& w : s.warnings) std::cout << "warning: " << w << "\n";
+  ASSERT_FALSE(s.warnings.empty());
+  EXPECT_NE(s.warnings[0].find("folds over along its least-variance axis"), std::string::npos);
+  EXPECT_TRUE(s.height_field);
+  EXPECT_NEAR(s.frame_tilt_deg, 90, 1);
+  EXPECT_LE(s.folded_fraction, 0.02);
+  double sse = 0, angle_sum = 0;
+  int n = 0;
+  for (double phi = -45; phi <= 45; phi += 2)
+    for (double y = -12; y <= 12; y += 3) {
+      const double a = phi * M_PI / 180;
+      double d, angle;
+      ModelError(m, Eigen::Vector3d(R * std::sin(a), y, R * (1 - std::cos(a))),
+                 Eigen::Vector3d(-std::sin(a), 0, std::cos(a)), &d, &angle);
+      sse += d * d, angle_sum += angle, ++n;
+    }
+  std::cout << "strip: " << s.aperture << " aperture, " << s.basis << " order " << s.residual_order
+            << ", distance rms " << std::sqrt(sse / n) << " mm, normal mean " << angle_sum / n << " deg, tilt "
+            << s.frame_tilt_deg << " deg\n";
+  EXPECT_LE(std::sqrt(sse / n), 0.05);
+  EXPECT_LE(angle_sum / n, 0.05);
+}
+
+TEST(ScanFit, OverhangInEveryFrameWarnsAndFitsTheSingleValuedPart) {
+  // A breaking wave, x = t + 25 sin(2 pi t / 100), z = 30 cos(2 pi t / 100),
+  // 200 mm long: its tangent turns through every direction of the xz plane, so
+  // no fit axis makes it single-valued.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::normal_distribution<double> G(0, 0.05);
+  Points P(80000, 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double t = 150 * U(rng), y = 100 * U(rng), a = 2 * M_PI * t / 100;
+    P.row(i) << t + 25 * std::sin(a) + G(rng), y + G(rng), 30 * std::cos(a) + G(rng);
+  }
+  FitSummary s;
+  FitSurface(P, FitOptions{}, &s);
+  for (const auto& w : s.warnings) std::cout << "warning: " << w << "\n";
+  std::cout << "overhang: folded " << s.folded_fraction << ", points left out " << s.points_folded << " of "
+            << P.rows() << "\n";
+  EXPECT_FALSE(s.height_field);
+  EXPECT_GT(s.folded_fraction, 0.02);
+  EXPECT_GT(s.points_folded, 1000);
+  bool warned = false;
+  for (const auto& w : s.warnings) warned = warned || w.find("not a height field in any fit frame") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 }  // namespace
 }  // namespace anamorph::scan

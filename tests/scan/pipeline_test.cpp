@@ -45,6 +45,9 @@ void CheckRecovery(const std::string& shape) {
   EXPECT_LE(e.height_rms_mm, 0.05);
   EXPECT_LE(e.normal_mean_deg, 0.05);
   EXPECT_GT(e.samples, 1000);
+  EXPECT_TRUE(r.fit.height_field);
+  EXPECT_EQ(r.fit.folded_fraction, 0.0);
+  EXPECT_EQ(r.fit.frame_tilt_deg, 0.0);
   if (shape == "dome") {
     // The standard PCL pipeline on the same registered points, normals from
     // triangles (sign-free comparison: the triangulation's winding is arbitrary).

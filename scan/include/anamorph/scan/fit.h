@@ -5,6 +5,9 @@
 // aperture (aperture.h: disk or rectangle) - Zernike terms for a disk,
 // tensor-product Legendre terms for a rectangle - whose order is chosen by
 // K-fold cross-validation, so a polishing ripple is kept and noise is not.
+// Mirrors that fold over in the least-variance frame are fitted in a better
+// frame, or, failing that, on their single-valued part, with a warning
+// (height_field.h).
 #include <Eigen/Core>
 #include <limits>
 #include <string>
@@ -30,6 +33,9 @@ struct FitOptions {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   // Aperture centre hint in the world frame (e.g. the clamp-ring centre); NaN: centroid.
   Eigen::Vector3d aperture_center = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  // Share of the aperture cells that may hold several heights (height_field.h)
+  // before the fallback frame search.
+  double max_folded_fraction = 0.02;
   unsigned seed = 1;
   int threads = 0;                // Ceres threads of the base fit (0: all cores)
   void Check() const;
@@ -56,8 +62,11 @@ struct FitSummary {
   std::vector<int> cv_orders;
   double slope_error_mrad = 0;      // RMS slope standard error of the model over the aperture
   double max_slope_deg = 0;         // steepest model slope in the aperture
-  bool height_field = true;         // false: the fallback was used
-  std::string warning;
+  double folded_fraction = 0;       // cells holding several heights in the fit frame (height_field.h)
+  double frame_tilt_deg = 0;        // fit axis from the least-variance axis (> 0: fallback frame)
+  int points_folded = 0;            // left out: in folded cells when no frame is a height field
+  bool height_field = true;         // false: no frame tried is one; the single-valued part was fitted
+  std::vector<std::string> warnings;
 };
 
 // Throws anamorph::Error for fewer than 50 points or invalid options.
