@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the main job on a bundled example:
-# `anamorph sculpt` on the convex sphere mirror, results in out/sphere-mirror.
+# Installs what is missing, builds, and runs the main job: `anamorph demo`,
+# the whole workshop loop (press against the simulator, scan, sculpt,
+# optimize, fab, report) in the piece folder out/demo.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh build
-build/anamorph sculpt examples/sphere-mirror/installation.json --out out/sphere-mirror "$@"
+rm -rf out/demo  # the demo makes a new piece folder each time
+build/anamorph demo --out out/demo "$@"

@@ -16,6 +16,7 @@
 #include "anamorph/press/simulator.h"
 #include "anamorph/press/simulator_for_config.h"
 #include "anamorph/scan/io.h"
+#include "anamorph/scan/markers.h"
 #include "anamorph/scan/simulate.h"
 
 namespace anamorph::piece {
@@ -80,9 +81,12 @@ json ScanDome(const PieceLayout& piece, const json& press, const DemoOptions& de
   sim.ripple_period_mm = 150;
   sim.points_per_scan = demo.points_per_scan;
   sim.hole_radius_mm = 25;
+  sim.markers = 40;  // reference stickers on the bench, located by the scanner
   const scan::SimulatedScans scans = scan::SimulateScans(sim);
   for (size_t i = 0; i < scans.scans.size(); ++i) {
-    scan::SaveScan(piece.scans() / ("scan_" + std::to_string(i) + ".ply"), scans.scans[i]);
+    const std::string name = "scan_" + std::to_string(i);
+    scan::SaveScan(piece.scans() / (name + ".ply"), scans.scans[i]);
+    scan::SaveMarkers(piece.scans() / (name + ".markers.csv"), scans.scans[i].markers);
   }
   log("scan: " + std::to_string(scans.scans.size()) + " partial scans of the dome written to " + piece.scans().string());
   scan::ScanOptions options;
