@@ -255,6 +255,7 @@ const bool registered = RegisterCommand(
     "press", "Form a mirror dome on the hydroforming press (run, simulate, calibrate, dome)",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       cmd.require_subcommand(1);
+      cmd.footer("Example: anamorph press simulate --modbus tcp://127.0.0.1:1502 --gauge pty &  anamorph press run my-piece --modbus tcp://127.0.0.1:1502 --gauge /dev/pts/N");
       static RunArgs run_args;
       auto* run = cmd.add_subcommand("run", "Form a dome to the target height (exit 3 on a safety stop)");
       AddCommonFlags(*run, flags);
