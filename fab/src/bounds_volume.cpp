@@ -29,6 +29,7 @@ bool OutwardAt(int v, const std::vector<int>& ring, const std::vector<Point>& po
   int opposite = -1;  // the face on the other side, holding v -> s
   for (int f : ring)
     if (F(f, (corner(f) + 1) % 3) == s) opposite = f;
+  if (opposite < 0) return false;  // an open fan: excluded by the caller
   const Point& p1 = points[s];
   const Point& p2 = points[v];
   const Point& p3 = points[F(best, (corner(best) + 1) % 3)];
@@ -123,7 +124,8 @@ bool BoundsVolume(const std::vector<Point>& points, const mesh::Faces& F, const 
       const Point &a = points[F(faces[i], 0)], &b = points[F(faces[i], 1)], &e = points[F(faces[i], 2)];
       const double x0 = std::min({a.x(), b.x(), e.x()}), x1 = std::max({a.x(), b.x(), e.x()});
       const double y0 = std::min({a.y(), b.y(), e.y()}), y1 = std::max({a.y(), b.y(), e.y()});
-      auto q = std::lower_bound(queries.begin(), queries.end(), x0, [](const Query& query, double x) { return query.x < x; });
+      auto q = std::lower_bound(queries.begin(), queries.end(), x0,
+                                [](const Query& query, double x) { return query.x < x; });
       for (; q != queries.end() && q->x <= x1; ++q) {
         const Point& p = points[top[q->shell]];
         if (p.y() < y0 || p.y() > y1) continue;

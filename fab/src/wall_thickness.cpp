@@ -32,7 +32,8 @@ WallThickness MeasureShellWall(const mesh::TriMesh& outer, const mesh::TriMesh& 
   if (outer.NumFaces() == 0 || cavity.NumFaces() == 0) throw Error("wall thickness: needs an outer and a cavity surface");
   // The samples are shared in proportion to the vertex counts (in floating
   // point: max_samples times a vertex count overflows an int).
-  const double outer_share = static_cast<double>(outer.NumVertices()) / (outer.NumVertices() + cavity.NumVertices());
+  const double outer_share =
+      static_cast<double>(outer.NumVertices()) / (outer.NumVertices() + cavity.NumVertices());
   const int outer_limit = std::max(1, static_cast<int>(options.max_samples * outer_share));
   const int cavity_limit = std::max(1, options.max_samples - outer_limit);
   const mesh::Vertices a = Thinned(outer.V, outer_limit), b = Thinned(cavity.V, cavity_limit);
