@@ -198,16 +198,8 @@ const bool registered = RegisterCommand(
       ph->callback([&] {
         po.die_diameter_mm = ppf.die;
         if (!flags.quiet) po.progress = [](const std::string& s) { std::cerr << "photos: " << s << "\n"; };
-        scan::PhotoResult pr = colmap_model.empty()
-                                   ? scan::ReconstructPhotos(images, std::filesystem::path(ph_out) / "colmap", po)
-                                   : scan::ImportPhotoModel(colmap_model, images, po);
-        scan::ScanOptions o = ToOptions(ppf, flags);
-        o.registration.assume_aligned = true;
-        const auto cloud_file = std::filesystem::path(ph_out) / "photo_points.ply";
-        std::filesystem::create_directories(ph_out);
-        scan::SaveScan(cloud_file, pr.cloud);
-        const scan::ScanResult r = scan::RunScan({cloud_file}, ph_out, o);
-        PrintResult(r, ph_out, flags);
+        const scan::PhotoScanResult r = scan::RunPhotoScan(images, colmap_model, ph_out, po, ToOptions(ppf, flags));
+        PrintResult(r.scan, ph_out, flags);
         exit_code = kOk;
       });
 

@@ -16,7 +16,9 @@ anamorph_add_module(scan
   src/register.cpp
   src/register_coarse.cpp
   src/report.cpp
+  src/run.cpp
   src/simulate.cpp
+  src/staging.cpp
   src/surface_model.cpp
   src/zernike.cpp)
 target_link_libraries(anamorph_scan

@@ -44,7 +44,7 @@ void RunColmap(const std::string& exe, const std::string& args, const fs::path& 
     while (std::getline(in, line)) lines.push_back(line);
     for (std::size_t i = lines.size() > 8 ? lines.size() - 8 : 0; i < lines.size(); ++i) tail += lines[i] + "\n";
     throw std::runtime_error("colmap " + args.substr(0, args.find(' ')) + " failed (exit " + std::to_string(rc) +
-                             "); log " + log.string() + ":\n" + tail);
+                             "); the last lines of its log:\n" + tail);
   }
 }
 

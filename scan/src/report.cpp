@@ -10,7 +10,6 @@
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
-#include "anamorph/scan/markers.h"
 #include "anamorph/scan/pipeline.h"
 
 namespace anamorph::scan {
@@ -202,28 +201,9 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   return j.dump(2) + "\n";
 }
 
-ScanResult RunScan(const std::vector<fs::path>& inputs, const fs::path& out_dir, const ScanOptions& o) {
-  o.Check();
-  if (inputs.empty()) throw Error("scan: give at least one scan file");
-  std::vector<PointCloud> scans;
-  std::vector<std::string> names, warnings;
-  if (!o.marker_files.empty() && o.marker_files.size() != inputs.size())
-    throw Error("scan: " + std::to_string(o.marker_files.size()) + " marker files for " + std::to_string(inputs.size()) +
-                " scans; give one per scan, in the scans' order ('-' for a scan without markers)");
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    ImportSummary is;
-    scans.push_back(LoadScan(inputs[i], o.import, &is));
-    if (!is.warning.empty()) warnings.push_back(is.warning);
-    names.push_back(inputs[i].string());
-    if (!o.marker_files.empty() && !o.marker_files[i].empty() && o.marker_files[i] != "-")
-      scans.back().markers = LoadMarkers(o.marker_files[i], is.scale_to_mm);  // the scan's unit
-  }
-  ScanResult r = ProcessScans(std::move(scans), o);
-  r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw Error("cannot create output folder '" + out_dir.string() + "': " + ec.message());
-  mesh::SaveMesh(out_dir / "mirror.ply", r.mirror);
+void WriteScanOutputs(const fs::path& dir, const ScanResult& r, const std::vector<std::string>& inputs,
+                      const ScanOptions& o) {
+  mesh::SaveMesh(dir / "mirror.ply", r.mirror);
   // Deviation of the points against the fit, in the mirror frame.
   const Eigen::Isometry3d mirror_from_world = r.model.world_from_mirror.inverse();
   Points xyd(r.mirror_points.rows(), 3);
@@ -232,17 +212,15 @@ ScanResult RunScan(const std::vector<fs::path>& inputs, const fs::path& out_dir,
     const Eigen::Vector3d q = mirror_from_world * Eigen::Vector3d(r.mirror_points.row(i).transpose());
     xyd.row(i) << q.x(), q.y(), dev[i];
   }
-  WriteDeviationMap(out_dir / "deviation.png", r.model, xyd,
-                    "scan - fit (rms " + Format(r.fit.rms_mm, 4) + " mm)");
+  WriteDeviationMap(dir / "deviation.png", r.model, xyd, "scan - fit (rms " + Format(r.fit.rms_mm, 4) + " mm)");
   if (r.has_reference) {
     Points rd(r.reference_points.rows(), 3);
     rd.leftCols(2) = r.reference_points.leftCols(2);
     rd.col(2) = -r.reference_deviation;  // fit minus reference
-    WriteDeviationMap(out_dir / "reference_deviation.png", r.model, rd,
+    WriteDeviationMap(dir / "reference_deviation.png", r.model, rd,
                       "fit - reference (rms " + Format(r.reference_rms_mm, 4) + " mm)");
   }
-  WriteTextAtomically(out_dir / "summary.json", SummaryJson(r, names, o));
-  return r;
+  WriteTextAtomically(dir / "summary.json", SummaryJson(r, inputs, o));
 }
 
 }  // namespace anamorph::scan

@@ -10,3 +10,7 @@ if(COLMAP_EXECUTABLE)
   target_include_directories(scan_photos_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(scan_photos_tests PRIVATE ANAMORPH_TEST_COLMAP="${COLMAP_EXECUTABLE}")
 endif()
+# The program itself (builds the whole `anamorph` command first).
+anamorph_add_test(scan_cli_tests SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(scan_cli_tests PRIVATE ANAMORPH_PROGRAM="$<TARGET_FILE:anamorph>")
+add_dependencies(scan_cli_tests anamorph)

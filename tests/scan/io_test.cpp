@@ -3,12 +3,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/scan/io.h"
 #include "anamorph/scan/markers.h"
+#include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/simulate.h"
 
@@ -140,6 +142,55 @@ TEST(ScanIo, MarkerFileCountMustMatchTheScans) {
   const std::string msg = MessageOf([&] { RunScan({d / "a.ply", d / "b.ply"}, out, o); });
   EXPECT_NE(msg.find("1 marker files for 2 scans"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(ScanIo, PhotoScanWithoutAModelWritesNothing) {
+  const fs::path d = TempDir("photo_no_model");
+  fs::create_directories(d / "model" / "sparse");
+  WriteText(d / "model" / "cameras.txt", "# only cameras\n");
+  fs::create_directories(d / "images");
+  PhotoOptions po;
+  po.marker_size_mm = 0;
+  po.die_diameter_mm = 300;
+  const fs::path out = d / "out" / "photos";  // its parent does not exist either
+  const std::string msg = MessageOf([&] { RunPhotoScan(d / "images", d / "model", out, po, ScanOptions{}); });
+  EXPECT_NE(msg.find("holds no model"), std::string::npos) << msg;
+  EXPECT_NE(msg.find((d / "model").string()), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  // Nothing beside it either (no staging folder left).
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++entries;
+  EXPECT_EQ(entries, 2);  // model, images
+}
+
+TEST(ScanIo, PhotoScanFailingAfterTheImportWritesNothing) {
+  // A valid COLMAP text model (a plane and a cap, model units), scaled from the
+  // die diameter; the crop then leaves too few points, so the pipeline fails
+  // after the photo cloud exists (photo_points.ply used to be left behind).
+  const fs::path d = TempDir("photo_late_failure");
+  fs::create_directories(d / "model");
+  WriteText(d / "model" / "cameras.txt", "1 SIMPLE_PINHOLE 800 600 700 400 300\n");
+  WriteText(d / "model" / "images.txt", "");
+  std::ostringstream pts;
+  int id = 1;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) pts << id++ << " " << i * 0.1 - 1 << " " << j * 0.1 - 1 << " 0 128 128 128 0.5\n";
+  for (int i = 0; i < 100; ++i) {
+    const double a = i * 0.7, r = 0.3 * std::sqrt((i + 0.5) / 100);
+    pts << id++ << " " << r * std::cos(a) << " " << r * std::sin(a) << " " << 0.2 - r * r << " 200 200 200 0.5\n";
+  }
+  WriteText(d / "model" / "points3D.txt", pts.str());
+  PhotoOptions po;
+  po.marker_size_mm = 0;
+  po.die_diameter_mm = 300;
+  ScanOptions so;
+  so.crop.box_min = Eigen::Vector3d(-1e9, -1e9, 1e8);  // keeps nothing
+  so.crop.box_max = Eigen::Vector3d(1e9, 1e9, 1e9);
+  const fs::path out = d / "out";
+  const std::string msg = MessageOf([&] { RunPhotoScan(d / "images", d / "model", out, po, so); });
+  EXPECT_NE(msg.find("points left after the crop"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out / "photo_points.ply"));
 }
 
 TEST(ScanIo, ScansThatDoNotOverlapWriteNothing) {

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/point_cloud.h"
 
 namespace anamorph::scan {
@@ -69,5 +70,19 @@ PhotoResult ReconstructPhotos(const std::filesystem::path& images, const std::fi
 // Imports an existing COLMAP model and scales it (markers are detected in `images`).
 PhotoResult ImportPhotoModel(const std::filesystem::path& model_dir, const std::filesystem::path& images,
                              const PhotoOptions& options);
+
+struct PhotoScanResult {
+  PhotoResult photos;
+  ScanResult scan;
+};
+
+// `anamorph scan photos`: ReconstructPhotos (or ImportPhotoModel when
+// model_dir is not empty), then ProcessScans on the scaled cloud; writes the
+// RunScan outputs plus DIR/photo_points.ply and DIR/colmap (the workspace),
+// all only after every step succeeded: on failure nothing is created or
+// changed (the workspace lives in a staging folder beside DIR until then).
+PhotoScanResult RunPhotoScan(const std::filesystem::path& images, const std::filesystem::path& model_dir,
+                             const std::filesystem::path& out_dir, const PhotoOptions& photo_options,
+                             const ScanOptions& scan_options);
 
 }  // namespace anamorph::scan

@@ -68,11 +68,17 @@ struct ScanResult {
 // Runs every step on clouds already in memory (nothing is written).
 ScanResult ProcessScans(std::vector<PointCloud> scans, const ScanOptions& options);
 
-// Loads the files, runs ProcessScans, writes DIR/mirror.ply, DIR/summary.json,
-// DIR/deviation.png (and DIR/reference_deviation.png with a reference).
-// Every file is written atomically and only after all steps succeeded.
+// Loads the files (and ScanOptions::marker_files), runs ProcessScans, writes
+// DIR/mirror.ply, DIR/summary.json, DIR/deviation.png (and
+// DIR/reference_deviation.png with a reference). The files are written into a
+// staging folder beside DIR and moved in only after every step succeeded: on
+// failure nothing is created or changed.
 ScanResult RunScan(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out_dir,
                    const ScanOptions& options);
+
+// Writes the RunScan outputs of a result into the existing folder `dir`.
+void WriteScanOutputs(const std::filesystem::path& dir, const ScanResult& result, const std::vector<std::string>& inputs,
+                      const ScanOptions& options);
 
 // The summary document (JSON text) of a result.
 std::string SummaryJson(const ScanResult& result, const std::vector<std::string>& inputs, const ScanOptions& options);
