@@ -143,8 +143,12 @@ TEST(ScanPhotos, ColmapDomeRadiusWithinOnePercent) {
   o.fit.robust_scale_mm = 0.3;
   const ScanResult r = ProcessScans({pr.cloud}, o);
   std::cout << "photos: " << pr.cloud.size() << " points, " << pr.markers << " markers, scale " << pr.mm_per_unit
-            << " mm/unit, R = " << r.fit.sphere_radius_mm << " mm (truth " << kR << "), fit rms " << r.fit.rms_mm << "\n";
-  EXPECT_NEAR(r.fit.sphere_radius_mm, kR, 0.01 * kR);
+            << " mm/unit, R = " << r.fit.sphere_radius_mm << " mm (truth " << kR << ", "
+            << 100 * (r.fit.sphere_radius_mm / kR - 1) << " %), fit rms " << r.fit.rms_mm << ", " << r.fit.aperture
+            << " aperture, coverage disk " << r.fit.disk_coverage << " rectangle " << r.fit.rect_coverage << "\n";
+  EXPECT_NEAR(r.fit.sphere_radius_mm, kR, 0.01 * kR);  // the bound: within 1 %
+  EXPECT_EQ(r.fit.aperture, "round");                  // the sparse cloud is not taken for a rectangle
+  EXPECT_TRUE(r.fit.height_field);
 }
 
 TEST(ScanPhotos, FolderWithoutModelIsRejected) {
