@@ -11,6 +11,7 @@
 #include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/simulate.h"
+#include "anamorph/piece/steps.h"
 #include "command.h"
 
 namespace anamorph::apps {
@@ -117,6 +118,7 @@ const bool registered = RegisterCommand(
       AddPipelineFlags(cmd, pf);
       AddCommonFlags(cmd, flags);
       cmd.footer("Example: anamorph scan a.ply b.ply c.ply --out out/scan --die-diameter 300\n"
+                 "         anamorph scan my-piece   (the scans in my-piece/scans/, results in my-piece/scan/)\n"
                  "         anamorph scan simulate --out out/sim && anamorph scan out/sim/scan_*.ply --out out/scan");
 
       // scan simulate
@@ -206,7 +208,14 @@ const bool registered = RegisterCommand(
       cmd.callback([&] {
         if (!cmd.get_subcommands().empty()) return;
         if (inputs.empty()) throw Error("scan: give one or more scan files (or a sub-command: simulate, photos)");
-        if (out.empty()) throw Error("scan: --out DIR is required");
+        if (inputs.size() == 1 && out.empty() && piece::PieceLayout::IsPiece(inputs[0])) {
+          const piece::PieceLayout p(inputs[0]);
+          const scan::ScanResult r = piece::RunScanStep(p, ToOptions(pf, flags), StepWarnings(flags));
+          PrintResult(r, p.scan().string(), flags);
+          exit_code = kOk;
+          return;
+        }
+        if (out.empty()) throw Error("scan: --out DIR is required (unless the one argument is a piece folder)");
         std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
         const scan::ScanResult r = scan::RunScan(paths, out, ToOptions(pf, flags));
         PrintResult(r, out, flags);
