@@ -118,30 +118,39 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
   return g;
 }
 
-ArtifactEnergy::Preview ArtifactEnergy::EvaluatePreview(const Installation& candidate) const {
-  const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
-  Preview p;
-  p.target = g->target;
-  p.camera = g->viewer;
-  p.deformed = PlaceDeformedVertices(g->target, g->paths, candidate.deformation);
+void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p) const {
+  p.camera = g.viewer;
+  p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation);
   Evaluation& e = p.evaluation;
   e.mapped = p.deformed.mapped;
   e.total = p.deformed.total;
-  e.intended_pixels = g->intended_pixels;
+  e.intended_pixels = g.intended_pixels;
   e.d_min = p.deformed.d_min;
   e.diagonal = p.deformed.diagonal;
-  if (p.deformed.mapped == 0 || p.deformed.mesh.NumFaces() == 0) return p;  // box stays empty: infeasible
+  if (p.deformed.mapped == 0 || p.deformed.mesh.NumFaces() == 0) return;  // box stays empty: infeasible
   e.box = mesh::BoundingBox(p.deformed.mesh.V);
-  const Camera camera(g->viewer);
-  p.physical = RenderPhysical(*g->scene, MeshScene(p.deformed.mesh), camera, base_.trace);
-  p.artifacts = FindArtifacts(g->target, p.deformed, g->paths, g->intended, p.physical, camera, base_.artifacts);
+  const Camera camera(g.viewer);
+  p.physical = RenderPhysical(*g.scene, MeshScene(p.deformed.mesh), camera, base_.trace);
+  p.artifacts = FindArtifacts(g.target, p.deformed, g.paths, g.intended, p.physical, camera, base_.artifacts);
   e.R = p.artifacts.R;
   e.O = p.artifacts.O;
   e.P = p.artifacts.P;
   e.E = p.artifacts.E;
+}
+
+ArtifactEnergy::Preview ArtifactEnergy::EvaluatePreview(const Installation& candidate) const {
+  const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
+  Preview p;
+  EvaluateInto(*g, candidate, p);
+  p.target = g->target;
   return p;
 }
 
-Evaluation ArtifactEnergy::Evaluate(const Installation& candidate) const { return EvaluatePreview(candidate).evaluation; }
+Evaluation ArtifactEnergy::Evaluate(const Installation& candidate) const {
+  const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
+  Preview p;
+  EvaluateInto(*g, candidate, p);
+  return p.evaluation;
+}
 
 }  // namespace anamorph::optics

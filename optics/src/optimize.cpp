@@ -73,8 +73,7 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
     throw Error(file + ": no vertex of the sculpture is seen through the optics from viewer.eye; nothing to optimise");
   }
   const double delta0 = base.deformation.delta ? *base.deformation.delta : start.d_min / start.diagonal;
-  const mesh::TriMesh local = LoadLocalSculpture(base);
-  const InstallationMoves moves(base, mesh::BoundingBox(local.V).center(), delta0);
+  const InstallationMoves moves(base, mesh::BoundingBox(energy.local_sculpture().V).center(), delta0);
 
   EnergyConstraints constraints;
   constraints.workspace = base.optimize.workspace;

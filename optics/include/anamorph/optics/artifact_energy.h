@@ -65,9 +65,14 @@ class ArtifactEnergy {
   };
   Preview EvaluatePreview(const Installation& candidate) const;
 
+  // The target sculpture in its own frame, as loaded once.
+  const mesh::TriMesh& local_sculpture() const { return local_sculpture_; }
+
  private:
   struct Geometry;
   std::shared_ptr<const Geometry> GeometryFor(const Installation& candidate) const;
+  // Fills `p` except p.target, which only a preview needs (a copy of every vertex).
+  void EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p) const;
 
   Installation base_;
   mesh::TriMesh local_sculpture_;
