@@ -36,6 +36,8 @@ test('press dashboard: live plot, stop, vented', async () => {
     await page.click('#stop');
     await page.waitForFunction(() => document.getElementById('press-state').textContent === 'faulted', null, { timeout: 30000 });
     await page.waitForFunction(() => document.getElementById('vent-state').textContent.startsWith('open'));
+    // The fault list can arrive in a later update than the state: wait for it, then check it.
+    await page.waitForFunction(() => document.getElementById('faults').textContent.includes('STOPPED'), null, { timeout: 10000 });
     assert.match(await page.textContent('#faults'), /STOPPED/);
     assert.equal(await page.evaluate(() => getComputedStyle(document.querySelector('#faults li')).color), 'rgb(255, 90, 95)');
     await shot(page, 'press-stopped');
