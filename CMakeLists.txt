@@ -30,12 +30,15 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters featur
 find_package(CGAL 5.5 REQUIRED)
 find_package(assimp 5.2 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
-find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus>=3.1)
 pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial>=1.0)
-list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB")
+# Debian ships FindOpenVDB.cmake in an architecture folder; find it rather than name it.
+find_path(OPENVDB_CMAKE_MODULE_DIR FindOpenVDB.cmake
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB
+  REQUIRED)
+list(APPEND CMAKE_MODULE_PATH "${OPENVDB_CMAKE_MODULE_DIR}")
 find_package(OpenVDB REQUIRED)
 find_path(LIB3MF_INCLUDE_DIR NAMES Model/COM/NMR_DLLInterfaces.h PATH_SUFFIXES lib3mf REQUIRED)
 find_library(LIB3MF_LIBRARY NAMES 3MF 3mf REQUIRED)

@@ -18,5 +18,6 @@ function(anamorph_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock anamorph_warnings)
   target_compile_definitions(${name} PRIVATE ANAMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANAMORPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Labelled by program, so a subset (e.g. the sanitizer build's) can be selected with `ctest -L`.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds the modules' unit tests with AddressSanitizer + UndefinedBehaviorSanitizer
+# in build-asan/ and runs them. The command-line, studio, piece and end-to-end tests
+# run the same library code through the `anamorph` program at far greater cost;
+# they run in the ordinary build only.
+# Usage: scripts/sanitize.sh [CTEST ARGS...]   (needs scripts/setup.sh's packages)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=build-asan
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="$PWD"
+fi
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DANAMORPH_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}"
+unit_tests=(mesh_tests optics_tests press_tests fab_tests scan_tests)
+cmake --build "$build_dir" -j "$(nproc)" --target "${unit_tests[@]}"
+# Leaks are reported by LeakSanitizer too; a finding fails the test that made it.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# CTest knows every test of the tree; run those of the programs built above.
+label_regex=$(IFS='|'; echo "${unit_tests[*]}")
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -L "^(${label_regex})$" "$@"
