@@ -1,8 +1,6 @@
 #include "anamorph/mesh/io.h"
 
 #include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
@@ -10,7 +8,11 @@
 #include <memory>
 
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/obj_reader.h"
+#include "anamorph/mesh/ply_reader.h"
+#include "anamorph/mesh/stl_reader.h"
 #include "anamorph/mesh/validate.h"
 
 namespace anamorph::mesh {
@@ -29,79 +31,49 @@ void RequireSupportedExtension(const std::filesystem::path& path) {
   }
 }
 
-TriMesh FromScene(const aiScene& scene) {
-  int vertex_count = 0, face_count = 0;
-  bool normals = true, colors = true;
-  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene.mMeshes[m];
-    if (!(mesh.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-    vertex_count += static_cast<int>(mesh.mNumVertices);
-    face_count += static_cast<int>(mesh.mNumFaces);
-    normals = normals && mesh.HasNormals();
-    colors = colors && mesh.HasVertexColors(0);
+// Normals are optional: a file with zero-length ones gets none (they are
+// recomputed where needed); NaN ones are refused by ValidateMesh.
+void NormaliseOrDropNormals(TriMesh* mesh) {
+  if (mesh->N.rows() == 0 || !mesh->N.allFinite()) return;
+  if ((mesh->N.rowwise().norm().array() == 0.0).any()) {
+    mesh->N.resize(0, 3);
+    return;
   }
-  TriMesh out;
-  out.V.resize(vertex_count, 3);
-  out.F.resize(face_count, 3);
-  if (normals) out.N.resize(vertex_count, 3);
-  if (colors) out.C.resize(vertex_count, 3);
-  int v0 = 0, f = 0;
-  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene.mMeshes[m];
-    if (!(mesh.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
-      const aiVector3D& p = mesh.mVertices[v];
-      out.V.row(v0 + static_cast<int>(v)) << p.x, p.y, p.z;
-      if (normals) {
-        const aiVector3D& n = mesh.mNormals[v];
-        out.N.row(v0 + static_cast<int>(v)) << n.x, n.y, n.z;
-      }
-      if (colors) {
-        const aiColor4D& c = mesh.mColors[0][v];
-        auto byte = [](float x) { return static_cast<std::uint8_t>(std::clamp(x, 0.0f, 1.0f) * 255.0f + 0.5f); };
-        out.C.row(v0 + static_cast<int>(v)) << byte(c.r), byte(c.g), byte(c.b);
-      }
-    }
-    for (unsigned i = 0; i < mesh.mNumFaces; ++i) {
-      const aiFace& face = mesh.mFaces[i];
-      if (face.mNumIndices != 3) continue;  // points and lines of a mixed file
-      out.F.row(f++) << v0 + static_cast<int>(face.mIndices[0]), v0 + static_cast<int>(face.mIndices[1]),
-          v0 + static_cast<int>(face.mIndices[2]);
-    }
-    v0 += static_cast<int>(mesh.mNumVertices);
-  }
-  out.F.conservativeResize(f, 3);
-  if (normals) out.N.rowwise().normalize();
-  return out;
+  mesh->N.rowwise().normalize();
 }
 
 }  // namespace
 
-TriMesh LoadMesh(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) {
-    throw Error("mesh file '" + path.string() + "' does not exist; check the path (relative paths start at the file that names it)");
+TriMesh ParseMesh(std::string_view data, const std::string& extension, const std::string& what) {
+  TriMesh mesh;
+  if (extension == ".ply") {
+    PlyContents ply = ReadPly(data, what);
+    if (ply.mesh.NumFaces() == 0 && !ply.unknown_surface_elements.empty()) {
+      throw Error(what + " has no 'face' or 'tristrips' element, and its element '" + ply.unknown_surface_elements[0] +
+                  "' is not a surface this reader understands; convert the file to triangles (face element)");
+    }
+    mesh = std::move(ply.mesh);
+  } else if (extension == ".stl") {
+    mesh = ReadStl(data, what);
+  } else if (extension == ".obj") {
+    mesh = ReadObj(data, what);
+  } else {
+    throw Error(what + ": unknown mesh format '" + extension + "'; use .ply, .obj or .stl");
   }
-  RequireSupportedExtension(path);
-  if (std::filesystem::file_size(path) == 0) throw Error("mesh file '" + path.string() + "' is empty");
-  const std::string ext = LowerExtension(path);
-  unsigned flags = aiProcess_Triangulate;
-  // STL and OBJ store their corners per face: merge them into shared vertices.
-  if (ext != ".ply") flags |= aiProcess_JoinIdenticalVertices;
-  // STL normals are per face, so they would keep the corners apart.
-  if (ext == ".stl") flags |= aiProcess_DropNormals;
-  Assimp::Importer importer;
-  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, 0);
-  const aiScene* scene = importer.ReadFile(path.string(), flags);
-  if (scene == nullptr) {
-    throw Error("cannot read mesh file '" + path.string() + "': " + importer.GetErrorString());
-  }
-  TriMesh mesh = FromScene(*scene);
   if (mesh.NumFaces() == 0) {
-    throw Error("mesh file '" + path.string() + "' has " + std::to_string(mesh.NumVertices()) +
+    throw Error(what + " has " + std::to_string(mesh.NumVertices()) +
                 " vertices but no triangles; it looks like a point cloud — give a triangle mesh");
   }
-  ValidateMesh(mesh, "mesh file '" + path.string() + "'", {.allow_degenerate_faces = true});
+  NormaliseOrDropNormals(&mesh);
+  ValidateMesh(mesh, what, {.allow_degenerate_faces = true});
   return mesh;
+}
+
+TriMesh LoadMesh(const std::filesystem::path& path) {
+  RequireSupportedExtension(path);
+  const std::string what = "mesh file '" + path.string() + "'";
+  const std::string data = ReadFileBytes(path, what);
+  return ParseMesh(data, LowerExtension(path), what);
 }
 
 void SaveMesh(const std::filesystem::path& path, const TriMesh& mesh, const SaveOptions& options) {
