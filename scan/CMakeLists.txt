@@ -3,13 +3,16 @@
 anamorph_add_module(scan
   src/aperture.cpp
   src/clean.cpp
+  src/colmap_model.cpp
   src/fit.cpp
   src/fixture.cpp
   src/height_field.cpp
   src/io.cpp
   src/legendre.cpp
+  src/lzf.cpp
   src/markers.cpp
   src/mirror_mesh.cpp
+  src/pcd_reader.cpp
   src/photos.cpp
   src/pipeline.cpp
   src/point_cloud.cpp

@@ -1,22 +1,22 @@
-// Scan import through PCL (PLY, PCD), the mesh module (OBJ, STL) and a small
-// tolerant parser for XYZ/CSV text.
+// Scan import through bounds-checked readers: the mesh module's PLY reader
+// (vertices only), the PCD reader, the mesh module (OBJ, STL) and a small
+// tolerant parser for XYZ/CSV text. No header is trusted: PCL's readers
+// allocate what the header declares, so they are not used here.
 #include "anamorph/scan/io.h"
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/point_types.h>
-
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <charconv>
+#include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
+#include "anamorph/mesh/ply_reader.h"
+#include "pcd_reader.h"
 
 namespace anamorph::scan {
 namespace fs = std::filesystem;
@@ -27,43 +27,25 @@ std::string Lower(std::string s) {
   return s;
 }
 
-bool HasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
-  return std::any_of(blob.fields.begin(), blob.fields.end(), [&](const auto& f) { return f.name == name; });
-}
-
-PointCloud FromBlob(const pcl::PCLPointCloud2& blob) {
+PointCloud FromPly(std::string_view data, const std::string& what) {
+  mesh::PlyContents ply = mesh::ReadPly(data, what, {.read_faces = false});
   PointCloud out;
-  if (!HasField(blob, "x") || !HasField(blob, "y") || !HasField(blob, "z")) return out;
-  pcl::PointCloud<pcl::PointXYZ> xyz;
-  pcl::fromPCLPointCloud2(blob, xyz);
-  out.P.resize(static_cast<Eigen::Index>(xyz.size()), 3);
-  for (std::size_t i = 0; i < xyz.size(); ++i) out.P.row(i) << xyz[i].x, xyz[i].y, xyz[i].z;
-  if (HasField(blob, "normal_x") && HasField(blob, "normal_y") && HasField(blob, "normal_z")) {
-    pcl::PointCloud<pcl::Normal> normals;
-    pcl::fromPCLPointCloud2(blob, normals);
-    out.N.resize(out.P.rows(), 3);
-    for (std::size_t i = 0; i < normals.size(); ++i)
-      out.N.row(i) << normals[i].normal_x, normals[i].normal_y, normals[i].normal_z;
-  }
-  if (HasField(blob, "intensity")) {
-    pcl::PointCloud<pcl::Intensity> in;
-    pcl::fromPCLPointCloud2(blob, in);
-    out.intensity.resize(out.P.rows());
-    for (std::size_t i = 0; i < in.size(); ++i) out.intensity[i] = in[i].intensity;
-  }
+  out.P = std::move(ply.mesh.V);
+  if (ply.mesh.N.rows() == out.P.rows()) out.N = std::move(ply.mesh.N);
+  if (ply.intensity.size() == out.P.rows()) out.intensity = std::move(ply.intensity);
   return out;
 }
 
 // x y z [nx ny nz] [intensity]; 3, 4, 6 or 7 numbers per line.
-PointCloud LoadText(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("cannot open scan file '" + path.string() + "': check the path and permissions");
+PointCloud ParseText(std::string_view data, const std::string& what) {
+  ByteReader reader(data, what);
   std::vector<double> values;
   int columns = -1;
   std::string line;
   int line_no = 0;
   std::vector<double> row;
-  while (std::getline(in, line)) {
+  for (std::string_view text; reader.Line(&text);) {
+    line.assign(text);
     ++line_no;
     for (char& c : line)
       if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
@@ -88,16 +70,16 @@ PointCloud LoadText(const fs::path& path) {
     }
     if (!numeric) {
       if (values.empty() && columns < 0) continue;  // header line
-      throw Error("scan file '" + path.string() + "' line " + std::to_string(line_no) +
+      throw Error(what + " line " + std::to_string(line_no) +
                   ": not a number; expected 'x y z [nx ny nz] [intensity]'");
     }
     const int n = static_cast<int>(row.size());
     if (n != 3 && n != 4 && n != 6 && n != 7)
-      throw Error("scan file '" + path.string() + "' line " + std::to_string(line_no) + ": " + std::to_string(n) +
+      throw Error(what + " line " + std::to_string(line_no) + ": " + std::to_string(n) +
                   " values; expected 3 (x y z), 4 (+ intensity), 6 (+ normal) or 7");
     if (columns < 0) columns = n;
     if (n != columns)
-      throw Error("scan file '" + path.string() + "' line " + std::to_string(line_no) + ": " + std::to_string(n) +
+      throw Error(what + " line " + std::to_string(line_no) + ": " + std::to_string(n) +
                   " values where earlier lines had " + std::to_string(columns));
     values.insert(values.end(), row.begin(), row.end());
   }
@@ -136,30 +118,42 @@ void ValidateCloud(const PointCloud& cloud, const std::string& what) {
         throw Error(what + ": normal of point " + std::to_string(i) + " is NaN or infinite");
 }
 
+bool IsTextExtension(const std::string& ext) {
+  return ext == ".xyz" || ext == ".csv" || ext == ".txt" || ext == ".asc" || ext == ".pts";
+}
+
+void RequireKnownExtension(const std::string& ext, const std::string& what) {
+  if (ext != ".ply" && ext != ".pcd" && ext != ".obj" && ext != ".stl" && !IsTextExtension(ext)) {
+    throw Error(what + ": unknown format '" + ext + "'; use .ply, .pcd, .obj, .stl, .xyz, .csv or .txt");
+  }
+}
+
+PointCloud ParseScan(std::string_view data, const std::string& extension, const std::string& what) {
+  const std::string ext = Lower(extension);
+  RequireKnownExtension(ext, what);
+  PointCloud cloud;
+  if (ext == ".ply") {
+    cloud = FromPly(data, what);
+  } else if (ext == ".pcd") {
+    cloud = ReadPcd(data, what);
+  } else if (ext == ".obj" || ext == ".stl") {
+    const mesh::TriMesh m = mesh::ParseMesh(data, ext, what);
+    cloud.P = m.V;
+    if (m.HasNormals()) cloud.N = m.N;
+  } else {
+    cloud = ParseText(data, what);
+  }
+  ValidateCloud(cloud, what);
+  return cloud;
+}
+
 PointCloud LoadScan(const fs::path& path, const ImportOptions& options, ImportSummary* summary) {
   options.Check();
   const std::string what = "scan file '" + path.string() + "'";
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(what + " does not exist or is not a file");
-  if (fs::file_size(path, ec) == 0) throw Error(what + " is empty (0 bytes)");
   const std::string ext = Lower(path.extension().string());
-  PointCloud cloud;
-  if (ext == ".ply" || ext == ".pcd") {
-    pcl::PCLPointCloud2 blob;
-    const int rc = ext == ".ply" ? pcl::io::loadPLYFile(path.string(), blob) : pcl::io::loadPCDFile(path.string(), blob);
-    if (rc < 0) throw Error(what + " could not be parsed as " + ext.substr(1) + "; is the file complete?");
-    cloud = FromBlob(blob);
-  } else if (ext == ".obj" || ext == ".stl") {
-    const mesh::TriMesh m = mesh::LoadMesh(path);
-    cloud.P = m.V;
-    if (m.HasNormals()) cloud.N = m.N;
-  } else if (ext == ".xyz" || ext == ".csv" || ext == ".txt" || ext == ".asc" || ext == ".pts") {
-    cloud = LoadText(path);
-  } else {
-    throw Error(what + ": unknown format '" + ext + "'; use .ply, .pcd, .obj, .stl, .xyz, .csv or .txt");
-  }
+  RequireKnownExtension(ext, what);
+  PointCloud cloud = ParseScan(ReadFileBytes(path, what), ext, what);
   cloud.name = path.filename().string();
-  ValidateCloud(cloud, what);
   double scale = 1.0;
   std::string warning;
   if (options.units == "cm") scale = 10.0;
@@ -180,40 +174,27 @@ PointCloud LoadScan(const fs::path& path, const ImportOptions& options, ImportSu
 
 void SaveScan(const fs::path& path, const PointCloud& cloud) {
   ValidateCloud(cloud, "SaveScan('" + path.string() + "')");
-  auto write = [&](const auto& cloud_out) {
-    WriteAtomically(path, [&](const fs::path& tmp) {
-      pcl::PLYWriter writer;
-      if (writer.write(tmp.string(), cloud_out, true, false) < 0) throw Error("cannot write '" + path.string() + "'");
-    });
+  const bool normals = cloud.HasNormals(), intensity = cloud.HasIntensity();
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment anamorph scan (mm)\nelement vertex " +
+                    std::to_string(cloud.size()) + "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  if (intensity) out += "property float intensity\n";
+  out += "end_header\n";
+  auto put = [&out](double v) {
+    const float f = static_cast<float>(v);
+    char bytes[4];
+    std::memcpy(bytes, &f, 4);
+    if constexpr (std::endian::native == std::endian::big) std::reverse(bytes, bytes + 4);
+    out.append(bytes, 4);
   };
-  const std::size_t n = static_cast<std::size_t>(cloud.size());
-  if (cloud.HasNormals()) {
-    pcl::PointCloud<pcl::PointXYZINormal> out;
-    out.resize(n);
-    for (int i = 0; i < cloud.size(); ++i) {
-      auto& q = out[i];
-      q.x = static_cast<float>(cloud.P(i, 0)), q.y = static_cast<float>(cloud.P(i, 1)), q.z = static_cast<float>(cloud.P(i, 2));
-      q.normal_x = static_cast<float>(cloud.N(i, 0)), q.normal_y = static_cast<float>(cloud.N(i, 1)),
-      q.normal_z = static_cast<float>(cloud.N(i, 2));
-      q.intensity = cloud.HasIntensity() ? static_cast<float>(cloud.intensity[i]) : 0.f;
-    }
-    write(out);
-  } else if (cloud.HasIntensity()) {
-    pcl::PointCloud<pcl::PointXYZI> out;
-    out.resize(n);
-    for (int i = 0; i < cloud.size(); ++i) {
-      auto& q = out[i];
-      q.x = static_cast<float>(cloud.P(i, 0)), q.y = static_cast<float>(cloud.P(i, 1)), q.z = static_cast<float>(cloud.P(i, 2));
-      q.intensity = static_cast<float>(cloud.intensity[i]);
-    }
-    write(out);
-  } else {
-    pcl::PointCloud<pcl::PointXYZ> out;
-    out.resize(n);
-    for (int i = 0; i < cloud.size(); ++i)
-      out[i] = pcl::PointXYZ(static_cast<float>(cloud.P(i, 0)), static_cast<float>(cloud.P(i, 1)), static_cast<float>(cloud.P(i, 2)));
-    write(out);
+  out.reserve(out.size() + static_cast<std::size_t>(cloud.size()) * 4 * (3 + (normals ? 3 : 0) + (intensity ? 1 : 0)));
+  for (int i = 0; i < cloud.size(); ++i) {
+    for (int k = 0; k < 3; ++k) put(cloud.P(i, k));
+    if (normals)
+      for (int k = 0; k < 3; ++k) put(cloud.N(i, k));
+    if (intensity) put(cloud.intensity[i]);
   }
+  WriteTextAtomically(path, out);
 }
 
 }  // namespace anamorph::scan

@@ -1,4 +1,5 @@
-// COLMAP program runner, model import (text and binary), ArUco metric scale.
+// COLMAP program runner and ArUco metric scale (the model import is in
+// colmap_model.cpp).
 #include "anamorph/scan/photos.h"
 
 #include <opencv2/aruco.hpp>
@@ -15,6 +16,7 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/clean.h"
+#include "colmap_model.h"
 
 namespace anamorph::scan {
 namespace fs = std::filesystem;
@@ -46,141 +48,6 @@ void RunColmap(const std::string& exe, const std::string& args, const fs::path& 
     throw std::runtime_error("colmap " + args.substr(0, args.find(' ')) + " failed (exit " + std::to_string(rc) +
                              "); the last lines of its log:\n" + tail);
   }
-}
-
-int ParamCount(const std::string& model) {
-  static const std::map<std::string, int> n = {{"SIMPLE_PINHOLE", 3}, {"PINHOLE", 4}, {"SIMPLE_RADIAL", 4}, {"RADIAL", 5},
-                                               {"OPENCV", 8}, {"OPENCV_FISHEYE", 8}, {"FULL_OPENCV", 12}, {"FOV", 5},
-                                               {"SIMPLE_RADIAL_FISHEYE", 4}, {"RADIAL_FISHEYE", 5}, {"THIN_PRISM_FISHEYE", 12}};
-  const auto it = n.find(model);
-  return it == n.end() ? -1 : it->second;
-}
-
-const char* kModelNames[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV", "OPENCV_FISHEYE",
-                             "FULL_OPENCV", "FOV", "SIMPLE_RADIAL_FISHEYE", "RADIAL_FISHEYE", "THIN_PRISM_FISHEYE"};
-
-Eigen::Isometry3d Pose(double qw, double qx, double qy, double qz, double tx, double ty, double tz) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-  T.translation() = Eigen::Vector3d(tx, ty, tz);
-  return T;
-}
-
-std::vector<std::string> DataLines(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> out;
-  std::string line;
-  while (std::getline(in, line))
-    if (!line.empty() && line[0] != '#') out.push_back(line);
-  return out;
-}
-
-ColmapModel LoadText(const fs::path& dir) {
-  ColmapModel m;
-  for (const auto& l : DataLines(dir / "cameras.txt")) {
-    std::istringstream ss(l);
-    ColmapCamera c;
-    ss >> c.id >> c.model >> c.width >> c.height;
-    double v;
-    while (ss >> v) c.params.push_back(v);
-    m.cameras.push_back(c);
-  }
-  // images.txt: two lines per image; the second (2D points) may be empty, so read raw.
-  {
-    std::ifstream in(dir / "images.txt");
-    std::string line;
-    bool expect_header = true;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line[0] == '#') continue;
-      if (expect_header) {
-        if (line.empty()) continue;
-        std::istringstream ss(line);
-        ColmapImage im;
-        double qw, qx, qy, qz, tx, ty, tz;
-        ss >> im.id >> qw >> qx >> qy >> qz >> tx >> ty >> tz >> im.camera_id >> im.name;
-        im.camera_from_world = Pose(qw, qx, qy, qz, tx, ty, tz);
-        m.images.push_back(im);
-        expect_header = false;
-      } else {
-        expect_header = true;
-      }
-    }
-  }
-  std::vector<Eigen::Vector3d> pts;
-  std::vector<double> err;
-  for (const auto& l : DataLines(dir / "points3D.txt")) {
-    std::istringstream ss(l);
-    long long id;
-    double x, y, z, e;
-    int r, g, b;
-    ss >> id >> x >> y >> z >> r >> g >> b >> e;
-    pts.emplace_back(x, y, z);
-    err.push_back(e);
-  }
-  m.points.resize(static_cast<Eigen::Index>(pts.size()), 3);
-  m.errors.resize(static_cast<Eigen::Index>(pts.size()));
-  for (std::size_t i = 0; i < pts.size(); ++i) m.points.row(i) = pts[i].transpose(), m.errors[i] = err[i];
-  return m;
-}
-
-template <typename T>
-T Read(std::ifstream& in) {
-  T v{};
-  in.read(reinterpret_cast<char*>(&v), sizeof v);
-  if (!in) throw Error("truncated COLMAP binary model");
-  return v;
-}
-
-ColmapModel LoadBinary(const fs::path& dir) {
-  ColmapModel m;
-  {
-    std::ifstream in(dir / "cameras.bin", std::ios::binary);
-    const auto n = Read<std::uint64_t>(in);
-    for (std::uint64_t i = 0; i < n; ++i) {
-      ColmapCamera c;
-      c.id = Read<std::int32_t>(in);
-      const int model = Read<std::int32_t>(in);
-      if (model < 0 || model > 10) throw Error("COLMAP cameras.bin: unknown camera model id " + std::to_string(model));
-      c.model = kModelNames[model];
-      c.width = static_cast<int>(Read<std::uint64_t>(in));
-      c.height = static_cast<int>(Read<std::uint64_t>(in));
-      for (int k = 0; k < ParamCount(c.model); ++k) c.params.push_back(Read<double>(in));
-      m.cameras.push_back(c);
-    }
-  }
-  {
-    std::ifstream in(dir / "images.bin", std::ios::binary);
-    const auto n = Read<std::uint64_t>(in);
-    for (std::uint64_t i = 0; i < n; ++i) {
-      ColmapImage im;
-      im.id = Read<std::int32_t>(in);
-      double q[4], t[3];
-      for (double& v : q) v = Read<double>(in);
-      for (double& v : t) v = Read<double>(in);
-      im.camera_from_world = Pose(q[0], q[1], q[2], q[3], t[0], t[1], t[2]);
-      im.camera_id = Read<std::int32_t>(in);
-      char ch;
-      while ((ch = Read<char>(in)) != '\0') im.name += ch;
-      const auto np = Read<std::uint64_t>(in);
-      in.seekg(static_cast<std::streamoff>(np * 24), std::ios::cur);
-      m.images.push_back(im);
-    }
-  }
-  {
-    std::ifstream in(dir / "points3D.bin", std::ios::binary);
-    const auto n = Read<std::uint64_t>(in);
-    m.points.resize(static_cast<Eigen::Index>(n), 3);
-    m.errors.resize(static_cast<Eigen::Index>(n));
-    for (std::uint64_t i = 0; i < n; ++i) {
-      Read<std::uint64_t>(in);
-      for (int k = 0; k < 3; ++k) m.points(i, k) = Read<double>(in);
-      in.seekg(3, std::ios::cur);
-      m.errors[i] = Read<double>(in);
-      const auto track = Read<std::uint64_t>(in);
-      in.seekg(static_cast<std::streamoff>(track * 8), std::ios::cur);
-    }
-  }
-  return m;
 }
 
 cv::aruco::PREDEFINED_DICTIONARY_NAME Dictionary(const std::string& name) {
@@ -294,7 +161,7 @@ void PhotoOptions::Check() const {
   if (!(marker_size_mm >= 0)) throw Error("photos.marker_size_mm = " + std::to_string(marker_size_mm) + ": must be >= 0");
   if (marker_size_mm == 0 && !(die_diameter_mm > 0))
     throw Error("photos: give the marker size (--marker-size) or the die diameter (--die-diameter) for the scale");
-  if (ParamCount(camera_model) < 0) throw Error("photos.camera_model = '" + camera_model + "': not a COLMAP camera model");
+  if (ColmapParamCount(camera_model) < 0) throw Error("photos.camera_model = '" + camera_model + "': not a COLMAP camera model");
   Dictionary(dictionary);
 }
 
@@ -322,16 +189,6 @@ Eigen::Vector2d NormalisedPoint(const ColmapCamera& c, const Eigen::Vector2d& px
     u = d / (1 + k1 * r2 + k2 * r2 * r2);
   }
   return u;
-}
-
-ColmapModel LoadColmapModel(const fs::path& dir) {
-  for (const fs::path& d : {dir, dir / "sparse" / "0", dir / "0"}) {
-    if (fs::exists(d / "cameras.txt") && fs::exists(d / "images.txt") && fs::exists(d / "points3D.txt")) return LoadText(d);
-    if (fs::exists(d / "cameras.bin") && fs::exists(d / "images.bin") && fs::exists(d / "points3D.bin")) return LoadBinary(d);
-  }
-  throw Error("COLMAP folder '" + dir.string() +
-              "' holds no model (cameras, images and points3D as .txt or .bin, there or in sparse/0); "
-              "run the mapper first or point to the model folder");
 }
 
 PhotoResult ImportPhotoModel(const fs::path& model_dir, const fs::path& images, const PhotoOptions& o) {

@@ -2,9 +2,13 @@
 // Scan import: PLY (ASCII/binary, points or meshes), PCD, OBJ, STL and plain
 // text XYZ/CSV/TXT (x y z [nx ny nz] [intensity], separated by spaces, tabs,
 // commas or semicolons; lines starting with '#' and a non-numeric header line
-// are skipped).
+// are skipped). Every format is read by a bounds-checked reader (PLY and
+// OBJ/STL by the mesh module, PCD ascii/binary/binary_compressed by
+// src/pcd_reader.cpp): a lying count or a truncated body is an error naming
+// the file, never a crash or an allocation the file cannot fill.
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "anamorph/scan/point_cloud.h"
 
@@ -24,9 +28,15 @@ struct ImportSummary {
 };
 
 // Throws anamorph::Error naming the file for: missing/unreadable file, unknown
-// extension, no points, NaN/Inf coordinates (with the first bad row).
+// extension, malformed content (what and where), no points, NaN/Inf
+// coordinates (with the first bad row).
 PointCloud LoadScan(const std::filesystem::path& path, const ImportOptions& options = {},
                     ImportSummary* summary = nullptr);
+
+// LoadScan's parsing of bytes already in memory, without unit scaling.
+// `extension` picks the format (".ply", ".pcd", ".xyz", ...); `what` starts
+// every message (e.g. "scan file 'a.pcd'"). The result is validated.
+PointCloud ParseScan(std::string_view data, const std::string& extension, const std::string& what);
 
 // Binary little-endian PLY with x y z [nx ny nz] [intensity], written atomically.
 void SaveScan(const std::filesystem::path& path, const PointCloud& cloud);
