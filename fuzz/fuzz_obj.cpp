@@ -1,0 +1,14 @@
+// The OBJ mesh reader through ParseMesh (reader, then ValidateMesh).
+#include <cstdint>
+#include <string_view>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    anamorph::mesh::ParseMesh(std::string_view(reinterpret_cast<const char*>(data), size), ".obj", "mesh file 'fuzz.obj'");
+  } catch (const anamorph::Error&) {
+  }
+  return 0;
+}
