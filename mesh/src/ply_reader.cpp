@@ -307,6 +307,7 @@ int VertexIndex(double value, std::uint64_t vertex_count, const Element& e, std:
 
 void ReadFaces(Body& body, const Element& e, std::uint64_t vertex_count, bool strips, const std::string& what,
                std::vector<std::array<int, 3>>* triangles) {
+  if (e.count == 0) return;  // PCL writes "element face 0" without properties
   const int list = FindProperty(e, {"vertex_indices", "vertex_index"});
   if (list < 0 || !e.properties[list].list) {
     throw Error(what + ": element '" + e.name + "' has no list property 'vertex_indices' (it has: " +

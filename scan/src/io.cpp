@@ -28,7 +28,8 @@ std::string Lower(std::string s) {
 }
 
 PointCloud FromPly(std::string_view data, const std::string& what) {
-  mesh::PlyContents ply = mesh::ReadPly(data, what, {.read_faces = false});
+  // Faces are read and checked too: a file with broken faces is refused, not half used.
+  mesh::PlyContents ply = mesh::ReadPly(data, what);
   PointCloud out;
   out.P = std::move(ply.mesh.V);
   if (ply.mesh.N.rows() == out.P.rows()) out.N = std::move(ply.mesh.N);
