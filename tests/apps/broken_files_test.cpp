@@ -4,6 +4,8 @@
 // what is wrong, and nothing in the --out folder.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -276,12 +278,19 @@ TEST_F(BrokenFilesTest, FabRefusesEveryBrokenMesh) {
   for (const BrokenFile& f : MeshCorpus()) ExpectRefused("fab '" + Write(f).string() + "'", f);
 }
 
-TEST_F(BrokenFilesTest, SculptRefusesEveryBrokenMeshAsSculptureOrOptic) {
-  const std::string knot = R"({ "shape": { "type": "torus_knot" }, "transform": { "translate": [0, 200, 0], "scale": 20 } })";
+// Two tests, so that ctest -j runs them side by side.
+TEST_F(BrokenFilesTest, SculptRefusesEveryBrokenMeshAsTheSculpture) {
   const std::string ball = R"([{ "name": "ball", "material": "mirror", "shape": { "type": "sphere", "radius": 100 } }])";
   for (const BrokenFile& f : MeshCorpus()) {
     const std::string mesh = Write(f).filename().string();  // relative to the installation file
     ExpectRefused("sculpt --quiet " + Installation(R"({ "mesh": ")" + mesh + R"(", "transform": { "scale": 50 } })", ball), f);
+  }
+}
+
+TEST_F(BrokenFilesTest, SculptRefusesEveryBrokenMeshAsAnOpticsMesh) {
+  const std::string knot = R"({ "shape": { "type": "torus_knot" }, "transform": { "translate": [0, 200, 0], "scale": 20 } })";
+  for (const BrokenFile& f : MeshCorpus()) {
+    const std::string mesh = Write(f).filename().string();
     ExpectRefused("sculpt --quiet " +
                       Installation(knot, R"([{ "name": "broken", "material": "mirror", "mesh": ")" + mesh + R"(" }])"),
                   f);
