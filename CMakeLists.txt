@@ -49,6 +49,7 @@ add_subdirectory(optics)
 add_subdirectory(scan)
 add_subdirectory(press)
 add_subdirectory(fab)
+add_subdirectory(deflect)
 add_subdirectory(piece)
 add_subdirectory(apps)
 add_subdirectory(studio)  # after apps: it links itself into the anamorph program

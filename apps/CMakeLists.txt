@@ -2,7 +2,7 @@
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(anamorph main.cpp ${command_sources})
 target_link_libraries(anamorph PRIVATE anamorph::mesh CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb anamorph_warnings)
-foreach(module optics scan press fab piece)
+foreach(module optics scan press fab deflect piece)
   if(TARGET anamorph_${module})
     target_link_libraries(anamorph PRIVATE anamorph::${module})
   endif()

@@ -1,0 +1,18 @@
+# deflect: phase-measuring deflectometry of polished mirrors (issue 18).
+anamorph_add_module(deflect
+  src/calibrate.cpp
+  src/decode.cpp
+  src/decode_output.cpp
+  src/dome.cpp
+  src/height_field.cpp
+  src/markers.cpp
+  src/patterns.cpp
+  src/phase.cpp
+  src/rig.cpp
+  src/simulate.cpp
+  src/staging.cpp)
+target_link_libraries(anamorph_deflect
+  PUBLIC anamorph::mesh Eigen3::Eigen
+  PRIVATE opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco nlohmann_json::nlohmann_json TBB::tbb)
+target_include_directories(anamorph_deflect SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

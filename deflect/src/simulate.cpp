@@ -1,0 +1,343 @@
+#include "anamorph/deflect/simulate.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "anamorph/deflect/height_field.h"
+#include "markers.h"
+#include "anamorph/deflect/patterns.h"
+#include "anamorph/deflect/staging.h"
+#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/error.h"
+
+namespace anamorph::deflect {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// What one camera sub-pixel sees.
+struct Sample {
+  enum class Kind : std::uint8_t { kDark, kScreen, kPrint } kind = Kind::kDark;
+  float x = 0, y = 0;  // kScreen: screen position, px; kPrint: albedo in x
+};
+
+using Tracer = std::function<Sample(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction)>;
+
+// Every sub-pixel of the camera, traced once; images are then cheap.
+struct SampleImage {
+  int width = 0, height = 0, ss = 1;
+  std::vector<Sample> samples;  // (row * width + col) * ss^2 + sub
+};
+
+SampleImage TraceCamera(const Camera& camera, int ss, const Tracer& trace) {
+  SampleImage image{camera.width, camera.height, ss, {}};
+  image.samples.resize(static_cast<size_t>(camera.width) * camera.height * ss * ss);
+  tbb::parallel_for(0, camera.height, [&](int r) {
+    std::vector<Eigen::Vector2d> pixels;
+    for (int c = 0; c < camera.width; ++c)
+      for (int j = 0; j < ss; ++j)
+        for (int i = 0; i < ss; ++i) pixels.emplace_back(c - 0.5 + (i + 0.5) / ss, r - 0.5 + (j + 0.5) / ss);
+    const auto rays = camera.Rays(pixels);
+    for (size_t k = 0; k < rays.size(); ++k)
+      image.samples[static_cast<size_t>(r) * camera.width * ss * ss + k] = trace(camera.Center(), rays[k]);
+  });
+  return image;
+}
+
+// Screen position (px) where a ray leaving `point` along `direction` lands.
+Sample ToScreen(const Screen& screen, const Eigen::Vector3d& point, const Eigen::Vector3d& direction) {
+  const auto hit = screen.Hit(point, direction);
+  if (!hit) return {};
+  return {Sample::Kind::kScreen, static_cast<float>(hit->x() / screen.pitch_mm), static_cast<float>(hit->y() / screen.pitch_mm)};
+}
+
+class CameraChain {
+ public:
+  CameraChain(const SimulateOptions& o, const Rig& rig, const FringeSpec& fringes) : o_(o), rig_(rig), fringes_(fringes) {}
+
+  // Linear radiance per pixel -> 8-bit photo.
+  cv::Mat Photo(const SampleImage& s, const std::function<double(const Sample&)>& radiance, unsigned stream) const {
+    cv::Mat E(s.height, s.width, CV_64F);
+    const int n = s.ss * s.ss;
+    tbb::parallel_for(0, s.height, [&](int r) {
+      for (int c = 0; c < s.width; ++c) {
+        double sum = 0;
+        const Sample* p = &s.samples[(static_cast<size_t>(r) * s.width + c) * n];
+        for (int k = 0; k < n; ++k) sum += radiance(p[k]);
+        E.at<double>(r, c) = sum / n;
+      }
+    });
+    if (o_.blur_sigma_px > 0) cv::GaussianBlur(E, E, cv::Size(0, 0), o_.blur_sigma_px, o_.blur_sigma_px, cv::BORDER_REPLICATE);
+    std::mt19937 rng(o_.seed * 7919u + stream);
+    std::normal_distribution<double> noise(0.0, o_.noise_dn);
+    cv::Mat photo(s.height, s.width, CV_8UC1);
+    for (int r = 0; r < s.height; ++r)
+      for (int c = 0; c < s.width; ++c) {
+        const double signal = std::clamp(o_.exposure * E.at<double>(r, c) + o_.ambient, 0.0, 1.0);
+        const double dn = 255 * std::pow(signal, o_.camera_gamma) + (o_.noise_dn > 0 ? noise(rng) : 0.0);
+        photo.at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(std::lround(dn));
+      }
+    return photo;
+  }
+
+  // Radiance of a frame on the screen as seen through a mirror, prints dark (room light off).
+  std::function<double(const Sample&)> Screen(const Frame& frame) const {
+    return [this, frame](const Sample& s) {
+      if (s.kind != Sample::Kind::kScreen) return 0.0;
+      const double code = CodeValue(frame, fringes_, s.x, s.y);
+      return o_.reflectance * std::pow(code / 255, o_.screen_gamma);
+    };
+  }
+  // Prints under room light, the screen black.
+  std::function<double(const Sample&)> Prints() const {
+    return [this](const Sample& s) { return s.kind == Sample::Kind::kPrint ? o_.room_light * s.x : 0.0; };
+  }
+
+ private:
+  const SimulateOptions& o_;
+  const Rig& rig_;
+  const FringeSpec& fringes_;
+};
+
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& position, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - position).normalized();
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - z.x() * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - z.y() * z;
+  x.normalize();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = x;
+  T.linear().col(1) = z.cross(x);
+  T.linear().col(2) = z;
+  T.translation() = position;
+  return T;
+}
+
+void Write(const std::filesystem::path& file, const cv::Mat& image) {
+  if (!cv::imwrite(file.string(), image)) throw Error(file.string() + ": cannot write the PNG");
+}
+
+// A printed marker lying on the plane z = surface, seen from above; nullopt off its paper.
+std::optional<double> MarkerAlbedo(const std::vector<Marker>& markers, const std::vector<cv::Mat>& bitmaps, double x, double y,
+                                   double paper_margin_mm) {
+  for (size_t m = 0; m < markers.size(); ++m) {
+    const Eigen::Vector3d tl = markers[m].corners[0], br = markers[m].corners[2];
+    const double side = br.x() - tl.x();
+    const double a = (x - tl.x()) / side, b = (tl.y() - y) / side;  // printed image coordinates, 0..1
+    const double margin = paper_margin_mm / side;
+    if (a < -margin || b < -margin || a > 1 + margin || b > 1 + margin) continue;
+    if (a < 0 || b < 0 || a >= 1 || b >= 1) return 0.85;  // white paper around the marker
+    const cv::Mat& bits = bitmaps[m];
+    return bits.at<std::uint8_t>(static_cast<int>(b * bits.rows), static_cast<int>(a * bits.cols)) > 127 ? 0.85 : 0.04;
+  }
+  return std::nullopt;
+}
+
+// Bilinear lookup in an 8-bit texture, 0..1.
+double Texture(const cv::Mat& t, double u, double v) {
+  u = std::clamp(u - 0.5, 0.0, t.cols - 1.001);
+  v = std::clamp(v - 0.5, 0.0, t.rows - 1.001);
+  const int i = static_cast<int>(u), j = static_cast<int>(v);
+  const double fu = u - i, fv = v - j;
+  const double a = t.at<std::uint8_t>(j, i), b = t.at<std::uint8_t>(j, i + 1);
+  const double c = t.at<std::uint8_t>(j + 1, i), d = t.at<std::uint8_t>(j + 1, i + 1);
+  return ((1 - fv) * ((1 - fu) * a + fu * b) + fv * ((1 - fu) * c + fu * d)) / 255;
+}
+
+}  // namespace
+
+Camera SimulateOptions::DefaultCamera() {
+  Camera c;
+  c.width = 640, c.height = 512;
+  c.fx = c.fy = 520;
+  c.cx = 319.5, c.cy = 255.5;
+  c.k1 = -0.08, c.k2 = 0.02, c.p1 = 5e-4, c.p2 = -3e-4, c.k3 = 0;
+  return c;
+}
+
+void SimulateOptions::Check() const {
+  camera.Check();
+  screen.Check();
+  fringes.Check(screen);
+  auto in = [](const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) throw Error(std::string("simulate.") + field + " = " + Str(v) + ": must be in [" + Str(lo) + ", " + Str(hi) + "]");
+  };
+  in("reflectance", reflectance, 0.01, 1);
+  in("exposure", exposure, 0.01, 100);
+  in("ambient", ambient, 0, 0.5);
+  in("room_light", room_light, 0, 10);
+  in("screen_gamma", screen_gamma, 0.3, 4);
+  in("camera_gamma", camera_gamma, 0.3, 3);
+  in("blur_sigma_px", blur_sigma_px, 0, 10);
+  in("noise_dn", noise_dn, 0, 50);
+  in("supersample", supersample, 1, 8);
+  in("charuco_views", charuco_views, 4, 10);
+  in("reference_size_mm", reference_size_mm, 100, 5000);
+  in("marker_mm", marker_mm, 10, reference_size_mm / 4);
+  if ((look_at_mm - camera_position_mm).norm() < 1) throw Error("simulate.look_at_mm: must differ from camera_position_mm");
+}
+
+Rig SimulatedRig(const mesh::TriMesh& mirror, const SimulateOptions& o) {
+  o.Check();
+  Rig rig;
+  rig.source = "simulated truth";
+  rig.calibrated = true;
+  rig.camera = o.camera;
+  rig.camera.world_from_camera = LookAt(o.camera_position_mm, o.look_at_mm);
+  rig.screen = o.screen;
+  rig.fringes = o.fringes;
+  // Reference markers: one at each corner of the flat mirror, printed side up.
+  const double half = o.reference_size_mm / 2, c = half - o.marker_mm / 2 - 10, s = o.marker_mm / 2;
+  const Eigen::Vector2d centres[4] = {{-c, c}, {c, c}, {c, -c}, {-c, -c}};
+  for (int m = 0; m < 4; ++m) {
+    Marker marker;
+    marker.id = m;
+    const Eigen::Vector2d p = centres[m];
+    for (const Eigen::Vector2d& d : {Eigen::Vector2d(-s, s), Eigen::Vector2d(s, s), Eigen::Vector2d(s, -s), Eigen::Vector2d(-s, -s)})
+      marker.corners.emplace_back(p.x() + d.x(), p.y() + d.y(), rig.reference.surface_z_mm);
+    rig.reference.markers.push_back(marker);
+  }
+  // Screen facing down at screen_z, centred on where the mirror sends the camera's rays.
+  const HeightField field(mirror);
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  int hits = 0;
+  for (int r = 0; r < rig.camera.height; r += 8)
+    for (int col = 0; col < rig.camera.width; col += 8) {
+      const Eigen::Vector3d d = rig.camera.Ray(col, r);
+      const auto p = field.Intersect(rig.camera.Center(), d);
+      if (!p) continue;
+      const Eigen::Vector3d out = Reflect(d, field.At(p->x(), p->y())->normal);
+      if (out.z() <= 1e-6) continue;
+      const Eigen::Vector3d q = *p + out * ((o.screen_z_mm - p->z()) / out.z());
+      lo = lo.cwiseMin(q.head<2>());
+      hi = hi.cwiseMax(q.head<2>());
+      ++hits;
+    }
+  if (hits < 20) throw Error("simulate: the camera sees (almost) no mirror; check camera_position_mm / look_at_mm against the mirror");
+  const Eigen::Vector2d span = hi - lo, centre = 0.5 * (lo + hi);
+  if (span.x() > 0.95 * rig.screen.WidthMm() || span.y() > 0.95 * rig.screen.HeightMm())
+    throw Error("simulate: the reflections span " + Str(span.x()) + " x " + Str(span.y()) + " mm at z = " + Str(o.screen_z_mm) +
+                " mm but the screen is " + Str(rig.screen.WidthMm()) + " x " + Str(rig.screen.HeightMm()) +
+                " mm; move the screen nearer the mirror's centre of curvature or use a larger screen");
+  rig.screen.world_from_screen = Eigen::Isometry3d::Identity();
+  rig.screen.world_from_screen.translation() =
+      Eigen::Vector3d(centre.x() - rig.screen.WidthMm() / 2, centre.y() - rig.screen.HeightMm() / 2, o.screen_z_mm);
+  rig.Check();
+  return rig;
+}
+
+void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, const SimulateOptions& o) {
+  const Rig rig = SimulatedRig(mirror, o);
+  const HeightField field(mirror);
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  Staging staging(folder);
+  const auto root = staging.path();
+  for (const char* sub : {"measure", "reference", "charuco"}) std::filesystem::create_directories(root / sub);
+  const CameraChain chain(o, rig, rig.fringes);
+  unsigned stream = 0;
+
+  say("tracing the mirror");
+  const SampleImage dome = TraceCamera(rig.camera, o.supersample, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+    const auto p = field.Intersect(origin, d);
+    if (!p) return Sample{};
+    return ToScreen(rig.screen, *p, Reflect(d, field.At(p->x(), p->y())->normal));
+  });
+  const auto sequence = MeasurementSequence(rig.fringes);
+  for (const Frame& f : sequence) Write(root / "measure" / (f.name + ".png"), chain.Photo(dome, chain.Screen(f), ++stream));
+
+  say("tracing the flat reference mirror");
+  std::vector<cv::Mat> bitmaps;
+  const auto dictionary = Dictionary(rig.reference.dictionary, "reference.dictionary");
+  for (const auto& m : rig.reference.markers) {
+    cv::Mat bits;
+    cv::aruco::drawMarker(dictionary, m.id, (dictionary->markerSize + 2) * 10, bits, 1);
+    bitmaps.push_back(bits);
+  }
+  const double z0 = rig.reference.surface_z_mm, half = o.reference_size_mm / 2;
+  const SampleImage flat = TraceCamera(rig.camera, o.supersample, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+    if (d.z() >= 0) return Sample{};
+    const Eigen::Vector3d p = origin + d * ((z0 - origin.z()) / d.z());
+    if (const auto albedo = MarkerAlbedo(rig.reference.markers, bitmaps, p.x(), p.y(), 10))
+      return Sample{Sample::Kind::kPrint, static_cast<float>(*albedo), 0};
+    if (std::abs(p.x()) > half || std::abs(p.y()) > half) return Sample{Sample::Kind::kPrint, 0.05f, 0};  // dark floor
+    return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
+  });
+  Write(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
+  const CameraChain reference_chain(o, rig, rig.reference_fringes);
+  for (const Frame& f : MeasurementSequence(rig.reference_fringes))
+    Write(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
+  for (const Frame& f : GreySequence(rig)) Write(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
+
+  say("rendering the ChArUco views");
+  const auto board = Board(rig.charuco);
+  const double ppm = 4;  // texture px per mm
+  const cv::Size tex_size(static_cast<int>(rig.charuco.squares_x * rig.charuco.square_mm * ppm),
+                          static_cast<int>(rig.charuco.squares_y * rig.charuco.square_mm * ppm));
+  cv::Mat texture;
+  board->draw(tex_size, texture, 0, 1);
+  // Board object coordinates -> texture px, measured on the drawn board itself
+  // (so the renderer agrees with OpenCV's board convention).
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(texture, board->dictionary, corners, ids);
+  std::vector<cv::Point2f> chess;
+  std::vector<int> chess_ids;
+  cv::aruco::interpolateCornersCharuco(corners, ids, texture, board, chess, chess_ids);
+  if (chess.size() < 6) throw Error("simulate: OpenCV does not find its own ChArUco board in the drawn texture");
+  std::vector<cv::Point2f> object;
+  for (int id : chess_ids) object.emplace_back(board->chessboardCorners[id].x, board->chessboardCorners[id].y);
+  const cv::Mat affine = cv::estimateAffine2D(object, chess);
+  const double bw = rig.charuco.squares_x * rig.charuco.square_mm, bh = rig.charuco.squares_y * rig.charuco.square_mm;
+  struct View { double tx, ty, tz, rx, ry, rz; };
+  const View views[10] = {{0, 0, 900, 0, 0, 0},        {-200, -150, 800, 15, -20, 5}, {200, -150, 800, 15, 20, -5},
+                          {-200, 150, 800, -15, -20, -5}, {200, 150, 800, -15, 20, 5}, {0, 0, 1100, 30, 0, 0},
+                          {0, 0, 1100, 0, 30, 10},     {-120, 0, 850, -25, 10, 90},  {120, 60, 950, 20, -25, -10},
+                          {0, -100, 750, -10, 10, 0}};
+  Camera intrinsic = rig.camera;
+  intrinsic.world_from_camera = Eigen::Isometry3d::Identity();
+  for (int v = 0; v < o.charuco_views; ++v) {
+    const View& w = views[v];
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(w.rz * kPi / 180, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(w.ry * kPi / 180, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(w.rx * kPi / 180, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    const Eigen::Vector3d centre(bw / 2, bh / 2, 0), t(w.tx, w.ty, w.tz);
+    const Eigen::Vector3d normal = R.col(2);
+    const SampleImage views_image = TraceCamera(intrinsic, o.supersample, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+      const double denom = d.dot(normal);
+      if (std::abs(denom) < 1e-9) return Sample{};
+      const double s = (t - origin).dot(normal) / denom;
+      if (s <= 0) return Sample{};
+      const Eigen::Vector3d b = R.transpose() * (origin + s * d - t) + centre;  // board object coordinates
+      if (b.x() < -20 || b.y() < -20 || b.x() > bw + 20 || b.y() > bh + 20) return Sample{Sample::Kind::kPrint, 0.3f, 0};
+      if (b.x() < 0 || b.y() < 0 || b.x() > bw || b.y() > bh) return Sample{Sample::Kind::kPrint, 0.85f, 0};
+      const double u = affine.at<double>(0, 0) * b.x() + affine.at<double>(0, 1) * b.y() + affine.at<double>(0, 2);
+      const double vv = affine.at<double>(1, 0) * b.x() + affine.at<double>(1, 1) * b.y() + affine.at<double>(1, 2);
+      return Sample{Sample::Kind::kPrint, static_cast<float>(0.04 + 0.81 * Texture(texture, u, vv)), 0};
+    });
+    char name[32];
+    std::snprintf(name, sizeof name, "view_%02d.png", v);
+    Write(root / "charuco" / name, chain.Photo(views_image, chain.Prints(), ++stream));
+  }
+
+  SaveRig(root / "true_rig.json", rig);
+  SaveRig(root / "rig.json", rig);
+  nlohmann::json sim = {{"reflectance", o.reflectance}, {"exposure", o.exposure},         {"ambient", o.ambient},
+                        {"room_light", o.room_light},   {"screen_gamma", o.screen_gamma}, {"camera_gamma", o.camera_gamma},
+                        {"blur_sigma_px", o.blur_sigma_px}, {"noise_dn", o.noise_dn},     {"supersample", o.supersample},
+                        {"charuco_views", o.charuco_views}, {"seed", o.seed},
+                        {"mirror_vertices", mirror.NumVertices()}};
+  WriteTextAtomically(root / "simulation.json", sim.dump(2) + "\n");
+  staging.Commit();
+  say("wrote " + folder.string());
+}
+
+}  // namespace anamorph::deflect

@@ -1,0 +1,7 @@
+anamorph_add_test(deflect_tests
+  SOURCES
+    geometry_test.cpp
+    measurement_test.cpp
+    rig_test.cpp
+  LIBS anamorph::deflect nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+target_include_directories(deflect_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
