@@ -105,7 +105,8 @@ Rig Calibrate(const std::filesystem::path& folder, const CalibrateOptions& o, Ca
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
   auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  // Sub-pixel corner search would catch the markers' inner bits at this size; contour fitting does not.
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_CONTOUR;
   cv::aruco::detectMarkers(marker_photo, dictionary, corners, ids, params);
   std::map<int, size_t> found;
   for (size_t i = 0; i < ids.size(); ++i) found[ids[i]] = i;
@@ -153,8 +154,18 @@ Rig Calibrate(const std::filesystem::path& folder, const CalibrateOptions& o, Ca
   if (screen_points.size() < 100)
     throw Error((folder / "reference").string() + ": the flat mirror shows the screen at only " + std::to_string(screen_points.size()) +
                 " pixels; place the reference mirror so the camera sees the screen in it");
+  // Pixels on the reflection's rim mix screen and dark room and decode wrongly: fit robustly.
   cv::Mat srvec, stvec;
-  cv::solvePnP(screen_points, pixels, K, D, srvec, stvec, false, cv::SOLVEPNP_IPPE);
+  std::vector<int> inliers;
+  cv::solvePnPRansac(screen_points, pixels, K, D, srvec, stvec, false, 500, 1.0f, 0.999, inliers, cv::SOLVEPNP_EPNP);
+  if (inliers.size() < screen_points.size() / 2)
+    throw Error((folder / "reference").string() + ": only " + std::to_string(inliers.size()) + " of " + std::to_string(screen_points.size()) +
+                " reflected screen points fit one screen plane; check reference_fringes and that the reference mirror is flat");
+  std::vector<cv::Point3f> inlier_points;
+  std::vector<cv::Point2f> inlier_pixels;
+  for (int i : inliers) inlier_points.push_back(screen_points[i]), inlier_pixels.push_back(pixels[i]);
+  screen_points.swap(inlier_points);
+  pixels.swap(inlier_pixels);
   cv::solvePnPRefineLM(screen_points, pixels, K, D, srvec, stvec);
   rep.screen_points = static_cast<int>(screen_points.size());
   rep.screen_rms_px = Rms(screen_points, pixels, srvec, stvec, K, D);

@@ -38,18 +38,28 @@ struct SampleImage {
   std::vector<Sample> samples;  // (row * width + col) * ss^2 + sub
 };
 
-SampleImage TraceCamera(const Camera& camera, int ss, const Tracer& trace) {
-  SampleImage image{camera.width, camera.height, ss, {}};
-  image.samples.resize(static_cast<size_t>(camera.width) * camera.height * ss * ss);
+// Unit rays of every sub-pixel in the camera frame (undistorted once: the
+// iterative undistortion is the costly part of tracing).
+std::vector<Eigen::Vector3d> CameraRays(const Camera& camera, int ss) {
+  Camera local = camera;
+  local.world_from_camera = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3d> rays(static_cast<size_t>(camera.width) * camera.height * ss * ss);
   tbb::parallel_for(0, camera.height, [&](int r) {
     std::vector<Eigen::Vector2d> pixels;
     for (int c = 0; c < camera.width; ++c)
       for (int j = 0; j < ss; ++j)
         for (int i = 0; i < ss; ++i) pixels.emplace_back(c - 0.5 + (i + 0.5) / ss, r - 0.5 + (j + 0.5) / ss);
-    const auto rays = camera.Rays(pixels);
-    for (size_t k = 0; k < rays.size(); ++k)
-      image.samples[static_cast<size_t>(r) * camera.width * ss * ss + k] = trace(camera.Center(), rays[k]);
+    const auto row = local.Rays(pixels);
+    std::copy(row.begin(), row.end(), rays.begin() + static_cast<long>(r) * camera.width * ss * ss);
   });
+  return rays;
+}
+
+SampleImage TraceCamera(const Camera& camera, int ss, const std::vector<Eigen::Vector3d>& camera_rays, const Tracer& trace) {
+  SampleImage image{camera.width, camera.height, ss, {}};
+  image.samples.resize(camera_rays.size());
+  const Eigen::Matrix3d R = camera.world_from_camera.linear();
+  tbb::parallel_for(size_t{0}, camera_rays.size(), [&](size_t k) { image.samples[k] = trace(camera.Center(), R * camera_rays[k]); });
   return image;
 }
 
@@ -195,7 +205,7 @@ Rig SimulatedRig(const mesh::TriMesh& mirror, const SimulateOptions& o) {
   rig.screen = o.screen;
   rig.fringes = o.fringes;
   // Reference markers: one at each corner of the flat mirror, printed side up.
-  const double half = o.reference_size_mm / 2, c = half - o.marker_mm / 2 - 10, s = o.marker_mm / 2;
+  const double half = o.reference_size_mm / 2, c = half - o.marker_mm / 2 - o.marker_mm / 4, s = o.marker_mm / 2;
   const Eigen::Vector2d centres[4] = {{-c, c}, {c, c}, {c, -c}, {-c, -c}};
   for (int m = 0; m < 4; ++m) {
     Marker marker;
@@ -245,7 +255,8 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
   unsigned stream = 0;
 
   say("tracing the mirror");
-  const SampleImage dome = TraceCamera(rig.camera, o.supersample, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+  const auto rays = CameraRays(rig.camera, o.supersample);
+  const SampleImage dome = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
     const auto p = field.Intersect(origin, d);
     if (!p) return Sample{};
     return ToScreen(rig.screen, *p, Reflect(d, field.At(p->x(), p->y())->normal));
@@ -262,10 +273,10 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     bitmaps.push_back(bits);
   }
   const double z0 = rig.reference.surface_z_mm, half = o.reference_size_mm / 2;
-  const SampleImage flat = TraceCamera(rig.camera, o.supersample, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+  const SampleImage flat = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
     if (d.z() >= 0) return Sample{};
     const Eigen::Vector3d p = origin + d * ((z0 - origin.z()) / d.z());
-    if (const auto albedo = MarkerAlbedo(rig.reference.markers, bitmaps, p.x(), p.y(), 10))
+    if (const auto albedo = MarkerAlbedo(rig.reference.markers, bitmaps, p.x(), p.y(), o.marker_mm / 4))
       return Sample{Sample::Kind::kPrint, static_cast<float>(*albedo), 0};
     if (std::abs(p.x()) > half || std::abs(p.y()) > half) return Sample{Sample::Kind::kPrint, 0.05f, 0};  // dark floor
     return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
@@ -311,7 +322,7 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
                                   .toRotationMatrix();
     const Eigen::Vector3d centre(bw / 2, bh / 2, 0), t(w.tx, w.ty, w.tz);
     const Eigen::Vector3d normal = R.col(2);
-    const SampleImage views_image = TraceCamera(intrinsic, o.supersample, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+    const SampleImage views_image = TraceCamera(intrinsic, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
       const double denom = d.dot(normal);
       if (std::abs(denom) < 1e-9) return Sample{};
       const double s = (t - origin).dot(normal) / denom;

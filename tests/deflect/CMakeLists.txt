@@ -1,5 +1,7 @@
 anamorph_add_test(deflect_tests
   SOURCES
+    bad_input_test.cpp
+    calibration_test.cpp
     geometry_test.cpp
     measurement_test.cpp
     rig_test.cpp

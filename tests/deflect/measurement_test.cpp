@@ -123,6 +123,13 @@ TEST(DeflectMeasurement, RecoversRippleAndDentAtOneAndTwiceTheNoise) {
   Simulate(mirror, two, o);
   const Figures noisy = Measure(two, false);
   ExpectDoneWhen(noisy, 2 * base.mean_error_urad);
+
+  // The same photos with the rig calibrated from its own ChArUco, marker and reference
+  // photos: far from the done-when (measured 1250 urad, 0.072 deg: the intrinsics' 0.3 %
+  // focal error moves the camera 4 mm), but still half the prior's error.
+  const Figures calibrated = Measure(one, true);
+  EXPECT_GE(calibrated.coverage, 0.90);
+  EXPECT_LT(calibrated.mean_error_urad, 0.6 * calibrated.prior_mean_urad);
   fs::remove_all(one);
   fs::remove_all(two);
 }

@@ -44,7 +44,7 @@ struct SimulateOptions {
   int supersample = 2;             // per axis, pixel integration
   int charuco_views = 10;
   double reference_size_mm = 700;  // the square flat reference mirror
-  double marker_mm = 80;           // reference markers (one at each corner of the flat mirror)
+  double marker_mm = 100;          // reference markers (one at each corner of the flat mirror, on white paper a quarter wider each side)
   unsigned seed = 1;
   std::function<void(const std::string&)> progress;
   void Check() const;
