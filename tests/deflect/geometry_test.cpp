@@ -13,7 +13,7 @@
 namespace anamorph::deflect {
 namespace {
 
-TEST(HeightField, RaysHitTheMeshWhereTheDomeIs) {
+TEST(DeflectHeightField, RaysHitTheMeshWhereTheDomeIs) {
   DomeOptions o;
   o.ripple_amplitude_mm = 0.1;
   const HeightField field(MakeDome(o));
@@ -34,13 +34,13 @@ TEST(HeightField, RaysHitTheMeshWhereTheDomeIs) {
   EXPECT_FALSE(field.Intersect(camera, Eigen::Vector3d(0, 0, 1)));
 }
 
-TEST(HeightField, RejectsAMirrorFacingDown) {
+TEST(DeflectHeightField, RejectsAMirrorFacingDown) {
   mesh::TriMesh m = MakeDome(DomeOptions{});
   m.F.col(1).swap(m.F.col(2));
   EXPECT_THROW(HeightField{m}, Error);
 }
 
-TEST(Patterns, WritesTheSequenceWithTheDocumentedValues) {
+TEST(DeflectPatterns, WritesTheSequenceWithTheDocumentedValues) {
   const auto dir = std::filesystem::temp_directory_path() / ("deflect_patterns_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   Rig rig;  // a 1080p monitor keeps the test quick

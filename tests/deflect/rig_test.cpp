@@ -12,7 +12,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(Rig, CameraProjectionInvertsItsRays) {
+TEST(DeflectRig, CameraProjectionInvertsItsRays) {
   Camera c = SimulateOptions::DefaultCamera();
   c.world_from_camera.translation() = Eigen::Vector3d(10, -20, 1000);
   for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(639, 511), Eigen::Vector2d(320.25, 17.5)}) {
@@ -23,7 +23,7 @@ TEST(Rig, CameraProjectionInvertsItsRays) {
   }
 }
 
-TEST(Rig, RoundTripsThroughJsonAndRejectsUnknownKeys) {
+TEST(DeflectRig, RoundTripsThroughJsonAndRejectsUnknownKeys) {
   const fs::path dir = fs::temp_directory_path() / ("deflect_rig_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   Rig rig;
