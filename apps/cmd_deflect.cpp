@@ -56,6 +56,7 @@ const bool registered = RegisterCommand(
       dome->add_option("--dent-at", dent_at, "Dent centre x,y (mm)")->delimiter(',')->expected(2);
       dome->add_option("--dent-sigma", dome_options.dent_sigma_mm, "Dent Gaussian sigma (mm)")->capture_default_str();
       AddCommonFlags(*dome, flags);
+      dome->footer("Example: anamorph deflect dome --ripple 0.1 --wavelength 150 --dent 0.005 --out rippled.ply");
       dome->callback([&] {
         if (!dent_at.empty()) dome_options.dent_center_mm = Eigen::Vector2d(dent_at[0], dent_at[1]);
         const auto m = deflect::MakeDome(dome_options);
@@ -70,6 +71,7 @@ const bool registered = RegisterCommand(
       patterns->add_option("RIG_JSON", patterns_rig, "rig.json (its screen size and fringes)")->required();
       patterns->add_option("--out", patterns_out, "Output folder")->required();
       AddCommonFlags(*patterns, flags);
+      patterns->footer("Example: anamorph deflect patterns rig/rig.json --out screen");
       patterns->callback([&] {
         const deflect::Rig rig = deflect::LoadRig(patterns_rig);
         deflect::WritePatterns(patterns_out, rig);
@@ -91,6 +93,7 @@ const bool registered = RegisterCommand(
       sim->add_option("--supersample", so.supersample, "Sub-pixels per axis")->capture_default_str();
       sim->add_option("--seed", so.seed, "Noise seed")->capture_default_str();
       AddCommonFlags(*sim, flags);
+      sim->footer("Example: anamorph deflect simulate rippled.ply --noise 3 --out rig");
       sim->callback([&] {
         so.progress = Progress(flags, "deflect simulate");
         deflect::Simulate(mesh::LoadMesh(mirror), sim_out, so);
@@ -103,6 +106,7 @@ const bool registered = RegisterCommand(
       static deflect::CalibrateOptions co;
       cal->add_option("RIG", cal_rig, "Rig folder")->required();
       AddCommonFlags(*cal, flags);
+      cal->footer("Example: anamorph deflect calibrate rig");
       cal->callback([&] {
         co.progress = Progress(flags, "deflect calibrate");
         deflect::CalibrationReport report;
