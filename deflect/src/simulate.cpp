@@ -72,7 +72,7 @@ Sample ToScreen(const Screen& screen, const Eigen::Vector3d& point, const Eigen:
 
 class CameraChain {
  public:
-  CameraChain(const SimulateOptions& o, const Rig& rig, const FringeSpec& fringes) : o_(o), rig_(rig), fringes_(fringes) {}
+  CameraChain(const SimulateOptions& o, const FringeSpec& fringes) : o_(o), fringes_(fringes) {}
 
   // Linear radiance per pixel -> 8-bit photo.
   cv::Mat Photo(const SampleImage& s, const std::function<double(const Sample&)>& radiance, unsigned stream) const {
@@ -114,7 +114,6 @@ class CameraChain {
 
  private:
   const SimulateOptions& o_;
-  const Rig& rig_;
   const FringeSpec& fringes_;
 };
 
@@ -251,7 +250,7 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
   Staging staging(folder);
   const auto root = staging.path();
   for (const char* sub : {"measure", "reference", "charuco"}) std::filesystem::create_directories(root / sub);
-  const CameraChain chain(o, rig, rig.fringes);
+  const CameraChain chain(o, rig.fringes);
   unsigned stream = 0;
 
   say("tracing the mirror");
@@ -282,7 +281,7 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
   });
   Write(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
-  const CameraChain reference_chain(o, rig, rig.reference_fringes);
+  const CameraChain reference_chain(o, rig.reference_fringes);
   for (const Frame& f : MeasurementSequence(rig.reference_fringes))
     Write(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
   for (const Frame& f : GreySequence(rig)) Write(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
