@@ -1,16 +1,31 @@
 #include "embree_util.h"
 
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <mutex>
 
 #include "anamorph/mesh/error.h"
 
 namespace anamorph::optics::embree {
 
+std::string DeviceConfig() {
+  std::string config = "verbose=0";
+  if (const char* extra = std::getenv(kDeviceConfigVariable); extra != nullptr && *extra != '\0') {
+    config += ",";
+    config += extra;
+  }
+  return config;
+}
+
 RTCDevice Device() {
   static RTCDevice device = [] {
-    RTCDevice d = rtcNewDevice("verbose=0");
-    if (d == nullptr) throw std::runtime_error("Embree: cannot create a device");
+    const std::string config = DeviceConfig();
+    RTCDevice d = rtcNewDevice(config.c_str());
+    if (d == nullptr || rtcGetDeviceError(d) != RTC_ERROR_NONE) {
+      throw Error(std::string("Embree: cannot create a device with \"") + config + "\" (check " +
+                  kDeviceConfigVariable + ", e.g. isa=sse4.2 or isa=avx2)");
+    }
     return d;
   }();
   return device;

@@ -3,11 +3,18 @@
 #include <embree3/rtcore.h>
 
 #include <limits>
+#include <string>
 
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/ray.h"
 
 namespace anamorph::optics::embree {
+
+// Extra rtcNewDevice configuration, appended to "verbose=0": e.g.
+// ANAMORPH_EMBREE_CONFIG=isa=sse4.2 or isa=avx2 runs the optics on that
+// instruction set (Embree picks the best the CPU has otherwise).
+inline constexpr const char* kDeviceConfigVariable = "ANAMORPH_EMBREE_CONFIG";
+std::string DeviceConfig();
 
 // One process-wide device; Embree builds use TBB's threads.
 RTCDevice Device();

@@ -1,5 +1,7 @@
 #include "anamorph/optics/optics_scene.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -13,6 +15,8 @@ struct OpticsScene::Impl {
   std::vector<int> element_of_geometry;       // Embree geomID -> element
   std::map<int, RTCScene> single;             // element -> scene of that element alone
   std::vector<std::pair<int, int>> patches;   // (element, patch) of analytic elements
+  std::vector<Eigen::AlignedBox3d> boxes;     // element -> bounding box, grown by the resolution
+  std::vector<double> box_volume;             // element -> volume of its box (innermost = smallest)
   ~Impl() {
     if (meshes) rtcReleaseScene(meshes);
     for (auto& [e, s] : single) rtcReleaseScene(s);
@@ -33,6 +37,7 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
                           double v, bool smoothing) {
   const mesh::TriMesh& m = element.mesh;
   embree::RefineTriangleHit(m, face, ray, t, u, v);
+  const double surface_t = t;
   Eigen::Vector3d bary(1 - u - v, u, v);
   bary = bary.cwiseMax(0.0);
   bary /= bary.sum();
@@ -74,6 +79,7 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
     }
   }
   hit.t = t;
+  hit.surface_t = surface_t;
   hit.point = ray.origin + t * ray.direction;
   Eigen::Vector3d n = bary[0] * m.N.row(i0) + bary[1] * m.N.row(i1) + bary[2] * m.N.row(i2);
   if (!(n.squaredNorm() > 0)) n = hit.geometric_normal;
@@ -87,6 +93,7 @@ SurfaceHit PatchSurfaceHit(const OpticalElement& element, int index, int patch, 
   hit.element = index;
   hit.primitive = patch;
   hit.t = t;
+  hit.surface_t = t;
   hit.point = ray.origin + t * ray.direction;
   hit.geometric_normal = element.patches[patch].Normal(hit.point);
   hit.shading_normal = hit.geometric_normal;
@@ -122,12 +129,20 @@ std::optional<SurfaceHit> IntersectEmbree(RTCScene scene, const std::vector<int>
 OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
     : elements_(std::move(elements)), impl_(std::make_unique<Impl>()) {
   Eigen::AlignedBox3d box;
-  int dielectrics = 0;
   for (const auto& e : elements_) {
-    box.extend(mesh::BoundingBox(e.mesh.V));
-    dielectrics += e.material == Material::kDielectric;
+    impl_->boxes.push_back(mesh::BoundingBox(e.mesh.V));
+    box.extend(impl_->boxes.back());
   }
   scale_ = box.isEmpty() ? 1.0 : std::max(box.diagonal().norm(), 1e-9);
+  const double extent = box.isEmpty() ? 1.0 : std::max({scale_, box.min().cwiseAbs().maxCoeff(), box.max().cwiseAbs().maxCoeff()});
+  resolution_ = 16 * std::numeric_limits<float>::epsilon() * extent;
+  for (auto& b : impl_->boxes) {
+    if (!b.isEmpty()) {
+      b.min().array() -= resolution_;
+      b.max().array() += resolution_;
+    }
+    impl_->box_volume.push_back(b.isEmpty() ? 0.0 : b.volume());
+  }
   impl_->meshes = NewScene();
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     const OpticalElement& e = elements_[i];
@@ -138,7 +153,7 @@ OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
     const unsigned id = embree::AttachTriangles(impl_->meshes, e.mesh);
     if (impl_->element_of_geometry.size() <= id) impl_->element_of_geometry.resize(id + 1, -1);
     impl_->element_of_geometry[id] = i;
-    if (e.closed || dielectrics > 1) {  // for coincident interfaces and inside tests
+    if (e.closed || e.material == Material::kDielectric) {  // for inside tests and media
       RTCScene alone = NewScene();
       embree::AttachTriangles(alone, e.mesh);
       rtcCommitScene(alone);
@@ -200,18 +215,100 @@ std::optional<SurfaceHit> OpticsScene::IntersectElement(int element, const Ray& 
   return best;
 }
 
-bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
-  // An irrational direction avoids running along edges of axis-aligned meshes.
-  const Ray ray{point, Eigen::Vector3d(0.5377, 0.6122, 0.5797).normalized()};
+namespace {
+
+// Probe directions for parity: irrational, so they do not run along the
+// edges or faces of axis-aligned meshes.
+const std::array<Eigen::Vector3d, 7>& ProbeDirections() {
+  static const std::array<Eigen::Vector3d, 7> directions = [] {
+    std::array<Eigen::Vector3d, 7> d = {Eigen::Vector3d(0.5377, 0.6122, 0.5797), Eigen::Vector3d(-0.7071, 0.3183, -0.6314),
+                                        Eigen::Vector3d(0.2718, -0.8660, 0.4142), Eigen::Vector3d(-0.3010, -0.4771, -0.8451),
+                                        Eigen::Vector3d(0.9031, 0.1761, -0.3927), Eigen::Vector3d(-0.1492, 0.7782, 0.6099),
+                                        Eigen::Vector3d(0.6931, -0.2027, -0.6918)};
+    for (auto& v : d) v.normalize();
+    return d;
+  }();
+  return directions;
+}
+
+// Parity of the crossings of one probe ray with a mesh element, or nullopt
+// when the probe is degenerate: it passes within float precision of an edge
+// or vertex (where two faces, or none, may report the crossing) or starts on
+// the surface.
+std::optional<bool> MeshProbeParity(RTCScene scene, const Ray& probe, double too_close) {
+  constexpr float kEdgeMargin = 1e-4f;  // barycentric distance from an edge that counts as on it
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  float t_near = 0;
+  int crossings = 0;
+  for (int guard = 0; guard < 100000; ++guard) {
+    RTCRayHit rh = embree::MakeRayHit(probe, t_near, std::numeric_limits<double>::infinity());
+    rtcIntersect1(scene, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return crossings % 2 == 1;
+    const float u = rh.hit.u, v = rh.hit.v;
+    if (std::min({u, v, 1 - u - v}) < kEdgeMargin) return std::nullopt;
+    if (crossings == 0 && rh.ray.tfar < too_close) return std::nullopt;
+    ++crossings;
+    t_near = std::nextafter(rh.ray.tfar, INFINITY);
+  }
+  return std::nullopt;
+}
+
+std::optional<bool> PatchProbeParity(const OpticalElement& element, const Ray& probe, double too_close) {
   int crossings = 0;
   double t = 0;
-  while (crossings < 1000) {
-    const auto hit = IntersectElement(element, ray, t, std::numeric_limits<double>::infinity(), false);
-    if (!hit) break;
+  for (int guard = 0; guard < 1000; ++guard) {
+    std::optional<double> nearest;
+    for (const QuadricPatch& p : element.patches) {
+      if (auto h = p.Intersect(probe.origin, probe.direction, t, nearest ? *nearest : INFINITY)) nearest = h;
+    }
+    if (!nearest) return crossings % 2 == 1;
+    if (crossings == 0 && *nearest < too_close) return std::nullopt;
     ++crossings;
-    t = hit->t + 1e-9 * scale_;
+    t = *nearest + 1e-3 * too_close;
   }
-  return crossings % 2 == 1;
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<bool> OpticsScene::Contains(int element, const Eigen::Vector3d& point) const {
+  if (!impl_->boxes[element].contains(point)) return false;
+  const OpticalElement& e = elements_[element];
+  RTCScene alone = nullptr;
+  if (!e.IsAnalytic()) {
+    const auto it = impl_->single.find(element);
+    if (it == impl_->single.end()) return std::nullopt;
+    alone = it->second;
+  }
+  // Two non-degenerate probes that agree decide; otherwise the majority of all.
+  const double too_close = 0.1 * resolution_;
+  int inside = 0, outside = 0;
+  for (const Eigen::Vector3d& d : ProbeDirections()) {
+    const Ray probe{point, d};
+    const std::optional<bool> parity = alone ? MeshProbeParity(alone, probe, too_close) : PatchProbeParity(e, probe, too_close);
+    if (!parity) continue;
+    ++(*parity ? inside : outside);
+    if (inside >= 2 && outside == 0) return true;
+    if (outside >= 2 && inside == 0) return false;
+  }
+  if (inside == outside) return std::nullopt;
+  return inside > outside;
+}
+
+bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
+  return Contains(element, point).value_or(true);
+}
+
+std::optional<int> OpticsScene::MediumAt(const Eigen::Vector3d& point) const {
+  int medium = -1;
+  for (int e = 0; e < static_cast<int>(elements_.size()); ++e) {
+    if (elements_[e].material != Material::kDielectric || !impl_->boxes[e].contains(point)) continue;
+    const std::optional<bool> inside = Contains(e, point);
+    if (!inside) return std::nullopt;
+    if (*inside && (medium < 0 || impl_->box_volume[e] <= impl_->box_volume[medium])) medium = e;
+  }
+  return medium;
 }
 
 }  // namespace anamorph::optics

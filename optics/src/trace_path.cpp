@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/optics/snell.h"
@@ -9,24 +11,34 @@
 namespace anamorph::optics {
 namespace {
 
-// Media the ray is inside, innermost (most recently entered) last.
-struct MediumStack {
-  std::array<int, 8> elements{};
-  int size = 0;
-  int Top() const { return size > 0 ? elements[size - 1] : -1; }
-  void Enter(int e) {
-    if (size < static_cast<int>(elements.size())) elements[size++] = e;
-  }
-  void Leave(int e) {
-    for (int i = size - 1; i >= 0; --i) {
-      if (elements[i] == e) {
-        std::copy(elements.begin() + i + 1, elements.begin() + size, elements.begin() + i);
-        --size;
-        return;
-      }
+// The surfaces crossed at one interface: the hit and every other dielectric
+// element crossed within the scene's resolution of it (a glass wall against
+// the water it holds). Each element counts once however many of its faces
+// report the crossing (a ray through a shared edge or vertex).
+struct Interface {
+  int element = -1;    // lowest element index among them: the same whichever Embree reports first
+  int crossed = 0;     // distinct elements
+  double t_past = 0;   // a point past all of them along the ray, where the medium beyond is queried
+};
+
+Interface FindInterface(const OpticsScene& scene, const Ray& ray, const SurfaceHit& hit) {
+  // Measured across the surface: along a slanted ray the same gap is longer.
+  const double window = scene.resolution() / std::max(std::abs(ray.direction.dot(hit.geometric_normal)), 0.05);
+  Interface face;
+  face.element = hit.element;
+  face.crossed = 1;
+  double t_end = hit.surface_t;
+  for (int other = 0; other < static_cast<int>(scene.elements().size()); ++other) {
+    if (other == hit.element || scene.elements()[other].material != Material::kDielectric) continue;
+    if (auto twin = scene.IntersectElement(other, ray, hit.surface_t - window, hit.surface_t + window, false)) {
+      face.element = std::min(face.element, other);
+      ++face.crossed;
+      t_end = std::max(t_end, twin->t);
     }
   }
-};
+  face.t_past = std::max(t_end, hit.t) + 0.5 * window;
+  return face;
+}
 
 double IndexOf(const OpticsScene& scene, int element) {
   return element < 0 ? 1.0 : scene.elements()[element].ior;
@@ -36,6 +48,38 @@ std::uint64_t HashEvent(std::uint64_t h, const PathEvent& e) {
   const std::uint64_t value = (static_cast<std::uint64_t>(e.element) << 8) | static_cast<std::uint64_t>(e.kind);
   h ^= value + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
   return h == 0 ? 1 : h;
+}
+
+// Casts the segment that starts at the ray's origin, and checks it by a
+// containment query just before the surface it meets: the medium there must
+// be the one the ray is in. Embree's single precision can miss a ray passing
+// exactly through a vertex shared by two meshes; the same line is then cast
+// again from points further back, whose rounding differs. False when the
+// segment stays inconsistent: a surface is missing, or a mesh is open.
+// `smoothed_by` is how far smoothing moved the origin off the surface it
+// left: a hit that close is that surface again, checked as an interface.
+bool CastSegment(const OpticsScene& scene, const Ray& ray, const QueryOptions& query, int medium, double smoothed_by,
+                 std::optional<SurfaceHit>& hit) {
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const double shift = attempt * 1e-3 * scene.scale();
+    QueryOptions shifted = query;
+    shifted.t_min += shift;
+    shifted.t_max += shift;
+    shifted.skip_below += shift;
+    hit = scene.Intersect(Ray{ray.origin - shift * ray.direction, ray.direction}, shifted);
+    if (hit) {
+      hit->t -= shift;
+      hit->surface_t -= shift;
+    }
+    if (medium < 0 && !hit) return true;  // leaving the optics through air
+    if (!hit) continue;                   // leaving them from inside glass
+    const double start = std::max(query.t_min, 4 * smoothed_by + scene.resolution());
+    const double end = std::min(hit->t, hit->surface_t);
+    if (end <= start) return true;
+    const double before = end - std::min(0.5 * (end - start), 10 * scene.resolution());
+    if (scene.MediumAt(ray.origin + before * ray.direction) == medium) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -50,22 +94,33 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
                      const TraceOptions& options) {
   TracedPath path;
   Ray ray = start;
-  MediumStack media;
   QueryOptions query;
   query.t_max = first_segment_t_max;
   query.smoothing = options.smoothing;
-  // Surfaces closer than this along the ray count as one interface (a glass
-  // wall against the water it holds).
-  const double coincident = 1e-6 * scene.scale();
-  for (;;) {
+  // The medium the ray is in is always found by asking which closed
+  // dielectrics contain a point, never by counting crossings: a crossing
+  // missed or counted twice (a ray through an edge) cannot corrupt it.
+  std::optional<int> medium = scene.MediumAt(ray.origin);
+  auto fail = [&] {
+    path.last_origin = ray.origin;
+    path.last_direction = ray.direction;
+    path.end = PathEnd::kFailed;
+    return path;
+  };
+  if (!medium) return fail();
+  double smoothed_by = 0;
+  // Crossings that change nothing (a surface met again right after the
+  // interface it belongs to) are not interactions, but are bounded too.
+  for (int step = 0; step < 4 * options.max_bounces + 16; ++step) {
     // After an interaction most rays leave the optics: an any-hit query says so cheaply.
-    if (occluder == nullptr && path.bounces > 0 && !scene.Occluded(ray, query)) {
+    if (occluder == nullptr && path.bounces > 0 && *medium < 0 && !scene.Occluded(ray, query)) {
       path.last_origin = ray.origin;
       path.last_direction = ray.direction;
       path.end = PathEnd::kEscaped;
       return path;
     }
-    const std::optional<SurfaceHit> hit = scene.Intersect(ray, query);
+    std::optional<SurfaceHit> hit;
+    if (!CastSegment(scene, ray, query, *medium, smoothed_by, hit)) return fail();
     if (occluder != nullptr) {
       const double t_limit = hit ? hit->t : query.t_max;
       if (auto o = occluder->Intersect(ray, 0.0, t_limit)) {
@@ -86,7 +141,6 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
       path.end = PathEnd::kMaxBounces;
       return path;
     }
-    if (!path.first_hit) path.first_hit = hit->point;
     const OpticalElement& element = scene.elements()[hit->element];
     const Eigen::Vector3d& d = ray.direction;
     PathEvent event{hit->element, EventKind::kReflect};
@@ -97,23 +151,30 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
       if (next.dot(hit->geometric_normal) * d.dot(hit->geometric_normal) > 0) next = Reflect(d, hit->geometric_normal);
       ++path.reflections;
     } else {
-      MediumStack after = media;
-      auto cross = [&](int e, const Eigen::Vector3d& ng) {
-        if (d.dot(ng) < 0) after.Enter(e);
-        else after.Leave(e);
-      };
-      cross(hit->element, hit->geometric_normal);
-      for (int other = 0; other < static_cast<int>(scene.elements().size()); ++other) {
-        if (other == hit->element || scene.elements()[other].material != Material::kDielectric) continue;
-        if (auto twin = scene.IntersectElement(other, ray, hit->t - coincident, hit->t + coincident, false)) {
-          cross(other, twin->geometric_normal);
-        }
+      const Interface face = FindInterface(scene, ray, *hit);
+      const std::optional<int> beyond = scene.MediumAt(ray.origin + face.t_past * d);
+      if (!beyond) return fail();
+      // A lone surface must agree with its winding: past a surface entered
+      // there is no air, past one left there is not the same body.
+      const double cosine = d.dot(hit->geometric_normal);
+      if (face.crossed == 1 && std::abs(cosine) > 0.05 &&
+          ((cosine < 0 && *beyond < 0) || (cosine > 0 && *beyond == hit->element))) {
+        return fail();
       }
-      const double n1 = IndexOf(scene, media.Top()), n2 = IndexOf(scene, after.Top());
+      const double n1 = IndexOf(scene, *medium), n2 = IndexOf(scene, *beyond);
+      if (*beyond == *medium || n1 == n2) {
+        // Nothing changes optically here: go on along the same ray, past it.
+        medium = beyond;
+        query.t_min = face.t_past;
+        query.skip_element = -1;
+        smoothed_by = 0;
+        continue;
+      }
+      event.element = face.element;
       if (auto refracted = Refract(d, hit->shading_normal, n1, n2)) {
         next = *refracted;
         event.kind = EventKind::kRefract;
-        media = after;
+        medium = beyond;
       } else {
         next = Reflect(d, hit->shading_normal);
         event.kind = EventKind::kTotalInternalReflection;
@@ -121,10 +182,8 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
         ++path.reflections;
       }
     }
-    if (!next.allFinite()) {
-      path.end = PathEnd::kFailed;
-      return path;
-    }
+    if (!next.allFinite()) return fail();
+    if (!path.first_hit) path.first_hit = hit->point;
     if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
     path.signature = HashEvent(path.signature, event);
     ++path.bounces;
@@ -134,13 +193,17 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
     // coordinates). Self-hits of the surface just left are skipped instead.
     ray.origin = hit->point;
     ray.direction = next;
+    smoothed_by = std::abs(hit->t - hit->surface_t);
     query.t_max = std::numeric_limits<double>::infinity();
     // Surfaces this close were just crossed as one interface; the surface
-    // left is skipped a little further, past its one-ring neighbours.
-    query.t_min = coincident;
+    // left is skipped a little further, past its one-ring neighbours (and
+    // past the point smoothing moved the hit to).
+    query.t_min = scene.resolution();
     query.skip_element = hit->element;
     query.skip_below = 1e-5 * scene.scale();
   }
+  path.end = PathEnd::kMaxBounces;
+  return path;
 }
 
 std::string DescribePath(const OpticsScene& scene, const TracedPath& path) {

@@ -3,6 +3,7 @@ anamorph_add_test(optics_tests
     artifacts_test.cpp
     deform_test.cpp
     installation_test.cpp
+    medium_tracking_test.cpp
     optimize_test.cpp
     pattern_search_test.cpp
     refraction_test.cpp

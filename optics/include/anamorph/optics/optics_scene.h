@@ -15,6 +15,9 @@ struct SurfaceHit {
   int element = -1;
   int primitive = -1;  // face of a mesh element, patch of an analytic one
   double t = 0;
+  // Where the ray crosses the traced surface itself: equals t unless
+  // smoothing moved the hit off the triangle (up to half its sagitta).
+  double surface_t = 0;
   Eigen::Vector3d point;
   Eigen::Vector3d shading_normal;    // unit; interpolated vertex normal, or exact
   Eigen::Vector3d geometric_normal;  // unit; outward by winding or gradient
@@ -48,17 +51,30 @@ class OpticsScene {
   // that coincide with another (glass wall against water).
   std::optional<SurfaceHit> IntersectElement(int element, const Ray& ray, double t_min, double t_max,
                                              bool smoothing) const;
-  // Whether `point` lies inside the closed element (ray parity).
+  // Whether `point` lies inside the closed element, by the parity of probe
+  // rays of its own: a probe that passes within float precision of an edge or
+  // vertex, or starts on the surface, is discarded and another direction
+  // taken. nullopt when no two probes agree (the point is on the surface).
+  std::optional<bool> Contains(int element, const Eigen::Vector3d& point) const;
+  // Contains(), with a point on the surface counted as inside.
   bool Inside(int element, const Eigen::Vector3d& point) const;
+  // The medium at `point`: the innermost closed dielectric containing it (the
+  // one with the smallest bounding box, so water modelled overlapping its
+  // jar's wall is water), -1 for air, nullopt when undecidable.
+  std::optional<int> MediumAt(const Eigen::Vector3d& point) const;
 
   const std::vector<OpticalElement>& elements() const { return elements_; }
   // Diagonal of the elements' bounding box: the length scale for tolerances.
   double scale() const { return scale_; }
+  // Surfaces closer than this (measured across them) cannot be told apart in
+  // Embree's single precision: 16 float epsilons of the largest coordinate.
+  double resolution() const { return resolution_; }
 
  private:
   struct Impl;
   std::vector<OpticalElement> elements_;
   double scale_ = 1;
+  double resolution_ = 0;
   std::unique_ptr<Impl> impl_;
 };
 

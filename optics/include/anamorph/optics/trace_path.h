@@ -1,7 +1,11 @@
 #pragma once
 // Follows one ray through the optical elements: reflection at mirrors,
 // refraction by Snell's law at dielectric interfaces (total internal
-// reflection reflects), nested dielectrics by a medium stack.
+// reflection reflects). In nested dielectrics (glass holding water) the medium
+// past each interface is found by a containment query at a point beyond it,
+// so a ray through a shared edge or vertex, or between surfaces that touch,
+// cannot lose track of where it is; a path whose medium cannot be decided
+// ends as kFailed rather than bending wrongly.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -28,7 +32,9 @@ enum class PathEnd : std::uint8_t {
   kEscaped,     // left the optics: (last_origin, last_direction) is the outgoing ray
   kOccluder,    // hit the occluder mesh
   kMaxBounces,  // still bouncing after max_bounces interactions
-  kFailed       // a non-finite direction (never expected; counted)
+  kFailed       // a non-finite direction, an undecidable medium, a crossing that
+                // contradicts the surface's winding, or a ray leaving the optics
+                // from inside glass (an open mesh): counted, never bent wrongly
 };
 
 struct TracedPath {
