@@ -120,7 +120,7 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
 
 void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p) const {
   p.camera = g.viewer;
-  p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation);
+  p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation, g.scene.get(), g.viewer.eye);
   Evaluation& e = p.evaluation;
   e.mapped = p.deformed.mapped;
   e.total = p.deformed.total;

@@ -14,17 +14,25 @@ double LongestEdge(const mesh::Vertices& V, const Eigen::RowVector3i& f) {
   return std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
 }
 
-std::uint64_t DominantSignature(const VertexPaths& paths) {
-  std::unordered_map<std::uint64_t, int> count;
+// The intended path of each optic: the most common signature among the
+// vertices that first meet it. Two glass spheres side by side each have
+// their own; only a path other than its optic's own (a second bounce, TIR)
+// is a different propagation path.
+std::unordered_map<int, std::uint64_t> DominantSignatures(const VertexPaths& paths) {
+  std::unordered_map<int, std::unordered_map<std::uint64_t, int>> count;
   for (size_t v = 0; v < paths.status.size(); ++v) {
-    if (paths.status[v] == VertexStatus::kMapped) ++count[paths.signature[v]];
+    if (paths.status[v] == VertexStatus::kMapped) ++count[paths.entry[v]][paths.signature[v]];
   }
-  std::uint64_t best = 0;
-  int best_count = -1;
-  for (const auto& [signature, n] : count) {
-    if (n > best_count || (n == best_count && signature < best)) best = signature, best_count = n;
+  std::unordered_map<int, std::uint64_t> dominant;
+  for (const auto& [entry, signatures] : count) {
+    std::uint64_t best = 0;
+    int best_count = -1;
+    for (const auto& [signature, n] : signatures) {
+      if (n > best_count || (n == best_count && signature < best)) best = signature, best_count = n;
+    }
+    dominant[entry] = best;
   }
-  return best;
+  return dominant;
 }
 
 // Faces whose growth from target to deformed exceeds max_stretch x the median growth.
@@ -66,7 +74,15 @@ ArtifactReport FindArtifacts(const mesh::TriMesh& target, const DeformResult& de
   report.width = camera.width();
   report.height = camera.height();
   report.pixel_class.assign(static_cast<size_t>(report.width) * report.height, kNoArtifact);
-  report.dominant_signature = DominantSignature(paths);
+  const std::unordered_map<int, std::uint64_t> dominant = DominantSignatures(paths);
+  int first_optic = -1;
+  for (const auto& [entry, signature] : dominant) {
+    if (entry >= 0 && (first_optic < 0 || entry < first_optic)) first_optic = entry, report.dominant_signature = signature;
+  }
+  auto is_dominant = [&](int entry, std::uint64_t signature) {
+    const auto it = dominant.find(entry);
+    return it != dominant.end() && it->second == signature;
+  };
   const std::vector<std::uint8_t> stretched =
       StretchedFaces(target, deformed.mesh, options.max_stretch, report.stretched_faces);
   // Whether a view sees the sculpture within the tolerance of a pixel: a
@@ -95,7 +111,7 @@ ArtifactReport FindArtifacts(const mesh::TriMesh& target, const DeformResult& de
         const auto projected = camera.Project(PointOnFace(target.V, deformed.mesh.F.row(face), physical.u[i], physical.v[i]));
         const bool in_place = projected && (*projected - Eigen::Vector2d(x + 0.5, y + 0.5)).norm() <= options.tolerance_px;
         if (physical.via_optics[i]) {
-          if (physical.signature[i] != report.dominant_signature || physical.tir[i] || stretched[face]) c = kPath;
+          if (!is_dominant(physical.entry[i], physical.signature[i]) || physical.tir[i] || stretched[face]) c = kPath;
           else if (!a) c = kReflection;     // sculpture where none is intended, or seen twice
           else if (!in_place) c = kOcclusion;  // another part of the deformed sculpture is in front
         } else if (!(a && in_place)) {

@@ -2,8 +2,11 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
@@ -23,6 +26,7 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
   paths.bounces.assign(n, 0);
   paths.reflections.assign(n, 0);
   paths.tir.assign(n, 0);
+  paths.entry.assign(n, -1);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
     for (int v = range.begin(); v != range.end(); ++v) {
       const Eigen::Vector3d p = target.V.row(v);
@@ -44,6 +48,7 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
       paths.bounces[v] = static_cast<std::uint8_t>(path.bounces);
       paths.reflections[v] = static_cast<std::uint8_t>(path.reflections);
       paths.tir[v] = path.tir;
+      paths.entry[v] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
     }
   });
   return paths;
@@ -54,9 +59,76 @@ void DeformOptions::Check() const {
     throw Error("deformation.delta = " + Str(*delta) + ": must be > 0 or \"auto\"");
   }
   if (!(mu > 0 && std::isfinite(mu))) throw Error("deformation.mu = " + Str(mu) + ": must be > 0");
+  if (!(max_stretch == 0 || (max_stretch > 1 && std::isfinite(max_stretch)))) {
+    throw Error("deformation.max_stretch = " + Str(max_stretch) + ": must be > 1 (or 0 for no limit)");
+  }
 }
 
-DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options) {
+double FaceStretch(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& a2,
+                   const Eigen::Vector3d& b2, const Eigen::Vector3d& c2) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a;
+  const double l1 = e1.norm();
+  if (!(l1 > 0)) return 0;
+  const Eigen::Vector3d x = e1 / l1;
+  const Eigen::Vector3d y_raw = e2 - e2.dot(x) * x;
+  const double h = y_raw.norm();
+  if (!(h > 1e-12 * l1)) return 0;
+  // Target edges in the triangle's own orthonormal frame, and the deformed edges.
+  Eigen::Matrix2d target;
+  target << l1, e2.dot(x), 0, h;
+  Eigen::Matrix<double, 3, 2> deformed;
+  deformed.col(0) = b2 - a2;
+  deformed.col(1) = c2 - a2;
+  const Eigen::Matrix<double, 3, 2> jacobian = deformed * target.inverse();
+  const Eigen::Matrix2d gram = jacobian.transpose() * jacobian;
+  // Largest eigenvalue of the 2x2 symmetric Gram matrix.
+  const double mean = 0.5 * (gram(0, 0) + gram(1, 1));
+  const double spread = std::sqrt(0.25 * (gram(0, 0) - gram(1, 1)) * (gram(0, 0) - gram(1, 1)) + gram(0, 1) * gram(0, 1));
+  return std::sqrt(std::max(0.0, mean + spread));
+}
+
+namespace {
+
+// Whether the eye's view of `point` is blocked by an optic (the point lies in
+// the optics' shadow).
+bool Shadowed(const OpticsScene& scene, const Eigen::Vector3d& eye, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d to = point - eye;
+  const double length = to.norm();
+  if (!(length > 0)) return false;
+  QueryOptions query;
+  query.t_max = length * (1 - 1e-9);
+  return scene.Occluded(Ray{eye, to / length}, query);
+}
+
+// Moves every vertex seen through glass only back along its ray until the
+// eye no longer sees it past the optics; returns how many moved.
+int KeepInShadow(const OpticsScene& scene, const Eigen::Vector3d& eye, const VertexPaths& paths, double base, double mu,
+                 double d_min, mesh::Vertices& V) {
+  std::atomic<int> moved{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(V.rows()), 256), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v != range.end(); ++v) {
+      if (paths.status[v] != VertexStatus::kMapped || paths.reflections[v] != 0) continue;
+      const Eigen::Vector3d o = paths.last_origin.row(v), d = paths.last_direction.row(v);
+      const double s = base + mu * (paths.distance[v] - d_min);
+      if (Shadowed(scene, eye, o + s * d)) continue;
+      // The exit point itself is behind the glass: bisect for where the ray leaves the shadow.
+      double inside = 0, outside = s;
+      if (!Shadowed(scene, eye, o + 1e-6 * s * d)) continue;
+      for (int i = 0; i < 30; ++i) {
+        const double mid = 0.5 * (inside + outside);
+        (Shadowed(scene, eye, o + mid * d) ? inside : outside) = mid;
+      }
+      V.row(v) = (o + 0.95 * inside * d).transpose();
+      ++moved;
+    }
+  });
+  return moved;
+}
+
+}  // namespace
+
+DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
+                                   const OpticsScene* scene, const Eigen::Vector3d& eye) {
   options.Check();
   DeformResult result;
   const int n = target.NumVertices();
@@ -87,8 +159,33 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
     const double s = base + options.mu * (paths.distance[v] - result.d_min);
     result.mesh.V.row(v) = paths.last_origin.row(v) + s * paths.last_direction.row(v);
   }
+  if (options.keep_in_shadow && scene != nullptr) {
+    result.shadowed_vertices = KeepInShadow(*scene, eye, paths, base, options.mu, result.d_min, result.mesh.V);
+  }
   // An odd number of reflections mirrors the image: flip those faces so the
   // surface stays outward (decided per face by its vertices' majority).
+  // Stretch of every face mapped through the optics, against the median of
+  // the faces that took the same path (each optic magnifies differently).
+  std::vector<double> stretch(target.NumFaces(), 0.0);
+  std::unordered_map<std::uint64_t, std::vector<double>> by_path;
+  if (options.max_stretch > 0) {
+    for (int f = 0; f < target.NumFaces(); ++f) {
+      const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
+      if (paths.status[i] != VertexStatus::kMapped || paths.status[j] != VertexStatus::kMapped ||
+          paths.status[k] != VertexStatus::kMapped || paths.signature[i] != paths.signature[j] ||
+          paths.signature[j] != paths.signature[k]) {
+        continue;
+      }
+      stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), result.mesh.V.row(i),
+                               result.mesh.V.row(j), result.mesh.V.row(k));
+      by_path[paths.signature[i]].push_back(stretch[f]);
+    }
+  }
+  std::unordered_map<std::uint64_t, double> median;
+  for (auto& [signature, values] : by_path) {
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    median[signature] = values[values.size() / 2];
+  }
   result.mesh.F.resize(target.NumFaces(), 3);
   int kept = 0;
   for (int f = 0; f < target.NumFaces(); ++f) {
@@ -105,6 +202,10 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
                       paths.signature[face[1]] != paths.signature[face[2]];
     if (torn) {
       ++result.torn_faces;
+      continue;
+    }
+    if (stretch[f] > 0 && stretch[f] > options.max_stretch * median[paths.signature[face[0]]]) {
+      ++result.stretched_faces;
       continue;
     }
     if (options.unmapped == UnmappedPolicy::kDrop && unplaced > 0) {

@@ -113,6 +113,11 @@ void ReadDeformation(ObjectReader r, Installation& inst) {
   if (policy == "keep") inst.deformation.unmapped = UnmappedPolicy::kKeep;
   else if (policy == "drop") inst.deformation.unmapped = UnmappedPolicy::kDrop;
   else r.Fail("unmapped", "must be \"keep\" (vertices seen directly stay) or \"drop\" (their faces are removed)");
+  inst.deformation.max_stretch = r.Number("max_stretch", inst.deformation.max_stretch);
+  inst.deformation.keep_in_shadow = r.Boolean("keep_in_shadow", inst.deformation.keep_in_shadow);
+  if (!(inst.deformation.max_stretch == 0 || inst.deformation.max_stretch > 1)) {
+    r.Fail("max_stretch", "must be > 1 (times the median stretch of faces on the same path) or 0 (no limit)");
+  }
   r.Finish();
 }
 

@@ -98,7 +98,9 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
                          {"mu", inst.deformation.mu},
                          {"max_bounces", inst.trace.max_bounces},
                          {"smoothing", inst.trace.smoothing},
-                         {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"}};
+                         {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
+                         {"max_stretch", inst.deformation.max_stretch},
+                         {"keep_in_shadow", inst.deformation.keep_in_shadow}};
   root["render"] = {{"width", inst.viewer.width}, {"height", inst.viewer.height}};
   const ArtifactOptions& a = inst.artifacts;
   root["artifacts"] = {{"w0_reflection", a.w_reflection}, {"w1_occlusion", a.w_occlusion}, {"w2_path", a.w_path},

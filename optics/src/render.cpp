@@ -16,6 +16,7 @@ ViewBuffer Allocate(const Camera& camera, bool physical) {
   if (physical) {
     b.via_optics.assign(n, 0);
     b.signature.assign(n, 0);
+    b.entry.assign(n, -1);
     b.tir.assign(n, 0);
     b.max_bounces.assign(n, 0);
   }
@@ -54,6 +55,7 @@ ViewBuffer RenderPhysical(const OpticsScene& optics, const MeshScene& deformed, 
     const int i = b.Index(x, y);
     b.via_optics[i] = path.bounces > 0;
     b.signature[i] = path.signature;
+    b.entry[i] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
     b.tir[i] = path.tir;
     b.max_bounces[i] = path.end == PathEnd::kMaxBounces;
     if (path.end == PathEnd::kOccluder) {

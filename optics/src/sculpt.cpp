@@ -82,7 +82,7 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   timer.Start(("tracing " + std::to_string(result.target.NumVertices()) + " vertices").c_str(), "trace");
   const VertexPaths paths = TraceVertexPaths(*result.scene, inst.viewer.eye, result.target, inst.trace);
   timer.Start("placing the deformed vertices", "place");
-  result.deformed = PlaceDeformedVertices(result.target, paths, inst.deformation);
+  result.deformed = PlaceDeformedVertices(result.target, paths, inst.deformation, result.scene.get(), inst.viewer.eye);
   if (result.deformed.mapped == 0) {
     throw Error(file + ": no vertex of the sculpture is seen through the optics from viewer.eye; move the sculpture "
                 "behind the mirror (or beyond the lens) as seen from the eye");
@@ -144,13 +144,16 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                             {"mu", inst.deformation.mu}, {"max_bounces", inst.trace.max_bounces},
                             {"smoothing", inst.trace.smoothing},
                             {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
+                            {"max_stretch", inst.deformation.max_stretch},
+                            {"keep_in_shadow", inst.deformation.keep_in_shadow},
+                            {"shadowed_vertices", deformed.shadowed_vertices},
                             {"d_min_mm", deformed.d_min}, {"d_max_mm", deformed.d_max},
                             {"target_diagonal_mm", deformed.diagonal}};
   summary["vertices"] = {{"total", deformed.total}, {"mapped", deformed.mapped}, {"unmapped", deformed.unmapped},
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
   summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
-                      {"dropped", deformed.dropped_faces}};
+                      {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces}};
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},

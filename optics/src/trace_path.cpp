@@ -44,8 +44,12 @@ double IndexOf(const OpticsScene& scene, int element) {
   return element < 0 ? 1.0 : scene.elements()[element].ior;
 }
 
-std::uint64_t HashEvent(std::uint64_t h, const PathEvent& e) {
-  const std::uint64_t value = (static_cast<std::uint64_t>(e.element) << 8) | static_cast<std::uint64_t>(e.kind);
+// A path's signature hashes, per interaction, what it is between: the mirror,
+// or the media on both sides of a dielectric interface (not which of two
+// coincident surfaces was reported), and its kind.
+std::uint64_t HashEvent(std::uint64_t h, int from, int to, EventKind kind) {
+  const std::uint64_t value = (static_cast<std::uint64_t>(from + 1) << 24) | (static_cast<std::uint64_t>(to + 1) << 8) |
+                              static_cast<std::uint64_t>(kind);
   h ^= value + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
   return h == 0 ? 1 : h;
 }
@@ -144,6 +148,7 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
     const OpticalElement& element = scene.elements()[hit->element];
     const Eigen::Vector3d& d = ray.direction;
     PathEvent event{hit->element, EventKind::kReflect};
+    int from = hit->element, to = hit->element;  // for the signature
     Eigen::Vector3d next;
     if (element.material == Material::kMirror) {
       next = Reflect(d, hit->shading_normal);
@@ -171,6 +176,8 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
         continue;
       }
       event.element = face.element;
+      from = *medium;
+      to = *beyond;
       if (auto refracted = Refract(d, hit->shading_normal, n1, n2)) {
         next = *refracted;
         event.kind = EventKind::kRefract;
@@ -185,7 +192,7 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
     if (!next.allFinite()) return fail();
     if (!path.first_hit) path.first_hit = hit->point;
     if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
-    path.signature = HashEvent(path.signature, event);
+    path.signature = HashEvent(path.signature, from, to, event.kind);
     ++path.bounces;
     next.normalize();
     // The next ray starts exactly at the double-precision hit: offsetting it

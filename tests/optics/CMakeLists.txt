@@ -11,5 +11,6 @@ anamorph_add_test(optics_tests
     shapes_test.cpp
     smoothing_test.cpp
     snell_test.cpp
+    stretch_test.cpp
     spherical_mirror_test.cpp
   LIBS anamorph::optics nlohmann_json::nlohmann_json)

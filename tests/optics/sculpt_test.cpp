@@ -68,6 +68,24 @@ TEST(Sculpt, GlassSpheresMedianErrorIsBelowAPixel) {
   fs::remove_all(out);
 }
 
+TEST(Sculpt, WaterJarRefractsEveryVertexFourTimes) {
+  // Glass jar (a closed mesh) holding water (an analytic cylinder against
+  // its inner wall): air > glass > water > glass > air for the whole target.
+  const fs::path out = OutDir("water_jar");
+  const SculptSummary s = RunSculpt(Example("water-jar"), out, {.width = 256, .height = 256, .quiet = true});
+  const nlohmann::json j = ReadJson(out / "summary.json");
+  EXPECT_EQ(j["vertices"]["failed"], 0);
+  EXPECT_EQ(j["vertices"]["unmapped"], 0);
+  EXPECT_EQ(j["vertices"]["tir"], 0);
+  EXPECT_EQ(s.mapped, j["vertices"]["total"].get<int>());
+  // One path for every vertex, whichever of the coincident glass and water
+  // surfaces is reported: nothing torn, and the view agrees.
+  EXPECT_EQ(j["faces"]["torn"], 0);
+  EXPECT_GE(s.agreement, 0.97) << s.agreement;
+  EXPECT_LT(s.error_px_median, 0.1);
+  fs::remove_all(out);
+}
+
 TEST(Sculpt, DomeExampleRuns) {
   const fs::path out = OutDir("dome");
   const SculptSummary s = RunSculpt(Example("dome"), out, {.width = 256, .height = 256, .quiet = true});

@@ -5,8 +5,9 @@
 //      point of it seen a second time along another path (Fig. 9);
 //   O  occlusions: the intended point hidden by the deformed sculpture
 //      standing before the optics (Fig. 10a) or by another part of it (10b);
-//   P  different propagation paths: a path other than the dominant one
-//      (a second bounce, TIR inside glass, Fig. 11), or a face stretched far
+//   P  different propagation paths: a path other than the dominant one of
+//      the optic it first meets (a second bounce, TIR inside glass, Fig. 11),
+//      or a face stretched far
 //      beyond its target size.
 #include <cstdint>
 #include <vector>
@@ -34,7 +35,7 @@ struct ArtifactReport {
   std::vector<std::uint8_t> pixel_class;  // ArtifactClass per pixel
   int R = 0, O = 0, P = 0;
   double E = 0;  // w0 R + w1 O + w2 P, in pixels
-  std::uint64_t dominant_signature = 0;
+  std::uint64_t dominant_signature = 0;  // of the first optic met (each optic has its own)
   int stretched_faces = 0;
 };
 

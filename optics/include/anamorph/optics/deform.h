@@ -31,6 +31,7 @@ struct VertexPaths {
   std::vector<std::uint8_t> bounces;       // #V
   std::vector<std::uint8_t> reflections;   // #V, mirror + TIR reflections
   std::vector<std::uint8_t> tir;           // #V, 1 if total internal reflection occurred
+  std::vector<std::int16_t> entry;         // #V, the optical element first met (-1 = none)
 };
 
 // Traces the eye-to-vertex ray of every vertex of `target` (world frame), in parallel.
@@ -43,6 +44,17 @@ struct DeformOptions {
   std::optional<double> delta;  // fraction of the target's diagonal D; nullopt = "auto" (delta*D = d_min)
   double mu = 1.0;              // scale of the spread of distances
   UnmappedPolicy unmapped = UnmappedPolicy::kKeep;  // keep: left in place; drop: their faces removed
+  // A face mapped through the optics whose largest stretch (the larger
+  // singular value of the Jacobian of the target-to-deformed map) exceeds
+  // this many times the median of the faces that took the same path is torn
+  // off. Near a sphere's rim the refracted direction turns fast and these
+  // faces become the long tubes that sweep across the view. 0 = no limit.
+  double max_stretch = 6.0;
+  // Vertices seen through glass only (refracted, never reflected) are kept
+  // inside the optics' shadow: moved back along their ray until the eye no
+  // longer sees them past the optics, so they are not also seen directly.
+  // The view from the eye is unchanged (every point stays on its ray).
+  bool keep_in_shadow = true;
   void Check() const;
 };
 
@@ -53,10 +65,21 @@ struct DeformResult {
   int flipped_faces = 0;
   int torn_faces = 0;    // corners took different paths: removed, the surface tears there
   int dropped_faces = 0; // all corners unmapped with the "drop" policy
+  int stretched_faces = 0;  // stretched beyond max_stretch: removed, the surface tears there
+  int shadowed_vertices = 0;  // moved back along their ray into the optics' shadow
   double d_min = 0, d_max = 0;  // over mapped vertices, mm
   double diagonal = 0;          // D, mm
 };
 
-DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options);
+// The larger singular value of the linear map taking the target triangle
+// (a, b, c) to the deformed one (a2, b2, c2), within their planes; 0 for a
+// degenerate target triangle.
+double FaceStretch(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& a2,
+                   const Eigen::Vector3d& b2, const Eigen::Vector3d& c2);
+
+// `scene` and `eye` (optional) let the keep_in_shadow policy test what the
+// eye sees directly; without them the policy is not applied.
+DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
+                                   const OpticsScene* scene = nullptr, const Eigen::Vector3d& eye = Eigen::Vector3d::Zero());
 
 }  // namespace anamorph::optics

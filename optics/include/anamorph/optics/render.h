@@ -19,6 +19,7 @@ struct ViewBuffer {
   // Physical view only:
   std::vector<std::uint8_t> via_optics;    // 1 if the pixel's ray met an optical element
   std::vector<std::uint64_t> signature;    // path signature (0 = seen directly)
+  std::vector<std::int16_t> entry;         // optical element first met (-1 = none)
   std::vector<std::uint8_t> tir;           // 1 if the path has a total internal reflection
   std::vector<std::uint8_t> max_bounces;   // 1 if the path was given up
   int Index(int x, int y) const { return y * width + x; }
