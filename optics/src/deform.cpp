@@ -10,6 +10,7 @@
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/signed_volume.h"
 
 namespace anamorph::optics {
 
@@ -219,6 +220,13 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
     result.mesh.F.row(kept++) = face.transpose();
   }
   result.mesh.F.conservativeResize(kept, 3);
+  // Refraction through a focus mirrors the image too (the water jar): when
+  // the deformed surface is still whole, it is turned outward as a whole.
+  if (kept == target.NumFaces() && mesh::SignedVolume(target.V, target.F) > 0 &&
+      mesh::SignedVolume(result.mesh.V, result.mesh.F) < 0) {
+    result.mesh.F.col(1).swap(result.mesh.F.col(2));
+    result.flipped_faces = kept - result.flipped_faces;
+  }
   return result;
 }
 

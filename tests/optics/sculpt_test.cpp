@@ -83,6 +83,9 @@ TEST(Sculpt, WaterJarRefractsEveryVertexFourTimes) {
   EXPECT_EQ(j["faces"]["torn"], 0);
   EXPECT_GE(s.agreement, 0.97) << s.agreement;
   EXPECT_LT(s.error_px_median, 0.1);
+  // The jar's focus mirrors the image: the whole surface is turned outward.
+  const mesh::TriMesh sculpture = mesh::LoadMesh(out / "sculpture.ply");
+  EXPECT_GT(mesh::SignedVolume(sculpture.V, sculpture.F), 0);
   fs::remove_all(out);
 }
 
