@@ -3,6 +3,7 @@ anamorph_add_test(optics_tests
     artifacts_test.cpp
     deform_test.cpp
     installation_test.cpp
+    medium_tracking_test.cpp
     optimize_test.cpp
     pattern_search_test.cpp
     refraction_test.cpp
@@ -10,5 +11,6 @@ anamorph_add_test(optics_tests
     shapes_test.cpp
     smoothing_test.cpp
     snell_test.cpp
+    stretch_test.cpp
     spherical_mirror_test.cpp
   LIBS anamorph::optics nlohmann_json::nlohmann_json)
