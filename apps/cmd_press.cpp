@@ -56,6 +56,17 @@ struct RunArgs {
   bool reset = false;
 };
 
+// Prints the outcome; the exit status is 0 done, 3 faulted with the vent
+// confirmed, 4 faulted with the vent not confirmed (always said on stderr).
+int Report(const press::RunSummary& s, const std::filesystem::path& summary, const CommonFlags& flags) {
+  if (flags.json) std::cout << s.ToJson();
+  else
+    std::cout << "state: " << s.state << "\nfinal height: " << s.final_height_mm << " mm (target " << s.target_height_mm
+              << " mm)\nsummary: " << summary.string() << "\n";
+  if (!s.vent_not_confirmed.empty()) std::cerr << s.vent_not_confirmed << "\n";
+  return s.ExitStatus();
+}
+
 int RunPieceCommand(const RunArgs& a, const CommonFlags& flags) {
   InstallSignalHandlers();
   const piece::PieceLayout p(a.config);
@@ -67,11 +78,7 @@ int RunPieceCommand(const RunArgs& a, const CommonFlags& flags) {
   o.reset = a.reset;
   o.quiet = flags.quiet;
   const press::RunSummary s = piece::RunPressStep(p, o, StepWarnings(flags));
-  if (flags.json) std::cout << s.ToJson();
-  else
-    std::cout << "state: " << s.state << "\nfinal height: " << s.final_height_mm << " mm (target " << s.target_height_mm
-              << " mm)\nsummary: " << (p.press() / "summary.json").string() << "\n";
-  return s.state == "done" ? kOk : kSafetyStop;
+  return Report(s, p.press() / "summary.json", flags);
 }
 
 int RunCommand(const RunArgs& a, const CommonFlags& flags) {
@@ -93,18 +100,14 @@ int RunCommand(const RunArgs& a, const CommonFlags& flags) {
   o.stop = &g_stop;
   o.reset = a.reset;
   const press::RunSummary s = press::RunPress(c, o);
-  if (flags.json) std::cout << s.ToJson();
-  else
-    std::cout << "state: " << s.state << "\nfinal height: " << s.final_height_mm << " mm (target " << s.target_height_mm
-              << " mm)\nsummary: " << (out / "summary.json").string() << "\n";
-  return s.state == "done" ? kOk : kSafetyStop;
+  return Report(s, out / "summary.json", flags);
 }
 
 struct SimArgs {
   std::string config, modbus = "tcp://127.0.0.1:0", gauge = "pty", rtu, faults_file, gauge_mode = "stream";
   std::vector<std::string> faults;
   double material_scale = 1.0, noise_mm = 0.05, pressure_noise = 0.003, time_scale = 1.0, trapped_air = 0.0;
-  double watchdog_ms = 300.0, slow_ms = 400.0, gauge_rate = 100.0;
+  double watchdog_ms = 300.0, slow_ms = 400.0, gauge_rate = 100.0, pump_lag = -1.0, dead_time = 0.0;
   double duration = 0.0;
   unsigned seed = 1;
 };
@@ -113,6 +116,8 @@ int SimulateCommand(const SimArgs& a, const CommonFlags& flags) {
   const press::PressConfig c = LoadConfigOrDefault(a.config);
   press::SimulatorOptions o = press::SimulatorOptionsFor(c, a.material_scale);
   o.physics.trapped_air_l = a.trapped_air;
+  if (a.pump_lag > 0.0) o.physics.pump_time_constant_s = a.pump_lag;
+  o.physics.pump_dead_time_s = a.dead_time;
   o.tcp_url = a.modbus == "none" ? "" : a.modbus;
   o.rtu_pty = !a.rtu.empty();
   if (o.rtu_pty && a.rtu != "pty") {
@@ -257,7 +262,7 @@ const bool registered = RegisterCommand(
       cmd.require_subcommand(1);
       cmd.footer("Example: anamorph press simulate --modbus tcp://127.0.0.1:1502 --gauge pty &  anamorph press run my-piece --modbus tcp://127.0.0.1:1502 --gauge /dev/pts/N");
       static RunArgs run_args;
-      auto* run = cmd.add_subcommand("run", "Form a dome to the target height (exit 3 on a safety stop)");
+      auto* run = cmd.add_subcommand("run", "Form a dome to the target height (exit 3: safety stop, vented; 4: vent not confirmed)");
       AddCommonFlags(*run, flags);
       run->add_option("CONFIG", run_args.config, "Press configuration (JSON), or a piece folder")->required()->check(CLI::ExistingPath);
       run->add_option("--out", run_args.out, "Output folder: run.csv, summary.json, run.png (default for a piece: PIECE/press)");
@@ -285,6 +290,8 @@ const bool registered = RegisterCommand(
       sim->add_option("--noise", sim_args.noise_mm, "Gauge noise (standard deviation) [mm]")->capture_default_str();
       sim->add_option("--pressure-noise", sim_args.pressure_noise, "Pressure noise [bar]")->capture_default_str();
       sim->add_option("--trapped-air", sim_args.trapped_air, "Air under the sheet at the start [L]")->capture_default_str();
+      sim->add_option("--pump-lag", sim_args.pump_lag, "Pump time constant [s] (default 0.06)");
+      sim->add_option("--dead-time", sim_args.dead_time, "Pump dead time [s]")->capture_default_str();
       sim->add_option("--time-scale", sim_args.time_scale, "Simulated seconds per second")->capture_default_str();
       sim->add_option("--watchdog-ms", sim_args.watchdog_ms, "PLC watchdog timeout [ms]")->capture_default_str();
       sim->add_option("--slow-ms", sim_args.slow_ms, "Reply delay of the slow_replies fault [ms]")->capture_default_str();

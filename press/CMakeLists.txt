@@ -9,12 +9,16 @@ anamorph_add_module(press
   src/loop_stats.cpp
   src/material.cpp
   src/modbus_client.cpp
+  src/modbus_press_hardware.cpp
+  src/plant_identification.cpp
   src/plc_io.cpp
   src/press_config.cpp
   src/press_physics.cpp
   src/register_codec.cpp
   src/run_log.cpp
   src/run_plot.cpp
+  src/safety_monitor.cpp
+  src/simulated_press.cpp
   src/simulator.cpp
   src/simulator_for_config.cpp
   src/swift_fit.cpp)

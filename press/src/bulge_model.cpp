@@ -114,14 +114,30 @@ double BulgeModel::LoadingStressMpa(double eps1) const {
   const double k = material_.k_mpa, e0 = material_.eps0, n = material_.n;
   const double yield = k * std::pow(e0, n);
   if (eb * eps1 <= yield) return eb * eps1;
-  // sigma = K (eps0 + 2 (eps1 - sigma / Eb))^n, increasing residual in sigma.
-  return Bisect([&](double s) { return s - k * std::pow(e0 + 2.0 * std::max(0.0, eps1 - s / eb), n); },
-                yield, eb * eps1, 60);
+  // sigma = K (eps0 + 2 (eps1 - sigma / Eb))^n: the residual is increasing and
+  // convex in sigma, so Newton from the upper end of the bracket converges
+  // monotonically (a handful of steps where bisection took 60; the simulated
+  // press calls this thousands of times per simulated second).
+  double lo = yield, hi = eb * eps1, s = hi;
+  for (int i = 0; i < 60; ++i) {
+    const double base = e0 + 2.0 * std::max(0.0, eps1 - s / eb);
+    const double power = std::pow(base, n);
+    const double f = s - k * power;
+    if (f < 0.0) lo = s; else hi = s;
+    const double df = 1.0 + 2.0 * k * n * power / base / eb;
+    double next = s - f / df;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // safeguard: stay in the bracket
+    if (std::abs(next - s) <= 1e-13 * hi) return next;
+    s = next;
+  }
+  return s;
 }
 
 double BulgeModel::StressMpa(double eps1, double eps1_plastic) const {
   if (eps1 <= eps1_plastic) return 0.0;
   const double elastic = BiaxialModulusMpa() * (eps1 - eps1_plastic);
+  // Below the initial yield stress the loading curve cannot be lower.
+  if (elastic <= material_.k_mpa * std::pow(material_.eps0, material_.n)) return elastic;
   return std::min(elastic, LoadingStressMpa(eps1));
 }
 

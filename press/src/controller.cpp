@@ -3,7 +3,6 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,7 +12,6 @@
 #include <fstream>
 #include <future>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -23,25 +21,48 @@
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/press/bulge_model.h"
-#include "anamorph/press/gauge_reader.h"
 #include "anamorph/press/loop_stats.h"
-#include "anamorph/press/modbus_client.h"
-#include "anamorph/press/plc_io.h"
+#include "anamorph/press/modbus_press_hardware.h"
 #include "anamorph/press/run_log.h"
 #include "anamorph/press/run_plot.h"
 #include "anamorph/press/swift_fit.h"
 
 namespace anamorph::press {
 
+int RunSummary::ExitStatus() const {
+  if (state == "done") return kRunDone;
+  return vent_confirmed() ? kRunVented : kRunVentNotConfirmed;
+}
+
 std::string RunSummary::ToJson() const {
   nlohmann::json f = nlohmann::json::array();
   for (const auto& x : faults) f.push_back({{"code", x.code}, {"message", x.message}, {"t_s", x.t_s}});
+  auto time_or_null = [](double t) { return t >= 0.0 ? nlohmann::json(t) : nlohmann::json(nullptr); };
+  const PumpModel& pump = identification.pump;
+  nlohmann::json ident = {
+      {"pump_identified", pump.identified},
+      {"pump_time_constant_s", pump.time_constant_s},
+      {"pump_dead_time_s", pump.dead_time_s},
+      {"pump_gain", pump.gain},
+      {"pump_max_flow_l_min", pump.max_flow_l_min},
+      {"pump_fit_rms_l_min", pump.rms_l_min},
+      {"compliance_identified", identification.compliance_identified},
+      {"compliance_l_per_bar", identification.compliance_l_per_bar},
+      {"compliance_fit_rms_l", identification.compliance_rms_l},
+      {"compliance_samples", identification.compliance_samples}};
   nlohmann::json j = {{"target_height_mm", target_height_mm},
                       {"final_height_mm", final_height_mm >= 0.0 ? nlohmann::json(final_height_mm) : nlohmann::json(nullptr)},
                       {"max_height_mm", max_height_mm},
                       {"peak_pressure_bar", peak_pressure_bar},
                       {"state", state},
+                      {"exit_status", ExitStatus()},
                       {"faults", f},
+                      {"vent_commanded_t_s", time_or_null(vent_commanded_t_s)},
+                      {"vent_confirmed_t_s", time_or_null(vent_confirmed_t_s)},
+                      {"vent_confirmed", vent_confirmed()},
+                      {"vent_not_confirmed", vent_not_confirmed},
+                      {"identification", ident},
+                      {"hardware", hardware},
                       {"loop_rate_hz", loop_rate_hz},
                       {"loop_period_p50_ms", loop_period_p50_ms},
                       {"loop_period_p99_ms", loop_period_p99_ms},
@@ -66,17 +87,45 @@ namespace {
 
 constexpr double kMm3PerL = 1e6;
 
-enum class State { kChecks, kFill, kForm, kApproach, kHold, kUnload, kVent, kDone, kFaulted };
+// Dome rise per litre is smallest flat: the worst case of a volume added.
+double WorstRiseMm(const PressConfig& c, double volume_l) {
+  const double a = c.sheet().die_radius_mm;
+  return volume_l * kMm3PerL / (std::numbers::pi * a * a / 2.0);
+}
+
+}  // namespace
+
+void CheckWatchdogBudget(const PressConfig& c) {
+  const double volume_l = c.safety.plc_watchdog_timeout_s * c.control.max_flow_l_min / 60.0;
+  const double rise = WorstRiseMm(c, volume_l);
+  if (rise > c.safety.watchdog_overshoot_budget_mm) {
+    std::ostringstream s;
+    s.precision(3);
+    s << "safety.plc_watchdog_timeout_s = " << c.safety.plc_watchdog_timeout_s << " s x control.max_flow_l_min = " << c.control.max_flow_l_min
+      << " L/min = " << volume_l << " L could raise the dome by " << rise << " mm after the host stops, more than "
+      << "safety.watchdog_overshoot_budget_mm = " << c.safety.watchdog_overshoot_budget_mm
+      << " mm: lower the PLC's watchdog timeout (and the value here) or control.max_flow_l_min";
+    throw Error(s.str());
+  }
+}
+
+namespace {
+
+enum class State { kChecks, kPurge, kFill, kForm, kApproach, kHold, kUnload, kSettle, kRefit, kVent, kMeasure, kDone, kFaulted };
 
 const char* Name(State s) {
   switch (s) {
     case State::kChecks: return "checks";
+    case State::kPurge: return "purge";
     case State::kFill: return "fill";
     case State::kForm: return "form";
     case State::kApproach: return "approach";
     case State::kHold: return "hold";
     case State::kUnload: return "unload";
+    case State::kSettle: return "settle";
+    case State::kRefit: return "refit";
     case State::kVent: return "vent";
+    case State::kMeasure: return "measure";
     case State::kDone: return "done";
     case State::kFaulted: return "faulted";
   }
@@ -102,103 +151,128 @@ double Mean(const std::deque<std::pair<double, double>>& d) {
 }
 
 struct Average {
-  double sum = 0, sum2 = 0;
+  double sum = 0;
   long n = 0;
-  void Add(double v) { sum += v; sum2 += v * v; ++n; }
+  void Add(double v) { sum += v; ++n; }
   double mean() const { return n ? sum / n : 0.0; }
   void Reset() { *this = Average{}; }
 };
 
+std::string Fmt(double v, int digits = 3) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.*f", digits, v);
+  return b;
+}
+
 class Controller {
  public:
-  Controller(const PressConfig& c, const RunOptions& o)
-      : c_(c), o_(o), model_(c.material, c.sheet()), a_(c.sheet().die_radius_mm), client_(c.modbus), io_(c.map, client_) {
-    period_ = 1.0 / c_.control.rate_hz;
-    p_limit_ = std::min(c_.safety.max_pressure_bar, (1.0 - c_.safety.instability_margin) * 10.0 * model_.InstabilityPressureMpa());
-    for (const auto& [name, spec] : c_.map.registers) {
-      if (spec.type == RegisterType::kCoil || spec.type == RegisterType::kHolding) {
-        if (name != "pump_feedback" && name != "pressure" && name != "volume" && name != "fault_word" &&
-            name != "watchdog_echo" && name != "height")
-          continue;
-      }
-      if (name == "height" && c_.gauge.source != "modbus") continue;
-      read_names_.push_back(name);
-    }
-    if (c_.gauge.source == "serial") gauge_ = std::make_unique<GaugeReader>(c_.gauge);
+  Controller(const PressConfig& c, const RunOptions& o, PressHardware& hw)
+      : c_(c),
+        o_(o),
+        hw_(hw),
+        model_(c.material, c.sheet()),
+        a_(c.sheet().die_radius_mm),
+        period_(1.0 / c.control.rate_hz),
+        p_limit_(std::min(c.safety.max_pressure_bar, (1.0 - c.safety.instability_margin) * 10.0 * model_.InstabilityPressureMpa())),
+        monitor_(c, p_limit_, period_) {
+    pump_.time_constant_s = c.control.pump_time_constant_s;
+    pump_.dead_time_s = c.control.pump_dead_time_s;
+    pump_.max_flow_l_min = c.control.max_flow_l_min;
     if (!o_.progress && !o_.quiet) o_.progress = [](const std::string& s) { std::cerr << s << "\n"; };
   }
 
   RunSummary Run();
 
  private:
-  double Now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  // One loop: Read -> Estimate -> Step (the state's function) -> Slew ->
+  // SafetyMonitor -> Write -> Log.
+  void Estimate(const PressState& s);
+  void Step();
+  void StepChecks();
+  void StepPurge();
+  void StepFill();
+  void StepStroke();
+  void StepHold();
+  void StepUnload();
+  void StepSettle();
+  void StepRefit();
+  void StepVent();
+  void StepMeasure();
+  void StepFaulted();
+  void Slew();
+  SafetyContext Context() const;
   void Fault(const std::string& code, const std::string& message);
-  void Enter(State s) { state_ = s; t_state_ = t_; sub_ = 0; avg_h_.Reset(); avg_p_.Reset(); }
-  void ReadInputs();
-  void SafetyChecks();
-  void StepStateMachine();
-  void WriteOutputs();
+  void Write();
   void Log();
-  void StartApproach(double goal, State s);
+
+  void Enter(State s) { state_ = s; t_state_ = t_; avg_h_.Reset(); avg_p_.Reset(); }
+  double InState() const { return t_ - t_state_; }
+  void StartStroke(double goal, State s);
+  void FinishPumpIdentification();
+  void SampleCompliance();
   void AfterUnload();
   void Decide();
-  void FinishFit();
+  void FinishFit(SwiftFitSummary fit);
   double PlasticEstimate() const { return model_.PlasticStrainAfterLoading(PoleStrain(a_, loaded_max_)); }
-  double FlowForGoal();
+  double FlowForGoal() const;
+  double LagS() const { return pump_.dead_time_s + pump_.time_constant_s; }
+  double RunOnVolumeL() const;
+  double VolumeAt(double t) const;
+  void Header(const std::string& key, const std::string& value);
 
   PressConfig c_;
   RunOptions o_;
+  PressHardware& hw_;
   BulgeModel model_;
   std::optional<BulgeModel> fitted_;
   double a_;
-  ModbusClient client_;
-  PlcIo io_;
-  std::unique_ptr<GaugeReader> gauge_;
+  double period_;
+  double p_limit_;
+  SafetyMonitor monitor_;
   RunLog log_;
   RunSummary summary_;
-  std::vector<std::string> read_names_;
   std::vector<LogRow> rows_;
+  LoopStats stats_;
 
-  std::chrono::steady_clock::time_point t0_;
-  double period_ = 0.02;
-  double p_limit_ = 0.0;
+  // time and state
   double t_ = 0.0;
   State state_ = State::kChecks;
   double t_state_ = 0.0;
-  int sub_ = 0;
-  double t_sub_ = 0.0;
   double t_fault_ = -1.0;
   std::string row_fault_;
 
   // inputs
-  bool io_ok_ = false;
-  std::map<std::string, double> values_;
-  double p_ = 0.0, p_rate_ = 0.0, pump_fb_ = 0.0, volume_ = 0.0, volume_integrated_ = 0.0;
-  bool vent_fb_ = false;
-  double h_ = 0.0, h_filtered_ = 0.0, h_rate_ = 0.0, h_prev_sample_ = 0.0;
-  bool have_h_ = false;
-  long last_seq_ = 0;
-  double t_h_sample_ = -1.0;
-  double t_h_changed_ = 0.0;
+  Measurements m_;
+  PressState last_;  // the last good PLC read (what is known when the link dies)
+  bool have_last_ = false;
+  double volume_integrated_ = 0.0;
+  long last_seq_ = -1;
   double h_last_distinct_ = 1e30;
-  std::deque<std::pair<double, double>> p_hist_, h_hist_;
-  double t_echo_ = 0.0;
   double last_echo_ = -1.0;
-  double pump_expected_ = 0.0;
-  double t_pump_ok_ = 0.0;
-  double t_vent_closed_ = 0.0;
+  std::deque<std::pair<double, double>> p_hist_, h_hist_, v_hist_;
 
   // outputs
   double pump_target_ = 0.0, pump_cmd_ = 0.0;
   bool vent_ = true, inlet_ = false;
-  bool vent_written_ = false, inlet_written_ = false;
+  bool vent_written_ = false, inlet_written_ = false, wrote_ = false;
   int coil_refresh_ = 0;
   double t_vent_agree_ = 0.0;
+  double t_vent_closed_ = 0.0;
   std::uint16_t watchdog_ = 0;
+
+  // identification
+  PumpModel pump_;  // the prior until the purge identified it
+  std::vector<PumpSample> pump_samples_;     // the purge's step response
+  std::deque<PumpSample> recent_commands_;   // the last dead time and more
+  double t_next_fit_ = 0.0;
+  double purge_volume_start_ = 0.0;
+  std::vector<ComplianceSample> compliance_samples_;
+  bool compliance_done_ = false;
+  double p_vent_closed_ = 0.0;
 
   // forming
   double goal_ = 0.0;
-  double volume_entry_ = 0.0, h_entry_ = 0.0, p_entry_ = 0.0, t_verify_bad_ = -1.0;
+  double volume_entry_ = 0.0, h_entry_ = 0.0, p_entry_ = 0.0;
   double volume_fill_start_ = 0.0;
   double loaded_max_ = 0.0;
   double p_loaded_ = 0.0;
@@ -208,167 +282,415 @@ class Controller {
   double last_unloaded_ = -1.0;
   std::future<SwiftFitSummary> fit_;
   double t_last_progress_ = -1e9;
-  LoopStats stats_;
 };
+
+void Controller::Header(const std::string& key, const std::string& value) { log_.AppendHeader(key, value); }
 
 void Controller::Fault(const std::string& code, const std::string& message) {
   if (state_ == State::kFaulted) return;
   summary_.faults.push_back({code, message, t_});
   row_fault_ = code;
-  if (o_.progress) o_.progress("FAULT " + code + " at t=" + std::to_string(t_) + " s: " + message + " -> venting");
+  if (o_.progress) o_.progress("FAULT " + code + " at t=" + Fmt(t_) + " s: " + message + " -> venting");
   Enter(State::kFaulted);
   t_fault_ = t_;
-  client_.SetRetries(0);  // the fault path stays within one timeout per write
+  hw_.OnFault();  // the fault path stays within one timeout per transaction
   pump_target_ = pump_cmd_ = 0.0;
   vent_ = true;
   inlet_ = false;
+  summary_.vent_commanded_t_s = t_;
+  summary_.vent_confirmed_t_s = -1.0;  // confirmed again after the fault
 }
 
-void Controller::ReadInputs() {
-  IoStatus st = io_.Read(read_names_, values_);
-  io_ok_ = st.ok();
-  if (!st.ok()) {
-    Fault(ModbusFaultCode(st.error), st.message);
+// Totaliser at time t (interpolated between reads; the gauge samples at its own times).
+double Controller::VolumeAt(double t) const {
+  if (v_hist_.empty()) return m_.volume_l;
+  if (t >= v_hist_.back().first) return v_hist_.back().second;
+  if (t <= v_hist_.front().first) return v_hist_.front().second;
+  for (size_t i = 1; i < v_hist_.size(); ++i) {
+    const auto& [t1, v1] = v_hist_[i];
+    if (t1 >= t) {
+      const auto& [t0, v0] = v_hist_[i - 1];
+      return t1 > t0 ? v0 + (v1 - v0) * (t - t0) / (t1 - t0) : v1;
+    }
+  }
+  return v_hist_.back().second;
+}
+
+void Controller::Estimate(const PressState& s) {
+  m_.t_s = t_;
+  m_.plc_ok = s.plc.ok();
+  m_.new_height = false;
+  if (!s.plc.ok()) {
+    Fault(ModbusFaultCode(s.plc.error), s.plc.message);
   } else {
-    p_ = values_["pressure"];
-    pump_fb_ = values_["pump_feedback"];
-    vent_fb_ = c_.map.Has("vent_valve_feedback") ? values_["vent_valve_feedback"] != 0.0 : vent_;
-    p_hist_.emplace_back(t_, p_);
-    // Rate over the last 0.1 s (at least 5 samples spanning 60 ms, so a stall
-    // followed by two close samples does not turn noise into a rate).
-    while (p_hist_.size() > 5 && p_hist_.front().first < t_ - std::max(0.1, 4.0 * period_)) p_hist_.pop_front();
-    p_rate_ = p_hist_.size() >= 3 && p_hist_.back().first - p_hist_.front().first >= 0.06 ? Slope(p_hist_) : 0.0;
-    if (p_ > summary_.peak_pressure_bar) summary_.peak_pressure_bar = p_;
-  }
-  volume_integrated_ += pump_fb_ / 60.0 * period_;
-  volume_ = c_.map.Has("volume") && io_ok_ ? values_["volume"] : volume_integrated_;
-  // Height.
-  std::optional<GaugeSample> sample;
-  if (gauge_) {
-    IoStatus g = gauge_->Poll(t_);
-    if (!g.ok()) Fault("GAUGE_UNPLUGGED", g.message);
-    sample = gauge_->latest();
-  } else if (io_ok_) {
-    sample = GaugeSample{values_["height"], t_, ++last_seq_ + 1000000};
-  }
-  if (sample && sample->sequence != last_seq_) {
-    // A jump beyond what the current rise explains (a late sample after a stall is not a jump).
-    const double allowed = c_.safety.max_height_jump_mm + std::abs(h_rate_) * std::max(0.0, sample->t_s - t_h_sample_);
-    if (have_h_ && std::abs(sample->height_mm - h_prev_sample_) > allowed && state_ != State::kFaulted)
-      Fault("HEIGHT_JUMP", "dome height jumped from " + std::to_string(h_prev_sample_) + " to " +
-                               std::to_string(sample->height_mm) + " mm between two gauge samples (burst or slipped sheet?)");
-    last_seq_ = sample->sequence;
-    h_prev_sample_ = h_ = sample->height_mm;
-    t_h_sample_ = sample->t_s;
-    have_h_ = true;
-    if (h_ != h_last_distinct_) {
-      h_last_distinct_ = h_;
-      t_h_changed_ = t_;
+    last_ = s;
+    have_last_ = true;
+    m_.pressure_bar = s.pressure_bar;
+    m_.pump_feedback_l_min = s.pump_feedback_l_min;
+    m_.fault_word = s.fault_word;
+    m_.has_vent_feedback = s.has_vent_feedback;
+    m_.vent_feedback = s.has_vent_feedback ? s.vent_feedback : vent_;
+    m_.has_watchdog_echo = s.has_watchdog_echo;
+    if (s.has_watchdog_echo && s.watchdog_echo != last_echo_) {
+      last_echo_ = s.watchdog_echo;
+      m_.t_echo_s = t_;
     }
-    h_hist_.emplace_back(t_, h_);
-    while (h_hist_.size() > 5 && h_hist_.front().first < t_ - 0.1) h_hist_.pop_front();
-    h_filtered_ = Mean(h_hist_);
-    h_rate_ = Slope(h_hist_);
-    summary_.max_height_mm = std::max(summary_.max_height_mm, h_);
+    p_hist_.emplace_back(t_, s.pressure_bar);
+    // Rate over the filter window (at least 5 samples spanning 60 % of it, so a
+    // stall followed by two close samples does not turn noise into a rate).
+    const double w = std::max(c_.control.filter_window_s, 4.0 * period_);
+    while (p_hist_.size() > 5 && p_hist_.front().first < t_ - w) p_hist_.pop_front();
+    m_.pressure_rate_bar_s = p_hist_.size() >= 3 && p_hist_.back().first - p_hist_.front().first >= 0.6 * w ? Slope(p_hist_) : 0.0;
+    summary_.peak_pressure_bar = std::max(summary_.peak_pressure_bar, s.pressure_bar);
   }
-  if (c_.map.Has("watchdog_echo") && io_ok_) {
-    const double e = values_["watchdog_echo"];
-    if (e != last_echo_) {
-      last_echo_ = e;
-      t_echo_ = t_;
+  volume_integrated_ += m_.pump_feedback_l_min / 60.0 * period_;
+  m_.volume_l = s.plc.ok() && s.has_volume ? s.volume_l : volume_integrated_;
+  v_hist_.emplace_back(t_, m_.volume_l);
+  while (v_hist_.size() > 2 && v_hist_.front().first < t_ - 1.0) v_hist_.pop_front();
+  if (!s.gauge.ok()) Fault("GAUGE_UNPLUGGED", s.gauge.message);
+  if (s.height && s.height->sequence != last_seq_) {
+    last_seq_ = s.height->sequence;
+    m_.previous_height_mm = m_.height_mm;
+    m_.t_previous_sample_s = m_.have_height ? m_.t_height_sample_s : -1.0;
+    m_.height_mm = s.height->height_mm;
+    m_.t_height_sample_s = s.height->t_s;
+    m_.have_height = true;
+    m_.new_height = true;
+    m_.volume_at_height_l = VolumeAt(s.height->t_s);
+    if (m_.height_mm != h_last_distinct_) {
+      h_last_distinct_ = m_.height_mm;
+      m_.t_height_changed_s = t_;
     }
+    h_hist_.emplace_back(t_, m_.height_mm);
+    while (h_hist_.size() > 5 && h_hist_.front().first < t_ - c_.control.filter_window_s) h_hist_.pop_front();
+    m_.height_filtered_mm = Mean(h_hist_);
+    m_.height_rate_mm_s = Slope(h_hist_);
+    summary_.max_height_mm = std::max(summary_.max_height_mm, m_.height_mm);
   }
 }
 
-void Controller::SafetyChecks() {
-  if (state_ == State::kFaulted || state_ == State::kDone) return;
-  const auto& s = c_.safety;
-  auto fmt = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof(b), "%.3f", v);
-    return std::string(b);
-  };
-  if (o_.stop && o_.stop->load()) return Fault("STOPPED", "operator stop (SIGINT/SIGTERM)");
-  if (t_ > s.max_run_time_s) return Fault("RUN_TIME", "run time " + fmt(t_) + " s exceeds safety.max_run_time_s = " + fmt(s.max_run_time_s));
-  if (io_ok_) {
-    const RegisterSpec& ps = c_.map.Get("pressure");
-    if (p_ < ps.valid_min || p_ > ps.valid_max)
-      return Fault("SENSOR_RANGE", "pressure reading " + fmt(p_) + " bar outside the plausible range [" + fmt(ps.valid_min) + ", " +
-                                       fmt(ps.valid_max) + "] (broken 4-20 mA wire?)");
-    // A PLC whose watchdog tripped after the last run clears its bit once the
-    // host refreshes again: the checks give it half a second.
-    const double fw = values_["fault_word"];
-    const bool grace = state_ == State::kChecks && t_ - t_state_ < 0.5;
-    if (fw != 0.0 && !grace) return Fault("PLC_FAULT", "PLC fault word = " + fmt(fw) + " (bit 0: PLC watchdog vented the press)");
-    if (p_ >= p_limit_ || p_ + std::max(0.0, p_rate_) * (period_ + c_.modbus.timeout_ms / 1000.0) >= p_limit_)
-      return Fault("MAX_PRESSURE", "pressure " + fmt(p_) + " bar rising at " + fmt(p_rate_) + " bar/s reaches the limit " +
-                                       fmt(p_limit_) + " bar (min of safety.max_pressure_bar and the model's instability pressure less the margin)");
-    if (p_rate_ > s.max_pressure_rate_bar_s)
-      return Fault("PRESSURE_RATE", "pressure rising at " + fmt(p_rate_) + " bar/s > safety.max_pressure_rate_bar_s = " + fmt(s.max_pressure_rate_bar_s));
-    if (!vent_ && !vent_fb_ && t_ - t_vent_closed_ > 0.25 && p_rate_ < -s.max_pressure_drop_bar_s)
-      return Fault("PRESSURE_DROP", "pressure falling at " + fmt(-p_rate_) + " bar/s with the vent closed (burst or leak)");
-    if (c_.map.Has("watchdog_echo") && t_ - t_echo_ > s.watchdog_echo_timeout_s && t_ > s.watchdog_echo_timeout_s)
-      return Fault("WATCHDOG", "the PLC has not echoed the watchdog for " + fmt(t_ - t_echo_) + " s: its watchdog is not working");
-    // Pump feedback against the expected first-order response of the command.
-    pump_expected_ += (pump_cmd_ - pump_expected_) * (1.0 - std::exp(-period_ / 0.1));
-    const double tol = std::max(s.pump_feedback_tolerance_l_min, 0.1 * std::abs(pump_expected_));
-    if (std::abs(pump_fb_ - pump_expected_) <= tol) t_pump_ok_ = t_;
-    if (t_ - t_pump_ok_ > s.pump_feedback_time_s)
-      return Fault("PUMP_FEEDBACK", "pump feedback " + fmt(pump_fb_) + " L/min does not follow the command " + fmt(pump_cmd_) +
-                                        " L/min (stuck pump?)");
-  }
-  if (!have_h_) {
-    if (t_ > std::max(1.0, 4.0 * s.gauge_max_age_ms / 1000.0)) return Fault("GAUGE_STALE", "no reading from the height gauge since the start");
-  } else {
-    if ((t_ - t_h_sample_) * 1000.0 > s.gauge_max_age_ms)
-      return Fault("GAUGE_STALE", "last height reading is " + fmt((t_ - t_h_sample_) * 1000.0) + " ms old > safety.gauge_max_age_ms = " +
-                                      fmt(s.gauge_max_age_ms));
-    if (h_ < c_.gauge.min_mm || h_ > c_.gauge.max_mm)
-      return Fault("SENSOR_RANGE", "height reading " + fmt(h_) + " mm outside the gauge range [" + fmt(c_.gauge.min_mm) + ", " + fmt(c_.gauge.max_mm) + "]");
-    if (pump_cmd_ > c_.control.min_flow_l_min && t_ - t_h_changed_ > s.gauge_stuck_s)
-      return Fault("GAUGE_STUCK", "height reading stuck at " + fmt(h_) + " mm for " + fmt(t_ - t_h_changed_) + " s while pumping");
-  }
-  if ((state_ == State::kForm || state_ == State::kApproach) && t_ - t_state_ > 0.3) {
-    const double injected = (volume_ - volume_entry_) * kMm3PerL;
-    const double compress = c_.cavity_volume_l * kMm3PerL * (p_ - p_entry_) / 10.0 / 2200.0;
-    const double expected = CapVolume(a_, h_filtered_) - CapVolume(a_, h_entry_) + compress;
-    const double excess = injected - expected;
-    if (excess > (s.verify_tolerance_l + s.verify_fraction * std::abs(expected) / kMm3PerL) * kMm3PerL) {
-      if (t_verify_bad_ < 0) t_verify_bad_ = t_;
-      if (t_ - t_verify_bad_ >= s.verify_time_s)
-        return Fault("VERIFY", "height " + fmt(h_filtered_) + " mm is not rising as expected: " + fmt(injected / kMm3PerL) +
-                                   " L injected, the dome holds " + fmt(expected / kMm3PerL) + " L (leak?)");
-    } else {
-      t_verify_bad_ = -1.0;
-    }
+SafetyContext Controller::Context() const {
+  SafetyContext x;
+  x.checks = state_ == State::kChecks;
+  x.t_in_state_s = InState();
+  x.stop_requested = o_.stop && o_.stop->load();
+  x.pump_command_l_min = pump_cmd_;
+  x.vent_commanded_open = vent_;
+  x.t_vent_closed_s = t_vent_closed_;
+  x.balance = state_ == State::kForm || state_ == State::kApproach || state_ == State::kHold || state_ == State::kSettle ||
+              state_ == State::kRefit;
+  // Both volume checks rest on the identified compliance.
+  x.verify = (state_ == State::kForm || state_ == State::kApproach) && summary_.identification.compliance_identified;
+  x.verify_volume_l = volume_entry_;
+  x.verify_height_mm = h_entry_;
+  x.verify_pressure_bar = p_entry_;
+  x.t_verify_s = t_state_;
+  return x;
+}
+
+void Controller::StartStroke(double goal, State s) {
+  goal_ = goal;
+  Enter(s);
+  volume_entry_ = m_.volume_l;
+  h_entry_ = m_.height_filtered_mm;
+  p_entry_ = m_.pressure_bar;
+}
+
+// --- one step function per state ---
+
+void Controller::StepChecks() {
+  vent_ = true;
+  inlet_ = false;
+  pump_target_ = 0.0;
+  if (!m_.plc_ok) return;
+  if (std::abs(m_.pressure_bar) > c_.safety.zero_pressure_bar)
+    return Fault("CHECK_PRESSURE", "pressure " + Fmt(m_.pressure_bar) + " bar at the start: must be within safety.zero_pressure_bar = " +
+                                       Fmt(c_.safety.zero_pressure_bar) + " of zero (is the press vented?)");
+  if (m_.has_vent_feedback && !m_.vent_feedback && InState() > c_.safety.vent_test_timeout_s)
+    return Fault("VENT_TEST", "the vent valve did not report open within safety.vent_test_timeout_s");
+  const double min_checks = m_.has_watchdog_echo ? c_.safety.watchdog_echo_timeout_s + 0.1 : 0.3;
+  if (InState() >= std::max(min_checks, 0.5) && m_.have_height && m_.vent_feedback && m_.fault_word == 0.0) {
+    purge_volume_start_ = m_.volume_l;
+    pump_samples_.clear();
+    t_next_fit_ = t_ + c_.identify.min_s;
+    Enter(State::kPurge);
   }
 }
 
-double Controller::FlowForGoal() {
+// Purge air through the open vent with a step of the fill flow, and record
+// the pump's response to it until it has settled: the identification.
+void Controller::StepPurge() {
+  vent_ = true;
+  inlet_ = true;
+  pump_target_ = c_.control.fill_flow_l_min;
+  if (t_ < t_next_fit_ || m_.volume_l - purge_volume_start_ < c_.control.purge_volume_l) return;
+  // Settled: the feedback has moved less than 1 % of the step over the last 0.5 s.
+  double lo = 1e30, hi = -1e30;
+  for (auto it = pump_samples_.rbegin(); it != pump_samples_.rend() && it->t_s >= t_ - 0.5; ++it) {
+    lo = std::min(lo, it->feedback_l_min);
+    hi = std::max(hi, it->feedback_l_min);
+  }
+  const bool settled = hi - lo <= 0.01 * c_.control.fill_flow_l_min;
+  if (settled || InState() >= c_.identify.max_s) FinishPumpIdentification();
+  else t_next_fit_ = t_ + 0.1;
+}
+
+void Controller::FinishPumpIdentification() {
+  const PumpIdentification id = IdentifyPump(pump_samples_, c_.control.max_flow_l_min, c_.identify);
+  pump_ = id.model;
+  summary_.identification.pump = id.model;
+  Header("identified_pump_time_constant_s", Fmt(pump_.time_constant_s, 4));
+  Header("identified_pump_dead_time_s", Fmt(pump_.dead_time_s, 4));
+  Header("identified_pump_gain", Fmt(pump_.gain, 4));
+  Header("identified_pump_max_flow_l_min", Fmt(pump_.max_flow_l_min, 2));
+  Header("identified_pump_fit_rms_l_min", Fmt(pump_.rms_l_min, 3));
+  if (o_.progress)
+    o_.progress("identified pump: time constant " + Fmt(pump_.time_constant_s) + " s, dead time " + Fmt(pump_.dead_time_s) + " s, gain " +
+                Fmt(pump_.gain) + " (max flow " + Fmt(pump_.max_flow_l_min, 1) + " L/min, rms " + Fmt(pump_.rms_l_min, 2) + " L/min)");
+  if (!id.problem.empty()) return Fault("IDENTIFY", "refusing to form: " + id.problem);
+  monitor_.SetPumpModel(pump_);
+  vent_ = false;
+  t_vent_closed_ = t_;
+  p_vent_closed_ = m_.pressure_bar;
+  volume_fill_start_ = m_.volume_l;
+  compliance_samples_.clear();
+  Enter(State::kFill);
+}
+
+// The first stroke, from closing the vent until the pressure has risen by
+// identify.compliance_pressure_bar: water unaccounted for by the dome against pressure.
+void Controller::SampleCompliance() {
+  if (compliance_done_ || !m_.new_height || !m_.plc_ok || t_ - t_vent_closed_ < 0.1) return;
+  compliance_samples_.push_back({m_.pressure_bar, m_.volume_at_height_l - CapVolume(a_, m_.height_mm) / kMm3PerL});
+  if (m_.pressure_bar < p_vent_closed_ + c_.identify.compliance_pressure_bar) {
+    // Water enough for the model's dome at that pressure, and the pressure still short of it: air or a leak.
+    // (twice the prior model's volume between the two pressures: the true material may be far off).
+    const double p0 = std::max(0.0, p_vent_closed_) / 10.0, p1 = p0 + c_.identify.compliance_pressure_bar / 10.0;
+    const double needed_l =
+        (CapVolume(a_, model_.LoadingHeightAtPressure(p1)) - CapVolume(a_, model_.LoadingHeightAtPressure(p0))) / kMm3PerL;
+    const double injected_l = m_.volume_l - volume_fill_start_;
+    if (injected_l > 2.0 * needed_l + c_.identify.max_compliance_l_per_bar * c_.identify.compliance_pressure_bar + 0.5) {
+      compliance_done_ = true;
+      Fault("IDENTIFY", "refusing to form further: the pressure rose by only " + Fmt(m_.pressure_bar - p_vent_closed_) + " bar after " +
+                            Fmt(injected_l) + " L with the vent closed (the model needs " + Fmt(needed_l) + " L for " +
+                            Fmt(c_.identify.compliance_pressure_bar) + " bar, identify.compliance_pressure_bar): air under the sheet or a leak");
+    }
+    return;
+  }
+  compliance_done_ = true;
+  const ComplianceFit fit = FitCompliance(compliance_samples_, c_.identify);
+  auto& id = summary_.identification;
+  id.compliance_identified = fit.problem.empty();
+  id.compliance_l_per_bar = fit.compliance_l_per_bar;
+  id.compliance_rms_l = fit.rms_l;
+  id.compliance_samples = fit.samples;
+  Header("identified_compliance_l_per_bar", Fmt(fit.compliance_l_per_bar, 5));
+  Header("identified_compliance_rms_l", Fmt(fit.rms_l, 4));
+  if (o_.progress)
+    o_.progress("identified cavity compliance " + Fmt(fit.compliance_l_per_bar, 4) + " L/bar (rms " + Fmt(fit.rms_l, 3) + " L, " +
+                std::to_string(fit.samples) + " samples)");
+  if (!fit.problem.empty()) return Fault("IDENTIFY", "refusing to form further: " + fit.problem);
+  monitor_.SetCompliance(fit.compliance_l_per_bar);
+}
+
+void Controller::StepFill() {
+  vent_ = false;
+  inlet_ = true;
+  pump_target_ = c_.control.fill_flow_l_min;
+  SampleCompliance();
+  if (state_ == State::kFaulted) return;
+  const double delivered = m_.volume_l - volume_fill_start_;
+  const double limit_l = 3.0 * CapVolume(a_, 0.1 * c_.target_height_mm) / kMm3PerL + 1.0;
+  if (m_.pressure_bar >= c_.control.contact_pressure_bar) {
+    StartStroke(model_.LoadedHeightForUnloaded(c_.control.first_stop_fraction * c_.target_height_mm), State::kForm);
+  } else if (delivered > limit_l) {
+    Fault("FILL", "no pressure after " + Fmt(delivered) + " L with the vent closed (vent stuck open or leak?)");
+  }
+}
+
+// Water the pump still delivers once its command drops to zero: the flow now
+// decays with the time constant (flow x tau), and the commands of the last
+// dead time are still on their way (their integral).
+double Controller::RunOnVolumeL() const {
+  double in_flight = 0.0;
+  for (auto it = recent_commands_.rbegin(); it != recent_commands_.rend() && it->t_s > t_ - pump_.dead_time_s; ++it)
+    in_flight += it->command_l_min * period_;
+  return (std::max(0.0, m_.pump_feedback_l_min) * pump_.time_constant_s + in_flight) / 60.0;
+}
+
+double Controller::FlowForGoal() const {
   const auto& k = c_.control;
-  const double remaining_l = std::max(0.0, CapVolume(a_, goal_) - CapVolume(a_, h_filtered_)) / kMm3PerL;
-  double flow = std::clamp(remaining_l / k.decel_time_s * 60.0, k.min_flow_l_min, k.max_flow_l_min);
+  const double h_f = m_.height_filtered_mm;
+  const double remaining_l = std::max(0.0, CapVolume(a_, goal_) - CapVolume(a_, h_f)) / kMm3PerL;
+  // A slow pump cannot decelerate faster than its lag: stretch the deceleration.
+  const double decel = std::max(k.decel_time_s, k.decel_lag_factor * LagS());
+  double flow = std::clamp(remaining_l / decel * 60.0, k.min_flow_l_min, k.max_flow_l_min);
   // Pressure-rate feed-forward: dp/dV of the model at the current state.
   const double eps_p = PlasticEstimate();
-  const double h = std::max(h_filtered_, 0.5);
+  const double h = std::max(h_f, 0.5);
   const double dp_dh = 10.0 * (model_.PressureMpa(h + 0.25, eps_p) - model_.PressureMpa(h, eps_p)) / 0.25;  // bar/mm
   const double dv_dh = std::numbers::pi * (a_ * a_ + h * h) / 2.0 / kMm3PerL;                               // L/mm
   double stiffness = dp_dh;
   if (last_unloaded_ >= 0.0 && h < loaded_max_ && loaded_max_ - last_unloaded_ > 0.05)
     stiffness = std::max(stiffness, 1.2 * p_loaded_ / (loaded_max_ - last_unloaded_));  // measured elastic line
   if (stiffness > 0.0) flow = std::min(flow, 0.5 * c_.safety.max_pressure_rate_bar_s / (stiffness / dv_dh) * 60.0);
-  if (p_rate_ > 0.7 * c_.safety.max_pressure_rate_bar_s) flow = std::min(flow, pump_cmd_ * 0.7);
-  if (p_ > 0.9 * p_limit_) flow = std::min(flow, 0.25 * k.max_flow_l_min);  // ease towards the limit
+  if (m_.pressure_rate_bar_s > 0.7 * c_.safety.max_pressure_rate_bar_s) flow = std::min(flow, pump_cmd_ * 0.7);
+  if (m_.pressure_bar > 0.9 * p_limit_) flow = std::min(flow, 0.25 * k.max_flow_l_min);  // ease towards the limit
+  // Should the host die now, the PLC's watchdog and the pump's lag let this
+  // flow run on: keep what it adds below the target's loaded height + budget.
+  const BulgeModel& mf = fitted_ ? *fitted_ : model_;
+  const double h_budget = mf.LoadedHeightForUnloaded(c_.target_height_mm) + c_.safety.watchdog_overshoot_budget_mm;
+  const double run_on_s = c_.safety.plc_watchdog_timeout_s + LagS();
+  flow = std::min(flow, std::max(0.0, h_budget - h_f) * dv_dh / run_on_s * 60.0);
   return std::max(flow, k.min_flow_l_min);
 }
 
-void Controller::StartApproach(double goal, State s) {
-  goal_ = goal;
-  Enter(s);
-  volume_entry_ = volume_;
-  h_entry_ = h_filtered_;
-  p_entry_ = p_;
-  t_verify_bad_ = -1.0;
+void Controller::StepStroke() {
+  const auto& k = c_.control;
+  vent_ = false;
+  inlet_ = true;
+  SampleCompliance();
+  if (state_ == State::kFaulted) return;
+  const double h_f = m_.height_filtered_mm;
+  if (h_f > loaded_max_ + 0.05 && m_.pressure_bar > 0.0) loading_samples_.push_back({h_f, m_.pressure_bar});
+  if (state_ == State::kForm && goal_ - h_f < k.approach_band_mm) Enter(State::kApproach);  // the same stroke goes on
+  // Volume the model says is needed (plus allowance): never command more.
+  const double allowed_l = (CapVolume(a_, goal_) - CapVolume(a_, h_entry_)) / kMm3PerL * (1.0 + k.volume_allowance) + 0.5 +
+                           monitor_.compliance_l_per_bar() * p_limit_;
+  // Stop ahead by what still arrives after the stop: the filter's delay, one
+  // loop and a margin at the present rise, and, without an inlet valve to cut
+  // the flow, the water the pump still delivers (RunOnVolume).
+  const double lead = m_.height_rate_mm_s * (0.5 * k.filter_window_s + period_ + k.stop_ahead_s);
+  const double dv_dh = std::numbers::pi * (a_ * a_ + h_f * h_f) / 2.0;  // mm^3/mm
+  const double run_on = c_.map.Has("inlet_valve") ? 0.0 : RunOnVolumeL() * kMm3PerL / dv_dh;
+  if (h_f + std::max(0.0, lead) + run_on >= goal_) {
+    pump_target_ = pump_cmd_ = 0.0;
+    loaded_max_ = std::max(loaded_max_, h_f);
+    Enter(State::kHold);
+  } else if (m_.volume_l - volume_entry_ > allowed_l) {
+    pump_target_ = pump_cmd_ = 0.0;
+    summary_.notes += "volume cap reached before the height goal; ";
+    loaded_max_ = std::max(loaded_max_, h_f);
+    Enter(State::kHold);
+  } else {
+    pump_target_ = FlowForGoal();
+  }
+}
+
+void Controller::StepHold() {
+  const auto& k = c_.control;
+  pump_target_ = pump_cmd_ = 0.0;
+  inlet_ = false;
+  vent_ = false;
+  loaded_max_ = std::max(loaded_max_, m_.height_filtered_mm);
+  // Without an inlet valve the pump runs on for its lag after the stop: hold at least that long.
+  const double hold = c_.map.Has("inlet_valve") ? k.hold_s : std::max(k.hold_s, LagS() + 0.2);
+  if (InState() >= hold - 0.2) {
+    avg_h_.Add(m_.height_mm);
+    avg_p_.Add(m_.pressure_bar);
+  }
+  if (InState() >= hold && avg_h_.n > 0) {
+    summary_.loaded_heights_mm.push_back(avg_h_.mean());
+    p_loaded_ = avg_p_.mean();
+    loaded_max_ = std::max(loaded_max_, avg_h_.mean());
+    Enter(State::kUnload);
+  }
+}
+
+void Controller::StepUnload() {
+  pump_target_ = pump_cmd_ = 0.0;
+  inlet_ = false;
+  vent_ = true;
+  if (m_.pressure_bar <= c_.control.unload_pressure_bar) {
+    vent_ = false;
+    t_vent_closed_ = t_;
+    Enter(State::kSettle);
+  }
+}
+
+void Controller::StepSettle() {
+  const auto& k = c_.control;
+  pump_target_ = pump_cmd_ = 0.0;
+  inlet_ = false;
+  vent_ = false;
+  if (InState() >= k.settle_s) {
+    avg_h_.Add(m_.height_mm);
+    avg_p_.Add(m_.pressure_bar);
+  }
+  if (InState() >= k.settle_s + 0.25) AfterUnload();
+}
+
+void Controller::StepRefit() {
+  pump_target_ = pump_cmd_ = 0.0;
+  inlet_ = false;
+  vent_ = false;
+  if (!fit_.valid()) return Decide();
+  // In simulated time the loop waits for the fit in place: the run does not
+  // depend on how fast the machine is.
+  if (!hw_.RealTime() || fit_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    try {
+      FinishFit(fit_.get());
+    } catch (const std::exception& e) {
+      summary_.notes += std::string("refit skipped: ") + e.what() + "; ";
+      Decide();
+    }
+  }
+}
+
+void Controller::StepVent() {
+  pump_target_ = pump_cmd_ = 0.0;
+  inlet_ = false;
+  vent_ = true;
+  if (summary_.vent_commanded_t_s < 0.0) summary_.vent_commanded_t_s = t_;
+  if (m_.plc_ok && m_.pressure_bar < c_.control.vented_pressure_bar && InState() > 0.3) {
+    summary_.vent_confirmed_t_s = t_;
+    Enter(State::kMeasure);
+  }
+}
+
+void Controller::StepMeasure() {
+  pump_target_ = pump_cmd_ = 0.0;
+  inlet_ = false;
+  vent_ = true;
+  avg_h_.Add(m_.height_mm);
+  if (InState() >= c_.control.measure_s) {
+    summary_.final_height_mm = avg_h_.mean();
+    Enter(State::kDone);
+  }
+}
+
+// Vent commanded; confirmed by the vent feedback or by the pressure at zero.
+void Controller::StepFaulted() {
+  pump_target_ = pump_cmd_ = 0.0;
+  vent_ = true;
+  inlet_ = false;
+  if (summary_.vent_confirmed_t_s >= 0.0 || !m_.plc_ok) return;
+  // A reading outside the transducer's plausible range (a broken wire) confirms nothing.
+  const RegisterSpec& ps = c_.map.Get("pressure");
+  const bool pressure_zero = m_.pressure_bar >= ps.valid_min && m_.pressure_bar <= c_.safety.zero_pressure_bar;
+  if ((m_.has_vent_feedback && m_.vent_feedback) || pressure_zero) summary_.vent_confirmed_t_s = t_;
+}
+
+void Controller::Step() {
+  switch (state_) {
+    case State::kChecks: return StepChecks();
+    case State::kPurge: return StepPurge();
+    case State::kFill: return StepFill();
+    case State::kForm:
+    case State::kApproach: return StepStroke();
+    case State::kHold: return StepHold();
+    case State::kUnload: return StepUnload();
+    case State::kSettle: return StepSettle();
+    case State::kRefit: return StepRefit();
+    case State::kVent: return StepVent();
+    case State::kMeasure: return StepMeasure();
+    case State::kDone:
+      pump_target_ = pump_cmd_ = 0.0;
+      vent_ = true;
+      inlet_ = false;
+      return;
+    case State::kFaulted: return StepFaulted();
+  }
 }
 
 void Controller::AfterUnload() {
@@ -380,18 +702,17 @@ void Controller::AfterUnload() {
   summary_.unloaded_raw_mm.push_back(h_raw);
   summary_.unloaded_heights_mm.push_back(h0);
   last_unloaded_ = h0;
+  Enter(State::kRefit);
   if (summary_.unloaded_heights_mm.size() == 1) {
     summary_.springback_mm = summary_.loaded_heights_mm.back() - h0;
-    // The refit runs beside the loop (it takes longer than one period); the
-    // press waits, closed and unloaded, until it is done.
+    // The refit takes longer than one period: beside the loop in wall time
+    // (the press waits, closed and unloaded), in place in simulated time.
     const std::vector<BulgeSample> samples = loading_samples_;
     const Material prior = c_.material;
     const Sheet sheet = c_.sheet();
-    fit_ = std::async(std::launch::async, [samples, prior, sheet] { return FitSwift(samples, prior, sheet); });
-    sub_ = 2;
-    return;
+    fit_ = std::async(hw_.RealTime() ? std::launch::async : std::launch::deferred,
+                      [samples, prior, sheet] { return FitSwift(samples, prior, sheet); });
   }
-  Decide();
 }
 
 void Controller::Decide() {
@@ -402,201 +723,62 @@ void Controller::Decide() {
   offset_ = h0 - mf.UnloadedHeight(loaded_max_);
   const double gap = target - h0;
   if (o_.progress)
-    o_.progress("unloaded height " + std::to_string(h0) + " mm (loaded " + std::to_string(loaded_max_) + " mm, gap " +
-                std::to_string(gap) + " mm)");
-  if (gap <= k.tolerance_mm) {
-    Enter(State::kVent);
-    return;
-  }
+    o_.progress("unloaded height " + Fmt(h0) + " mm (loaded " + Fmt(loaded_max_) + " mm, gap " + Fmt(gap) + " mm)");
+  if (gap <= k.tolerance_mm) return Enter(State::kVent);
   if (summary_.steps >= k.max_steps) {
     summary_.notes += "stopped after control.max_steps re-approach steps short of the target; ";
-    Enter(State::kVent);
-    return;
+    return Enter(State::kVent);
   }
   double goal = mf.LoadedHeightForUnloaded(target - k.margin_mm - offset_);
   if (goal <= loaded_max_ + 0.02) goal = loaded_max_ + std::max(0.02, 0.5 * (gap - k.margin_mm));
   ++summary_.steps;
-  StartApproach(goal, State::kApproach);
+  StartStroke(goal, State::kApproach);
 }
 
-void Controller::FinishFit() {
-  try {
-    SwiftFitSummary fit = fit_.get();
-    fitted_.emplace(fit.material, c_.sheet());
-    summary_.fitted = true;
-    summary_.fitted_material = fit.material;
-    if (o_.progress)
-      o_.progress("refit: K = " + std::to_string(fit.material.k_mpa) + " MPa, eps0 = " + std::to_string(fit.material.eps0) +
-                  ", n = " + std::to_string(fit.material.n) + " (rms " + std::to_string(fit.rms_before_bar) + " -> " +
-                  std::to_string(fit.rms_after_bar) + " bar)");
-  } catch (const std::exception& e) {
-    summary_.notes += std::string("refit skipped: ") + e.what() + "; ";
-  }
+void Controller::FinishFit(SwiftFitSummary fit) {
+  fitted_.emplace(fit.material, c_.sheet());
+  summary_.fitted = true;
+  summary_.fitted_material = fit.material;
+  if (o_.progress)
+    o_.progress("refit: K = " + Fmt(fit.material.k_mpa, 1) + " MPa, eps0 = " + Fmt(fit.material.eps0, 5) + ", n = " + Fmt(fit.material.n, 4) +
+                " (rms " + Fmt(fit.rms_before_bar) + " -> " + Fmt(fit.rms_after_bar) + " bar)");
   Decide();
 }
 
-void Controller::StepStateMachine() {
-  const auto& k = c_.control;
-  const double dt_state = t_ - t_state_;
-  switch (state_) {
-    case State::kChecks: {
-      vent_ = true;
-      inlet_ = false;
-      pump_target_ = 0.0;
-      if (!io_ok_) break;
-      if (std::abs(p_) > c_.safety.zero_pressure_bar) {
-        Fault("CHECK_PRESSURE", "pressure " + std::to_string(p_) + " bar at the start: must be within safety.zero_pressure_bar = " +
-                                    std::to_string(c_.safety.zero_pressure_bar) + " of zero (is the press vented?)");
-        break;
-      }
-      if (c_.map.Has("vent_valve_feedback") && !vent_fb_ && dt_state > c_.safety.vent_test_timeout_s) {
-        Fault("VENT_TEST", "the vent valve did not report open within safety.vent_test_timeout_s");
-        break;
-      }
-      const double min_checks = c_.map.Has("watchdog_echo") ? c_.safety.watchdog_echo_timeout_s + 0.1 : 0.3;
-      if (dt_state >= std::max(min_checks, 0.5) && have_h_ && vent_fb_ && values_["fault_word"] == 0.0) {
-        volume_fill_start_ = volume_;
-        Enter(State::kFill);
-      }
-      break;
-    }
-    case State::kFill: {
-      inlet_ = true;
-      pump_target_ = k.fill_flow_l_min;
-      const double delivered = volume_ - volume_fill_start_;
-      if (sub_ == 0) {  // purge air through the open vent
-        vent_ = true;
-        if (delivered >= k.purge_volume_l) {
-          sub_ = 1;
-          vent_ = false;
-          t_vent_closed_ = t_;
-          volume_fill_start_ = volume_;
-        }
-      } else {  // closed: fill until the sheet carries pressure
-        vent_ = false;
-        const double limit_l = 3.0 * CapVolume(a_, 0.1 * c_.target_height_mm) / kMm3PerL + 1.0;
-        if (p_ >= k.contact_pressure_bar) {
-          const double first = model_.LoadedHeightForUnloaded(k.first_stop_fraction * c_.target_height_mm);
-          StartApproach(first, State::kForm);
-        } else if (delivered > limit_l) {
-          Fault("FILL", "no pressure after " + std::to_string(delivered) + " L with the vent closed (vent stuck open or leak?)");
-        }
-      }
-      break;
-    }
-    case State::kForm:
-    case State::kApproach: {
-      vent_ = false;
-      inlet_ = true;
-      if (h_filtered_ > loaded_max_ + 0.05 && p_ > 0.0) loading_samples_.push_back({h_filtered_, p_});
-      if (state_ == State::kForm && goal_ - h_filtered_ < k.approach_band_mm) Enter(State::kApproach);
-      // Volume the model says is needed (plus allowance): never command more.
-      const double allowed_l = (CapVolume(a_, goal_) - CapVolume(a_, h_entry_)) / kMm3PerL * (1.0 + k.volume_allowance) + 0.5 +
-                               c_.cavity_volume_l * p_limit_ / 10.0 / 2200.0;
-      const double lead = h_rate_ * (3.0 * period_ + 0.06);
-      if (h_filtered_ + std::max(0.0, lead) >= goal_) {
-        pump_target_ = pump_cmd_ = 0.0;
-        loaded_max_ = std::max(loaded_max_, h_filtered_);
-        Enter(State::kHold);
-      } else if (volume_ - volume_entry_ > allowed_l) {
-        pump_target_ = pump_cmd_ = 0.0;
-        summary_.notes += "volume cap reached before the height goal; ";
-        loaded_max_ = std::max(loaded_max_, h_filtered_);
-        Enter(State::kHold);
-      } else {
-        pump_target_ = FlowForGoal();
-      }
-      break;
-    }
-    case State::kHold: {
-      pump_target_ = pump_cmd_ = 0.0;
-      inlet_ = false;
-      vent_ = false;
-      loaded_max_ = std::max(loaded_max_, h_filtered_);
-      if (dt_state >= std::max(0.0, k.hold_s - 0.2)) {
-        avg_h_.Add(h_);
-        avg_p_.Add(p_);
-      }
-      if (dt_state >= k.hold_s && avg_h_.n > 0) {
-        summary_.loaded_heights_mm.push_back(avg_h_.mean());
-        p_loaded_ = avg_p_.mean();
-        loaded_max_ = std::max(loaded_max_, avg_h_.mean());
-        Enter(State::kUnload);
-      }
-      break;
-    }
-    case State::kUnload: {
-      pump_target_ = pump_cmd_ = 0.0;
-      inlet_ = false;
-      if (sub_ == 0) {
-        vent_ = true;
-        if (p_ <= k.unload_pressure_bar) {
-          vent_ = false;
-          t_vent_closed_ = t_;
-          sub_ = 1;
-          t_sub_ = t_;
-        }
-      } else {
-        vent_ = false;
-        if (sub_ == 1 && t_ - t_sub_ >= k.settle_s) {
-          avg_h_.Add(h_);
-          avg_p_.Add(p_);
-        }
-        if (sub_ == 1 && t_ - t_sub_ >= k.settle_s + 0.25) AfterUnload();
-        if (sub_ == 2 && fit_.valid() && fit_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) FinishFit();
-      }
-      break;
-    }
-    case State::kVent: {
-      pump_target_ = pump_cmd_ = 0.0;
-      inlet_ = false;
-      vent_ = true;
-      if (sub_ == 0 && p_ < 0.05 && dt_state > 0.3) {
-        sub_ = 1;
-        t_sub_ = t_;
-      }
-      if (sub_ == 1) {
-        avg_h_.Add(h_);
-        if (t_ - t_sub_ >= 0.3) {
-          summary_.final_height_mm = avg_h_.mean();
-          Enter(State::kDone);
-        }
-      }
-      break;
-    }
-    case State::kDone:
-    case State::kFaulted:
-      pump_target_ = pump_cmd_ = 0.0;
-      vent_ = true;
-      inlet_ = false;
-      break;
-  }
-}
-
-void Controller::WriteOutputs() {
+void Controller::Slew() {
   // Slew limit on increases; stopping is immediate.
   const double max_step = c_.safety.pump_slew_l_min_per_s * period_;
   if (pump_target_ > pump_cmd_) pump_cmd_ = std::min(pump_target_, pump_cmd_ + max_step);
   else pump_cmd_ = pump_target_;
   pump_cmd_ = std::clamp(pump_cmd_, 0.0, c_.control.max_flow_l_min);
+}
+
+void Controller::Write() {
   ++watchdog_;
-  std::vector<std::pair<std::string, double>> w = {{"pump_command", pump_cmd_}, {"watchdog", watchdog_}};
   // Valves are written on change, and again when the vent feedback disagrees
   // with the command for 0.2 s (a PLC that restarted or dropped a write).
-  if (vent_fb_ == vent_ || !c_.map.Has("vent_valve_feedback")) t_vent_agree_ = t_;
+  if (!m_.has_vent_feedback || m_.vent_feedback == vent_) t_vent_agree_ = t_;
   const bool refresh = t_ - t_vent_agree_ > 0.2 && ++coil_refresh_ % 10 == 0;
-  if (vent_ != vent_written_ || refresh || state_ == State::kFaulted) w.emplace_back("vent_valve", vent_ ? 1.0 : 0.0);
-  if (c_.map.Has("inlet_valve") && (inlet_ != inlet_written_ || refresh || state_ == State::kFaulted))
-    w.emplace_back("inlet_valve", inlet_ ? 1.0 : 0.0);
-  // PlcIo writes coils first: on a fault the vent opens before anything else.
+  const bool faulted = state_ == State::kFaulted;
+  PressCommand cmd;
+  cmd.pump_l_min = pump_cmd_;
+  cmd.vent_open = vent_;
+  cmd.inlet_open = inlet_;
+  cmd.watchdog = watchdog_;
+  cmd.write_vent = !wrote_ || vent_ != vent_written_ || refresh || faulted;
+  cmd.write_inlet = !wrote_ || inlet_ != inlet_written_ || refresh || faulted;
   if (!vent_ && vent_written_) t_vent_closed_ = t_;
-  IoStatus st = io_.Write(w);
+  const IoStatus st = hw_.Write(cmd);
   if (st.ok()) {
+    wrote_ = true;
     vent_written_ = vent_;
     inlet_written_ = inlet_;
-  } else if (state_ != State::kFaulted) {
+    monitor_.OnWrite(t_, pump_cmd_);
+  } else if (!faulted) {
     Fault(ModbusFaultCode(st.error), st.message);
-    io_.Write({{"vent_valve", 1.0}, {"pump_command", 0.0}});
+    PressCommand vent;
+    vent.watchdog = ++watchdog_;
+    hw_.Write(vent);
   }
 }
 
@@ -605,15 +787,15 @@ void Controller::Log() {
   r.t_s = t_;
   r.utc = UtcNow();
   r.state = Name(state_);
-  r.pressure_bar = p_;
-  r.height_mm = h_;
-  r.volume_l = volume_;
+  r.pressure_bar = m_.pressure_bar;
+  r.height_mm = m_.height_mm;
+  r.volume_l = m_.volume_l;
   r.pump_command_l_min = pump_cmd_;
-  r.pump_feedback_l_min = pump_fb_;
+  r.pump_feedback_l_min = m_.pump_feedback_l_min;
   r.vent_command = vent_;
-  r.vent_feedback = vent_fb_;
+  r.vent_feedback = m_.vent_feedback;
   r.inlet_command = inlet_;
-  r.model_pressure_bar = 10.0 * model_.PressureMpa(std::max(0.0, h_), PlasticEstimate());
+  r.model_pressure_bar = 10.0 * model_.PressureMpa(std::max(0.0, m_.height_mm), PlasticEstimate());
   r.goal_mm = goal_;
   r.fault = row_fault_;
   row_fault_.clear();
@@ -626,23 +808,28 @@ RunSummary Controller::Run() {
   std::filesystem::create_directories(o_.out_dir);
   summary_.target_height_mm = c_.target_height_mm;
   summary_.pressure_limit_bar = p_limit_;
+  summary_.hardware = hw_.Describe();
   log_.Open(o_.out_dir / "run.csv",
             {{"started_utc", UtcNow()},
              {"config_file", c_.source.string()},
              {"config", nlohmann::json::parse(c_.text, nullptr, false).dump()},
              {"modbus", c_.modbus.url},
              {"gauge", c_.gauge.source == "serial" ? c_.gauge.device : std::string("modbus")},
+             {"hardware", hw_.Describe()},
              {"material", nlohmann::json::parse(MaterialToJson(c_.material)).dump()},
              {"die_diameter_mm", std::to_string(c_.die_diameter_mm)},
              {"sheet_thickness_mm", std::to_string(c_.thickness_mm)},
              {"target_height_mm", std::to_string(c_.target_height_mm)},
              {"rate_hz", std::to_string(c_.control.rate_hz)},
-             {"pressure_limit_bar", std::to_string(p_limit_)}});
+             {"pressure_limit_bar", std::to_string(p_limit_)},
+             {"plc_watchdog_timeout_s", Fmt(c_.safety.plc_watchdog_timeout_s)},
+             {"prior_pump_time_constant_s", Fmt(c_.control.pump_time_constant_s, 4)},
+             {"prior_compliance_l_per_bar", Fmt(monitor_.compliance_l_per_bar(), 5)}});
   // Optional real-time scheduling of this (the I/O) thread, restored at the end.
   int old_policy = 0;
   sched_param old_param{};
   pthread_getschedparam(pthread_self(), &old_policy, &old_param);
-  if (c_.control.realtime_priority > 0) {
+  if (c_.control.realtime_priority > 0 && hw_.RealTime()) {
     sched_param rt{};
     rt.sched_priority = c_.control.realtime_priority;
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt) != 0)
@@ -650,59 +837,64 @@ RunSummary Controller::Run() {
     // Page faults on evicted code or data stall a loop for as long as the disk takes.
     if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) summary_.notes += "control.realtime_priority: mlockall not permitted; ";
   }
-  t0_ = std::chrono::steady_clock::now();
-  IoStatus conn = client_.Connect();
-  if (!conn.ok()) Fault("MODBUS_CONNECTION", conn.message);
-  if (gauge_) {
-    IoStatus g = gauge_->Open();
-    if (!g.ok()) Fault("GAUGE_UNPLUGGED", g.message);
-  }
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  const long period_ns = static_cast<long>(period_ * 1e9);
+  const IoStatus opened = hw_.Open();
+  if (!opened.ok()) Fault(opened.error == IoError::kUnplugged ? "GAUGE_UNPLUGGED" : "MODBUS_CONNECTION", opened.message);
+  double next = hw_.Now();
   while (true) {
-    t_ = Now();
+    t_ = hw_.Now();
     stats_.Tick(t_);
-    ReadInputs();
-    SafetyChecks();
-    StepStateMachine();
-    WriteOutputs();
+    const PressState s = hw_.Read();
+    t_ = std::max(t_, s.t_s);
+    Estimate(s);
+    Step();
+    Slew();
+    if (state_ != State::kFaulted && state_ != State::kDone) {
+      if (auto f = monitor_.Check(m_, Context())) Fault(f->code, f->message);
+    }
+    Write();
+    if (state_ == State::kPurge) pump_samples_.push_back({t_, pump_cmd_, m_.pump_feedback_l_min});
+    recent_commands_.push_back({t_, pump_cmd_, m_.pump_feedback_l_min});
+    while (recent_commands_.size() > 2 && recent_commands_.front().t_s < t_ - pump_.dead_time_s - 1.0) recent_commands_.pop_front();
     Log();
     if (o_.progress && t_ - t_last_progress_ >= o_.progress_interval_s) {
       t_last_progress_ = t_;
       char b[200];
-      std::snprintf(b, sizeof(b), "[%-8s] t=%6.2f s  p=%6.3f bar  h=%8.3f mm  goal=%8.3f mm  pump=%6.1f L/min", Name(state_), t_, p_,
-                    h_, goal_, pump_cmd_);
+      std::snprintf(b, sizeof(b), "[%-8s] t=%6.2f s  p=%6.3f bar  h=%8.3f mm  goal=%8.3f mm  pump=%6.1f L/min", Name(state_), t_,
+                    m_.pressure_bar, m_.height_mm, goal_, pump_cmd_);
       o_.progress(b);
     }
     if (state_ == State::kDone) break;
-    if (state_ == State::kFaulted && t_ - t_fault_ >= c_.safety.fault_vent_hold_s) break;
-    next.tv_nsec += period_ns;
-    while (next.tv_nsec >= 1000000000L) {
-      next.tv_nsec -= 1000000000L;
-      ++next.tv_sec;
+    if (state_ == State::kFaulted) {
+      const double since = hw_.Now() - t_fault_;
+      if (summary_.vent_confirmed() && since >= c_.safety.fault_vent_hold_s) break;
+      if (!summary_.vent_confirmed() && since >= c_.safety.vent_confirm_timeout_s) break;
     }
-    timespec now{};
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
-      // Overrun (the loop or the machine stalled): restart the schedule one
-      // period from now rather than catching up with a burst of loops.
-      next = now;
-      next.tv_nsec += period_ns;
-      while (next.tv_nsec >= 1000000000L) {
-        next.tv_nsec -= 1000000000L;
-        ++next.tv_sec;
-      }
-    }
-    {
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
-      }
-    }
+    // Overrun (the loop or the machine stalled): restart the schedule one
+    // period from now rather than catching up with a burst of loops.
+    next += period_;
+    const double now = hw_.Now();
+    if (now > next) next = now + period_;
+    hw_.WaitUntil(next);
   }
   pthread_setschedparam(pthread_self(), old_policy, &old_param);
+  if (state_ == State::kFaulted && !summary_.vent_confirmed()) {
+    std::ostringstream s;
+    s << "FAULT \xe2\x80\x94 VENT NOT CONFIRMED: " << summary_.faults[0].code << " at t=" << Fmt(t_fault_) << " s ("
+      << summary_.faults[0].message << "); the vent was commanded at t=" << Fmt(summary_.vent_commanded_t_s) << " s but for "
+      << Fmt(c_.safety.vent_confirm_timeout_s) << " s (safety.vent_confirm_timeout_s) neither the vent feedback read open nor the pressure read zero";
+    if (have_last_)
+      s << "; last good PLC read at t=" << Fmt(last_.t_s) << " s: pressure " << Fmt(last_.pressure_bar) << " bar, vent feedback "
+        << (last_.has_vent_feedback ? (last_.vent_feedback ? "open" : "closed") : "absent") << ", pump feedback "
+        << Fmt(last_.pump_feedback_l_min, 1) << " L/min";
+    else
+      s << "; the PLC never answered";
+    if (m_.have_height) s << "; last height " << Fmt(m_.height_mm) << " mm at t=" << Fmt(m_.t_height_sample_s) << " s";
+    s << ". The PLC's watchdog (safety.plc_watchdog_timeout_s = " << Fmt(c_.safety.plc_watchdog_timeout_s)
+      << " s) must have vented the press: check it before anyone goes near";
+    summary_.vent_not_confirmed = s.str();  // the caller says it (`press run` on stderr, whatever --quiet)
+  }
   log_.Close();
-  if (gauge_) gauge_->Close();
-  client_.Close();
+  hw_.Close();
   summary_.state = state_ == State::kDone ? "done" : "faulted";
   const LoopStatsSummary ls = stats_.Summarize();
   summary_.loop_rate_hz = ls.rate_hz;
@@ -711,8 +903,8 @@ RunSummary Controller::Run() {
   summary_.loop_period_max_ms = ls.max_ms;
   summary_.loops = ls.loops;
   summary_.duration_s = t_;
-  summary_.modbus_transactions = client_.transactions();
-  summary_.modbus_failures = client_.failures();
+  summary_.modbus_transactions = hw_.transactions();
+  summary_.modbus_failures = hw_.failures();
   WriteTextAtomically(o_.out_dir / "summary.json", summary_.ToJson());
   if (o_.write_plot) {
     try {
@@ -724,23 +916,36 @@ RunSummary Controller::Run() {
   return summary_;
 }
 
+void CheckLatch(const RunOptions& options) {
+  if (options.out_dir.empty()) throw Error("press run: --out DIR is required");
+  const auto previous = options.out_dir / "summary.json";
+  if (options.reset || !std::filesystem::exists(previous)) return;
+  std::ifstream in(previous);
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_discarded() && j.is_object() && j.value("state", "") == "faulted") {
+    std::string cause = "?";
+    if (j.contains("faults") && j["faults"].is_array() && !j["faults"].empty()) cause = j["faults"][0].value("code", "?");
+    throw Error(previous.string() + ": the last run in this folder faulted (" + cause +
+                ") and is latched; inspect the press and run.csv, then reset (anamorph press run --reset)");
+  }
+}
+
 }  // namespace
+
+RunSummary RunPress(const PressConfig& config, const RunOptions& options, PressHardware& hardware) {
+  config.Check();
+  CheckWatchdogBudget(config);
+  CheckLatch(options);
+  Controller controller(config, options, hardware);
+  return controller.Run();
+}
 
 RunSummary RunPress(const PressConfig& config, const RunOptions& options) {
   config.Check();
-  if (options.out_dir.empty()) throw Error("press run: --out DIR is required");
-  const auto previous = options.out_dir / "summary.json";
-  if (!options.reset && std::filesystem::exists(previous)) {
-    std::ifstream in(previous);
-    const auto j = nlohmann::json::parse(in, nullptr, false);
-    if (!j.is_discarded() && j.is_object() && j.value("state", "") == "faulted") {
-      std::string cause = "?";
-      if (j.contains("faults") && j["faults"].is_array() && !j["faults"].empty()) cause = j["faults"][0].value("code", "?");
-      throw Error(previous.string() + ": the last run in this folder faulted (" + cause +
-                  ") and is latched; inspect the press and run.csv, then reset (anamorph press run --reset)");
-    }
-  }
-  Controller controller(config, options);
+  CheckWatchdogBudget(config);
+  CheckLatch(options);
+  ModbusPressHardware hardware(config);
+  Controller controller(config, options, hardware);
   return controller.Run();
 }
 

@@ -282,6 +282,13 @@ void ControlOptions::Check() const {
   Rule(margin_mm >= 0.0 && margin_mm < tolerance_mm, "control.margin_mm", margin_mm, "must be in [0, tolerance_mm)");
   Rule(max_steps >= 1 && max_steps <= 50, "control.max_steps", max_steps, "must be in 1..50");
   Rule(volume_allowance >= 0.0 && volume_allowance <= 1.0, "control.volume_allowance", volume_allowance, "must be in [0, 1]");
+  Rule(pump_time_constant_s > 0.0 && pump_time_constant_s <= 10.0, "control.pump_time_constant_s", pump_time_constant_s, "must be in (0, 10]");
+  Rule(pump_dead_time_s >= 0.0 && pump_dead_time_s <= 2.0, "control.pump_dead_time_s", pump_dead_time_s, "must be in [0, 2]");
+  Rule(stop_ahead_s >= 0.0 && stop_ahead_s <= 2.0, "control.stop_ahead_s", stop_ahead_s, "must be in [0, 2]");
+  Rule(decel_lag_factor >= 0.0 && decel_lag_factor <= 20.0, "control.decel_lag_factor", decel_lag_factor, "must be in [0, 20]");
+  Rule(vented_pressure_bar > 0.0, "control.vented_pressure_bar", vented_pressure_bar, "must be > 0");
+  Rule(measure_s > 0.0, "control.measure_s", measure_s, "must be > 0");
+  Rule(filter_window_s > 0.0 && filter_window_s <= 1.0, "control.filter_window_s", filter_window_s, "must be in (0, 1]");
   Rule(realtime_priority >= 0 && realtime_priority <= 99, "control.realtime_priority", realtime_priority, "must be in 0..99");
 }
 
@@ -304,6 +311,25 @@ void SafetyOptions::Check() const {
   Rule(zero_pressure_bar > 0.0, "safety.zero_pressure_bar", zero_pressure_bar, "must be > 0");
   Rule(vent_test_timeout_s > 0.0, "safety.vent_test_timeout_s", vent_test_timeout_s, "must be > 0");
   Rule(fault_vent_hold_s >= 0.0, "safety.fault_vent_hold_s", fault_vent_hold_s, "must be >= 0");
+  Rule(pump_feedback_fraction >= 0.0 && pump_feedback_fraction < 1.0, "safety.pump_feedback_fraction", pump_feedback_fraction, "must be in [0, 1)");
+  Rule(leak_limit_l_min > 0.0, "safety.leak_limit_l_min", leak_limit_l_min, "must be > 0");
+  Rule(leak_window_s >= 0.1 && leak_window_s <= 10.0, "safety.leak_window_s", leak_window_s, "must be in [0.1, 10]");
+  Rule(leak_time_s >= 0.0, "safety.leak_time_s", leak_time_s, "must be >= 0");
+  Rule(vent_confirm_timeout_s > 0.0, "safety.vent_confirm_timeout_s", vent_confirm_timeout_s, "must be > 0");
+  Rule(plc_watchdog_timeout_s > 0.0, "safety.plc_watchdog_timeout_s", plc_watchdog_timeout_s, "must be > 0 (the PLC must implement it)");
+  Rule(watchdog_overshoot_budget_mm > 0.0, "safety.watchdog_overshoot_budget_mm", watchdog_overshoot_budget_mm, "must be > 0");
+}
+
+void IdentifyOptions::Check() const {
+  Rule(min_s > 0.0, "identify.min_s", min_s, "must be > 0");
+  Rule(settle_time_constants >= 1.0, "identify.settle_time_constants", settle_time_constants, "must be >= 1");
+  Rule(max_s > min_s, "identify.max_s", max_s, "must be > identify.min_s");
+  Rule(max_time_constant_s > 0.0, "identify.max_time_constant_s", max_time_constant_s, "must be > 0");
+  Rule(max_dead_time_s >= 0.0, "identify.max_dead_time_s", max_dead_time_s, "must be >= 0");
+  Rule(gain_tolerance > 0.0 && gain_tolerance < 1.0, "identify.gain_tolerance", gain_tolerance, "must be in (0, 1)");
+  Rule(max_fit_rms_fraction > 0.0, "identify.max_fit_rms_fraction", max_fit_rms_fraction, "must be > 0");
+  Rule(compliance_pressure_bar > 0.0, "identify.compliance_pressure_bar", compliance_pressure_bar, "must be > 0");
+  Rule(max_compliance_l_per_bar > 0.0, "identify.max_compliance_l_per_bar", max_compliance_l_per_bar, "must be > 0");
 }
 
 void PressConfig::Check() const {
@@ -314,12 +340,16 @@ void PressConfig::Check() const {
     throw Error("gauge.source = \"modbus\": the register map has no \"height\" register");
   Rule(die_diameter_mm > 0.0, "die.diameter_mm", die_diameter_mm, "must be > 0");
   Rule(cavity_volume_l >= 0.0, "die.cavity_volume_l", cavity_volume_l, "must be >= 0");
+  Rule(water_bulk_modulus_mpa > 0.0, "die.water_bulk_modulus_mpa", water_bulk_modulus_mpa, "must be > 0");
   sheet().Check();
   material.Check();
   Rule(target_height_mm > 0.0 && target_height_mm < 0.5 * die_diameter_mm, "target_height_mm", target_height_mm,
        "must be in (0, die radius)");
   control.Check();
   safety.Check();
+  identify.Check();
+  Rule(identify.compliance_pressure_bar < safety.max_pressure_bar, "identify.compliance_pressure_bar", identify.compliance_pressure_bar,
+       "must be below safety.max_pressure_bar");
   const BulgeModel model(material, sheet());
   Rule(target_height_mm < 0.95 * model.InstabilityHeightMm(), "target_height_mm", target_height_mm,
        "is beyond 95 % of the model's instability height " + Str(model.InstabilityHeightMm()) + " mm: the sheet would burst");
@@ -402,7 +432,8 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
       Section s(top.At("die"), "die");
       s.Get("diameter_mm", c.die_diameter_mm);
       s.Get("cavity_volume_l", c.cavity_volume_l);
-      s.Finish("diameter_mm, cavity_volume_l");
+      s.Get("water_bulk_modulus_mpa", c.water_bulk_modulus_mpa);
+      s.Finish(s.Known());
     }
     if (top.Has("sheet")) {
       Section s(top.At("sheet"), "sheet");
@@ -439,6 +470,13 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
       s.Get("max_steps", o.max_steps);
       s.Get("volume_allowance", o.volume_allowance);
       s.Get("realtime_priority", o.realtime_priority);
+      s.Get("pump_time_constant_s", o.pump_time_constant_s);
+      s.Get("pump_dead_time_s", o.pump_dead_time_s);
+      s.Get("stop_ahead_s", o.stop_ahead_s);
+      s.Get("decel_lag_factor", o.decel_lag_factor);
+      s.Get("filter_window_s", o.filter_window_s);
+      s.Get("vented_pressure_bar", o.vented_pressure_bar);
+      s.Get("measure_s", o.measure_s);
       s.Finish(s.Known());
     }
     if (top.Has("safety")) {
@@ -462,9 +500,30 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
       s.Get("zero_pressure_bar", o.zero_pressure_bar);
       s.Get("vent_test_timeout_s", o.vent_test_timeout_s);
       s.Get("fault_vent_hold_s", o.fault_vent_hold_s);
+      s.Get("pump_feedback_fraction", o.pump_feedback_fraction);
+      s.Get("leak_limit_l_min", o.leak_limit_l_min);
+      s.Get("leak_window_s", o.leak_window_s);
+      s.Get("leak_time_s", o.leak_time_s);
+      s.Get("vent_confirm_timeout_s", o.vent_confirm_timeout_s);
+      s.Get("plc_watchdog_timeout_s", o.plc_watchdog_timeout_s);
+      s.Get("watchdog_overshoot_budget_mm", o.watchdog_overshoot_budget_mm);
       s.Finish(s.Known());
     }
-    top.Finish("modbus, gauge, registers, die, sheet, target_height_mm, control, safety");
+    if (top.Has("identify")) {
+      Section s(top.At("identify"), "identify");
+      auto& o = c.identify;
+      s.Get("min_s", o.min_s);
+      s.Get("settle_time_constants", o.settle_time_constants);
+      s.Get("max_s", o.max_s);
+      s.Get("max_time_constant_s", o.max_time_constant_s);
+      s.Get("max_dead_time_s", o.max_dead_time_s);
+      s.Get("gain_tolerance", o.gain_tolerance);
+      s.Get("max_fit_rms_fraction", o.max_fit_rms_fraction);
+      s.Get("compliance_pressure_bar", o.compliance_pressure_bar);
+      s.Get("max_compliance_l_per_bar", o.max_compliance_l_per_bar);
+      s.Finish(s.Known());
+    }
+    top.Finish("modbus, gauge, registers, die, sheet, target_height_mm, control, safety, identify");
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
   }

@@ -25,6 +25,7 @@ void PhysicsOptions::Check() const {
   rule(trapped_air_l >= 0.0 && trapped_air_l < cavity_volume_l + 1e-9, "trapped_air_l", trapped_air_l, "must be in [0, cavity_volume_l]");
   rule(water_bulk_modulus_mpa > 0.0, "water_bulk_modulus_mpa", water_bulk_modulus_mpa, "must be > 0");
   rule(pump_time_constant_s > 0.0, "pump_time_constant_s", pump_time_constant_s, "must be > 0");
+  rule(pump_dead_time_s >= 0.0 && pump_dead_time_s <= 2.0, "pump_dead_time_s", pump_dead_time_s, "must be in [0, 2]");
   rule(pump_max_l_min > 0.0, "pump_max_l_min", pump_max_l_min, "must be > 0");
   rule(vent_cv_l_min > 0.0, "vent_cv_l_min", vent_cv_l_min, "must be > 0");
   material.Check();
@@ -81,12 +82,22 @@ void PressPhysics::Solve() {
   state_.max_height_mm = std::max(state_.max_height_mm, h);
 }
 
+// The command the pump acts on now: the one given pump_dead_time_s ago.
+double PressPhysics::DelayedCommand(double command) {
+  if (options_.pump_dead_time_s <= 0.0) return command;
+  command_history_.emplace_back(state_.t_s, command);
+  const double due = state_.t_s - options_.pump_dead_time_s;
+  while (command_history_.size() > 1 && command_history_[1].first <= due + 1e-12) command_history_.pop_front();
+  return command_history_.front().first <= due + 1e-12 ? command_history_.front().second : 0.0;
+}
+
 void PressPhysics::Step(double dt, const PhysicsInputs& in) {
   if (dt <= 0.0) return;
   state_.t_s += dt;
-  // Pump: first-order lag towards the clamped command, unless stuck.
+  const double delayed = DelayedCommand(in.pump_command_l_min);
+  // Pump: first-order lag towards the clamped (delayed) command, unless stuck.
   if (!state_.pump_stuck) {
-    const double cmd = std::clamp(in.pump_command_l_min, 0.0, options_.pump_max_l_min);
+    const double cmd = std::clamp(delayed, 0.0, options_.pump_max_l_min);
     state_.pump_flow_l_min += (cmd - state_.pump_flow_l_min) * (1.0 - std::exp(-dt / options_.pump_time_constant_s));
   }
   const double delivered_l = in.inlet_open ? state_.pump_flow_l_min / 60.0 * dt : 0.0;
@@ -102,7 +113,8 @@ void PressPhysics::Step(double dt, const PhysicsInputs& in) {
       out_l += options_.vent_cv_l_min / 60.0 * std::sqrt(p) * dt;
     }
   }
-  if (state_.leaking) out_l += options_.leak_cv_l_min / 60.0 * std::sqrt(p) * dt;
+  if (state_.leaking)
+    out_l += (options_.leak_l_min > 0.0 ? (p > 0.0 ? options_.leak_l_min : 0.0) : options_.leak_cv_l_min * std::sqrt(p)) / 60.0 * dt;
   if (state_.burst) out_l += options_.burst_cv_l_min / 60.0 * std::sqrt(p) * dt;
   // Outflow cannot take more than the water held above zero pressure.
   const double a = options_.sheet.die_radius_mm;

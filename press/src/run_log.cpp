@@ -97,6 +97,14 @@ void RunLog::Append(const LogRow& r) {
   queue_.append(line, static_cast<size_t>(n));
 }
 
+void RunLog::AppendHeader(const std::string& key, const std::string& value) {
+  if (!file_) return;
+  std::string one = value;
+  for (char& c : one) if (c == '\n' || c == '\r') c = ' ';
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_ += "# " + key + ": " + one + "\n";
+}
+
 void RunLog::Sync() {
   if (!file_) return;
   Drain();

@@ -33,7 +33,8 @@ namespace anamorph::press {
 const std::vector<std::string>& FaultKinds() {
   static const std::vector<std::string> kinds = {"gauge_stall", "gauge_unplugged", "server_gone", "slow_replies",
                                                  "exception_replies", "leak", "burst", "stuck_pump",
-                                                 "broken_pressure_wire", "watchdog_ignored", "gauge_stuck"};
+                                                 "broken_pressure_wire", "watchdog_ignored", "gauge_stuck",
+                                                 "modbus_frozen"};
   return kinds;
 }
 
@@ -118,12 +119,13 @@ struct PressSimulator::Impl {
   bool vent_open = false, inlet_open = false, watchdog_tripped = false, watchdog_armed = false;
   double pump_command = 0.0;
   double max_pressure = 0.0;
+  long physics_steps = 0;
   int last_watchdog = -1;
   double last_watchdog_wall = 0.0;
   std::atomic<long> requests{0};
 
   std::atomic<bool> stop{false};
-  std::atomic<bool> server_gone{false}, slow{false}, exceptions{false}, gauge_stalled{false}, gauge_unplugged{false};
+  std::atomic<bool> server_gone{false}, frozen{false}, slow{false}, exceptions{false}, gauge_stalled{false}, gauge_unplugged{false};
   std::thread physics_thread, tcp_thread, rtu_thread, gauge_thread;
   modbus_t* tcp_ctx = nullptr;
   modbus_t* rtu_ctx = nullptr;
@@ -168,6 +170,7 @@ struct PressSimulator::Impl {
     if (kind == "stuck_pump") physics.StickPump();
     if (kind == "server_gone") server_gone = true;
     if (kind == "slow_replies") slow = true;
+    if (kind == "modbus_frozen") frozen = true;
     if (kind == "exception_replies") exceptions = true;
     if (kind == "gauge_stall") gauge_stalled = true;
     if (kind == "gauge_unplugged") gauge_unplugged = true;
@@ -197,10 +200,11 @@ struct PressSimulator::Impl {
       vent_open = Get("vent_valve") != 0.0;
       inlet_open = options.map.Has("inlet_valve") ? Get("inlet_valve") != 0.0 : true;
       PhysicsInputs in{pump_command, vent_open, inlet_open};
-      if (watchdog_tripped) in = PhysicsInputs{0.0, true, false};
+      if (watchdog_tripped) in = PhysicsInputs{0.0, true, !options.map.Has("inlet_valve")};
       vent_open = in.vent_open;
       inlet_open = in.inlet_open;
       physics.Step(dt_wall * options.time_scale, in);
+      ++physics_steps;
       const PhysicsState& s = physics.state();
       max_pressure = std::max(max_pressure, s.pressure_bar);
       for (size_t i = 0; i < options.faults.size(); ++i) {
@@ -234,6 +238,7 @@ struct PressSimulator::Impl {
 
   void Reply(modbus_t* ctx, const uint8_t* query, int length) {
     ++requests;
+    if (frozen) return;  // connected, but nothing answers (a hung PLC program)
     if (slow) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(options.slow_reply_ms));
     if (exceptions) {
       modbus_reply_exception(ctx, query, MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE);
@@ -487,6 +492,7 @@ SimulatorSnapshot PressSimulator::Snapshot() const {
   s.watchdog_tripped = impl_->watchdog_tripped;
   s.max_pressure_bar = impl_->max_pressure;
   s.requests = impl_->requests;
+  s.physics_steps = impl_->physics_steps;
   s.triggered = impl_->triggered;
   return s;
 }

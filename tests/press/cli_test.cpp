@@ -61,12 +61,45 @@ int Wait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// The stock configuration with one stroke to near the target and loose
+// timing limits: these tests are about the command, its exit statuses and
+// signals, not about precision or a busy machine.
+std::string WireConfig(const std::string& dir) {
+  std::ifstream in(kConfig);
+  nlohmann::json j = nlohmann::json::parse(in);
+  j["sheet"]["material"] = std::string(ANAMORPH_SOURCE_DIR) + "/examples/press/304.json";
+  j["control"]["first_stop_fraction"] = 0.97;
+  j["control"]["tolerance_mm"] = 1.5;
+  j["safety"]["gauge_max_age_ms"] = 1000;
+  j["safety"]["watchdog_echo_timeout_s"] = 1.5;
+  j["modbus"]["timeout_ms"] = 500;
+  const std::string path = dir + "/press.json";
+  std::ofstream(path) << j.dump(2);
+  return path;
+}
+
+// Waits until the run log in `dir` has a row in `state` (an event, not a
+// duration); false if the process ended first or after a minute.
+bool WaitForState(const std::string& dir, const std::string& state, pid_t pid) {
+  for (int i = 0; i < 1200; ++i) {
+    std::ifstream in(dir + "/run.csv");
+    std::string line;
+    while (std::getline(in, line))
+      if (line.find("," + state + ",") != std::string::npos) return true;
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 struct Simulator {
   pid_t pid = -1;
   std::string modbus, gauge;
   Simulator() {
     int out = -1;
-    pid = Spawn({kProgram, "press", "simulate", "--modbus", "tcp://127.0.0.1:0", "--gauge", "pty", "--quiet"}, &out);
+    pid = Spawn({kProgram, "press", "simulate", "--modbus", "tcp://127.0.0.1:0", "--gauge", "pty", "--watchdog-ms", "2000", "--quiet"},
+                &out);
     modbus = ReadLine(out);
     gauge = ReadLine(out);
     close(out);
@@ -84,14 +117,18 @@ TEST(PressCli, SimulatePrintsEndpointsAndRunFormsAgainstIt) {
   const std::string url = sim.modbus.substr(8), dev = sim.gauge.substr(7);
   EXPECT_NE(url.substr(url.rfind(':') + 1), "0");  // a real port was picked
   const std::string out = OutDir("run");
-  const pid_t run = Spawn({kProgram, "press", "run", kConfig, "--out", out, "--modbus", url, "--gauge", dev,
+  const std::string config = WireConfig(out);
+  const pid_t run = Spawn({kProgram, "press", "run", config, "--out", out, "--modbus", url, "--gauge", dev,
                            "--target-height", "30", "--quiet"},
                           nullptr);
   EXPECT_EQ(Wait(run), 0);
   std::ifstream in(out + "/summary.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["state"], "done");
-  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 0.5);
+  EXPECT_EQ(j["exit_status"], 0);
+  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 1.5);
+  EXPECT_LE(j["final_height_mm"].get<double>(), 30.1);
+  EXPECT_TRUE(j["identification"]["pump_identified"].get<bool>());
   EXPECT_TRUE(std::filesystem::exists(out + "/run.png"));
   EXPECT_TRUE(std::filesystem::exists(out + "/run.csv"));
 }
@@ -103,21 +140,64 @@ TEST(PressCli, BadInputExitsOneAndSigtermVentsWithExitThree) {
   EXPECT_EQ(Wait(Spawn({kProgram, "press", "run", kConfig, "--out", bad, "--modbus", "tcp://127.0.0.1", "--quiet"}, nullptr)), 1);
   EXPECT_FALSE(std::filesystem::exists(bad + "/run.csv"));
   const std::string out = OutDir("sigterm");
-  const pid_t run = Spawn({kProgram, "press", "run", kConfig, "--out", out, "--modbus", url, "--gauge", dev, "--quiet"}, nullptr);
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const std::string config = WireConfig(OutDir("sigterm_config"));
+  const pid_t run = Spawn({kProgram, "press", "run", config, "--out", out, "--modbus", url, "--gauge", dev, "--quiet"}, nullptr);
+  // Once it is forming (the run log says so), stop it as a service manager would.
+  ASSERT_TRUE(WaitForState(out, "form", run)) << "the run never started forming";
   kill(run, SIGTERM);
-  EXPECT_EQ(Wait(run), 3);
+  EXPECT_EQ(Wait(run), 3);  // the vent feedback confirmed the vent
   std::ifstream in(out + "/summary.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["state"], "faulted");
   EXPECT_EQ(j["faults"][0]["code"], "STOPPED");
+  EXPECT_TRUE(j["vent_confirmed"].get<bool>());
+  EXPECT_GE(j["vent_confirmed_t_s"].get<double>(), j["vent_commanded_t_s"].get<double>());
   // Latched until --reset.
-  EXPECT_EQ(Wait(Spawn({kProgram, "press", "run", kConfig, "--out", out, "--modbus", url, "--gauge", dev, "--quiet",
+  EXPECT_EQ(Wait(Spawn({kProgram, "press", "run", config, "--out", out, "--modbus", url, "--gauge", dev, "--quiet",
                         "--target-height", "20"}, nullptr)),
             1);
-  EXPECT_EQ(Wait(Spawn({kProgram, "press", "run", kConfig, "--out", out, "--modbus", url, "--gauge", dev, "--quiet",
+  EXPECT_EQ(Wait(Spawn({kProgram, "press", "run", config, "--out", out, "--modbus", url, "--gauge", dev, "--quiet",
                         "--target-height", "25", "--reset"}, nullptr)),
             0);
+}
+
+TEST(PressCli, FrozenModbusExitsFourWithTheVentNotConfirmed) {
+  // A simulated PLC that stops answering mid-run: the host cannot confirm the vent.
+  int sim_out = -1;
+  const pid_t sim = Spawn({kProgram, "press", "simulate", "--modbus", "tcp://127.0.0.1:0", "--gauge", "pty", "--watchdog-ms", "2000",
+                           "--fault", "modbus_frozen@t=1.5", "--quiet"},
+                          &sim_out);
+  const std::string url = ReadLine(sim_out).substr(8), dev = ReadLine(sim_out).substr(7);
+  close(sim_out);
+  const std::string out = OutDir("frozen");
+  const std::string config = WireConfig(OutDir("frozen_config"));
+  int err = -1;
+  int errpipe[2];
+  ASSERT_EQ(pipe(errpipe), 0);
+  const pid_t run = fork();
+  if (run == 0) {
+    dup2(errpipe[1], STDERR_FILENO);
+    close(errpipe[0]);
+    close(errpipe[1]);
+    execl(kProgram.c_str(), kProgram.c_str(), "press", "run", config.c_str(), "--out", out.c_str(), "--modbus", url.c_str(), "--gauge",
+          dev.c_str(), "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(errpipe[1]);
+  err = errpipe[0];
+  std::string stderr_text;
+  char buf[512];
+  for (ssize_t n; (n = read(err, buf, sizeof(buf))) > 0;) stderr_text.append(buf, static_cast<size_t>(n));
+  close(err);
+  EXPECT_EQ(Wait(run), 4);
+  kill(sim, SIGTERM);
+  Wait(sim);
+  EXPECT_NE(stderr_text.find("FAULT \xe2\x80\x94 VENT NOT CONFIRMED: MODBUS_TIMEOUT"), std::string::npos) << stderr_text;
+  std::ifstream in(out + "/summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["exit_status"], 4);
+  EXPECT_TRUE(j["vent_confirmed_t_s"].is_null());
+  EXPECT_FALSE(j["vent_commanded_t_s"].is_null());
 }
 
 TEST(PressCli, DomeWritesTheMeshAndItsSummary) {

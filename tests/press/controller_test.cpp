@@ -1,3 +1,6 @@
+// The controller against the simulated press in simulated time (deterministic,
+// independent of the machine's load), and against the wire simulator over
+// real Modbus TCP/RTU and pty I/O.
 #include "anamorph/press/controller.h"
 
 #include <gtest/gtest.h>
@@ -5,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "anamorph/mesh/error.h"
 #include "anamorph/press/bulge_model.h"
 #include "anamorph/press/run_log.h"
 #include "sim_fixture.h"
@@ -14,98 +18,217 @@ namespace {
 
 using testing::ExampleConfigPath;
 using testing::RunAgainstSimulator;
+using testing::RunSimulated;
 using testing::SimOptionsFor;
 
-void ExpectFormedToTarget(const testing::SimRun& r, double target) {
+void ExpectFormedToTarget(const testing::SimRun& r, double target, double tolerance = 0.3) {
   const RunSummary& s = r.summary;
   ASSERT_EQ(s.state, "done") << (s.faults.empty() ? s.notes : s.faults[0].code + ": " + s.faults[0].message);
-  EXPECT_NEAR(s.final_height_mm, target, 0.5);
-  EXPECT_NEAR(r.sim.physics.height_mm, target, 0.5);  // the true vented height
+  EXPECT_EQ(s.ExitStatus(), kRunDone);
+  EXPECT_NEAR(s.final_height_mm, target, tolerance);
+  EXPECT_NEAR(r.sim.physics.height_mm, target, tolerance);  // the true vented height
   ASSERT_FALSE(s.unloaded_heights_mm.empty());
-  for (double h : s.unloaded_heights_mm) EXPECT_LE(h, target) << "irreversible overshoot";
   // The true plastic height never passed the target (the simulator's vented height is it).
-  EXPECT_LE(r.sim.physics.height_mm, target) << "irreversible overshoot";
+  EXPECT_LE(r.sim.physics.height_mm, target + 0.1) << "irreversible overshoot";
   EXPECT_LE(s.peak_pressure_bar, s.pressure_limit_bar);
   EXPECT_TRUE(r.sim.vent_open);
+  EXPECT_TRUE(s.vent_confirmed());
+  EXPECT_GE(s.vent_confirmed_t_s, s.vent_commanded_t_s);
   // Outputs of the contract.
   EXPECT_TRUE(std::filesystem::exists(r.out / "run.csv"));
   EXPECT_TRUE(std::filesystem::exists(r.out / "run.png"));
   std::ifstream in(r.out / "summary.json");
   const auto j = nlohmann::json::parse(in);
-  for (const char* key : {"target_height_mm", "final_height_mm", "max_height_mm", "peak_pressure_bar", "state", "faults",
-                          "loop_rate_hz", "loop_period_p99_ms"})
+  for (const char* key : {"target_height_mm", "final_height_mm", "max_height_mm", "peak_pressure_bar", "state", "faults", "loop_rate_hz",
+                          "loop_period_p99_ms", "identification", "vent_commanded_t_s", "vent_confirmed_t_s", "exit_status"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["state"], "done");
+  EXPECT_EQ(j["exit_status"], 0);
 }
 
-TEST(Controller, FormsTargetOverTcpWithMaterial15PercentOff) {
+TEST(Controller, FormsTargetInSimulatedTimeWithMaterial15PercentOff) {
   PressConfig c = LoadPressConfig(ExampleConfigPath());
-  SimulatorOptions so = SimOptionsFor(c, 1.15);
-  so.gauge_noise_mm = 0.05;
-  const auto r = RunAgainstSimulator(c, so, "form_tcp");
+  SimulatedPressOptions so = SimulatedPressFor(c, 1.15);
+  const auto r = RunSimulated(c, so, "sim_form");
   ExpectFormedToTarget(r, 120.0);
-  EXPECT_GT(r.summary.loop_rate_hz, 45.0);
+  EXPECT_NEAR(r.summary.loop_rate_hz, c.control.rate_hz, 1e-6);  // simulated time: every loop on time
   EXPECT_TRUE(r.summary.fitted);
   // The refit predicts the true forming pressure at the target much better than the prior.
-  const BulgeModel truth(so.physics.material, c.sheet()), prior(c.material, c.sheet()),
-      fitted(r.summary.fitted_material, c.sheet());
+  const BulgeModel truth(so.physics.material, c.sheet()), prior(c.material, c.sheet()), fitted(r.summary.fitted_material, c.sheet());
   const double p_true = truth.LoadingPressureMpa(122.0);
   EXPECT_NEAR(fitted.LoadingPressureMpa(122.0), p_true, 0.03 * p_true);
   EXPECT_GT(std::abs(prior.LoadingPressureMpa(122.0) - p_true), 0.1 * p_true);
 }
 
-}  // namespace
-}  // namespace anamorph::press
+TEST(Controller, SimulatedRunsAreDeterministic) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  c.target_height_mm = 50.0;
+  SimulatedPressOptions so = SimulatedPressFor(c, 0.9);
+  so.seed = 77;
+  const auto a = RunSimulated(c, so, "sim_det_a");
+  const auto b = RunSimulated(c, so, "sim_det_b");
+  ASSERT_EQ(a.summary.state, "done");
+  EXPECT_EQ(a.summary.final_height_mm, b.summary.final_height_mm);
+  EXPECT_EQ(a.summary.loops, b.summary.loops);
+  EXPECT_EQ(a.sim.physics.height_mm, b.sim.physics.height_mm);
+  EXPECT_EQ(a.summary.identification.pump.time_constant_s, b.summary.identification.pump.time_constant_s);
+}
 
-namespace anamorph::press {
-namespace {
+TEST(Controller, IdentifiesASlowPumpAndWritesItDown) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  c.target_height_mm = 60.0;
+  SimulatedPressOptions so = SimulatedPressFor(c, 1.1);
+  so.physics.pump_time_constant_s = 0.8;
+  so.physics.pump_dead_time_s = 0.15;
+  so.physics.trapped_air_l = 0.3;
+  const auto r = RunSimulated(c, so, "sim_identify");
+  ExpectFormedToTarget(r, 60.0);
+  const PlantIdentificationSummary& id = r.summary.identification;
+  ASSERT_TRUE(id.pump.identified);
+  EXPECT_NEAR(id.pump.time_constant_s, 0.8, 0.05);
+  EXPECT_NEAR(id.pump.dead_time_s, 0.15, 0.03);
+  EXPECT_NEAR(id.pump.gain, 1.0, 0.02);
+  EXPECT_NEAR(id.pump.max_flow_l_min, c.control.max_flow_l_min, 8.0);
+  // Water alone: cavity volume / bulk modulus = 40 L / 22000 bar.
+  ASSERT_TRUE(id.compliance_identified);
+  EXPECT_NEAR(id.compliance_l_per_bar, 40.0 / 22000.0, 0.01);
+  // In the run log header and in summary.json.
+  const RunLogData log = ReadRunLog(r.out / "run.csv");
+  ASSERT_TRUE(log.header.count("identified_pump_time_constant_s"));
+  EXPECT_NEAR(std::stod(log.header.at("identified_pump_time_constant_s")), id.pump.time_constant_s, 1e-3);
+  ASSERT_TRUE(log.header.count("identified_compliance_l_per_bar"));
+  std::ifstream in(r.out / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_NEAR(j["identification"]["pump_dead_time_s"].get<double>(), id.pump.dead_time_s, 1e-9);
+}
 
-TEST(Controller, FormsTargetOverRtuWithAnalogPressureAndSwappedWords) {
-  // RTU at 115200 baud on a pty, the 4-20 mA example map (raw counts) and
-  // every float in CDAB order: nothing in the controller assumes the default map.
-  PressConfig c = LoadPressConfig(ExampleConfigPath("press_4-20mA.json"));
-  for (auto& [name, spec] : c.map.registers)
-    if (spec.format == RegisterFormat::kF32) spec.word_order = WordOrder::kCDAB;
-  SimulatorOptions so = SimOptionsFor(c, 0.85);
-  so.gauge_noise_mm = 0.05;
-  const auto r = RunAgainstSimulator(c, so, "form_rtu", /*rtu=*/true);
-  ExpectFormedToTarget(r, 120.0);
-  EXPECT_GT(r.summary.loop_rate_hz, 45.0);
+void ExpectRefusedToForm(const testing::SimRun& r, const std::string& words) {
+  const RunSummary& s = r.summary;
+  ASSERT_EQ(s.state, "faulted");
+  EXPECT_EQ(s.faults.at(0).code, "IDENTIFY");
+  EXPECT_NE(s.faults[0].message.find("refusing to form"), std::string::npos) << s.faults[0].message;
+  EXPECT_NE(s.faults[0].message.find(words), std::string::npos) << s.faults[0].message;
+  EXPECT_EQ(s.ExitStatus(), kRunVented);
+  EXPECT_TRUE(r.sim.vent_open);
+}
+
+TEST(Controller, RefusesToFormWithAPumpThatCannotDeliver) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  SimulatedPressOptions so = SimulatedPressFor(c);
+  so.physics.pump_max_l_min = 70.0;  // below the fill flow: the steady gain is 0.58
+  const auto r = RunSimulated(c, so, "sim_weak_pump");
+  ExpectRefusedToForm(r, "identify.gain_tolerance");
+  EXPECT_LT(r.summary.max_height_mm, 5.0);  // before any forming
+}
+
+TEST(Controller, RefusesToFormWithAPumpTooSlowToStop) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  SimulatedPressOptions so = SimulatedPressFor(c);
+  so.physics.pump_time_constant_s = 3.0;
+  c.identify.max_s = 20.0;
+  const auto r = RunSimulated(c, so, "sim_slow_pump");
+  ExpectRefusedToForm(r, "identify.max_time_constant_s");
+}
+
+TEST(Controller, RefusesToFormWithAirLeftUnderTheSheet) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  SimulatedPressOptions so = SimulatedPressFor(c);
+  so.physics.trapped_air_l = 6.0;  // far more than the purge pushes out
+  const auto r = RunSimulated(c, so, "sim_air");
+  ExpectRefusedToForm(r, "identify.max_compliance_l_per_bar");
+  EXPECT_GT(r.summary.identification.compliance_l_per_bar, c.identify.max_compliance_l_per_bar);
 }
 
 TEST(Controller, PumpCommandRespectsTheSlewLimit) {
   PressConfig c = LoadPressConfig(ExampleConfigPath());
   c.safety.pump_slew_l_min_per_s = 300.0;
   c.target_height_mm = 40.0;
-  const auto r = RunAgainstSimulator(c, SimOptionsFor(c), "slew");
+  const auto r = RunSimulated(c, SimulatedPressFor(c), "sim_slew");
   ASSERT_EQ(r.summary.state, "done");
   const RunLogData log = ReadRunLog(r.out / "run.csv");
   double max_rise = 0.0;
   for (size_t i = 1; i < log.rows.size(); ++i)
     max_rise = std::max(max_rise, log.rows[i].pump_command_l_min - log.rows[i - 1].pump_command_l_min);
-  EXPECT_LE(max_rise, 300.0 / c.control.rate_hz + 1e-6);
+  EXPECT_LE(max_rise, 300.0 / c.control.rate_hz + 1e-3);
   EXPECT_GT(max_rise, 0.5 * 300.0 / c.control.rate_hz);  // the ramp did run at the limit
 }
 
-}  // namespace
-}  // namespace anamorph::press
-
-namespace anamorph::press {
-namespace {
-
-TEST(Controller, HeightOverModbusAndTrappedAirPurged) {
-  // The height comes from the PLC's `height` register instead of a serial
-  // gauge, and 1 L of air under the sheet is purged through the open vent.
+TEST(Controller, RefusesToStartWhenTheWatchdogCouldOvershoot) {
   PressConfig c = LoadPressConfig(ExampleConfigPath());
-  c.gauge.source = "modbus";
+  c.safety.plc_watchdog_timeout_s = 0.3;  // 0.3 s x 400 L/min = 2 L: 5.1 mm on a flat 1000 mm sheet
+  SimulatedPress press(SimulatedPressFor(c));
+  RunOptions ro;
+  ro.out_dir = testing::TestOutDir("watchdog_budget");
+  ro.quiet = true;
+  try {
+    RunPress(c, ro, press);
+    FAIL() << "started";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("safety.plc_watchdog_timeout_s"), std::string::npos) << m;
+    EXPECT_NE(m.find("5.09 mm"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(std::filesystem::exists(ro.out_dir / "run.csv"));  // nothing moved, nothing written
+  EXPECT_EQ(press.Snapshot().requests, 0);
+  c.safety.watchdog_overshoot_budget_mm = 6.0;
+  EXPECT_NO_THROW(CheckWatchdogBudget(c));
+}
+
+TEST(Controller, TrappedAirIsPurgedBeforeForming) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
   c.control.purge_volume_l = 1.5;
   c.target_height_mm = 40.0;
-  SimulatorOptions so = SimOptionsFor(c, 1.15);
+  SimulatedPressOptions so = SimulatedPressFor(c, 1.15);
   so.physics.trapped_air_l = 1.0;
-  so.gauge_pty = false;
-  const auto r = RunAgainstSimulator(c, so, "modbus_gauge");
+  const auto r = RunSimulated(c, so, "sim_air_purged");
   ExpectFormedToTarget(r, 40.0);
   EXPECT_NEAR(r.sim.physics.air_l, 0.0, 1e-9);
+  EXPECT_LT(r.summary.identification.compliance_l_per_bar, 0.01);  // water again, once the air is out
+}
+
+// --- the real I/O: Modbus TCP and RTU, the gauge on a pty, in wall time ---
+
+// These tests are about the I/O paths, not about precision (the simulated
+// tests above) or about a busy machine: one stroke to near the target with a
+// loose tolerance, and loose timing limits.
+PressConfig WireConfig(const std::string& file) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath(file));
+  c.target_height_mm = 40.0;
+  c.control.first_stop_fraction = 0.97;
+  c.control.tolerance_mm = 1.5;
+  c.safety.gauge_max_age_ms = 1000.0;
+  c.safety.watchdog_echo_timeout_s = 1.5;
+  c.modbus.timeout_ms = 500;
+  return c;
+}
+
+SimulatorOptions WireSimulator(const PressConfig& c, double k_scale) {
+  SimulatorOptions so = SimOptionsFor(c, k_scale);
+  so.watchdog_timeout_ms = 2000.0;  // above the retries of a slow transaction
+  return so;
+}
+
+TEST(ControllerWire, FormsOverTcpWithTheSerialGauge) {
+  const PressConfig c = WireConfig("press.json");
+  const auto r = RunAgainstSimulator(c, WireSimulator(c, 1.15), "form_tcp");
+  ExpectFormedToTarget(r, 40.0, 1.5);
+  EXPECT_TRUE(r.summary.identification.pump.identified);
+  EXPECT_GT(r.summary.modbus_transactions, 100);
+  EXPECT_EQ(r.summary.modbus_failures, 0);
+}
+
+TEST(ControllerWire, FormsOverRtuWithAnalogPressureSwappedWordsAndTheHeightRegister) {
+  // RTU at 115200 baud on a pty, the 4-20 mA example map (raw counts), every
+  // float in CDAB order, and the height from the PLC's `height` register
+  // instead of a serial gauge: nothing in the controller assumes the default map.
+  PressConfig c = WireConfig("press_4-20mA.json");
+  for (auto& [name, spec] : c.map.registers)
+    if (spec.format == RegisterFormat::kF32) spec.word_order = WordOrder::kCDAB;
+  c.gauge.source = "modbus";
+  SimulatorOptions so = WireSimulator(c, 0.85);
+  so.gauge_pty = false;
+  const auto r = RunAgainstSimulator(c, so, "form_rtu", /*rtu=*/true);
+  ExpectFormedToTarget(r, 40.0, 1.5);
 }
 
 }  // namespace

@@ -80,57 +80,61 @@ TEST(RunLog, TornLastLineIsSkippedOtherDamageIsAnError) {
   EXPECT_THROW(ReadRunLog(dir / "bad.csv"), Error);
 }
 
-TEST(RunLog, KilledControllerLeavesAParsableLogMissingAtMostTheLastSecond) {
+TEST(RunLog, KilledControllerLeavesAParsableLogWithEveryQueuedRow) {
   const auto dir = testing::TestOutDir("killed");
   const auto csv = dir / "run.csv";
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    // Child: simulator and controller in one process, killed mid-run.
+    // Child: the controller on the simulated press; at 3 s of simulated time,
+    // while forming, the loop stops in the middle of a run (as if the machine
+    // hung) and tells the parent, which kills it with SIGKILL.
+    close(ready[0]);
     PressConfig c = LoadPressConfig(testing::ExampleConfigPath());
-    // Loose limits: this test is about the log, not about faults of a busy machine.
-    c.safety.gauge_max_age_ms = 1000.0;
-    c.safety.max_pressure_rate_bar_s = 30.0;
-    SimulatorOptions so = testing::SimOptionsFor(c);
-    PressSimulator sim(so);
-    sim.Start();
-    c.modbus.url = sim.tcp_url();
-    c.gauge.device = sim.gauge_device();
+    SimulatedPress press(SimulatedPressFor(c));
     RunOptions ro;
     ro.out_dir = dir;
     ro.quiet = true;
-    RunPress(c, ro);
+    ro.on_row = [&](const LogRow& row) {
+      if (row.t_s > 2.99) {  // the loop at 3 s (times are sums of periods)
+        const char byte = 1;
+        if (write(ready[1], &byte, 1) != 1) _exit(3);
+        for (;;) pause();
+      }
+    };
+    RunPress(c, ro, press);
     _exit(0);
   }
-  // Parent: wait until the run is forming, then kill -9.
-  double last_t = 0.0;
-  int status = 0;
-  for (int i = 0; i < 600 && last_t < 3.0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      std::ifstream summary(dir / "summary.json");
-      std::stringstream ss;
-      ss << summary.rdbuf();
-      FAIL() << "the child run ended before it was killed: " << ss.str();
-    }
+  close(ready[1]);
+  char byte = 0;
+  ASSERT_EQ(read(ready[0], &byte, 1), 1) << "the child run ended before it reached 3 s";
+  close(ready[0]);
+  // The writer thread flushes the queued rows on its own (every 50 ms): wait
+  // for the row of 3 s to be on disk, then kill -9.
+  bool flushed = false;
+  for (int i = 0; i < 600 && !flushed; ++i) {
     try {
       const RunLogData d = ReadRunLog(csv);
-      if (!d.rows.empty()) last_t = d.rows.back().t_s;
+      flushed = !d.rows.empty() && d.rows.back().t_s > 2.99;
     } catch (const Error&) {
     }
+    if (!flushed) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  ASSERT_GE(last_t, 3.0) << "the child run never got going";
-  const double kill_utc =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
   waitpid(pid, &status, 0);
   EXPECT_TRUE(WIFSIGNALED(status));
+  ASSERT_TRUE(flushed) << "the queued rows never reached the file";
   const RunLogData d = ReadRunLog(csv);  // parses
-  ASSERT_GT(d.rows.size(), 100u);
+  // Every loop up to the hang is there: 50 Hz from t = 0 to 3 s.
+  ASSERT_EQ(d.rows.size(), 151u);
+  EXPECT_NEAR(d.rows.back().t_s, 3.0, 1e-4);  // as written: 4 decimals
+  for (size_t i = 0; i < d.rows.size(); ++i) EXPECT_NEAR(d.rows[i].t_s, 0.02 * static_cast<double>(i), 1e-4);
   EXPECT_EQ(d.header.count("config"), 1u);
   EXPECT_EQ(d.header.count("material"), 1u);
-  const double last_row_utc = UtcSeconds(d.rows.back().utc);
-  EXPECT_LE(kill_utc - last_row_utc, 1.0) << "more than the last second was lost";
+  EXPECT_EQ(d.header.count("identified_pump_time_constant_s"), 1u);  // the purge was over by 3 s
   EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));  // a killed run has no summary
 }
 

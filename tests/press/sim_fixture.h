@@ -7,6 +7,7 @@
 
 #include "anamorph/press/controller.h"
 #include "anamorph/press/press_config.h"
+#include "anamorph/press/simulated_press.h"
 #include "anamorph/press/simulator.h"
 #include "anamorph/press/simulator_for_config.h"
 
@@ -32,7 +33,19 @@ struct SimRun {
   std::filesystem::path out;
 };
 
-// Starts the simulator, points the configuration at it, runs the press.
+// Runs the press against the in-process simulated press, in simulated time.
+inline SimRun RunSimulated(const PressConfig& c, const SimulatedPressOptions& so, const std::string& name, RunOptions ro = {}) {
+  SimulatedPress press(so);
+  ro.out_dir = TestOutDir(name);
+  ro.quiet = true;
+  SimRun r;
+  r.out = ro.out_dir;
+  r.summary = RunPress(c, ro, press);
+  r.sim = press.Snapshot();
+  return r;
+}
+
+// The wire simulator (real Modbus and pty I/O): starts it, points the configuration at it, runs the press.
 inline SimRun RunAgainstSimulator(PressConfig c, SimulatorOptions so, const std::string& name, bool rtu = false) {
   so.tcp_url = rtu ? "" : "tcp://127.0.0.1:0";
   so.rtu_pty = rtu;

@@ -222,15 +222,19 @@ TEST(Simulator, TimeScaleRunsThePhysicsFaster) {
       io.Write({{"pump_command", 60.0}, {"watchdog", i}, {"inlet_valve", 1.0}});
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    const double pumped = sim.Snapshot().physics.pumped_l;
-    const double t_sim = sim.Snapshot().physics.t_s;
     sim.Stop();
-    return std::make_pair(pumped, t_sim);
+    return sim.Snapshot();
   };
-  const auto [v1, t1] = pumped_after(1.0);
-  const auto [v4, t4] = pumped_after(4.0);
-  EXPECT_NEAR(t4 / t1, 4.0, 0.6);
-  EXPECT_GT(v4, 3.0 * v1);
+  // Each physics step advances the plant by time_scale / physics_rate_hz (how
+  // many steps a wall second holds depends on the machine, not under test).
+  const SimulatorSnapshot s1 = pumped_after(1.0), s4 = pumped_after(4.0);
+  ASSERT_GT(s1.physics_steps, 50);
+  ASSERT_GT(s4.physics_steps, 50);
+  const double rate = SimulatorOptions{}.physics_rate_hz;
+  EXPECT_NEAR(s1.physics.t_s, s1.physics_steps * 1.0 / rate, 1e-9);
+  EXPECT_NEAR(s4.physics.t_s, s4.physics_steps * 4.0 / rate, 1e-9);
+  // Per step, four times the water: the pump runs in simulated time.
+  EXPECT_GT(s4.physics.pumped_l / s4.physics_steps, 3.0 * s1.physics.pumped_l / s1.physics_steps);
 }
 
 }  // namespace

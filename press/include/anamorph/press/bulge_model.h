@@ -14,6 +14,10 @@
 
 namespace anamorph::press {
 
+// Bulk modulus of water at room temperature (MPa): the one figure the
+// simulator's physics and the controller's prior compliance share.
+inline constexpr double kWaterBulkModulusMpa = 2200.0;
+
 // Geometry of a spherical cap over a circle of radius a (one job each).
 double DomeRadius(double a_mm, double h_mm);         // R; infinite at h = 0
 double CapVolume(double a_mm, double h_mm);          // mm^3

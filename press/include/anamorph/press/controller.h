@@ -1,8 +1,12 @@
 #pragma once
-// The press controller: one loop thread doing all I/O at a fixed rate,
-// a state machine idle -> checks -> fill -> form -> approach -> hold ->
-// unload -> (approach -> hold -> unload)* -> vent -> done, and any fault ->
-// faulted (vented, latched). Writes DIR/run.csv as it goes, then
+// The press controller: one loop doing all I/O at a fixed rate on the
+// hardware's clock, data in (PressHardware::Read), commands out (Write).
+// A state machine checks -> purge (identifies the pump) -> fill -> form
+// (identifies the compliance) -> approach -> hold -> unload -> settle ->
+// [refit] -> (approach -> hold -> unload -> settle)* -> vent -> measure ->
+// done, one step function per state; the SafetyMonitor turns any fault into
+// faulted (vent commanded, latched), which ends once the vent is confirmed
+// or its confirmation timed out. Writes DIR/run.csv as it goes, then
 // DIR/summary.json and DIR/run.png.
 #include <atomic>
 #include <filesystem>
@@ -11,7 +15,10 @@
 #include <vector>
 
 #include "anamorph/press/material.h"
+#include "anamorph/press/plant_identification.h"
 #include "anamorph/press/press_config.h"
+#include "anamorph/press/press_hardware.h"
+#include "anamorph/press/safety_monitor.h"
 
 namespace anamorph::press {
 
@@ -34,10 +41,16 @@ struct RunOptions {
   bool reset = false;
 };
 
-struct RunFault {
-  std::string code;     // MAX_PRESSURE, GAUGE_STALE, ... (docs/press.md)
-  std::string message;  // the cause, with values
-  double t_s = 0.0;
+// Exit status of `anamorph press run` (docs/press.md).
+enum RunExit : int { kRunDone = 0, kRunVented = 3, kRunVentNotConfirmed = 4 };
+
+// What the purge and the first stroke measured of the plant.
+struct PlantIdentificationSummary {
+  PumpModel pump;               // identified = false until the purge ended
+  bool compliance_identified = false;
+  double compliance_l_per_bar = 0.0;
+  double compliance_rms_l = 0.0;
+  int compliance_samples = 0;
 };
 
 struct RunSummary {
@@ -64,11 +77,26 @@ struct RunSummary {
   std::string notes;
   long modbus_transactions = 0;
   long modbus_failures = 0;
+  PlantIdentificationSummary identification;
+  double vent_commanded_t_s = -1.0;  // the vent commanded open for the end (fault or done); -1: never
+  double vent_confirmed_t_s = -1.0;  // vent feedback open or pressure at zero after that; -1: never
+  std::string vent_not_confirmed;    // what is known when the vent was not confirmed
+  std::string hardware;              // PressHardware::Describe()
+  bool vent_confirmed() const { return vent_confirmed_t_s >= 0.0; }
+  // 0 done, 3 faulted and vented, 4 faulted with the vent not confirmed.
+  int ExitStatus() const;
   std::string ToJson() const;
 };
 
-// Runs the press; never throws once the outputs are created (I/O errors are
-// faults). Throws anamorph::Error for bad options before anything moves.
+// Refuses (anamorph::Error) a configuration whose PLC watchdog timeout x
+// maximum flow could raise the dome by more than the overshoot budget.
+void CheckWatchdogBudget(const PressConfig& config);
+
+// Runs the press over Modbus and the gauge of the configuration; never throws
+// once the outputs are created (I/O errors are faults). Throws
+// anamorph::Error for bad options before anything moves.
 RunSummary RunPress(const PressConfig& config, const RunOptions& options);
+// The same on any hardware (a simulated press runs in simulated time).
+RunSummary RunPress(const PressConfig& config, const RunOptions& options, PressHardware& hardware);
 
 }  // namespace anamorph::press

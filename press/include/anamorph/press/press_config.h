@@ -94,7 +94,7 @@ struct GaugeOptions {
 
 struct ControlOptions {
   double rate_hz = 50.0;               // loop rate
-  double max_flow_l_min = 600.0;       // pump command ceiling
+  double max_flow_l_min = 400.0;       // pump command ceiling (see safety.watchdog_overshoot_budget_mm)
   double fill_flow_l_min = 60.0;       // fill and purge flow
   double purge_volume_l = 0.5;         // water pushed through the open vent to purge air
   double contact_pressure_bar = 0.03;  // end of fill: the sheet starts to bulge
@@ -105,10 +105,18 @@ struct ControlOptions {
   double hold_s = 0.4;                 // hold at the loaded goal before unloading
   double unload_pressure_bar = 0.15;   // partial unload to measure springback
   double settle_s = 0.3;               // settle before averaging the unloaded height
-  double tolerance_mm = 0.25;          // done when target - unloaded height <= tolerance
-  double margin_mm = 0.12;             // aim this far below the target on re-approach
+  double tolerance_mm = 0.2;           // done when target - unloaded height <= tolerance
+  double margin_mm = 0.1;              // aim this far below the target on re-approach
   int max_steps = 8;                   // re-approach steps after the first stop
   double volume_allowance = 0.15;      // commanded volume may exceed the model's by this fraction (+0.5 L)
+  // Priors of the pump until the purge has identified it (docs/press.md, "Identification").
+  double pump_time_constant_s = 0.1;   // first-order lag of the pump's flow behind its command
+  double pump_dead_time_s = 0.0;       // delay before the pump responds at all
+  double stop_ahead_s = 0.06;          // stop this much earlier than the pump's lag and the filter delay need
+  double decel_lag_factor = 3.0;       // the deceleration lasts at least this many (time constant + dead time)
+  double filter_window_s = 0.1;        // height and pressure-rate averaging window
+  double vented_pressure_bar = 0.05;   // the final vent is done below this pressure ...
+  double measure_s = 0.3;              // ... and the vented height is averaged this long
   int realtime_priority = 0;           // SCHED_FIFO priority of the loop thread (1..99), 0 = normal scheduling
   void Check() const;
 };
@@ -132,6 +140,32 @@ struct SafetyOptions {
   double zero_pressure_bar = 0.25;         // checks: pressure near zero
   double vent_test_timeout_s = 0.5;
   double fault_vent_hold_s = 0.6;          // keep venting after a fault before returning
+  double pump_feedback_fraction = 0.1;     // pump feedback tolerance as a fraction of the expected flow (or the absolute one)
+  double leak_limit_l_min = 12.0;          // volume balance: water unaccounted for faster than this is a leak
+  double leak_window_s = 0.8;              // balance taken over this window
+  double leak_time_s = 0.2;                // and beyond the limit this long
+  double vent_confirm_timeout_s = 2.0;     // after a fault: exit 4 when the vent is not confirmed within this
+  // The PLC must stop the pump and open the vent when the watchdog register
+  // has not changed for this long (docs/press.md, "PLC watchdog").
+  double plc_watchdog_timeout_s = 0.1;
+  double watchdog_overshoot_budget_mm = 2.0;  // refuse to start when watchdog x max flow could raise the dome more
+  void Check() const;
+};
+
+// Plant identification during purge and fill (docs/press.md, "Identification"):
+// the pump's step response through the open vent, the cavity's compliance
+// from the volume balance of the first stroke. Outside these bounds the run
+// refuses to form.
+struct IdentifyOptions {
+  double min_s = 1.0;                    // record the step response at least this long
+  double settle_time_constants = 4.0;    // and at least this many time constants after the dead time
+  double max_s = 8.0;                    // a pump that has not settled by then is implausible
+  double max_time_constant_s = 2.0;
+  double max_dead_time_s = 0.5;
+  double gain_tolerance = 0.2;           // feedback / command in steady state within 1 +- this
+  double max_fit_rms_fraction = 0.1;     // rms fit residual within this fraction of the step
+  double compliance_pressure_bar = 1.0;  // compliance fitted on the first stroke up to this pressure
+  double max_compliance_l_per_bar = 0.1; // more is trapped air or a leak
   void Check() const;
 };
 
@@ -143,12 +177,14 @@ struct PressConfig {
   RegisterMap map;
   double die_diameter_mm = 1000.0;
   double cavity_volume_l = 40.0;  // water under the sheet at zero pressure (compressibility)
+  double water_bulk_modulus_mpa = kWaterBulkModulusMpa;  // prior compliance = cavity volume / bulk modulus
   double thickness_mm = 1.0;
   std::string material_name = "304";
   Material material;
   double target_height_mm = 120.0;
   ControlOptions control;
   SafetyOptions safety;
+  IdentifyOptions identify;
 
   Sheet sheet() const { return Sheet{die_diameter_mm / 2.0, thickness_mm}; }
   void Check() const;

@@ -4,6 +4,9 @@
 // optional trapped-air pocket (isothermal), leak and burst, and the sheet of
 // the bulge model with its plastic state. Deterministic: noise is added by
 // the simulator, not here.
+#include <deque>
+#include <utility>
+
 #include "anamorph/press/bulge_model.h"
 
 namespace anamorph::press {
@@ -13,11 +16,13 @@ struct PhysicsOptions {
   Sheet sheet;
   double cavity_volume_l = 40.0;
   double trapped_air_l = 0.0;         // air under the sheet at the start (purged through the vent)
-  double water_bulk_modulus_mpa = 2200.0;
+  double water_bulk_modulus_mpa = kWaterBulkModulusMpa;
   double pump_time_constant_s = 0.06;
+  double pump_dead_time_s = 0.0;      // transport delay between the command and the pump's response
   double pump_max_l_min = 900.0;
   double vent_cv_l_min = 90.0;        // vent flow = cv sqrt(p / 1 bar)
-  double leak_cv_l_min = 120.0;       // leak fault flow = cv sqrt(p / 1 bar)
+  double leak_cv_l_min = 120.0;       // leak fault flow = cv sqrt(p / 1 bar) ...
+  double leak_l_min = 0.0;            // ... or, when > 0, this flow whenever the cavity is under pressure
   double burst_cv_l_min = 6000.0;
   void Check() const;
 };
@@ -56,10 +61,13 @@ class PressPhysics {
  private:
   double Mismatch(double h, double water_mm3) const;  // volume balance residual at height h
   void Solve();
+  double DelayedCommand(double command);
+
 
   PhysicsOptions options_;
   BulgeModel model_;
   PhysicsState state_;
+  std::deque<std::pair<double, double>> command_history_;  // (t, command) for the pump dead time
 };
 
 }  // namespace anamorph::press

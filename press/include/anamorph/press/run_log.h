@@ -47,6 +47,9 @@ class RunLog {
             double fsync_interval_s = 0.5);
   // Never throws: an I/O failure is counted and reported by failed().
   void Append(const LogRow& row);
+  // A "# key: value" line among the rows, for figures known only during the
+  // run (the identified plant); ReadRunLog gathers it into the header.
+  void AppendHeader(const std::string& key, const std::string& value);
   void Sync();
   void Close();
   bool failed() const { return failures_ > 0; }

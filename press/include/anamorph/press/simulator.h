@@ -14,8 +14,8 @@ namespace anamorph::press {
 
 // Fault kinds: gauge_stall, gauge_unplugged, server_gone, slow_replies,
 // exception_replies, leak, burst, stuck_pump, broken_pressure_wire,
-// watchdog_ignored, and gauge_stuck (lines keep coming with one frozen
-// value). Trigger at a simulated time, at a true dome height, or
+// watchdog_ignored, gauge_stuck (lines keep coming with one frozen
+// value) and modbus_frozen (the PLC stays connected but stops answering). Trigger at a simulated time, at a true dome height, or
 // immediately ("burst@h=60", "gauge_stall@t=2.5", "leak").
 struct FaultSpec {
   std::string kind;
@@ -60,6 +60,7 @@ struct SimulatorSnapshot {
   bool watchdog_tripped = false;
   double max_pressure_bar = 0.0;
   long requests = 0;
+  long physics_steps = 0;   // each advances the plant by time_scale / physics_rate_hz
   std::vector<std::string> triggered;  // faults that fired, in order
 };
 
