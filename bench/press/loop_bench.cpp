@@ -1,6 +1,7 @@
 // Press loop figures: the I/O cost of one control loop over Modbus TCP
-// loopback and RTU at 115200 baud on a pty, and the sustained rate and
-// period jitter (p50/p99) of the 50 Hz controller over a whole forming run.
+// loopback and RTU at 115200 baud on a pty, the sustained rate and period
+// jitter (p50/p99) of the 50 Hz controller over a whole forming run, and how
+// much faster than real time a run on the simulated press goes.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "anamorph/press/modbus_client.h"
 #include "anamorph/press/plc_io.h"
 #include "anamorph/press/press_config.h"
+#include "anamorph/press/simulated_press.h"
 #include "anamorph/press/simulator.h"
 
 namespace anamorph::press {
@@ -96,6 +98,31 @@ void BM_ControllerRun(benchmark::State& state) {
 }
 // Args: {0 TCP | 1 RTU, SCHED_FIFO priority (0 = normal scheduling)}.
 BENCHMARK(BM_ControllerRun)->Args({0, 0})->Args({1, 0})->Args({0, 50})->Args({1, 50})->Iterations(1)->Unit(benchmark::kSecond);
+
+// A whole 120 mm forming run on the in-process simulated press: simulated
+// seconds per wall-clock second (the controller tests' speed-up).
+void BM_SimulatedRun(benchmark::State& state) {
+  const double lag = state.range(0) / 1000.0;
+  RunSummary s;
+  for (auto _ : state) {
+    const PressConfig c = Config();
+    SimulatedPressOptions so = SimulatedPressFor(c, 1.15);
+    so.physics.pump_time_constant_s = lag;
+    SimulatedPress press(so);
+    RunOptions ro;
+    ro.out_dir = std::filesystem::path(ANAMORPH_BINARY_DIR) / "bench" / "press_run_simulated";
+    std::filesystem::remove_all(ro.out_dir);
+    ro.quiet = true;
+    ro.write_plot = false;
+    s = RunPress(c, ro, press);
+  }
+  state.counters["simulated_s"] = s.duration_s;
+  state.counters["speedup"] = benchmark::Counter(s.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["final_mm"] = s.final_height_mm;
+  state.SetLabel("pump lag " + std::to_string(lag) + " s, state " + s.state);
+}
+// Arg: the pump's time constant in ms.
+BENCHMARK(BM_SimulatedRun)->Arg(60)->Arg(1000)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace anamorph::press
