@@ -425,12 +425,14 @@ void Controller::StepPurge() {
   pump_target_ = c_.control.fill_flow_l_min;
   if (t_ < t_next_fit_ || m_.volume_l - purge_volume_start_ < c_.control.purge_volume_l) return;
   // Settled: the feedback has moved less than 1 % of the step over the last 0.5 s.
+  // (on at least 10 samples: a starved loop has not seen the pump settle).
   double lo = 1e30, hi = -1e30;
-  for (auto it = pump_samples_.rbegin(); it != pump_samples_.rend() && it->t_s >= t_ - 0.5; ++it) {
+  int n = 0;
+  for (auto it = pump_samples_.rbegin(); it != pump_samples_.rend() && it->t_s >= t_ - 0.5; ++it, ++n) {
     lo = std::min(lo, it->feedback_l_min);
     hi = std::max(hi, it->feedback_l_min);
   }
-  const bool settled = hi - lo <= 0.01 * c_.control.fill_flow_l_min;
+  const bool settled = n >= 10 && hi - lo <= 0.01 * c_.control.fill_flow_l_min;
   if (settled || InState() >= c_.identify.max_s) FinishPumpIdentification();
   else t_next_fit_ = t_ + 0.1;
 }

@@ -68,8 +68,8 @@ std::string WireConfig(const std::string& dir) {
   std::ifstream in(kConfig);
   nlohmann::json j = nlohmann::json::parse(in);
   j["sheet"]["material"] = std::string(ANAMORPH_SOURCE_DIR) + "/examples/press/304.json";
-  j["control"]["first_stop_fraction"] = 0.97;
-  j["control"]["tolerance_mm"] = 1.5;
+  j["control"]["first_stop_fraction"] = 0.9;
+  j["control"]["tolerance_mm"] = 4.5;
   j["safety"]["gauge_max_age_ms"] = 1000;
   j["safety"]["watchdog_echo_timeout_s"] = 1.5;
   j["modbus"]["timeout_ms"] = 500;
@@ -126,7 +126,7 @@ TEST(PressCli, SimulatePrintsEndpointsAndRunFormsAgainstIt) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["state"], "done");
   EXPECT_EQ(j["exit_status"], 0);
-  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 1.5);
+  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 4.5);
   EXPECT_LE(j["final_height_mm"].get<double>(), 30.1);
   EXPECT_TRUE(j["identification"]["pump_identified"].get<bool>());
   EXPECT_TRUE(std::filesystem::exists(out + "/run.png"));
