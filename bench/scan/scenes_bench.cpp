@@ -50,6 +50,10 @@ Outcome Run(const std::string& name, const SimulateOptions& so, int threads) {
     std::snprintf(buf, sizeof buf, "coverage %.3f, order %d, rim %s", e.coverage, r.fit.residual_order,
                   r.segmentation.rim_method.c_str());
     out.detail = buf;
+    for (const auto& [step, sec] : r.seconds) {
+      std::snprintf(buf, sizeof buf, ", %s %.1f s", step.c_str(), sec);
+      out.detail += buf;
+    }
   } catch (const anamorph::Error& e) {
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.status = "refused";

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -151,12 +152,15 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   // the sixth in the registration); a scan where that finds no rim falls back
   // to the bench and ring of FindFixture.
   std::vector<Fixture> fixtures(n);
+  std::vector<double> spacing(n, 0.0);
   each([&](int i) {
     if (n > 1) {
       SegmentOptions so = o.segment;
       so.threads = threads;
       try {
-        if (FixtureFromSegmentation(SegmentScene(scans[i].P, so), &fixtures[i])) return;
+        const Segmentation seg = SegmentScene(scans[i].P, so);
+        spacing[i] = seg.point_spacing_mm;
+        if (FixtureFromSegmentation(seg, &fixtures[i])) return;
       } catch (const Error&) {
         // no curved surface in this scan: use the bench
       }
@@ -169,6 +173,13 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   // Register.
   RegistrationOptions ro = o.registration;
   ro.threads = threads;
+  // Height-image cells of the rotation search hold a few points each at the
+  // measured density (5 spacings: about 6 points a cell).
+  const double widest = *std::max_element(spacing.begin(), spacing.end());
+  if (5 * widest > ro.height_cell_mm) {
+    ro.height_cell_mm = 5 * widest;
+    say("rotation search on " + std::to_string(ro.height_cell_mm) + " mm cells (5 point spacings)");
+  }
   res.registration = RegisterScans(scans, fixtures, ro);
   for (const auto& w : res.registration.warnings) res.warnings.push_back(w);
   res.seconds.push_back({"registration", timer.Lap()});

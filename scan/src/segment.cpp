@@ -199,6 +199,8 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     });
     seg.noise_mm = Quantile(sigma, 0.5);
     seg.spacing_mm = Quantile(gap, 0.5);
+    // On a surface the spacing goes as 1 / sqrt(density).
+    seg.point_spacing_mm = seg.spacing_mm * std::sqrt(static_cast<double>(n) / static_cast<double>(N));
   }
   // Floor: the float precision of the analysis and a tenth of the spacing.
   const double sigma = std::max({seg.noise_mm, 1e-3, 0.02 * seg.spacing_mm});

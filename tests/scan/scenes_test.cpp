@@ -110,3 +110,25 @@ TEST(ScanScenes, UnseenFusedScan) {
 
 }  // namespace
 }  // namespace anamorph::scan
+
+namespace anamorph::scan {
+namespace {
+
+TEST(ScanScenes, UnseenMovedPartialScans) {
+  const SimulatedScans sim = SimulateScans(UnseenScene("separate", 150000));
+  const ScanResult r = ProcessScans(sim.scans, {});
+  for (int k = 1; k < 3; ++k) EXPECT_NE(r.registration.coarse_method[k], "aligned");
+  ExpectWithinFigures(sim, r, "separate");
+}
+
+TEST(ScanScenes, SeededScenesAtReducedDensity) {
+  // Seeds from the benchmark's set (1000...), a tenth of the points.
+  for (unsigned seed : {1000u, 1001u, 1002u}) {
+    const SimulateOptions so = RandomScene(seed, 0.1);
+    const SimulatedScans sim = SimulateScans(so);
+    ExpectWithinFigures(sim, ProcessScans(sim.scans, {}), "seed " + std::to_string(seed) + " " + so.export_mode);
+  }
+}
+
+}  // namespace
+}  // namespace anamorph::scan

@@ -49,7 +49,8 @@ struct Segmentation {
   std::vector<PointClass> labels;  // one per input point
   std::vector<int> plane_of;       // plane index per input point (-1: not on a plane)
   std::vector<ScenePlane> planes;
-  double noise_mm = 0, spacing_mm = 0, plane_band_mm = 0, link_mm = 0;
+  double noise_mm = 0, spacing_mm = 0, plane_band_mm = 0, link_mm = 0;  // spacing of the analysed subset
+  double point_spacing_mm = 0;     // median nearest-neighbour distance of all points (estimated)
   long long mirror_points = 0, clutter_points = 0, plane_points = 0;
   // Rim: centre, axis (out of the mirror's reflective side) and radius.
   bool has_rim = false;
