@@ -13,19 +13,7 @@ build_dir=build-fuzz
 harnesses=(ply stl obj pcd xyz markers colmap_text colmap_binary installation press_config material)
 start=$(date +%s)
 
-packages=(clang libclang-rt-14-dev)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "fuzz: installing ${missing[*]}" >&2
-  sudo_cmd=""
-  [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo_cmd apt-get install -y --no-install-recommends "${missing[@]}" ||
-    { $sudo_cmd apt-get update && $sudo_cmd apt-get install -y --no-install-recommends "${missing[@]}"; }
-fi
+scripts/install_packages.sh fuzz clang libclang-rt-14-dev
 
 launcher=()
 if command -v ccache >/dev/null; then

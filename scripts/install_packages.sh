@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the Debian packages named on the command line that are not installed yet
+# (one `apt-get update`, then one `apt-get install`); does nothing when all are there.
+# Usage: scripts/install_packages.sh WHO PACKAGE...   (WHO prefixes the message)
+set -euo pipefail
+who=$1
+shift
+missing=()
+for p in "$@"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -gt 0 ] || exit 0
+echo "$who: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
+sudo_cmd=""
+[ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo_cmd apt-get update
+$sudo_cmd apt-get install -y --no-install-recommends "${missing[@]}"
