@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <type_traits>
+#include <utility>
 
 #include "anamorph/mesh/error.h"
 
@@ -37,6 +40,16 @@ class Section {
   void Get(const char* key, T& out) {
     seen_.insert(key);
     if (!j_.contains(key)) return;
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      // Converting a fractional or out-of-range number to an integer is undefined: refuse it.
+      const json& v = j_.at(key);
+      const bool whole = v.is_number_unsigned()  ? std::cmp_less_equal(v.get<std::uint64_t>(), std::numeric_limits<T>::max())
+                         : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
+                                                 : !v.is_number();  // other types: "wrong type" below
+      if (!whole)
+        throw Error(where_ + "." + key + " = " + v.dump() + ": must be a whole number from " +
+                    std::to_string(std::numeric_limits<T>::min()) + " to " + std::to_string(std::numeric_limits<T>::max()));
+    }
     try {
       out = j_.at(key).get<T>();
     } catch (const json::exception&) {

@@ -86,6 +86,20 @@ TEST(PressConfig, MissingPortAndBadUrls) {
   EXPECT_THROW(ParseModbusUrl("rtu:/dev/ttyS0?speed=9600"), Error);
 }
 
+// Found by fuzzing: a huge or fractional number in an integer field was converted
+// to int (undefined behaviour) instead of being refused.
+TEST(PressConfig, IntegerFieldsRefuseFractionsAndOutOfRangeNumbers) {
+  json j = Example();
+  j["modbus"]["retries"] = 8.77778e108;
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = 8.77778e+108: must be a whole number from"), std::string::npos) << ErrorOf(j);
+  j["modbus"]["retries"] = 2.5;
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = 2.5: must be a whole number from"), std::string::npos) << ErrorOf(j);
+  j["modbus"]["retries"] = 4294967296LL;
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = 4294967296: must be a whole number from"), std::string::npos) << ErrorOf(j);
+  j["modbus"]["retries"] = 2;
+  EXPECT_EQ(ErrorOf(j), "");
+}
+
 TEST(PressConfig, OtherMistakesNameFieldValueAndRule) {
   json j = Example();
   j["registers"].erase("watchdog");
