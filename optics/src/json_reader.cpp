@@ -1,6 +1,9 @@
 #include "json_reader.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
 
 namespace anamorph::optics {
 
@@ -37,7 +40,11 @@ double ObjectReader::Number(const std::string& key, double fallback) { return Ha
 int ObjectReader::Integer(const std::string& key, int fallback) {
   if (!Has(key)) return fallback;
   const nlohmann::json& j = object_.at(key);
-  if (!j.is_number_integer()) Fail(key, "must be a whole number");
+  // A whole number beyond int would wrap silently on conversion.
+  const bool in_range = j.is_number_unsigned() ? std::cmp_less_equal(j.get<std::uint64_t>(), std::numeric_limits<int>::max())
+                                               : j.is_number_integer() && std::in_range<int>(j.get<std::int64_t>());
+  if (!in_range) Fail(key, "must be a whole number from " + std::to_string(std::numeric_limits<int>::min()) + " to " +
+                               std::to_string(std::numeric_limits<int>::max()));
   return j.get<int>();
 }
 

@@ -70,6 +70,10 @@ TEST_F(InstallationTest, ReadsEveryPartAndResolvesPathsAgainstItsFolder) {
 
 TEST_F(InstallationTest, EveryMistakeIsNamed) {
   EXPECT_EQ(ErrorOf(Write(viewer_, mirror_)), "");
+  // A whole number beyond int is refused, not wrapped (4294967302 would become 6).
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformation": { "max_bounces": 4294967302 })"))
+                .find("deformation.max_bounces = 4294967302: must be a whole number from"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformaton": {})")).find("unknown key \"deformaton\""), std::string::npos);
   EXPECT_NE(ErrorOf(Write(viewer_, R"([{ "name": "b", "material": "mirror", "mesh": "meshes/nope.ply" }])"))
                 .find("optics[0].mesh = \"meshes/nope.ply\": file"), std::string::npos);
