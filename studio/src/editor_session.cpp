@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "anamorph/fab/fab.h"
 #include "anamorph/mesh/atomic_file.h"
@@ -38,11 +40,14 @@ json OptionalBody(const std::string& body) {
 
 int IntOption(const json& j, const std::string& key, int fallback, int min, int max) {
   if (!j.contains(key)) return fallback;
-  if (!j[key].is_number_integer()) throw RequestError(400, key + ": expected an integer, got " + j[key].dump());
-  const int v = j[key].get<int>();
-  if (v < min || v > max)
-    throw RequestError(400, key + " = " + std::to_string(v) + ": must be in " + std::to_string(min) + ".." + std::to_string(max));
-  return v;
+  const json& value = j[key];
+  if (!value.is_number_integer()) throw RequestError(400, key + ": expected an integer, got " + value.dump());
+  // Compared as 64-bit numbers: converting a larger number to int first would wrap it into range.
+  const bool in_range = value.is_number_unsigned() ? std::cmp_less_equal(value.get<std::uint64_t>(), max)
+                                                   : value.get<std::int64_t>() >= min && value.get<std::int64_t>() <= max;
+  if (!in_range)
+    throw RequestError(400, key + " = " + value.dump() + ": must be in " + std::to_string(min) + ".." + std::to_string(max));
+  return value.get<int>();
 }
 
 double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {

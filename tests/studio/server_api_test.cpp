@@ -227,6 +227,18 @@ TEST_F(StudioTest, OptimiseNeedsASavedPieceAndCanBeCancelled) {
   EXPECT_FALSE(fs::exists(piece_ / "optimize"));  // cancelled: nothing written
 }
 
+TEST_F(StudioTest, OptimiseRefusesABudgetBeyondItsRangeEvenWhenItWouldWrapIntoIt) {
+  StartStudio();
+  ASSERT_EQ(Post(Api("/save"), "{}")->status, 200);
+  // 2^32 + 6 becomes 6 if converted to int before the range check.
+  for (const char* body : {R"({"budget": 4294967302})", R"({"budget": 18446744073709551615})", R"({"budget": -1})"}) {
+    const auto refused = Post(Api("/optimize"), body);
+    ASSERT_EQ(refused->status, 400) << body;
+    EXPECT_NE(Json(refused)["error"].get<std::string>().find("budget"), std::string::npos) << body;
+  }
+  EXPECT_EQ(Json(client_->Get(Api("/optimize").c_str()))["state"], "idle");
+}
+
 TEST_F(StudioTest, OptimiseRunsWithProgressAndItsResultCanBeApplied) {
   StartStudio();
   ASSERT_EQ(Post(Api("/optimize"), R"({"budget": 12})")->status, 202);
