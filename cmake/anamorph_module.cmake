@@ -16,8 +16,12 @@ endfunction()
 function(anamorph_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock anamorph_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json anamorph_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE ANAMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANAMORPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # Labelled by program, so a subset (e.g. the sanitizer build's) can be selected with `ctest -L`.
+  # Built as unity batches: each test file parses GoogleTest, Eigen and the module
+  # headers again, which is most of its compile time.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()

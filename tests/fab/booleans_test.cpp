@@ -19,13 +19,12 @@
 namespace anamorph::fab {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 TEST(Solids, CylinderAndBoxAreOutwardSolids) {
   const mesh::TriMesh c = MakeCylinder({0, 0, 0}, {0, 0, 10}, 2.0, 64);
   EXPECT_TRUE(ValidateSolid(c).IsSolid());
   // A regular 64-gon prism: (n/2) r^2 sin(2 pi / n) h.
-  EXPECT_NEAR(mesh::SignedVolume(c.V, c.F), 32 * 4.0 * std::sin(2 * kPi / 64) * 10.0, 1e-9);
+  EXPECT_NEAR(mesh::SignedVolume(c.V, c.F), 32 * 4.0 * std::sin(2 * std::numbers::pi / 64) * 10.0, 1e-9);
   const mesh::TriMesh b = mesh::MakeBox({0, 0, 0}, {1, 2, 3});
   EXPECT_TRUE(ValidateSolid(b).IsSolid());
   EXPECT_NEAR(mesh::SignedVolume(b.V, b.F), 6.0, 1e-12);
@@ -39,7 +38,7 @@ TEST(BaseCut, SphereGetsAFlatFloor) {
   EXPECT_NEAR(plane, -15.0, 1e-9);
   EXPECT_NEAR(mesh::BoundingBox(cut.V).min().z(), -15.0, 1e-9);
   // Sphere minus a cap of height 5: pi h^2 (3R - h) / 3.
-  const double expected = mesh::SignedVolume(sphere.V, sphere.F) - kPi * 25.0 * (60.0 - 5.0) / 3.0;
+  const double expected = mesh::SignedVolume(sphere.V, sphere.F) - std::numbers::pi * 25.0 * (60.0 - 5.0) / 3.0;
   EXPECT_NEAR(mesh::SignedVolume(cut.V, cut.F), expected, 0.005 * expected);
 }
 
@@ -61,7 +60,7 @@ TEST(DrainHoles, HoleAtTheLowestPointOpensTheCavity) {
   EXPECT_EQ(c.components, 1);  // outer and cavity are now one surface
   // About a 6 mm disc times the 4 mm wall is gone.
   const double removed = mesh::SignedVolume(h.shell.V, h.shell.F) - c.volume_mm3;
-  EXPECT_NEAR(removed, kPi * 9.0 * 4.0, 0.2 * kPi * 9.0 * 4.0);
+  EXPECT_NEAR(removed, std::numbers::pi * 9.0 * 4.0, 0.2 * std::numbers::pi * 9.0 * 4.0);
 }
 
 TEST(DrainHoles, GivenPositionIsDrilledAlongTheNormal) {

@@ -11,21 +11,16 @@
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/signed_volume.h"
 
+#include "test_support.h"
+
 namespace anamorph::fab {
 namespace {
-
-std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::path(ANAMORPH_BINARY_DIR) / "test_output" / "fab" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 mesh::TriMesh Shell() { return Hollow(mesh::MakeIcosphere(4, 25.0), {.wall_mm = 4.0}).shell; }
 
 TEST(Export, BinaryStlLoadsBackWithSameTrianglesAndVolume) {
   const mesh::TriMesh shell = Shell();
-  const auto path = TempDir("stl") / "casting.stl";
+  const auto path = test_support::EmptyOutputDir("fab", "stl") / "casting.stl";
   WriteStl(path, shell);
   const auto n = static_cast<std::uintmax_t>(shell.NumFaces());
   EXPECT_EQ(std::filesystem::file_size(path), 84 + 50 * n);
@@ -41,7 +36,7 @@ TEST(Export, BinaryStlLoadsBackWithSameTrianglesAndVolume) {
 
 TEST(Export, ThreeMfLoadsBackWithSameTrianglesAndVolume) {
   const mesh::TriMesh shell = Shell();
-  const auto path = TempDir("3mf") / "casting.3mf";
+  const auto path = test_support::EmptyOutputDir("fab", "3mf") / "casting.3mf";
   Write3mf(path, shell);
   const mesh::TriMesh back = Read3mf(path);
   EXPECT_EQ(back.NumFaces(), shell.NumFaces());
@@ -55,7 +50,7 @@ TEST(Export, ThreeMfLoadsBackWithSameTrianglesAndVolume) {
 }
 
 TEST(Export, ThreeMfOfAMissingFileIsAnError) {
-  EXPECT_THROW(Read3mf(TempDir("missing") / "none.3mf"), Error);
+  EXPECT_THROW(Read3mf(test_support::EmptyOutputDir("fab", "missing") / "none.3mf"), Error);
 }
 
 }  // namespace

@@ -14,7 +14,7 @@
 namespace anamorph::fab {
 namespace {
 
-double Ball(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+double BallVolume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 TEST(Hollow, HundredMillimetreSphereGetsAFourMillimetreWall) {
   const mesh::TriMesh sphere = mesh::MakeIcosphere(6, 50.0);
@@ -27,7 +27,7 @@ TEST(Hollow, HundredMillimetreSphereGetsAFourMillimetreWall) {
   EXPECT_EQ(wall.samples, h.outer.NumVertices() + h.cavity.NumVertices());
   EXPECT_GE(wall.min_mm, 3.8);
   EXPECT_NEAR(wall.median_mm, 4.0, 0.1);
-  const double analytic = Ball(50.0) - Ball(46.0);
+  const double analytic = BallVolume(50.0) - BallVolume(46.0);
   const double volume = mesh::SignedVolume(h.shell.V, h.shell.F);
   EXPECT_NEAR(volume, analytic, 0.01 * analytic);
   // The cavity is wound towards its void.

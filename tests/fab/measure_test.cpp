@@ -13,7 +13,6 @@
 namespace anamorph::fab {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 TEST(Measure, SurfaceAreaOfABox) { EXPECT_NEAR(SurfaceArea(mesh::MakeBox({0, 0, 0}, {1, 2, 3})), 22.0, 1e-12); }
 
@@ -21,7 +20,7 @@ TEST(Measure, OverhangOfASphereIsTheLowerCap) {
   const double r = 20.0;
   const mesh::TriMesh sphere = mesh::MakeIcosphere(6, r);
   // Normals within 45 degrees of straight down: a cap of area 2 pi r^2 (1 - cos 45).
-  const double cap = 2 * kPi * r * r * (1.0 - std::cos(kPi / 4));
+  const double cap = 2 * std::numbers::pi * r * r * (1.0 - std::cos(std::numbers::pi / 4));
   std::vector<bool> marked;
   const double area = OverhangArea(sphere, {}, &marked);
   EXPECT_NEAR(area, cap, 0.02 * cap);
@@ -33,7 +32,7 @@ TEST(Measure, OverhangOfASphereIsTheLowerCap) {
   // A steeper limit (60 degrees from vertical) leaves a smaller cap.
   OverhangOptions steep;
   steep.angle_deg = 60.0;
-  EXPECT_NEAR(OverhangArea(sphere, steep), 2 * kPi * r * r * (1.0 - std::cos(kPi / 6)), 0.03 * cap);
+  EXPECT_NEAR(OverhangArea(sphere, steep), 2 * std::numbers::pi * r * r * (1.0 - std::cos(std::numbers::pi / 6)), 0.03 * cap);
 }
 
 TEST(Measure, BoxOnThePlateHasNoOverhang) {

@@ -15,15 +15,10 @@
 #include "anamorph/mesh/signed_volume.h"
 #include "sculptures.h"
 
+#include "test_support.h"
+
 namespace anamorph::fab {
 namespace {
-
-std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::path(ANAMORPH_BINARY_DIR) / "test_output" / "fab_run" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 void WriteText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -43,7 +38,7 @@ void ExpectBadInput(const std::filesystem::path& input, const FabOptions& option
 }
 
 TEST(RunFab, DamagedSculptureBecomesACastingWithTheFullReport) {
-  const auto dir = TempDir("sculpture");
+  const auto dir = test_support::EmptyOutputDir("fab_run", "sculpture");
   const auto input = dir / "sculpture.ply";
   mesh::SaveMesh(input, testing::MakeSculpture({.size_mm = 70.0, .segments = 200, .sides = 20, .hole = true}));
   FabOptions options;
@@ -99,13 +94,13 @@ TEST(RunFab, DamagedSculptureBecomesACastingWithTheFullReport) {
 }
 
 TEST(RunFab, EmptyFileIsRefusedWithoutOutput) {
-  const auto dir = TempDir("empty");
+  const auto dir = test_support::EmptyOutputDir("fab_run", "empty");
   WriteText(dir / "empty.ply", "");
   ExpectBadInput(dir / "empty.ply", {}, "empty", dir / "out");
 }
 
 TEST(RunFab, NanCoordinatesAreRefusedWithoutOutput) {
-  const auto dir = TempDir("nan");
+  const auto dir = test_support::EmptyOutputDir("fab_run", "nan");
   // Binary PLY, so the NaN is a real IEEE value rather than text to parse.
   std::string bytes =
       "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
@@ -122,7 +117,7 @@ TEST(RunFab, NanCoordinatesAreRefusedWithoutOutput) {
 }
 
 TEST(RunFab, PointCloudIsRefusedWithoutOutput) {
-  const auto dir = TempDir("cloud");
+  const auto dir = test_support::EmptyOutputDir("fab_run", "cloud");
   WriteText(dir / "cloud.ply",
             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
             "end_header\n0 0 0\n1 0 0\n0 1 0\n");
@@ -130,7 +125,7 @@ TEST(RunFab, PointCloudIsRefusedWithoutOutput) {
 }
 
 TEST(RunFab, WallThickerThanThePartIsRefusedWithoutOutput) {
-  const auto dir = TempDir("thick");
+  const auto dir = test_support::EmptyOutputDir("fab_run", "thick");
   mesh::SaveMesh(dir / "ball.ply", mesh::MakeIcosphere(4, 5.0));
   FabOptions options;
   options.hollow_options.wall_mm = 6.0;
@@ -138,7 +133,7 @@ TEST(RunFab, WallThickerThanThePartIsRefusedWithoutOutput) {
 }
 
 TEST(RunFab, SolidCastingWithExtraFormats) {
-  const auto dir = TempDir("solid");
+  const auto dir = test_support::EmptyOutputDir("fab_run", "solid");
   mesh::SaveMesh(dir / "ball.ply", mesh::MakeIcosphere(3, 10.0));
   FabOptions options;
   options.hollow = false;

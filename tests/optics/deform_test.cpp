@@ -94,7 +94,9 @@ TEST(Deform, VerticesSeenDirectlyAreKeptOrDroppedAndTheirBorderTears) {
   EXPECT_EQ(kept.mapped + kept.unmapped, target.NumVertices());
   EXPECT_GT(kept.torn_faces, 0);
   for (int v = 0; v < target.NumVertices(); ++v) {
-    if (paths.status[v] == VertexStatus::kDirect) EXPECT_EQ(kept.mesh.V.row(v), target.V.row(v));
+    if (paths.status[v] == VertexStatus::kDirect) {
+      EXPECT_EQ(kept.mesh.V.row(v), target.V.row(v));
+    }
   }
   DeformOptions drop;
   drop.unmapped = UnmappedPolicy::kDrop;

@@ -15,28 +15,20 @@
 #include "anamorph/optics/installation_moves.h"
 #include "anamorph/optics/sculpt.h"
 
+#include "test_support.h"
+
 namespace anamorph::optics {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Example(const std::string& name) { return fs::path(ANAMORPH_SOURCE_DIR) / "examples" / name / "installation.json"; }
-
-fs::path FreshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("anamorph_optimize_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
-
-nlohmann::json ReadJson(const fs::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
+using test_support::ExampleInstallation;
+using test_support::ReadJsonFile;
 
 TEST(InstallationWriter, WritesWhatTheReaderReadsBack) {
   for (const std::string name : {"dome", "glass-spheres", "sphere-mirror", "occluded"}) {
-    const Installation a = LoadInstallation(Example(name));
-    const fs::path elsewhere = FreshDir("writer_" + name);
+    const Installation a = LoadInstallation(ExampleInstallation(name));
+    const fs::path elsewhere = test_support::AbsentOutputDir("optimize", "writer_" + name);
     const std::string text = InstallationToJson(a, elsewhere);
     const Installation b = ParseInstallation(text, elsewhere / "installation.json");
     EXPECT_EQ(InstallationToJson(b, elsewhere), text) << name;
@@ -45,14 +37,16 @@ TEST(InstallationWriter, WritesWhatTheReaderReadsBack) {
     ASSERT_EQ(b.optics.size(), a.optics.size()) << name;
     // Mesh files written relative to the new folder still name the same files.
     for (size_t i = 0; i < a.optics.size(); ++i) {
-      if (!a.optics[i].mesh.empty()) EXPECT_TRUE(fs::equivalent(a.optics[i].mesh, b.optics[i].mesh)) << name;
+      if (!a.optics[i].mesh.empty()) {
+        EXPECT_TRUE(fs::equivalent(a.optics[i].mesh, b.optics[i].mesh)) << name;
+      }
     }
     EXPECT_EQ(b.deformation.delta.has_value(), a.deformation.delta.has_value()) << name;
   }
 }
 
 TEST(InstallationMoves, TurnsTheSculptureAboutItsCentreAndMovesTheViewerRigidly) {
-  const Installation base = LoadInstallation(Example("occluded"));
+  const Installation base = LoadInstallation(ExampleInstallation("occluded"));
   const mesh::TriMesh local = LoadLocalSculpture(base);
   const Eigen::Vector3d centre = mesh::BoundingBox(local.V).center();
   const InstallationMoves moves(base, centre, 0.6);
@@ -79,7 +73,7 @@ TEST(InstallationMoves, TurnsTheSculptureAboutItsCentreAndMovesTheViewerRigidly)
 }
 
 TEST(ArtifactEnergy, AgreesWithSculpt) {
-  const Installation base = LoadInstallation(Example("occluded"));
+  const Installation base = LoadInstallation(ExampleInstallation("occluded"));
   const Evaluation e = ArtifactEnergy(base).Evaluate(base);
   const SculptResult s = ComputeSculpt(base, {.quiet = true});
   EXPECT_EQ(e.R, s.artifacts.R);
@@ -113,13 +107,13 @@ TEST(ConstraintViolation, NamesTheConstraintAndGrowsWithTheExcess) {
 }
 
 TEST(Optimize, HalvesTheEnergyOfTheOccludedExampleInsideTheWorkspace) {
-  const fs::path out = FreshDir("occluded");
+  const fs::path out = test_support::AbsentOutputDir("optimize", "occluded");
   OptimizeOptions options;
   options.quiet = true;
-  const OptimizeSummary s = RunOptimize(Example("occluded"), out, options);
+  const OptimizeSummary s = RunOptimize(ExampleInstallation("occluded"), out, options);
   EXPECT_GT(s.E_before, 100);
   EXPECT_LE(s.E_after, 0.5 * s.E_before);
-  const nlohmann::json report = ReadJson(out / "optimize.json");
+  const nlohmann::json report = ReadJsonFile(out / "optimize.json");
   EXPECT_DOUBLE_EQ(report["E_before"].get<double>(), s.E_before);
   EXPECT_DOUBLE_EQ(report["E_after"].get<double>(), s.E_after);
   EXPECT_LE(report["evaluations"].get<int>(), 120);
@@ -135,7 +129,7 @@ TEST(Optimize, HalvesTheEnergyOfTheOccludedExampleInsideTheWorkspace) {
   const Eigen::AlignedBox3d box = mesh::BoundingBox(mesh::LoadMesh(out / "sculpture.ply").V);
   EXPECT_TRUE(improved.optimize.workspace->contains(box)) << box.min().transpose() << " / " << box.max().transpose();
   // The sculpt outputs beside it report the same energy.
-  const nlohmann::json summary = ReadJson(out / "summary.json");
+  const nlohmann::json summary = ReadJsonFile(out / "summary.json");
   EXPECT_DOUBLE_EQ(summary["artifacts"]["E"].get<double>(), s.E_after);
   for (const char* file : {"optimize_plot.png", "view_artifacts.png", "side_view.png", "sculpture.ply"}) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
@@ -147,21 +141,21 @@ TEST(Optimize, IsDeterministicForASeed) {
   options.quiet = true;
   options.budget = 30;
   options.width = options.height = 96;
-  const fs::path a = FreshDir("seed_a"), b = FreshDir("seed_b");
-  const OptimizeSummary sa = RunOptimize(Example("occluded"), a, options);
-  const OptimizeSummary sb = RunOptimize(Example("occluded"), b, options);
+  const fs::path a = test_support::AbsentOutputDir("optimize", "seed_a"), b = test_support::AbsentOutputDir("optimize", "seed_b");
+  const OptimizeSummary sa = RunOptimize(ExampleInstallation("occluded"), a, options);
+  const OptimizeSummary sb = RunOptimize(ExampleInstallation("occluded"), b, options);
   EXPECT_EQ(sa.E_after, sb.E_after);
-  EXPECT_EQ(ReadJson(a / "optimize.json")["changed"], ReadJson(b / "optimize.json")["changed"]);
-  EXPECT_EQ(ReadJson(a / "optimize.json")["history"], ReadJson(b / "optimize.json")["history"]);
+  EXPECT_EQ(ReadJsonFile(a / "optimize.json")["changed"], ReadJsonFile(b / "optimize.json")["changed"]);
+  EXPECT_EQ(ReadJsonFile(a / "optimize.json")["history"], ReadJsonFile(b / "optimize.json")["history"]);
 }
 
 TEST(Optimize, AnImpossibleWorkspaceIsReportedAndNothingIsWritten) {
-  const fs::path dir = FreshDir("impossible_in");
+  const fs::path dir = test_support::AbsentOutputDir("optimize", "impossible_in");
   fs::create_directories(dir);
-  nlohmann::json j = nlohmann::json::parse(std::ifstream(Example("occluded")), nullptr, true, true);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(ExampleInstallation("occluded")), nullptr, true, true);
   j["optimize"]["workspace"] = {{"min", {5000, 5000, 5000}}, {"max", {5001, 5001, 5001}}};
   std::ofstream(dir / "installation.json") << j.dump(2);
-  const fs::path out = FreshDir("impossible_out");
+  const fs::path out = test_support::AbsentOutputDir("optimize", "impossible_out");
   OptimizeOptions options;
   options.quiet = true;
   options.budget = 8;
@@ -176,9 +170,9 @@ TEST(Optimize, AnImpossibleWorkspaceIsReportedAndNothingIsWritten) {
 }
 
 TEST(OptimizeSpec, BadLimitsNameTheKey) {
-  const fs::path dir = FreshDir("bad_spec");
+  const fs::path dir = test_support::AbsentOutputDir("optimize", "bad_spec");
   fs::create_directories(dir);
-  nlohmann::json j = nlohmann::json::parse(std::ifstream(Example("occluded")), nullptr, true, true);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(ExampleInstallation("occluded")), nullptr, true, true);
   const auto expect_error = [&](const nlohmann::json& optimize, const std::string& needle) {
     j["optimize"] = optimize;
     std::ofstream(dir / "installation.json") << j.dump(2);

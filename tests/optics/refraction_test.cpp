@@ -47,7 +47,9 @@ TEST(Refraction, GlassSphereMatchesTheTwoRefractionFormula) {
       const double deviation = std::acos(std::clamp(path.last_direction.dot(d), -1.0, 1.0));
       const double tolerance = analytic ? 1e-9 : 2e-4;
       EXPECT_NEAR(deviation, 2 * (ti - tt), tolerance) << b << (analytic ? " analytic" : " mesh");
-      if (b > 0) EXPECT_LT(path.last_direction.x(), 0);  // bent toward the axis
+      if (b > 0) {
+        EXPECT_LT(path.last_direction.x(), 0);  // bent toward the axis
+      }
       // By symmetry the outgoing line passes the centre at the same distance b.
       const Eigen::Vector3d o = path.last_origin;
       const Eigen::Vector3d u = path.last_direction;

@@ -12,30 +12,22 @@
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/signed_volume.h"
 
+#include "test_support.h"
+
 namespace anamorph::optics {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Example(const std::string& name) { return fs::path(ANAMORPH_SOURCE_DIR) / "examples" / name / "installation.json"; }
-
-fs::path OutDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("anamorph_sculpt_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
-
-nlohmann::json ReadJson(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using test_support::ExampleInstallation;
+using test_support::ReadJsonFile;
 
 TEST(Sculpt, SphereMirrorIsRightToAPixel) {
-  const fs::path out = OutDir("sphere_mirror");
-  const SculptSummary s = RunSculpt(Example("sphere-mirror"), out, {.width = 512, .height = 512, .quiet = true});
+  const fs::path out = test_support::AbsentOutputDir("sculpt", "sphere_mirror");
+  const SculptSummary s = RunSculpt(ExampleInstallation("sphere-mirror"), out, {.width = 512, .height = 512, .quiet = true});
   EXPECT_GE(s.agreement, 0.99);
   EXPECT_LT(s.error_px_p95, 1.0);
-  const nlohmann::json j = ReadJson(out / "summary.json");
+  const nlohmann::json j = ReadJsonFile(out / "summary.json");
   EXPECT_EQ(j["verification"]["width"], 512);
   EXPECT_DOUBLE_EQ(j["verification"]["agreement"].get<double>(), s.agreement);
   EXPECT_EQ(j["vertices"]["total"].get<int>(), j["vertices"]["mapped"].get<int>() + j["vertices"]["unmapped"].get<int>());
@@ -60,8 +52,8 @@ TEST(Sculpt, SphereMirrorIsRightToAPixel) {
 }
 
 TEST(Sculpt, GlassSpheresMedianErrorIsBelowAPixel) {
-  const fs::path out = OutDir("glass_spheres");
-  const SculptSummary s = RunSculpt(Example("glass-spheres"), out, {.width = 512, .height = 512, .quiet = true});
+  const fs::path out = test_support::AbsentOutputDir("sculpt", "glass_spheres");
+  const SculptSummary s = RunSculpt(ExampleInstallation("glass-spheres"), out, {.width = 512, .height = 512, .quiet = true});
   EXPECT_LT(s.error_px_median, 1.0);
   EXPECT_GT(s.mapped, 0);
   EXPECT_GT(s.unmapped, 0);  // the parts seen past the spheres stay
@@ -71,9 +63,9 @@ TEST(Sculpt, GlassSpheresMedianErrorIsBelowAPixel) {
 TEST(Sculpt, WaterJarRefractsEveryVertexFourTimes) {
   // Glass jar (a closed mesh) holding water (an analytic cylinder against
   // its inner wall): air > glass > water > glass > air for the whole target.
-  const fs::path out = OutDir("water_jar");
-  const SculptSummary s = RunSculpt(Example("water-jar"), out, {.width = 256, .height = 256, .quiet = true});
-  const nlohmann::json j = ReadJson(out / "summary.json");
+  const fs::path out = test_support::AbsentOutputDir("sculpt", "water_jar");
+  const SculptSummary s = RunSculpt(ExampleInstallation("water-jar"), out, {.width = 256, .height = 256, .quiet = true});
+  const nlohmann::json j = ReadJsonFile(out / "summary.json");
   EXPECT_EQ(j["vertices"]["failed"], 0);
   EXPECT_EQ(j["vertices"]["unmapped"], 0);
   EXPECT_EQ(j["vertices"]["tir"], 0);
@@ -90,15 +82,15 @@ TEST(Sculpt, WaterJarRefractsEveryVertexFourTimes) {
 }
 
 TEST(Sculpt, DomeExampleRuns) {
-  const fs::path out = OutDir("dome");
-  const SculptSummary s = RunSculpt(Example("dome"), out, {.width = 256, .height = 256, .quiet = true});
+  const fs::path out = test_support::AbsentOutputDir("sculpt", "dome");
+  const SculptSummary s = RunSculpt(ExampleInstallation("dome"), out, {.width = 256, .height = 256, .quiet = true});
   EXPECT_GT(s.mapped, 0);
   EXPECT_LT(s.error_px_median, 1.0);
   fs::remove_all(out);
 }
 
 TEST(Sculpt, ViewerInsideAGlassSphereIsRefusedAndNothingIsWritten) {
-  const fs::path dir = OutDir("inside");
+  const fs::path dir = test_support::AbsentOutputDir("sculpt", "inside");
   fs::create_directories(dir);
   std::ofstream(dir / "installation.json") << R"({
     "viewer": { "eye": [0, 0, 0], "look_at": [0, 1, 0] },
