@@ -259,6 +259,7 @@ class Controller {
   double t_vent_agree_ = 0.0;
   double t_vent_closed_ = 0.0;
   std::uint16_t watchdog_ = 0;
+  double t_written_ = 0.0;  // when this loop's commands went out
 
   // identification
   PumpModel pump_;  // the prior until the purge identified it
@@ -348,24 +349,53 @@ void Controller::Estimate(const PressState& s) {
   v_hist_.emplace_back(t_, m_.volume_l);
   while (v_hist_.size() > 2 && v_hist_.front().first < t_ - 1.0) v_hist_.pop_front();
   if (!s.gauge.ok()) Fault("GAUGE_UNPLUGGED", s.gauge.message);
-  if (s.height && s.height->sequence != last_seq_) {
-    last_seq_ = s.height->sequence;
-    m_.previous_height_mm = m_.height_mm;
-    m_.t_previous_sample_s = m_.have_height ? m_.t_height_sample_s : -1.0;
-    m_.height_mm = s.height->height_mm;
-    m_.t_height_sample_s = s.height->t_s;
-    m_.have_height = true;
-    m_.new_height = true;
-    m_.volume_at_height_l = VolumeAt(s.height->t_s);
-    if (m_.height_mm != h_last_distinct_) {
-      h_last_distinct_ = m_.height_mm;
-      m_.t_height_changed_s = t_;
+  // Every new sample at the time it was taken: the filter, the rate, the
+  // stale and stuck checks and the volume balance do not depend on when this
+  // loop ran (a loaded machine delays the loop, not the gauge).
+  std::vector<GaugeSample> fresh;
+  for (const GaugeSample& g : s.height_samples)
+    if (g.sequence > last_seq_) fresh.push_back(g);
+  if (fresh.empty() && s.height && s.height->sequence != last_seq_) fresh.push_back(*s.height);
+  if (fresh.empty()) return;
+  struct Point {
+    double t, h;
+  };
+  std::vector<Point> chain;  // the sample before this batch, then the batch
+  if (m_.have_height) chain.push_back({m_.t_height_sample_s, m_.height_mm});
+  for (const GaugeSample& g : fresh) {
+    chain.push_back({g.t_s, g.height_mm});
+    if (g.height_mm != h_last_distinct_) {
+      h_last_distinct_ = g.height_mm;
+      m_.t_height_changed_s = g.t_s;
     }
-    h_hist_.emplace_back(t_, m_.height_mm);
-    while (h_hist_.size() > 5 && h_hist_.front().first < t_ - c_.control.filter_window_s) h_hist_.pop_front();
-    m_.height_filtered_mm = Mean(h_hist_);
-    m_.height_rate_mm_s = Slope(h_hist_);
-    summary_.max_height_mm = std::max(summary_.max_height_mm, m_.height_mm);
+    h_hist_.emplace_back(g.t_s, g.height_mm);
+    summary_.max_height_mm = std::max(summary_.max_height_mm, g.height_mm);
+  }
+  const GaugeSample& newest = fresh.back();
+  last_seq_ = newest.sequence;
+  m_.height_mm = newest.height_mm;
+  m_.t_height_sample_s = newest.t_s;
+  m_.have_height = true;
+  m_.new_height = true;
+  m_.volume_at_height_l = VolumeAt(newest.t_s);
+  while (h_hist_.size() > 5 && h_hist_.front().first < newest.t_s - c_.control.filter_window_s) h_hist_.pop_front();
+  m_.height_filtered_mm = Mean(h_hist_);
+  double t_sum = 0.0;
+  for (const auto& [t, h] : h_hist_) t_sum += t;
+  m_.t_height_filtered_s = t_sum / h_hist_.size();
+  m_.height_rate_mm_s = Slope(h_hist_);
+  // The consecutive pair that the rise explains least (HEIGHT_JUMP).
+  m_.step_dt_s = -1.0;
+  double worst = -1e30;
+  for (size_t i = 1; i < chain.size(); ++i) {
+    const double dt = std::max(0.0, chain[i].t - chain[i - 1].t);
+    const double excess = std::abs(chain[i].h - chain[i - 1].h) - std::abs(m_.height_rate_mm_s) * dt;
+    if (excess > worst) {
+      worst = excess;
+      m_.step_from_mm = chain[i - 1].h;
+      m_.step_to_mm = chain[i].h;
+      m_.step_dt_s = dt;
+    }
   }
 }
 
@@ -559,10 +589,13 @@ void Controller::StepStroke() {
   // Volume the model says is needed (plus allowance): never command more.
   const double allowed_l = (CapVolume(a_, goal_) - CapVolume(a_, h_entry_)) / kMm3PerL * (1.0 + k.volume_allowance) + 0.5 +
                            monitor_.compliance_l_per_bar() * p_limit_;
-  // Stop ahead by what still arrives after the stop: the filter's delay, one
-  // loop and a margin at the present rise, and, without an inlet valve to cut
-  // the flow, the water the pump still delivers (RunOnVolume).
-  const double lead = m_.height_rate_mm_s * (0.5 * k.filter_window_s + period_ + k.stop_ahead_s);
+  // Stop ahead by what still arrives after the stop: the rise since the
+  // filtered height was measured (the age of its samples now, whether the
+  // gauge or this loop was late), one loop and a margin at the present rise,
+  // and, without an inlet valve to cut the flow, the water the pump still
+  // delivers (RunOnVolume).
+  const double age = std::max(0.0, t_ - m_.t_height_filtered_s);
+  const double lead = m_.height_rate_mm_s * (age + period_ + k.stop_ahead_s);
   const double dv_dh = std::numbers::pi * (a_ * a_ + h_f * h_f) / 2.0;  // mm^3/mm
   const double run_on = c_.map.Has("inlet_valve") ? 0.0 : RunOnVolumeL() * kMm3PerL / dv_dh;
   if (h_f + std::max(0.0, lead) + run_on >= goal_) {
@@ -770,12 +803,15 @@ void Controller::Write() {
   cmd.write_vent = !wrote_ || vent_ != vent_written_ || refresh || faulted;
   cmd.write_inlet = !wrote_ || inlet_ != inlet_written_ || refresh || faulted;
   if (!vent_ && vent_written_) t_vent_closed_ = t_;
+  // The pump model runs from when the command went out, not from the read
+  // that started this loop.
+  t_written_ = hw_.Now();
   const IoStatus st = hw_.Write(cmd);
   if (st.ok()) {
     wrote_ = true;
     vent_written_ = vent_;
     inlet_written_ = inlet_;
-    monitor_.OnWrite(t_, pump_cmd_);
+    monitor_.OnWrite(t_written_, pump_cmd_);
   } else if (!faulted) {
     Fault(ModbusFaultCode(st.error), st.message);
     PressCommand vent;
@@ -854,8 +890,8 @@ RunSummary Controller::Run() {
       if (auto f = monitor_.Check(m_, Context())) Fault(f->code, f->message);
     }
     Write();
-    if (state_ == State::kPurge) pump_samples_.push_back({t_, pump_cmd_, m_.pump_feedback_l_min});
-    recent_commands_.push_back({t_, pump_cmd_, m_.pump_feedback_l_min});
+    if (state_ == State::kPurge) pump_samples_.push_back({t_, pump_cmd_, m_.pump_feedback_l_min, t_written_});
+    recent_commands_.push_back({t_, pump_cmd_, m_.pump_feedback_l_min, t_written_});
     while (recent_commands_.size() > 2 && recent_commands_.front().t_s < t_ - pump_.dead_time_s - 1.0) recent_commands_.pop_front();
     Log();
     if (o_.progress && t_ - t_last_progress_ >= o_.progress_interval_s) {

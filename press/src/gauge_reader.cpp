@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <libserial/SerialPort.h>
@@ -26,7 +27,8 @@ std::optional<double> ParseGaugeLine(const std::string& line, const std::regex& 
   }
 }
 
-GaugeReader::GaugeReader(const GaugeOptions& options) : options_(options) {
+GaugeReader::GaugeReader(const GaugeOptions& options, std::function<double()> clock)
+    : options_(options), clock_(std::move(clock)) {
   try {
     expression_ = std::regex(options_.regex, std::regex::ECMAScript);
   } catch (const std::regex_error& e) {
@@ -34,6 +36,10 @@ GaugeReader::GaugeReader(const GaugeOptions& options) : options_(options) {
   }
   if (expression_.mark_count() < 1)
     throw Error("gauge.regex = \"" + options_.regex + "\": needs a capture group around the number, e.g. ([-+0-9.]+)");
+  if (!clock_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    clock_ = [t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  }
 }
 
 GaugeReader::~GaugeReader() { Close(); }
@@ -72,14 +78,36 @@ IoStatus GaugeReader::Open() {
     try { if (port->IsOpen()) port->Close(); delete port; } catch (...) {}
     return {IoError::kConnection, "cannot open gauge " + options_.device + ": " + e.what()};
   }
+  if (::pipe(wake_) != 0) {
+    const std::string why = std::strerror(errno);
+    try { port->Close(); delete port; } catch (...) {}
+    fd_ = -1;
+    return {IoError::kConnection, "gauge " + options_.device + ": cannot create the reader's pipe: " + why};
+  }
   port_ = port;
   broken_ = false;
-  buffer_.clear();
-  query_sent_s_ = -1.0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    failure_.clear();
+    queued_.clear();
+    reply_pending_ = false;
+    query_sent_s_ = -1.0;
+  }
+  reader_ = std::thread([this] { ReadLoop(); });
   return IoStatus::Ok();
 }
 
 void GaugeReader::Close() {
+  if (reader_.joinable()) {
+    const char wake = 1;
+    const ssize_t w = ::write(wake_[1], &wake, 1);
+    (void)w;  // the pipe is empty and ours: the write cannot block or fail
+    reader_.join();
+  }
+  for (int& fd : wake_) {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
   if (!port_) return;
   bool closed = false;
   if (!broken_) {
@@ -101,60 +129,85 @@ void GaugeReader::Close() {
   fd_ = -1;
 }
 
-IoStatus GaugeReader::Poll(double now_s) {
-  if (!port_ || fd_ < 0 || broken_) return {IoError::kUnplugged, "gauge " + options_.device + " is not open"};
-  if (options_.mode == "poll" && (query_sent_s_ < 0.0 || now_s - query_sent_s_ > 0.2)) {
-    const ssize_t w = ::write(fd_, options_.query.data(), options_.query.size());
-    if (w < 0 && errno != EAGAIN) {
-      broken_ = true;
-      return {IoError::kUnplugged, "gauge " + options_.device + " write failed: " + std::strerror(errno)};
-    }
-    query_sent_s_ = now_s;
-  }
-  for (int round = 0; round < 16; ++round) {
-    pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, 0);
+void GaugeReader::Fail(const std::string& message) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (failure_.empty()) failure_ = message;
+  broken_ = true;
+}
+
+// Waits on the port (and the wake pipe), stamps each chunk when read() returns
+// it, and parses the complete lines: a line's time is that of the chunk that
+// completed it.
+void GaugeReader::ReadLoop() {
+  std::string buffer;
+  while (true) {
+    pollfd p[2] = {{fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}};
+    const int r = ::poll(p, 2, -1);
     if (r < 0) {
       if (errno == EINTR) continue;
-      broken_ = true;
-      return {IoError::kUnplugged, std::string("gauge poll failed: ") + std::strerror(errno)};
+      return Fail(std::string("gauge poll failed: ") + std::strerror(errno));
     }
-    if (r == 0) break;
-    if (p.revents & (POLLHUP | POLLERR | POLLNVAL)) {
-      if (!(p.revents & POLLIN)) {
-        broken_ = true;
-        return {IoError::kUnplugged, "gauge " + options_.device + " unplugged (hang-up on the serial line)"};
-      }
-    }
+    if (p[1].revents) return;  // Close()
+    if ((p[0].revents & (POLLHUP | POLLERR | POLLNVAL)) && !(p[0].revents & POLLIN))
+      return Fail("gauge " + options_.device + " unplugged (hang-up on the serial line)");
+    if (!(p[0].revents & POLLIN)) continue;
     char chunk[512];
     const ssize_t n = ::read(fd_, chunk, sizeof(chunk));
+    const double t = clock_();
     if (n < 0) {
-      if (errno == EAGAIN || errno == EINTR) break;
-      broken_ = true;
-      return {IoError::kUnplugged, "gauge " + options_.device + " unplugged: " + std::strerror(errno)};
+      if (errno == EAGAIN || errno == EINTR) continue;
+      return Fail("gauge " + options_.device + " unplugged: " + std::strerror(errno));
     }
-    if (n == 0) {
-      broken_ = true;
-      return {IoError::kUnplugged, "gauge " + options_.device + " unplugged (end of file)"};
-    }
-    buffer_.append(chunk, static_cast<size_t>(n));
-    if (buffer_.size() > 8192) buffer_.erase(0, buffer_.size() - 4096);  // garbage without newlines
-  }
-  size_t pos;
-  while ((pos = buffer_.find_first_of("\r\n")) != std::string::npos) {
-    const std::string line = buffer_.substr(0, pos);
-    buffer_.erase(0, pos + 1);
-    if (line.empty()) continue;
-    auto v = ParseGaugeLine(line, expression_, options_.scale, options_.offset_mm);
-    if (v) {
-      latest_ = GaugeSample{*v, now_s, ++sequence_};
+    if (n == 0) return Fail("gauge " + options_.device + " unplugged (end of file)");
+    buffer.append(chunk, static_cast<size_t>(n));
+    if (buffer.size() > 8192) buffer.erase(0, buffer.size() - 4096);  // garbage without newlines
+    size_t pos;
+    while ((pos = buffer.find_first_of("\r\n")) != std::string::npos) {
+      const std::string line = buffer.substr(0, pos);
+      buffer.erase(0, pos + 1);
+      if (line.empty()) continue;
+      const auto v = ParseGaugeLine(line, expression_, options_.scale, options_.offset_mm);
+      if (!v) {
+        ++lines_bad_;
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      latest_ = GaugeSample{*v, t, ++sequence_};
+      queued_.push_back(*latest_);
+      if (queued_.size() > kMaxQueued) queued_.pop_front();
+      reply_pending_ = false;
       ++lines_ok_;
-      query_sent_s_ = -1.0;
-    } else {
-      ++lines_bad_;
     }
+  }
+}
+
+IoStatus GaugeReader::Poll(double now_s) {
+  if (!port_ || fd_ < 0) return {IoError::kUnplugged, "gauge " + options_.device + " is not open"};
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (broken_) return {IoError::kUnplugged, failure_};
+  if (options_.mode == "poll" && (!reply_pending_ || now_s - query_sent_s_ > 0.2)) {
+    const ssize_t w = ::write(fd_, options_.query.data(), options_.query.size());
+    if (w < 0 && errno != EAGAIN) {
+      failure_ = "gauge " + options_.device + " write failed: " + std::strerror(errno);
+      broken_ = true;
+      return {IoError::kUnplugged, failure_};
+    }
+    reply_pending_ = true;
+    query_sent_s_ = now_s;
   }
   return IoStatus::Ok();
+}
+
+std::vector<GaugeSample> GaugeReader::TakeSamples() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<GaugeSample> out(queued_.begin(), queued_.end());
+  queued_.clear();
+  return out;
+}
+
+std::optional<GaugeSample> GaugeReader::latest() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return latest_;
 }
 
 }  // namespace anamorph::press

@@ -19,7 +19,8 @@ ModbusPressHardware::ModbusPressHardware(const PressConfig& config)
     if (name == "height" && config_.gauge.source != "modbus") continue;
     read_names_.push_back(name);
   }
-  if (config_.gauge.source == "serial") gauge_ = std::make_unique<GaugeReader>(config_.gauge);
+  // The gauge's lines are stamped on this hardware's clock when they are read at the port.
+  if (config_.gauge.source == "serial") gauge_ = std::make_unique<GaugeReader>(config_.gauge, [this] { return Now(); });
 }
 
 IoStatus ModbusPressHardware::Open() {
@@ -72,9 +73,11 @@ PressState ModbusPressHardware::Read() {
   }
   if (gauge_) {
     s.gauge = gauge_->Poll(s.t_s);
+    s.height_samples = gauge_->TakeSamples();
     s.height = gauge_->latest();
   } else if (s.plc.ok()) {
     s.height = GaugeSample{values_["height"], s.t_s, ++plc_height_sequence_};
+    s.height_samples.push_back(*s.height);
   }
   return s;
 }

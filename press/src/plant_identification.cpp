@@ -21,8 +21,8 @@ std::vector<double> Response(const std::vector<PumpSample>& s, double tau, doubl
   size_t next = 0; // next command to take effect (at s[next].t_s + dead)
   for (size_t i = 0; i < s.size(); ++i) {
     const double ti = s[i].t_s;
-    while (next < s.size() && s[next].t_s + dead <= ti) {
-      const double te = std::max(t, s[next].t_s + dead);
+    while (next < s.size() && s[next].command_time() + dead <= ti) {
+      const double te = std::max(t, s[next].command_time() + dead);
       state = Lag(state, u, te - t, tau);
       t = te;
       u = s[next].command_l_min;

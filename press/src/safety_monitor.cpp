@@ -155,12 +155,12 @@ std::optional<RunFault> SafetyMonitor::Check(const Measurements& m, const Safety
   if (!m.have_height) {
     if (t > std::max(1.0, 4.0 * s.gauge_max_age_ms / 1000.0)) return MakeFault("GAUGE_STALE", "no reading from the height gauge since the start", t);
   } else {
-    if (m.new_height && m.t_previous_sample_s >= 0.0) {
-      // A jump beyond what the current rise explains (a late sample after a stall is not a jump).
-      const double allowed = s.max_height_jump_mm + std::abs(m.height_rate_mm_s) * std::max(0.0, m.t_height_sample_s - m.t_previous_sample_s);
-      if (std::abs(m.height_mm - m.previous_height_mm) > allowed)
-        return MakeFault("HEIGHT_JUMP", "dome height jumped from " + Fmt(m.previous_height_mm) + " to " + Fmt(m.height_mm) +
-                                            " mm between two gauge samples (burst or slipped sheet?)",
+    if (m.new_height && m.step_dt_s >= 0.0) {
+      // A jump beyond what the current rise explains over the time between the two samples.
+      const double allowed = s.max_height_jump_mm + std::abs(m.height_rate_mm_s) * m.step_dt_s;
+      if (std::abs(m.step_to_mm - m.step_from_mm) > allowed)
+        return MakeFault("HEIGHT_JUMP", "dome height jumped from " + Fmt(m.step_from_mm) + " to " + Fmt(m.step_to_mm) +
+                                            " mm between two gauge samples " + Fmt(m.step_dt_s) + " s apart (burst or slipped sheet?)",
                          t);
     }
     if ((t - m.t_height_sample_s) * 1000.0 > s.gauge_max_age_ms)

@@ -117,6 +117,7 @@ void SimulatedPress::Advance(double t_s) {
           h = gauge_frozen_value_;
         }
         gauge_ = GaugeSample{h, s.t_s, ++gauge_sequence_};
+        gauge_fresh_.push_back(*gauge_);
       }
     }
   }
@@ -157,6 +158,8 @@ PressState SimulatedPress::Read() {
   }
   if (Active("gauge_unplugged")) r.gauge = {IoError::kUnplugged, "simulated gauge: device unplugged"};
   r.height = gauge_;
+  r.height_samples.swap(gauge_fresh_);
+  gauge_fresh_.clear();
   return r;
 }
 

@@ -13,8 +13,10 @@ namespace anamorph::press {
 
 struct PumpSample {
   double t_s = 0.0;
-  double command_l_min = 0.0;   // written at t_s, held until the next sample
+  double command_l_min = 0.0;   // written at t_command_s, held until the next sample
   double feedback_l_min = 0.0;  // read at t_s
+  double t_command_s = -1.0;    // when the command went out (< 0: at t_s)
+  double command_time() const { return t_command_s >= 0.0 ? t_command_s : t_s; }
 };
 
 struct PumpModel {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "anamorph/press/gauge_reader.h"
 #include "anamorph/press/io_status.h"
@@ -28,6 +29,9 @@ struct PressState {
   double watchdog_echo = 0.0;
   IoStatus gauge;                     // the gauge link (an error: unplugged)
   std::optional<GaugeSample> height;  // latest gauge sample (its own time and sequence)
+  // Every sample since the last Read, oldest first, each with the time it was
+  // taken (read at the port), not the time of this Read.
+  std::vector<GaugeSample> height_samples;
 };
 
 struct PressCommand {

@@ -33,16 +33,19 @@ struct Measurements {
   bool vent_feedback = false;
   bool has_watchdog_echo = false;
   double t_echo_s = 0.0;  // last change of the echo
+  // Gauge times are those the samples were taken (read at the port), not loop times.
   bool have_height = false;
-  bool new_height = false;       // a new gauge sample arrived this loop
+  bool new_height = false;       // new gauge samples arrived this loop
   double height_mm = 0.0;        // latest sample
-  double previous_height_mm = 0.0;
   double t_height_sample_s = -1.0;
-  double t_previous_sample_s = -1.0;
   double t_height_changed_s = 0.0;
-  double height_filtered_mm = 0.0;
-  double height_rate_mm_s = 0.0;
-  double volume_at_height_l = 0.0;  // totaliser at the time of the latest height sample
+  double height_filtered_mm = 0.0;    // mean over control.filter_window_s ...
+  double t_height_filtered_s = -1.0;  // ... of samples taken at this mean time
+  double height_rate_mm_s = 0.0;      // least-squares slope over the same samples
+  double volume_at_height_l = 0.0;    // totaliser at the time of the latest height sample
+  // The largest step between consecutive samples (of this loop's, and the one
+  // before them) beyond what the rise explains: HEIGHT_JUMP. dt < 0: no pair.
+  double step_from_mm = 0.0, step_to_mm = 0.0, step_dt_s = -1.0;
 };
 
 // What the state machine is doing, as far as the checks need to know.

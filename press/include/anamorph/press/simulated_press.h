@@ -90,6 +90,7 @@ class SimulatedPress : public PressHardware {
   bool watchdog_armed_ = false, watchdog_tripped_ = false;
   double next_gauge_s_ = 0.0;
   std::optional<GaugeSample> gauge_;
+  std::vector<GaugeSample> gauge_fresh_;  // taken since the last Read
   long gauge_sequence_ = 0;
   bool gauge_frozen_value_set_ = false;
   double gauge_frozen_value_ = 0.0;
