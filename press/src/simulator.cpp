@@ -120,10 +120,13 @@ struct PressSimulator::Impl {
   double pump_command = 0.0;
   double max_pressure = 0.0;
   long physics_steps = 0;
+  double stepped_wall = 0.0;  // wall time the plant has been integrated to
+  std::normal_distribution<double> noise{0.0, 1.0};
   int last_watchdog = -1;
   double last_watchdog_wall = 0.0;
   std::atomic<long> requests{0};
 
+  bool running = false;  // the register mapping exists and the plant runs
   std::atomic<bool> stop{false};
   std::atomic<bool> server_gone{false}, frozen{false}, slow{false}, exceptions{false}, gauge_stalled{false}, gauge_unplugged{false};
   std::thread physics_thread, tcp_thread, rtu_thread, gauge_thread;
@@ -176,55 +179,74 @@ struct PressSimulator::Impl {
     if (kind == "gauge_unplugged") gauge_unplugged = true;
   }
 
+  // The plant runs on the wall clock: AdvanceTo(now) integrates it in steps
+  // of 1 / physics_rate_hz wall seconds (each time_scale x as long in plant
+  // time) with the valves and pump as they were commanded, whichever thread
+  // calls it and however late. Every request and every gauge line advances
+  // it first, so what the host reads and the height the gauge sends are those
+  // of the moment they are served, and a command takes effect when it
+  // arrives: a loaded machine delays the threads, not the plant. (mutex held)
+  void AdvanceTo(double now) {
+    const double dt_wall = 1.0 / options.physics_rate_hz;
+    while (stepped_wall + dt_wall <= now) {
+      stepped_wall += dt_wall;
+      StepPlant(stepped_wall, dt_wall);
+    }
+  }
+
+  void StepPlant(double wall, double dt_wall) {
+    // PLC: vents, stops the pump and closes the inlet when the host stops refreshing.
+    const bool ignored = active.count("watchdog_ignored") != 0;
+    watchdog_tripped = !ignored && watchdog_armed && (wall - last_watchdog_wall) * 1000.0 > options.watchdog_timeout_ms;
+    pump_command = Get("pump_command");
+    vent_open = Get("vent_valve") != 0.0;
+    inlet_open = options.map.Has("inlet_valve") ? Get("inlet_valve") != 0.0 : true;
+    PhysicsInputs in{pump_command, vent_open, inlet_open};
+    if (watchdog_tripped) in = PhysicsInputs{0.0, true, !options.map.Has("inlet_valve")};
+    vent_open = in.vent_open;
+    inlet_open = in.inlet_open;
+    physics.Step(dt_wall * options.time_scale, in);
+    ++physics_steps;
+    const PhysicsState& s = physics.state();
+    max_pressure = std::max(max_pressure, s.pressure_bar);
+    for (size_t i = 0; i < options.faults.size(); ++i) {
+      if (fired[i]) continue;
+      const FaultSpec& f = options.faults[i];
+      const bool due = (f.at_time_s < 0 && f.at_height_mm < 0) || (f.at_time_s >= 0 && s.t_s >= f.at_time_s) ||
+                       (f.at_height_mm >= 0 && s.height_mm >= f.at_height_mm);
+      if (due) {
+        fired[i] = true;
+        Fire(f.kind);
+      }
+    }
+    double p_reading = s.pressure_bar + options.pressure_noise_bar * noise(rng);
+    if (active.count("broken_pressure_wire")) p_reading = -options.transducer_span_bar / 4.0;
+    Set("pressure", p_reading);
+    Set("pump_feedback", s.pump_flow_l_min);
+    Set("volume", s.pumped_l);
+    Set("fault_word", watchdog_tripped ? 1.0 : 0.0);
+    Set("vent_valve_feedback", vent_open ? 1.0 : 0.0);
+    Set("height", s.height_mm + options.gauge_noise_mm * noise(rng));
+  }
+
+  // After a request was served (mutex held): the PLC sees a new watchdog
+  // value the moment it is written, and echoes it.
+  void AfterRequest(double now) {
+    const int wd = static_cast<int>(Get("watchdog"));
+    if (wd == last_watchdog) return;
+    if (last_watchdog != -1 || wd != 0) watchdog_armed = true;
+    last_watchdog = wd;
+    last_watchdog_wall = now;
+    if (active.count("watchdog_ignored") == 0) Set("watchdog_echo", wd);
+  }
+
+  // Keeps the plant (and time-triggered faults) going while nobody asks.
   void PhysicsLoop() {
     MaybeRealtime();
-    const double dt_wall = 1.0 / options.physics_rate_hz;
-    std::normal_distribution<double> noise(0.0, 1.0);
-    auto next = std::chrono::steady_clock::now();
     while (!stop) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(dt_wall));
-      std::this_thread::sleep_until(next);
-      const double now = Wall();
+      std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / options.physics_rate_hz));
       std::lock_guard<std::mutex> lock(mutex);
-      // PLC: watchdog refreshed when the host changes the register.
-      const bool ignored = active.count("watchdog_ignored") != 0;
-      const int wd = static_cast<int>(Get("watchdog"));
-      if (wd != last_watchdog) {
-        if (last_watchdog != -1 || wd != 0) watchdog_armed = true;
-        last_watchdog = wd;
-        last_watchdog_wall = now;
-        if (!ignored) Set("watchdog_echo", wd);
-      }
-      watchdog_tripped = !ignored && watchdog_armed && (now - last_watchdog_wall) * 1000.0 > options.watchdog_timeout_ms;
-      pump_command = Get("pump_command");
-      vent_open = Get("vent_valve") != 0.0;
-      inlet_open = options.map.Has("inlet_valve") ? Get("inlet_valve") != 0.0 : true;
-      PhysicsInputs in{pump_command, vent_open, inlet_open};
-      if (watchdog_tripped) in = PhysicsInputs{0.0, true, !options.map.Has("inlet_valve")};
-      vent_open = in.vent_open;
-      inlet_open = in.inlet_open;
-      physics.Step(dt_wall * options.time_scale, in);
-      ++physics_steps;
-      const PhysicsState& s = physics.state();
-      max_pressure = std::max(max_pressure, s.pressure_bar);
-      for (size_t i = 0; i < options.faults.size(); ++i) {
-        if (fired[i]) continue;
-        const FaultSpec& f = options.faults[i];
-        const bool due = (f.at_time_s < 0 && f.at_height_mm < 0) || (f.at_time_s >= 0 && s.t_s >= f.at_time_s) ||
-                         (f.at_height_mm >= 0 && s.height_mm >= f.at_height_mm);
-        if (due) {
-          fired[i] = true;
-          Fire(f.kind);
-        }
-      }
-      double p_reading = s.pressure_bar + options.pressure_noise_bar * noise(rng);
-      if (active.count("broken_pressure_wire")) p_reading = -options.transducer_span_bar / 4.0;
-      Set("pressure", p_reading);
-      Set("pump_feedback", s.pump_flow_l_min);
-      Set("volume", s.pumped_l);
-      Set("fault_word", watchdog_tripped ? 1.0 : 0.0);
-      Set("vent_valve_feedback", vent_open ? 1.0 : 0.0);
-      Set("height", s.height_mm + options.gauge_noise_mm * noise(rng));
+      AdvanceTo(Wall());
     }
   }
 
@@ -245,7 +267,10 @@ struct PressSimulator::Impl {
       return;
     }
     std::lock_guard<std::mutex> lock(mutex);
+    const double now = Wall();
+    AdvanceTo(now);
     modbus_reply(ctx, query, length, mapping);
+    AfterRequest(now);
   }
 
   void TcpLoop() {
@@ -334,7 +359,11 @@ struct PressSimulator::Impl {
       }
       bool send = false;
       if (options.gauge_mode == "stream") {
-        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+        // A gauge samples on its own clock: lines this thread was too late
+        // for are lost, not sent in a burst of stale values afterwards.
+        const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+        next += step;
+        if (next + step < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now();
         std::this_thread::sleep_until(next);
         send = true;
       } else {
@@ -355,6 +384,7 @@ struct PressSimulator::Impl {
       bool stuck, burst;
       {
         std::lock_guard<std::mutex> lock(mutex);
+        AdvanceTo(Wall());  // the height now, as the line goes out
         h = physics.state().height_mm;
         stuck = active.count("gauge_stuck") != 0;
         burst = physics.state().burst;
@@ -426,6 +456,7 @@ void PressSimulator::Start() {
     m.Set("pump_command", 0.0);
     m.Set("vent_valve", 0.0);
     m.Set("pressure", 0.0);
+    m.running = true;
   }
   if (!o.tcp_url.empty()) {
     const ModbusEndpoint e = ParseModbusUrl(o.tcp_url);
@@ -460,6 +491,10 @@ void PressSimulator::Stop() {
   if (!impl_) return;
   Impl& m = *impl_;
   m.stop = true;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    m.running = false;
+  }
   for (std::thread* t : {&m.physics_thread, &m.tcp_thread, &m.rtu_thread, &m.gauge_thread})
     if (t->joinable()) t->join();
   if (m.listen_fd >= 0) ::close(m.listen_fd);
@@ -484,6 +519,7 @@ std::string PressSimulator::gauge_device() const { return impl_->gauge_name; }
 
 SimulatorSnapshot PressSimulator::Snapshot() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->running) impl_->AdvanceTo(impl_->Wall());  // the plant as it is now
   SimulatorSnapshot s;
   s.physics = impl_->physics.state();
   s.vent_open = impl_->vent_open;
@@ -500,6 +536,7 @@ SimulatorSnapshot PressSimulator::Snapshot() const {
 void PressSimulator::Inject(const std::string& kind) {
   ParseFaultSpec(kind);
   std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->running) impl_->AdvanceTo(impl_->Wall());  // the fault starts now, not at the last step
   impl_->Fire(kind);
 }
 

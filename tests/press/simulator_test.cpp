@@ -40,8 +40,7 @@ TEST(Simulator, PlainLibmodbusClientUsesTheDocumentedDefaultMap) {
     SleepMs(30);
     ASSERT_EQ(modbus_write_register(ctx, 2, wd), 1);
   }
-  SleepMs(20);  // a PLC scan (2 ms) copies the last one to the echo
-  uint16_t in[10];
+  uint16_t in[10];  // the PLC echoes the watchdog as it is written
   ASSERT_EQ(modbus_read_input_registers(ctx, 0, 10, in), 10);
   const float pump_feedback = DecodeFloat(in + 2, WordOrder::kABCD);
   const float volume = DecodeFloat(in + 4, WordOrder::kABCD);
@@ -208,33 +207,57 @@ namespace anamorph::press {
 namespace {
 
 TEST(Simulator, TimeScaleRunsThePhysicsFaster) {
-  auto pumped_after = [](double time_scale) {
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  struct Run {
+    double t_first_s;                 // plant time just after the first command was answered
+    SimulatorSnapshot at_last_write;  // taken right after the last write was answered
+    double wall_min_s, wall_max_s;    // bounds on the wall time the simulator had run by then
+  };
+  auto pumped_after = [&](double time_scale) {
     SimulatorOptions so;
     so.gauge_pty = false;
     so.time_scale = time_scale;
+    so.watchdog_timeout_ms = 5000.0;  // a stalled test thread must not stop the pump
     PressSimulator sim(so);
+    const Clock::time_point before_start = Clock::now();
     sim.Start();
+    const Clock::time_point after_start = Clock::now();
     ModbusOptions mo;
     mo.url = sim.tcp_url();
     ModbusClient client(mo);
     PlcIo io(so.map, client);
+    Clock::time_point before_last;
+    double t_first = 0.0;
     for (int i = 1; i <= 25; ++i) {  // 0.5 s at 50 Hz, watchdog kept alive
-      io.Write({{"pump_command", 60.0}, {"watchdog", i}, {"inlet_valve", 1.0}});
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      before_last = Clock::now();
+      EXPECT_TRUE(io.Write({{"pump_command", 60.0}, {"watchdog", i}, {"inlet_valve", 1.0}}).ok());
+      if (i == 1) t_first = sim.Snapshot().physics.t_s;
+      if (i < 25) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    Run r{t_first, sim.Snapshot(), 0.0, 0.0};
+    const Clock::time_point after_snapshot = Clock::now();
+    r.wall_min_s = seconds(before_last - after_start);
+    r.wall_max_s = seconds(after_snapshot - before_start);
     sim.Stop();
-    return sim.Snapshot();
+    return r;
   };
-  // Each physics step advances the plant by time_scale / physics_rate_hz (how
-  // many steps a wall second holds depends on the machine, not under test).
-  const SimulatorSnapshot s1 = pumped_after(1.0), s4 = pumped_after(4.0);
-  ASSERT_GT(s1.physics_steps, 50);
-  ASSERT_GT(s4.physics_steps, 50);
-  const double rate = SimulatorOptions{}.physics_rate_hz;
-  EXPECT_NEAR(s1.physics.t_s, s1.physics_steps * 1.0 / rate, 1e-9);
-  EXPECT_NEAR(s4.physics.t_s, s4.physics_steps * 4.0 / rate, 1e-9);
-  // Per step, four times the water: the pump runs in simulated time.
-  EXPECT_GT(s4.physics.pumped_l / s4.physics_steps, 3.0 * s1.physics.pumped_l / s1.physics_steps);
+  // The plant runs on the wall clock, time_scale x as fast, however the
+  // simulator's threads are scheduled: every request advances it to the
+  // moment it is served (to within one physics step of 2 ms).
+  const SimulatorOptions defaults;
+  const double step = 1.0 / defaults.physics_rate_hz;
+  for (double scale : {1.0, 4.0}) {
+    SCOPED_TRACE(scale);
+    const Run r = pumped_after(scale);
+    EXPECT_GE(r.at_last_write.physics.t_s, scale * (r.wall_min_s - step) - 1e-9);
+    EXPECT_LE(r.at_last_write.physics.t_s, scale * r.wall_max_s + 1e-9);
+    EXPECT_NEAR(r.at_last_write.physics.t_s, r.at_last_write.physics_steps * scale * step, 1e-9);
+    // The pump (60 L/min = 1 L/s, 60 ms lag) ran in plant time from the first command on.
+    const double t_end = r.at_last_write.physics.t_s, lag = defaults.physics.pump_time_constant_s;
+    EXPECT_LE(r.at_last_write.physics.pumped_l, t_end);
+    EXPECT_GE(r.at_last_write.physics.pumped_l, t_end - r.t_first_s - lag);
+  }
 }
 
 }  // namespace
