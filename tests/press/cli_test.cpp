@@ -61,17 +61,22 @@ int Wait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// The stock configuration with one stroke to near the target and loose
-// timing limits: these tests are about the command, its exit statuses and
-// signals, not about precision or a busy machine.
+// The stock configuration for a short run of one stroke (a 30 mm dome, its
+// first stop at 90 %, done within 6 mm of the target; a purge and a
+// deceleration as short as the simulator's 60 ms pump allows) and loose
+// limits on the gauge's age and a Modbus reply: these tests are about the
+// command, its exit statuses and signals, not about precision (the simulated
+// press's tests) or deadlines on a busy machine.
 std::string WireConfig(const std::string& dir) {
   std::ifstream in(kConfig);
   nlohmann::json j = nlohmann::json::parse(in);
   j["sheet"]["material"] = std::string(ANAMORPH_SOURCE_DIR) + "/examples/press/304.json";
+  j["target_height_mm"] = 30;
   j["control"]["first_stop_fraction"] = 0.9;
-  j["control"]["tolerance_mm"] = 4.5;
+  j["control"]["tolerance_mm"] = 6;
+  j["control"]["decel_time_s"] = 0.4;
+  j["identify"]["min_s"] = 0.5;
   j["safety"]["gauge_max_age_ms"] = 1000;
-  j["safety"]["watchdog_echo_timeout_s"] = 1.5;
   j["modbus"]["timeout_ms"] = 500;
   const std::string path = dir + "/press.json";
   std::ofstream(path) << j.dump(2);
@@ -126,8 +131,10 @@ TEST(PressCli, SimulatePrintsEndpointsAndRunFormsAgainstIt) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["state"], "done");
   EXPECT_EQ(j["exit_status"], 0);
-  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 4.5);
+  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 6.0);
+  EXPECT_GT(j["final_height_mm"].get<double>(), 24.0);
   EXPECT_LE(j["final_height_mm"].get<double>(), 30.1);
+  EXPECT_EQ(j["steps"], 0);
   EXPECT_TRUE(j["identification"]["pump_identified"].get<bool>());
   EXPECT_TRUE(std::filesystem::exists(out + "/run.png"));
   EXPECT_TRUE(std::filesystem::exists(out + "/run.csv"));

@@ -189,15 +189,22 @@ TEST(Controller, TrappedAirIsPurgedBeforeForming) {
 // --- the real I/O: Modbus TCP and RTU, the gauge on a pty, in wall time ---
 
 // These tests are about the I/O paths, not about precision (the simulated
-// tests above) or about a busy machine: one stroke to 90 % of the target with
-// a loose tolerance (room for a stalled loop), and loose timing limits.
+// tests above, and the sweep) or about deadlines on a busy machine: a short
+// run of one stroke (a 30 mm dome, its first stop at 90 %, done within 6 mm
+// of the target), a purge and a deceleration as short as the simulator's
+// 60 ms pump allows, and generous limits on the gauge's age and on a Modbus reply. Every gauge line
+// and every register carries the time it was taken, so a loaded machine makes
+// the run late, not wrong.
+constexpr double kWireTarget = 30.0;
+
 PressConfig WireConfig(const std::string& file) {
   PressConfig c = LoadPressConfig(ExampleConfigPath(file));
-  c.target_height_mm = 40.0;
+  c.target_height_mm = kWireTarget;
   c.control.first_stop_fraction = 0.9;
-  c.control.tolerance_mm = 4.5;
+  c.control.tolerance_mm = 6.0;
+  c.identify.min_s = 0.5;
+  c.control.decel_time_s = 0.4;  // still more than control.decel_lag_factor x the pump's lag
   c.safety.gauge_max_age_ms = 1000.0;
-  c.safety.watchdog_echo_timeout_s = 1.5;
   c.modbus.timeout_ms = 500;
   return c;
 }
@@ -208,11 +215,22 @@ SimulatorOptions WireSimulator(const PressConfig& c, double k_scale) {
   return so;
 }
 
+// One stroke, below the target and never above it, and the report agrees
+// with the simulator's true vented height: the measurements came through.
+void ExpectFormedOverTheWire(const testing::SimRun& r) {
+  ExpectFormedToTarget(r, kWireTarget, 6.0);
+  EXPECT_EQ(r.summary.steps, 0);
+  EXPECT_GT(r.sim.physics.height_mm, 0.8 * kWireTarget);
+  EXPECT_NEAR(r.summary.final_height_mm, r.sim.physics.height_mm, 0.2);
+  EXPECT_TRUE(r.summary.identification.pump.identified);
+  EXPECT_NEAR(r.summary.identification.pump.time_constant_s, 0.06, 0.03);
+  EXPECT_TRUE(r.summary.identification.compliance_identified);
+}
+
 TEST(ControllerWire, FormsOverTcpWithTheSerialGauge) {
   const PressConfig c = WireConfig("press.json");
   const auto r = RunAgainstSimulator(c, WireSimulator(c, 1.15), "form_tcp");
-  ExpectFormedToTarget(r, 40.0, 4.5);
-  EXPECT_TRUE(r.summary.identification.pump.identified);
+  ExpectFormedOverTheWire(r);
   EXPECT_GT(r.summary.modbus_transactions, 100);
   EXPECT_EQ(r.summary.modbus_failures, 0);
 }
@@ -228,7 +246,7 @@ TEST(ControllerWire, FormsOverRtuWithAnalogPressureSwappedWordsAndTheHeightRegis
   SimulatorOptions so = WireSimulator(c, 0.85);
   so.gauge_pty = false;
   const auto r = RunAgainstSimulator(c, so, "form_rtu", /*rtu=*/true);
-  ExpectFormedToTarget(r, 40.0, 4.5);
+  ExpectFormedOverTheWire(r);
 }
 
 }  // namespace
