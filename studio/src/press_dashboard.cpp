@@ -9,6 +9,7 @@
 #include "anamorph/press/press_config.h"
 #include "anamorph/press/run_log.h"
 #include "anamorph/press/simulator.h"
+#include "anamorph/press/simulator_for_config.h"
 #include "anamorph/studio/request_error.h"
 
 namespace anamorph::studio {
@@ -18,12 +19,7 @@ using nlohmann::json;
 
 // The simulated press matching a configuration (the same map, die, sheet and material).
 press::SimulatorOptions SimulatorFor(const press::PressConfig& c, double time_scale) {
-  press::SimulatorOptions o;
-  o.map = c.map;
-  o.unit_id = c.modbus.unit_id;
-  o.physics.material = c.material;
-  o.physics.sheet = c.sheet();
-  o.physics.cavity_volume_l = c.cavity_volume_l;
+  press::SimulatorOptions o = press::SimulatorOptionsFor(c);
   o.tcp_url = "tcp://127.0.0.1:0";
   o.gauge_pty = true;
   o.time_scale = time_scale;

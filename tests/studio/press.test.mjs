@@ -2,12 +2,32 @@
 // grow, the stop button vents.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
 import { launch, makePiece, shot, startStudio } from './browser_helper.mjs';
+
+// The stock press configuration with the timing limits of the press's own
+// wire tests: this test is about the dashboard (plots, state, the stop), run
+// in wall time beside a browser on a machine that may be busy, not about the
+// deadlines of a real press (a late gauge line or a slow loopback reply
+// would otherwise fault the run before the stop is pressed).
+function writePressConfig(piece) {
+  const examples = path.join(process.env.ANAMORPH_SOURCE_DIR, 'examples', 'press');
+  const config = JSON.parse(fs.readFileSync(path.join(examples, 'press.json'), 'utf8'));
+  config.sheet.material = path.join(examples, '304.json');
+  config.safety.gauge_max_age_ms = 1000;
+  config.modbus.timeout_ms = 500;
+  fs.writeFileSync(path.join(piece, 'press.json'), JSON.stringify(config, null, 2));
+}
+
+// The fault codes the dashboard lists.
+const faultCodes = (page) => page.evaluate(() => [...document.querySelectorAll('#faults li')].map((li) => li.textContent.split(':')[0]));
 
 const samples = (page) => page.evaluate(() => Number(document.getElementById('samples-count').textContent));
 
 test('press dashboard: live plot, stop, vented', async () => {
   const piece = makePiece('press');
+  writePressConfig(piece);
   const studio = await startStudio([piece, '--press-simulator']);
   const browser = await launch();
   try {
@@ -30,15 +50,17 @@ test('press dashboard: live plot, stop, vented', async () => {
       return n;
     });
     assert.ok(drawn > 100, `${drawn} pixels of the pressure line`);
-    assert.notEqual(await page.textContent('#press-state'), 'faulted');
     await shot(page, 'press-running');
+    // Nothing but the stop may end this run: a fault before it is a failure, with its cause.
+    assert.deepEqual(await faultCodes(page), [], await page.textContent('#faults'));
+    assert.notEqual(await page.textContent('#press-state'), 'faulted');
 
     await page.click('#stop');
     await page.waitForFunction(() => document.getElementById('press-state').textContent === 'faulted', null, { timeout: 30000 });
     await page.waitForFunction(() => document.getElementById('vent-state').textContent.startsWith('open'));
     // The fault list can arrive in a later update than the state: wait for it, then check it.
-    await page.waitForFunction(() => document.getElementById('faults').textContent.includes('STOPPED'), null, { timeout: 10000 });
-    assert.match(await page.textContent('#faults'), /STOPPED/);
+    await page.waitForFunction(() => document.querySelectorAll('#faults li').length > 0, null, { timeout: 10000 });
+    assert.deepEqual(await faultCodes(page), ['STOPPED'], await page.textContent('#faults'));
     assert.equal(await page.evaluate(() => getComputedStyle(document.querySelector('#faults li')).color), 'rgb(255, 90, 95)');
     await shot(page, 'press-stopped');
     assert.deepEqual(errors, []);
