@@ -246,6 +246,7 @@ class Controller {
   PressState last_;  // the last good PLC read (what is known when the link dies)
   bool have_last_ = false;
   double volume_integrated_ = 0.0;
+  double t_last_read_ = -1.0;
   long last_seq_ = -1;
   double h_last_distinct_ = 1e30;
   double last_echo_ = -1.0;
@@ -344,7 +345,9 @@ void Controller::Estimate(const PressState& s) {
     m_.pressure_rate_bar_s = p_hist_.size() >= 3 && p_hist_.back().first - p_hist_.front().first >= 0.6 * w ? Slope(p_hist_) : 0.0;
     summary_.peak_pressure_bar = std::max(summary_.peak_pressure_bar, s.pressure_bar);
   }
-  volume_integrated_ += m_.pump_feedback_l_min / 60.0 * period_;
+  // Without a totaliser: the feedback over the time since the last read (a late loop is a longer step).
+  if (t_last_read_ >= 0.0) volume_integrated_ += m_.pump_feedback_l_min / 60.0 * std::max(0.0, s.t_s - t_last_read_);
+  t_last_read_ = s.t_s;
   m_.volume_l = s.plc.ok() && s.has_volume ? s.volume_l : volume_integrated_;
   v_hist_.emplace_back(t_, m_.volume_l);
   while (v_hist_.size() > 2 && v_hist_.front().first < t_ - 1.0) v_hist_.pop_front();
@@ -542,11 +545,17 @@ void Controller::StepFill() {
 
 // Water the pump still delivers once its command drops to zero: the flow now
 // decays with the time constant (flow x tau), and the commands of the last
-// dead time are still on their way (their integral).
+// dead time are still on their way (their integral, each command held from
+// when it went out until the next: a late loop held its command longer).
 double Controller::RunOnVolumeL() const {
-  double in_flight = 0.0;
-  for (auto it = recent_commands_.rbegin(); it != recent_commands_.rend() && it->t_s > t_ - pump_.dead_time_s; ++it)
-    in_flight += it->command_l_min * period_;
+  const double from = t_ - pump_.dead_time_s;
+  double in_flight = 0.0;  // L/min x s
+  double until = t_;
+  for (auto it = recent_commands_.rbegin(); it != recent_commands_.rend() && until > from; ++it) {
+    const double start = std::max(from, it->command_time());
+    if (until > start) in_flight += it->command_l_min * (until - start);
+    until = it->command_time();
+  }
   return (std::max(0.0, m_.pump_feedback_l_min) * pump_.time_constant_s + in_flight) / 60.0;
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <nlohmann/json.hpp>
 
 #include "anamorph/mesh/error.h"
@@ -184,6 +185,78 @@ TEST(Controller, TrappedAirIsPurgedBeforeForming) {
   ExpectFormedToTarget(r, 40.0);
   EXPECT_NEAR(r.sim.physics.air_l, 0.0, 1e-9);
   EXPECT_LT(r.summary.identification.compliance_l_per_bar, 0.01);  // water again, once the air is out
+}
+
+// A busy machine, in simulated time: now and then the loop wakes late, or is
+// held up between reading the press and writing the commands, while the
+// plant, the PLC and the gauge run on. Seeded, so deterministic.
+class LateLoop : public PressHardware {
+ public:
+  LateLoop(SimulatedPress& press, unsigned seed, double max_late_s) : press_(press), rng_(seed), max_late_s_(max_late_s) {}
+  IoStatus Open() override { return press_.Open(); }
+  PressState Read() override {
+    PressState s = press_.Read();
+    press_.WaitUntil(press_.Now() + Late());  // descheduled after the read
+    return s;
+  }
+  IoStatus Write(const PressCommand& command) override { return press_.Write(command); }
+  void Close() override { press_.Close(); }
+  double Now() const override { return press_.Now(); }
+  void WaitUntil(double t_s) override { press_.WaitUntil(t_s + Late()); }  // woken late
+  bool RealTime() const override { return false; }
+  void OnFault() override { press_.OnFault(); }
+  long transactions() const override { return press_.transactions(); }
+  long failures() const override { return press_.failures(); }
+  std::string Describe() const override { return "late loop on " + press_.Describe(); }
+  long late_loops = 0;
+
+ private:
+  double Late() {
+    if (u_(rng_) >= 0.1) return 0.0;  // one call in ten
+    ++late_loops;
+    return max_late_s_ * u_(rng_);
+  }
+  SimulatedPress& press_;
+  std::mt19937 rng_;
+  std::uniform_real_distribution<double> u_{0.0, 1.0};
+  double max_late_s_;
+};
+
+// The gauge's samples carry the times they were taken, so a late loop makes
+// the run later, not less accurate: the same target, never above it.
+TEST(Controller, LateLoopsOnABusyMachineDoNotChangeTheResult) {
+  struct Case {
+    double lag, dead;
+    bool bare;  // a PLC without the pump totaliser and the inlet valve
+  };
+  for (const Case& k : {Case{0.06, 0.0, false}, Case{0.5, 0.1, false}, Case{0.5, 0.15, true}}) {
+    const double lag = k.lag;
+    SCOPED_TRACE(::testing::Message() << "lag " << k.lag << " s, dead time " << k.dead << " s" << (k.bare ? ", no totaliser, no inlet valve" : ""));
+    PressConfig c = LoadPressConfig(ExampleConfigPath());
+    if (k.bare) {
+      c.map.registers.erase("volume");
+      c.map.registers.erase("inlet_valve");
+    }
+    SimulatedPressOptions so = SimulatedPressFor(c, 1.15);
+    so.physics.pump_time_constant_s = lag;
+    so.physics.pump_dead_time_s = k.dead;
+    so.seed = 5150;
+    SimulatedPress press(so);
+    LateLoop busy(press, 77, 0.08);  // up to 4 periods late (the PLC's watchdog is 0.3 s)
+    RunOptions ro;
+    ro.out_dir = testing::TestOutDir("late_loop_" + std::to_string(static_cast<int>(lag * 100)) + (k.bare ? "_bare" : ""));
+    ro.quiet = true;
+    ro.write_plot = false;
+    const RunSummary s = RunPress(c, ro, busy);
+    ASSERT_EQ(s.state, "done") << (s.faults.empty() ? s.notes : s.faults[0].code + ": " + s.faults[0].message);
+    EXPECT_GT(busy.late_loops, 100);
+    EXPECT_GT(s.loop_period_max_ms, 1000.0 / c.control.rate_hz + 40.0);  // the loop was late
+    const double truth = press.Snapshot().physics.height_mm;
+    EXPECT_NEAR(truth, c.target_height_mm, 0.3);
+    EXPECT_LE(truth, c.target_height_mm + 0.1);
+    EXPECT_NEAR(s.final_height_mm, truth, 0.1);
+    EXPECT_NEAR(s.identification.pump.time_constant_s, lag, 0.1 * lag + 0.01);
+  }
 }
 
 // --- the real I/O: Modbus TCP and RTU, the gauge on a pty, in wall time ---
