@@ -3,6 +3,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -135,11 +136,18 @@ void GaugeReader::Fail(const std::string& message) {
   broken_ = true;
 }
 
-// Waits on the port (and the wake pipe), stamps each chunk when read() returns
-// it, and parses the complete lines: a line's time is that of the chunk that
-// completed it.
+// Waits on the port (and the wake pipe), stamps each chunk when read()
+// returns it, and parses the complete lines. A chunk usually completes one
+// line, stamped with the chunk's time. Several lines arrive together when
+// the machine or the port delivered late (a loaded kernel's tty buffer, a
+// USB adapter's latency timer): they were sent since the previous chunk, so
+// they are spread evenly over that time, the last one at the chunk's time,
+// rather than given one time between them (a burst of heights at one instant
+// is an infinite rise to a rate estimate).
 void GaugeReader::ReadLoop() {
   std::string buffer;
+  double t_previous = clock_();
+  std::vector<double> heights;
   while (true) {
     pollfd p[2] = {{fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}};
     const int r = ::poll(p, 2, -1);
@@ -161,23 +169,28 @@ void GaugeReader::ReadLoop() {
     if (n == 0) return Fail("gauge " + options_.device + " unplugged (end of file)");
     buffer.append(chunk, static_cast<size_t>(n));
     if (buffer.size() > 8192) buffer.erase(0, buffer.size() - 4096);  // garbage without newlines
+    heights.clear();
     size_t pos;
     while ((pos = buffer.find_first_of("\r\n")) != std::string::npos) {
       const std::string line = buffer.substr(0, pos);
       buffer.erase(0, pos + 1);
       if (line.empty()) continue;
       const auto v = ParseGaugeLine(line, expression_, options_.scale, options_.offset_mm);
-      if (!v) {
-        ++lines_bad_;
-        continue;
-      }
-      std::lock_guard<std::mutex> lock(mutex_);
-      latest_ = GaugeSample{*v, t, ++sequence_};
+      if (v) heights.push_back(*v);
+      else ++lines_bad_;
+    }
+    const double gap = std::max(0.0, t - t_previous);
+    t_previous = t;
+    if (heights.empty()) continue;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (size_t i = 0; i < heights.size(); ++i) {
+      const double back = gap * static_cast<double>(heights.size() - 1 - i) / static_cast<double>(heights.size());
+      latest_ = GaugeSample{heights[i], t - back, ++sequence_};
       queued_.push_back(*latest_);
       if (queued_.size() > kMaxQueued) queued_.pop_front();
-      reply_pending_ = false;
       ++lines_ok_;
     }
+    reply_pending_ = false;
   }
 }
 

@@ -1,6 +1,7 @@
 // The gauge reader on a real pseudo-terminal: every line is stamped on the
 // caller's clock when it is read at the port, by the reader's own thread, not
-// when the control loop gets round to asking (a test clock makes it exact).
+// when the control loop gets round to asking (a test clock makes it exact);
+// lines that arrive together are spread over the time since the last read.
 #include "anamorph/press/gauge_reader.h"
 
 #include <fcntl.h>
@@ -94,6 +95,17 @@ TEST(GaugeReader, StampsEachLineWhenItIsReadAtThePort) {
   ASSERT_EQ(split.size(), 1u);
   EXPECT_EQ(split[0].height_mm, 12.0);
   EXPECT_EQ(split[0].t_s, 6.0);
+  // Lines that arrive together (a late port or machine) were sent since the
+  // previous read at 6.0: spread evenly over that time, the last one now.
+  clock = 7.0;
+  pty.Send("H+0013.000 mm\r\nH+0013.500 mm\r\nH+0014.000 mm\r\nH+0014.500 mm\r\n");
+  ASSERT_TRUE(WaitFor([&] { return reader.lines_ok() == 7; }));
+  const std::vector<GaugeSample> burst = reader.TakeSamples();
+  ASSERT_EQ(burst.size(), 4u);
+  for (size_t i = 0; i < burst.size(); ++i) {
+    EXPECT_EQ(burst[i].height_mm, 13.0 + 0.5 * i);
+    EXPECT_DOUBLE_EQ(burst[i].t_s, 6.25 + 0.25 * i);
+  }
   reader.Close();
 }
 
