@@ -17,7 +17,7 @@ packages=(
   libcgal-dev libopenvdb-dev lib3mf-dev
   libassimp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcpp-httplib-dev libssl-dev
+  libcpp-httplib-dev libssl-dev libpng-dev
   chromium
 )
 # The studio's front-end is installed with npm at build time. A machine that already

@@ -22,6 +22,17 @@ using testing::RunAgainstSimulator;
 using testing::RunSimulated;
 using testing::SimOptionsFor;
 
+// A PNG file (its signature) of the given size (its IHDR chunk).
+void ExpectPng(const std::filesystem::path& path, unsigned width, unsigned height) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[24] = {0};
+  ASSERT_TRUE(in.read(reinterpret_cast<char*>(b), sizeof(b))) << path;
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(b), 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(b + 12), 4), "IHDR");
+  EXPECT_EQ((b[16] << 24) | (b[17] << 16) | (b[18] << 8) | b[19], static_cast<int>(width));
+  EXPECT_EQ((b[20] << 24) | (b[21] << 16) | (b[22] << 8) | b[23], static_cast<int>(height));
+}
+
 void ExpectFormedToTarget(const testing::SimRun& r, double target, double tolerance = 0.3) {
   const RunSummary& s = r.summary;
   ASSERT_EQ(s.state, "done") << (s.faults.empty() ? s.notes : s.faults[0].code + ": " + s.faults[0].message);
@@ -37,7 +48,7 @@ void ExpectFormedToTarget(const testing::SimRun& r, double target, double tolera
   EXPECT_GE(s.vent_confirmed_t_s, s.vent_commanded_t_s);
   // Outputs of the contract.
   EXPECT_TRUE(std::filesystem::exists(r.out / "run.csv"));
-  EXPECT_TRUE(std::filesystem::exists(r.out / "run.png"));
+  ExpectPng(r.out / "run.png", 900, 900);  // three 900 x 300 panels
   std::ifstream in(r.out / "summary.json");
   const auto j = nlohmann::json::parse(in);
   for (const char* key : {"target_height_mm", "final_height_mm", "max_height_mm", "peak_pressure_bar", "state", "faults", "loop_rate_hz",
