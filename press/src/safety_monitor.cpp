@@ -171,9 +171,12 @@ std::optional<RunFault> SafetyMonitor::Check(const Measurements& m, const Safety
       return MakeFault("SENSOR_RANGE", "height reading " + Fmt(m.height_mm) + " mm outside the gauge range [" + Fmt(c_.gauge.min_mm) + ", " +
                                            Fmt(c_.gauge.max_mm) + "]",
                        t);
-    if (ctx.pump_command_l_min > c_.control.min_flow_l_min && !ctx.vent_commanded_open && t - m.t_height_changed_s > s.gauge_stuck_s)
-      return MakeFault("GAUGE_STUCK", "height reading stuck at " + Fmt(m.height_mm) + " mm for " + Fmt(t - m.t_height_changed_s) +
-                                          " s while pumping",
+    // Stuck: samples keep coming with one value (between the samples' times;
+    // no samples at all is GAUGE_STALE's, with its own limit).
+    const double unchanged_s = m.t_height_sample_s - m.t_height_changed_s;
+    if (ctx.pump_command_l_min > c_.control.min_flow_l_min && !ctx.vent_commanded_open && unchanged_s > s.gauge_stuck_s)
+      return MakeFault("GAUGE_STUCK", "height reading stuck at " + Fmt(m.height_mm) + " mm for " + Fmt(unchanged_s) +
+                                          " s of gauge samples while pumping",
                        t);
   }
   if (m.plc_ok) {

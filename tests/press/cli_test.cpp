@@ -62,7 +62,8 @@ int Wait(pid_t pid) {
 }
 
 // The stock configuration for a short run of one stroke (a 30 mm dome, its
-// first stop at 90 %, done within 6 mm of the target; a purge and a
+// first stop at 80 %, done within 8 mm of the target: room for a loop held
+// up on a busy machine; a purge and a
 // deceleration as short as the simulator's 60 ms pump allows) and loose
 // limits on the gauge's age and a Modbus reply: these tests are about the
 // command, its exit statuses and signals, not about precision (the simulated
@@ -72,10 +73,11 @@ std::string WireConfig(const std::string& dir) {
   nlohmann::json j = nlohmann::json::parse(in);
   j["sheet"]["material"] = std::string(ANAMORPH_SOURCE_DIR) + "/examples/press/304.json";
   j["target_height_mm"] = 30;
-  j["control"]["first_stop_fraction"] = 0.9;
-  j["control"]["tolerance_mm"] = 6;
+  j["control"]["first_stop_fraction"] = 0.8;
+  j["control"]["tolerance_mm"] = 8;
   j["control"]["decel_time_s"] = 0.4;
   j["identify"]["min_s"] = 0.5;
+  j["identify"]["compliance_pressure_bar"] = 0.5;
   j["safety"]["gauge_max_age_ms"] = 1000;
   j["modbus"]["timeout_ms"] = 500;
   const std::string path = dir + "/press.json";
@@ -131,8 +133,7 @@ TEST(PressCli, SimulatePrintsEndpointsAndRunFormsAgainstIt) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["state"], "done");
   EXPECT_EQ(j["exit_status"], 0);
-  EXPECT_NEAR(j["final_height_mm"].get<double>(), 30.0, 6.0);
-  EXPECT_GT(j["final_height_mm"].get<double>(), 24.0);
+  EXPECT_GT(j["final_height_mm"].get<double>(), 21.0);
   EXPECT_LE(j["final_height_mm"].get<double>(), 30.1);
   EXPECT_EQ(j["steps"], 0);
   EXPECT_TRUE(j["identification"]["pump_identified"].get<bool>());

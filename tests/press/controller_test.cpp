@@ -274,9 +274,11 @@ TEST(Controller, LateLoopsOnABusyMachineDoNotChangeTheResult) {
 
 // These tests are about the I/O paths, not about precision (the simulated
 // tests above, and the sweep) or about deadlines on a busy machine: a short
-// run of one stroke (a 30 mm dome, its first stop at 90 %, done within 6 mm
-// of the target), a purge and a deceleration as short as the simulator's
-// 60 ms pump allows, and generous limits on the gauge's age and on a Modbus reply. Every gauge line
+// run of one stroke (a 30 mm dome, its first stop at 80 %, done within 8 mm
+// of the target: the 6 mm left cover a loop held up for 0.3 s at full flow,
+// which a machine loaded four times over does to a 50 Hz loop), a purge and
+// a deceleration as short as the simulator's 60 ms pump allows, and generous
+// limits on the gauge's age and on a Modbus reply. Every gauge line
 // and every register carries the time it was taken, so a loaded machine makes
 // the run late, not wrong.
 constexpr double kWireTarget = 30.0;
@@ -284,9 +286,10 @@ constexpr double kWireTarget = 30.0;
 PressConfig WireConfig(const std::string& file) {
   PressConfig c = LoadPressConfig(ExampleConfigPath(file));
   c.target_height_mm = kWireTarget;
-  c.control.first_stop_fraction = 0.9;
-  c.control.tolerance_mm = 6.0;
+  c.control.first_stop_fraction = 0.8;
+  c.control.tolerance_mm = 8.0;
   c.identify.min_s = 0.5;
+  c.identify.compliance_pressure_bar = 0.5;  // a 28 mm dome of the softer sheet needs about 1 bar
   c.control.decel_time_s = 0.4;  // still more than control.decel_lag_factor x the pump's lag
   c.safety.gauge_max_age_ms = 1000.0;
   c.modbus.timeout_ms = 500;
@@ -302,9 +305,9 @@ SimulatorOptions WireSimulator(const PressConfig& c, double k_scale) {
 // One stroke, below the target and never above it, and the report agrees
 // with the simulator's true vented height: the measurements came through.
 void ExpectFormedOverTheWire(const testing::SimRun& r) {
-  ExpectFormedToTarget(r, kWireTarget, 6.0);
+  ExpectFormedToTarget(r, kWireTarget, 8.0);
   EXPECT_EQ(r.summary.steps, 0);
-  EXPECT_GT(r.sim.physics.height_mm, 0.8 * kWireTarget);
+  EXPECT_GT(r.sim.physics.height_mm, 0.7 * kWireTarget);
   EXPECT_NEAR(r.summary.final_height_mm, r.sim.physics.height_mm, 0.2);
   EXPECT_TRUE(r.summary.identification.pump.identified);
   EXPECT_NEAR(r.summary.identification.pump.time_constant_s, 0.06, 0.03);
