@@ -155,12 +155,12 @@ std::optional<RunFault> SafetyMonitor::Check(const Measurements& m, const Safety
   if (!m.have_height) {
     if (t > std::max(1.0, 4.0 * s.gauge_max_age_ms / 1000.0)) return MakeFault("GAUGE_STALE", "no reading from the height gauge since the start", t);
   } else {
-    if (m.new_height && m.t_previous_sample_s >= 0.0) {
-      // A jump beyond what the current rise explains (a late sample after a stall is not a jump).
-      const double allowed = s.max_height_jump_mm + std::abs(m.height_rate_mm_s) * std::max(0.0, m.t_height_sample_s - m.t_previous_sample_s);
-      if (std::abs(m.height_mm - m.previous_height_mm) > allowed)
-        return MakeFault("HEIGHT_JUMP", "dome height jumped from " + Fmt(m.previous_height_mm) + " to " + Fmt(m.height_mm) +
-                                            " mm between two gauge samples (burst or slipped sheet?)",
+    if (m.new_height && m.step_dt_s >= 0.0) {
+      // A jump beyond what the current rise explains over the time between the two samples.
+      const double allowed = s.max_height_jump_mm + std::abs(m.height_rate_mm_s) * m.step_dt_s;
+      if (std::abs(m.step_to_mm - m.step_from_mm) > allowed)
+        return MakeFault("HEIGHT_JUMP", "dome height jumped from " + Fmt(m.step_from_mm) + " to " + Fmt(m.step_to_mm) +
+                                            " mm between two gauge samples " + Fmt(m.step_dt_s) + " s apart (burst or slipped sheet?)",
                          t);
     }
     if ((t - m.t_height_sample_s) * 1000.0 > s.gauge_max_age_ms)
@@ -171,9 +171,12 @@ std::optional<RunFault> SafetyMonitor::Check(const Measurements& m, const Safety
       return MakeFault("SENSOR_RANGE", "height reading " + Fmt(m.height_mm) + " mm outside the gauge range [" + Fmt(c_.gauge.min_mm) + ", " +
                                            Fmt(c_.gauge.max_mm) + "]",
                        t);
-    if (ctx.pump_command_l_min > c_.control.min_flow_l_min && !ctx.vent_commanded_open && t - m.t_height_changed_s > s.gauge_stuck_s)
-      return MakeFault("GAUGE_STUCK", "height reading stuck at " + Fmt(m.height_mm) + " mm for " + Fmt(t - m.t_height_changed_s) +
-                                          " s while pumping",
+    // Stuck: samples keep coming with one value (between the samples' times;
+    // no samples at all is GAUGE_STALE's, with its own limit).
+    const double unchanged_s = m.t_height_sample_s - m.t_height_changed_s;
+    if (ctx.pump_command_l_min > c_.control.min_flow_l_min && !ctx.vent_commanded_open && unchanged_s > s.gauge_stuck_s)
+      return MakeFault("GAUGE_STUCK", "height reading stuck at " + Fmt(m.height_mm) + " mm for " + Fmt(unchanged_s) +
+                                          " s of gauge samples while pumping",
                        t);
   }
   if (m.plc_ok) {

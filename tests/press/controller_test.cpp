@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <nlohmann/json.hpp>
 
 #include "anamorph/mesh/error.h"
@@ -20,6 +21,17 @@ using testing::ExampleConfigPath;
 using testing::RunAgainstSimulator;
 using testing::RunSimulated;
 using testing::SimOptionsFor;
+
+// A PNG file (its signature) of the given size (its IHDR chunk).
+void ExpectPng(const std::filesystem::path& path, unsigned width, unsigned height) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[24] = {0};
+  ASSERT_TRUE(in.read(reinterpret_cast<char*>(b), sizeof(b))) << path;
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(b), 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(b + 12), 4), "IHDR");
+  EXPECT_EQ((b[16] << 24) | (b[17] << 16) | (b[18] << 8) | b[19], static_cast<int>(width));
+  EXPECT_EQ((b[20] << 24) | (b[21] << 16) | (b[22] << 8) | b[23], static_cast<int>(height));
+}
 
 void ExpectFormedToTarget(const testing::SimRun& r, double target, double tolerance = 0.3) {
   const RunSummary& s = r.summary;
@@ -36,7 +48,7 @@ void ExpectFormedToTarget(const testing::SimRun& r, double target, double tolera
   EXPECT_GE(s.vent_confirmed_t_s, s.vent_commanded_t_s);
   // Outputs of the contract.
   EXPECT_TRUE(std::filesystem::exists(r.out / "run.csv"));
-  EXPECT_TRUE(std::filesystem::exists(r.out / "run.png"));
+  ExpectPng(r.out / "run.png", 900, 900);  // three 900 x 300 panels
   std::ifstream in(r.out / "summary.json");
   const auto j = nlohmann::json::parse(in);
   for (const char* key : {"target_height_mm", "final_height_mm", "max_height_mm", "peak_pressure_bar", "state", "faults", "loop_rate_hz",
@@ -186,18 +198,100 @@ TEST(Controller, TrappedAirIsPurgedBeforeForming) {
   EXPECT_LT(r.summary.identification.compliance_l_per_bar, 0.01);  // water again, once the air is out
 }
 
+// A busy machine, in simulated time: now and then the loop wakes late, or is
+// held up between reading the press and writing the commands, while the
+// plant, the PLC and the gauge run on. Seeded, so deterministic.
+class LateLoop : public PressHardware {
+ public:
+  LateLoop(SimulatedPress& press, unsigned seed, double max_late_s) : press_(press), rng_(seed), max_late_s_(max_late_s) {}
+  IoStatus Open() override { return press_.Open(); }
+  PressState Read() override {
+    PressState s = press_.Read();
+    press_.WaitUntil(press_.Now() + Late());  // descheduled after the read
+    return s;
+  }
+  IoStatus Write(const PressCommand& command) override { return press_.Write(command); }
+  void Close() override { press_.Close(); }
+  double Now() const override { return press_.Now(); }
+  void WaitUntil(double t_s) override { press_.WaitUntil(t_s + Late()); }  // woken late
+  bool RealTime() const override { return false; }
+  void OnFault() override { press_.OnFault(); }
+  long transactions() const override { return press_.transactions(); }
+  long failures() const override { return press_.failures(); }
+  std::string Describe() const override { return "late loop on " + press_.Describe(); }
+  long late_loops = 0;
+
+ private:
+  double Late() {
+    if (u_(rng_) >= 0.1) return 0.0;  // one call in ten
+    ++late_loops;
+    return max_late_s_ * u_(rng_);
+  }
+  SimulatedPress& press_;
+  std::mt19937 rng_;
+  std::uniform_real_distribution<double> u_{0.0, 1.0};
+  double max_late_s_;
+};
+
+// The gauge's samples carry the times they were taken, so a late loop makes
+// the run later, not less accurate: the same target, never above it.
+TEST(Controller, LateLoopsOnABusyMachineDoNotChangeTheResult) {
+  struct Case {
+    double lag, dead;
+    bool bare;  // a PLC without the pump totaliser and the inlet valve
+  };
+  for (const Case& k : {Case{0.06, 0.0, false}, Case{0.5, 0.1, false}, Case{0.5, 0.15, true}}) {
+    const double lag = k.lag;
+    SCOPED_TRACE(::testing::Message() << "lag " << k.lag << " s, dead time " << k.dead << " s" << (k.bare ? ", no totaliser, no inlet valve" : ""));
+    PressConfig c = LoadPressConfig(ExampleConfigPath());
+    if (k.bare) {
+      c.map.registers.erase("volume");
+      c.map.registers.erase("inlet_valve");
+    }
+    SimulatedPressOptions so = SimulatedPressFor(c, 1.15);
+    so.physics.pump_time_constant_s = lag;
+    so.physics.pump_dead_time_s = k.dead;
+    so.seed = 5150;
+    SimulatedPress press(so);
+    LateLoop busy(press, 77, 0.08);  // up to 4 periods late (the PLC's watchdog is 0.3 s)
+    RunOptions ro;
+    ro.out_dir = testing::TestOutDir("late_loop_" + std::to_string(static_cast<int>(lag * 100)) + (k.bare ? "_bare" : ""));
+    ro.quiet = true;
+    ro.write_plot = false;
+    const RunSummary s = RunPress(c, ro, busy);
+    ASSERT_EQ(s.state, "done") << (s.faults.empty() ? s.notes : s.faults[0].code + ": " + s.faults[0].message);
+    EXPECT_GT(busy.late_loops, 100);
+    EXPECT_GT(s.loop_period_max_ms, 1000.0 / c.control.rate_hz + 40.0);  // the loop was late
+    const double truth = press.Snapshot().physics.height_mm;
+    EXPECT_NEAR(truth, c.target_height_mm, 0.3);
+    EXPECT_LE(truth, c.target_height_mm + 0.1);
+    EXPECT_NEAR(s.final_height_mm, truth, 0.1);
+    EXPECT_NEAR(s.identification.pump.time_constant_s, lag, 0.1 * lag + 0.01);
+  }
+}
+
 // --- the real I/O: Modbus TCP and RTU, the gauge on a pty, in wall time ---
 
 // These tests are about the I/O paths, not about precision (the simulated
-// tests above) or about a busy machine: one stroke to 90 % of the target with
-// a loose tolerance (room for a stalled loop), and loose timing limits.
+// tests above, and the sweep) or about deadlines on a busy machine: a short
+// run of one stroke (a 30 mm dome, its first stop at 80 %, done within 8 mm
+// of the target: the 6 mm left cover a loop held up for 0.3 s at full flow,
+// which a machine loaded four times over does to a 50 Hz loop), a purge and
+// a deceleration as short as the simulator's 60 ms pump allows, and generous
+// limits on the gauge's age and on a Modbus reply. Every gauge line
+// and every register carries the time it was taken, so a loaded machine makes
+// the run late, not wrong.
+constexpr double kWireTarget = 30.0;
+
 PressConfig WireConfig(const std::string& file) {
   PressConfig c = LoadPressConfig(ExampleConfigPath(file));
-  c.target_height_mm = 40.0;
-  c.control.first_stop_fraction = 0.9;
-  c.control.tolerance_mm = 4.5;
+  c.target_height_mm = kWireTarget;
+  c.control.first_stop_fraction = 0.8;
+  c.control.tolerance_mm = 8.0;
+  c.identify.min_s = 0.5;
+  c.identify.compliance_pressure_bar = 0.5;  // a 28 mm dome of the softer sheet needs about 1 bar
+  c.control.decel_time_s = 0.4;  // still more than control.decel_lag_factor x the pump's lag
   c.safety.gauge_max_age_ms = 1000.0;
-  c.safety.watchdog_echo_timeout_s = 1.5;
   c.modbus.timeout_ms = 500;
   return c;
 }
@@ -208,11 +302,22 @@ SimulatorOptions WireSimulator(const PressConfig& c, double k_scale) {
   return so;
 }
 
+// One stroke, below the target and never above it, and the report agrees
+// with the simulator's true vented height: the measurements came through.
+void ExpectFormedOverTheWire(const testing::SimRun& r) {
+  ExpectFormedToTarget(r, kWireTarget, 8.0);
+  EXPECT_EQ(r.summary.steps, 0);
+  EXPECT_GT(r.sim.physics.height_mm, 0.7 * kWireTarget);
+  EXPECT_NEAR(r.summary.final_height_mm, r.sim.physics.height_mm, 0.2);
+  EXPECT_TRUE(r.summary.identification.pump.identified);
+  EXPECT_NEAR(r.summary.identification.pump.time_constant_s, 0.06, 0.03);
+  EXPECT_TRUE(r.summary.identification.compliance_identified);
+}
+
 TEST(ControllerWire, FormsOverTcpWithTheSerialGauge) {
   const PressConfig c = WireConfig("press.json");
   const auto r = RunAgainstSimulator(c, WireSimulator(c, 1.15), "form_tcp");
-  ExpectFormedToTarget(r, 40.0, 4.5);
-  EXPECT_TRUE(r.summary.identification.pump.identified);
+  ExpectFormedOverTheWire(r);
   EXPECT_GT(r.summary.modbus_transactions, 100);
   EXPECT_EQ(r.summary.modbus_failures, 0);
 }
@@ -228,7 +333,7 @@ TEST(ControllerWire, FormsOverRtuWithAnalogPressureSwappedWordsAndTheHeightRegis
   SimulatorOptions so = WireSimulator(c, 0.85);
   so.gauge_pty = false;
   const auto r = RunAgainstSimulator(c, so, "form_rtu", /*rtu=*/true);
-  ExpectFormedToTarget(r, 40.0, 4.5);
+  ExpectFormedOverTheWire(r);
 }
 
 }  // namespace
