@@ -151,6 +151,28 @@ const bool registered = RegisterCommand(
       sim->add_option("--markers", so.markers, "Reference markers on the bench (written as scan_<i>.markers.csv)")
           ->capture_default_str();
       sim->add_option("--seed", so.seed, "Random seed")->capture_default_str();
+      static unsigned random_scene = 0;
+      static double random_density = 1.0;
+      static bool no_bench = false;
+      sim->add_option("--export", so.export_mode,
+                      "separate (each scan in its own frame), aligned (one frame) or fused (one cloud)")
+          ->capture_default_str();
+      sim->add_option("--flange", so.flange_mm, "Flat sheet flange between the rim and the ring (mm)")->capture_default_str();
+      sim->add_option("--ring-step", so.ring_step_mm, "Ring top above the rim (mm)")->capture_default_str();
+      sim->add_flag("--no-bench", no_bench, "No bench in view");
+      sim->add_option("--clutter", so.clutter, "Boxes on the bench beside the ring")->capture_default_str();
+      sim->add_flag("--fixture-in-every-view", so.fixture_in_every_view, "Every view sees the whole ring");
+      sim->add_option("--noise-lateral", so.noise_lateral_ratio,
+                      "Lateral / axial noise (1: isotropic; below 1: mostly along the view ray)")
+          ->capture_default_str();
+      sim->add_option("--max-spin", so.max_spin_deg,
+                      "Spin about the ring axis of each scan's motion, up to this (deg); then --max-rotation is a tilt "
+                      "(< 0: --max-rotation about a random axis)")
+          ->capture_default_str();
+      sim->add_option("--random-scene", random_scene,
+                      "Draw the whole scene from wide random ranges with this seed (other scene flags are ignored)");
+      sim->add_option("--density", random_density, "With --random-scene: share of its 100k-1M points a view")
+          ->capture_default_str();
       AddCommonFlags(*sim, flags);
       sim->footer("Example: anamorph scan simulate --shape saddle --radius 1500 --out out/sim");
       sim->callback([&] {
@@ -158,10 +180,13 @@ const bool registered = RegisterCommand(
           so.shape = "mesh";
           so.mesh = mesh::LoadMesh(sim_mesh);
         }
+        if (random_scene > 0) so = scan::RandomScene(random_scene, random_density);
+        if (no_bench) so.bench = false;
         const scan::SimulatedScans s = scan::SimulateScans(so);
         std::filesystem::create_directories(sim_out);
         std::ostringstream json;
-        json << "{\n  \"shape\": \"" << so.shape << "\",\n  \"scans\": [\n";
+        json << "{\n  \"shape\": \"" << so.shape << "\",\n  \"export\": \"" << so.export_mode
+             << "\",\n  \"scans\": [\n";
         for (std::size_t i = 0; i < s.scans.size(); ++i) {
           const auto file = std::filesystem::path(sim_out) / ("scan_" + std::to_string(i) + ".ply");
           scan::SaveScan(file, s.scans[i]);

@@ -20,6 +20,9 @@ anamorph_add_module(scan
   src/register_coarse.cpp
   src/report.cpp
   src/run.cpp
+  src/scene_check.cpp
+  src/scene_generator.cpp
+  src/segment.cpp
   src/simulate.cpp
   src/staging.cpp
   src/surface_model.cpp

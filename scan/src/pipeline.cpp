@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -67,6 +68,32 @@ void AlignToModel(const SurfaceModel& model, Points* P) {
   }
 }
 
+// The fixture of a scan from its segmentation: the clamp plane as the
+// reference plane (z = 0, +Z towards the mirror), the rim centre as origin,
+// the rim as the ring opening, the clamp plane's height as the plain ring top.
+bool FixtureFromSegmentation(const Segmentation& seg, Fixture* f) {
+  if (!seg.has_rim || seg.clamp_plane < 0) return false;
+  const Eigen::Vector3d ez = seg.axis;
+  Eigen::Vector3d ex = Eigen::Vector3d::UnitX() - ez.x() * ez;
+  if (ex.norm() < 0.1) ex = Eigen::Vector3d::UnitY() - ez.y() * ez;
+  ex.normalize();
+  const Eigen::Vector3d ey = ez.cross(ex);
+  Fixture fx;
+  fx.has_bench = true;
+  fx.has_ring = true;
+  fx.bench.normal = ez;
+  fx.bench.offset = -ez.dot(seg.rim_center);
+  Eigen::Matrix3d R;
+  R.row(0) = ex.transpose(), R.row(1) = ey.transpose(), R.row(2) = ez.transpose();
+  fx.fixture_from_scan.linear() = R;
+  fx.fixture_from_scan.translation() = -R * seg.rim_center;
+  fx.ring_height_mm = 0;
+  fx.ring_inner_radius_mm = seg.rim_radius_mm;
+  fx.ring_outer_radius_mm = seg.rim_radius_mm + seg.planes[seg.clamp_plane].extent_mm;
+  *f = fx;
+  return true;
+}
+
 }  // namespace
 
 void ScanOptions::Check() const {
@@ -120,14 +147,39 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   res.seconds.push_back({"import_crop_clean", timer.Lap()});
   say("cleaned " + std::to_string(n) + " scans: " + std::to_string(Total(scans)) + " points");
   // Fixture.
+  // Of several scans, each one's own segmentation gives its clamp plane and
+  // rim (five degrees of freedom; the bolts and blocks above the plane fix
+  // the sixth in the registration); a scan where that finds no rim falls back
+  // to the bench and ring of FindFixture.
   std::vector<Fixture> fixtures(n);
-  each([&](int i) { fixtures[i] = FindFixture(scans[i], o.fixture); });
+  std::vector<double> spacing(n, 0.0);
+  each([&](int i) {
+    if (n > 1) {
+      SegmentOptions so = o.segment;
+      so.threads = threads;
+      try {
+        const Segmentation seg = SegmentScene(scans[i].P, so);
+        spacing[i] = seg.point_spacing_mm;
+        if (FixtureFromSegmentation(seg, &fixtures[i])) return;
+      } catch (const Error&) {
+        // no curved surface in this scan: use the bench
+      }
+    }
+    fixtures[i] = FindFixture(scans[i], o.fixture);
+  });
   for (int i = 0; i < n; ++i)
     if (!fixtures[i].note.empty()) res.warnings.push_back(scans[i].name + ": " + fixtures[i].note);
   res.seconds.push_back({"fixture", timer.Lap()});
   // Register.
   RegistrationOptions ro = o.registration;
   ro.threads = threads;
+  // Height-image cells of the rotation search hold a few points each at the
+  // measured density (5 spacings: about 6 points a cell).
+  const double widest = *std::max_element(spacing.begin(), spacing.end());
+  if (5 * widest > ro.height_cell_mm) {
+    ro.height_cell_mm = 5 * widest;
+    say("rotation search on " + std::to_string(ro.height_cell_mm) + " mm cells (5 point spacings)");
+  }
   res.registration = RegisterScans(scans, fixtures, ro);
   for (const auto& w : res.registration.warnings) res.warnings.push_back(w);
   res.seconds.push_back({"registration", timer.Lap()});
@@ -136,56 +188,61 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
     for (double r : res.registration.rms_mm) s += " " + std::to_string(r);
     return s;
   }());
-  // Mirror segmentation in the first scan's frame: drop the bench, keep the
-  // ring opening (or the die circle) minus a margin.
-  const Fixture& f0 = fixtures[0];
-  std::vector<Points> parts;
-  long long after_bench = 0;
+  // Segmentation of the whole scene in the first scan's frame: planes,
+  // mirror, clutter and the rim, with thresholds from the measured noise.
   Eigen::Index total = 0;
-  for (std::size_t i = 0; i < scans.size(); ++i) {
-    const Eigen::Isometry3d T = res.registration.first_from_scan[i];
-    const Fixture& fi = fixtures[i];
-    std::vector<int> keep;
-    for (int k = 0; k < scans[i].size(); ++k) {
-      const Eigen::Vector3d p = scans[i].P.row(k).transpose();
-      if (o.remove_bench && fi.has_bench && std::abs(fi.bench.Distance(p)) < 3 * o.fixture.plane_threshold_mm) continue;
-      keep.push_back(k);
-    }
-    after_bench += static_cast<long long>(keep.size());
-    Points P(keep.size(), 3);
-    for (std::size_t k = 0; k < keep.size(); ++k) P.row(k) = (T * Eigen::Vector3d(scans[i].P.row(keep[k]).transpose())).transpose();
-    total += P.rows();
-    parts.push_back(std::move(P));
-  }
-  res.counts.push_back({"bench", after_bench});
-  Points all(total, 3);
+  for (const auto& sc : scans) total += sc.size();
+  Points scene(total, 3);
   {
     Eigen::Index at = 0;
-    for (const auto& P : parts) all.middleRows(at, P.rows()) = P, at += P.rows();
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+      const Eigen::Isometry3d T = res.registration.first_from_scan[i];
+      scene.middleRows(at, scans[i].size()) =
+          (scans[i].P * T.linear().transpose()).rowwise() + T.translation().transpose();
+      at += scans[i].size();
+    }
   }
+  SegmentOptions sego = o.segment;
+  sego.threads = threads;
+  res.segmentation = SegmentScene(scene, sego);
+  const Segmentation& seg = res.segmentation;
+  for (const auto& d : seg.decisions) say("segment: " + d);
+  res.counts.push_back({"planes", seg.plane_points});
+  res.counts.push_back({"clutter", seg.clutter_points});
   double crop_radius = 0;
-  if (o.die_diameter_mm > 0) crop_radius = o.die_diameter_mm / 2;
-  else if (f0.has_ring) crop_radius = f0.ring_inner_radius_mm - o.edge_margin_mm;
+  if (o.die_diameter_mm > 0) {
+    if (!seg.has_rim)
+      throw Error("--die-diameter needs the rim of the mirror to place the die circle; crop with --crop-radius instead");
+    crop_radius = o.die_diameter_mm / 2;
+  } else if (seg.has_rim) {
+    crop_radius = seg.rim_radius_mm - o.edge_margin_mm;
+  }
   FitOptions fo = o.fit;
   fo.threads = threads;
-  if (f0.has_bench) {
-    fo.up = f0.bench.normal;
-    const Eigen::Isometry3d scan_from_fixture = f0.fixture_from_scan.inverse();
-    if (f0.has_ring) fo.aperture_center = scan_from_fixture * Eigen::Vector3d(0, 0, f0.ring_height_mm);
-  }
-  if (crop_radius > 0) {
-    if (!f0.has_bench)
-      throw Error("--die-diameter needs the bench and clamp ring in the first scan to place the die circle; "
-                  "crop with --crop-radius instead");
-    std::vector<int> keep;
-    for (Eigen::Index k = 0; k < all.rows(); ++k) {
-      const Eigen::Vector3d q = f0.fixture_from_scan * Eigen::Vector3d(all.row(k).transpose());
-      if (std::hypot(q.x(), q.y()) < crop_radius && q.z() > 0.5 * f0.ring_height_mm) keep.push_back(static_cast<int>(k));
+  fo.up = seg.axis;
+  if (seg.has_rim) fo.aperture_center = seg.rim_center;
+  std::vector<int> keep;
+  for (Eigen::Index k = 0; k < scene.rows(); ++k) {
+    if (seg.labels[k] != PointClass::kMirror) continue;
+    if (crop_radius > 0) {
+      const Eigen::Vector3d d = scene.row(k).transpose() - seg.rim_center;
+      if ((d - d.dot(seg.axis) * seg.axis).norm() >= crop_radius) continue;
     }
-    Points m(keep.size(), 3);
-    for (std::size_t k = 0; k < keep.size(); ++k) m.row(k) = all.row(keep[k]);
-    all = std::move(m);
+    keep.push_back(static_cast<int>(k));
   }
+  Points all(keep.size(), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) all.row(k) = scene.row(keep[k]);
+  res.fit_radius_mm = crop_radius;
+  {
+    const Eigen::Index step = std::max<Eigen::Index>(1, scene.rows() / 200000);
+    const Eigen::Index m = (scene.rows() + step - 1) / step;
+    res.scene_preview.resize(m, 3);
+    res.scene_preview_class.resize(m);
+    for (Eigen::Index k = 0; k < m; ++k)
+      res.scene_preview.row(k) = scene.row(k * step), res.scene_preview_class[k] = seg.labels[k * step];
+  }
+  res.segmentation.labels.clear();
+  res.segmentation.plane_of.clear();
   res.counts.push_back({"mirror", static_cast<long long>(all.rows())});
   if (o.aperture_diameter_mm > 0) fo.aperture_radius_mm = o.aperture_diameter_mm / 2;
   else if (crop_radius > 0) fo.aperture_radius_mm = crop_radius;

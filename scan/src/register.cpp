@@ -377,13 +377,54 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
     return sum;
   }
 
+  // Scans exported in one frame (aligned by the scanner's software) already
+  // lie on each other where they overlap: then the coarse step is skipped
+  // (fine, joint and the quality checks still run).
+  bool aligned = o.assume_aligned;
+  if (!aligned) {
+    std::vector<double> near(n, 0.0), close(n, 0.0);
+    tbb::parallel_for(1, n, [&](int k) {
+      long long within = 0, onto = 0;
+      pcl::Indices nb(1);
+      std::vector<float> d2(1);
+      const Eigen::Index count = prep[k]->P.rows();
+      for (Eigen::Index r = 0; r < count; ++r) {
+        const Eigen::Vector3d p = prep[k]->P.row(r).transpose();
+        double best = 1e300, normal_gap = 1e300;
+        for (int i = 0; i < n; ++i) {
+          if (i == k) continue;
+          const Eigen::Vector3d q = p - prep[i]->centroid;
+          const pcl::PointXYZ x(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
+          if (prep[i]->tree.nearestKSearch(x, 1, nb, d2) < 1 || d2[0] >= best) continue;
+          best = d2[0];
+          normal_gap = std::abs(prep[i]->N.row(nb[0]).dot(p.transpose() - prep[i]->P.row(nb[0])));
+        }
+        if (best < 4 * o.voxel_mm * o.voxel_mm) {
+          ++within;
+          if (normal_gap < o.voxel_mm / 3) ++onto;
+        }
+      }
+      near[k] = static_cast<double>(within) / std::max<Eigen::Index>(count, 1);
+      close[k] = static_cast<double>(onto) / std::max<Eigen::Index>(count, 1);
+    });
+    aligned = true;
+    std::string shares;
+    for (int k = 1; k < n; ++k) {
+      aligned = aligned && close[k] >= std::max(o.min_overlap, 0.05) && close[k] >= 0.8 * near[k];
+      shares += (k > 1 ? ", " : "") + Percent(close[k]) + " of " + Percent(near[k]);
+    }
+    if (aligned)
+      sum.warnings.push_back("the scans already share one frame (points of each scan lying on another scan as "
+                             "they are: " + shares + " of those near one): coarse alignment skipped");
+  }
+
   // Sequential: coarse + ICP of scan k against the scans placed before it.
   std::vector<Eigen::Isometry3d> marker_pose(n, Eigen::Isometry3d::Identity());
   for (int k = 1; k < n; ++k) {
     Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
     const Fixture& f0 = fixtures[0];
     const Fixture& fk = fixtures[k];
-    if (o.assume_aligned) {
+    if (aligned) {
       sum.coarse_method[k] = "aligned";
     } else if (MarkerGuess(scans, k, marker_pose, o, &sum, &guess)) {
       sum.coarse_method[k] = "markers";

@@ -142,6 +142,37 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
                      {"markers", p.markers},
                      {"marker_rms_mm", p.marker_rms_mm}});
   j["registration_pairs"] = pairs;
+  {
+    const Segmentation& g = r.segmentation;
+    nlohmann::json seg;
+    seg["noise_mm"] = g.noise_mm;
+    seg["spacing_mm"] = g.spacing_mm;
+    seg["plane_band_mm"] = g.plane_band_mm;
+    seg["link_mm"] = g.link_mm;
+    seg["points"] = {{"mirror", g.mirror_points}, {"planes", g.plane_points}, {"clutter", g.clutter_points}};
+    nlohmann::json planes = nlohmann::json::array();
+    for (const auto& p : g.planes)
+      planes.push_back({{"role", p.role},
+                        {"normal", Vec(p.normal)},
+                        {"offset_mm", p.offset},
+                        {"points_analysed", p.points},
+                        {"bend_mm", p.bend_mm},
+                        {"extent_mm", p.extent_mm},
+                        {"mirror_contacts", p.mirror_contacts}});
+    seg["planes"] = planes;
+    seg["rim"] = {{"found", g.has_rim},
+                  {"method", g.rim_method},
+                  {"center_mm", Vec(g.rim_center)},
+                  {"axis", Vec(g.axis)},
+                  {"radius_mm", g.rim_radius_mm},
+                  {"boundary_radius_mm", g.rim_boundary_radius_mm},
+                  {"sphere_plane_radius_mm", g.rim_sphere_radius_mm},
+                  {"boundary_fit_rms_mm", g.rim_fit_rms_mm}};
+    seg["fit_radius_mm"] = r.fit_radius_mm;
+    seg["decisions"] = g.decisions;
+    seg["map"] = "segmentation.png";
+    j["segmentation"] = seg;
+  }
   const FitSummary& f = r.fit;
   nlohmann::json fit;
   fit["model"] = f.model + (f.residual_order >= 0 ? "+" + f.basis : "");
@@ -171,6 +202,7 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   fit["points_used"] = f.points_used;
   fit["points_rejected"] = f.points_rejected;
   fit["slope_error_mrad"] = f.slope_error_mrad;
+  fit["slope_error_urad"] = f.slope_error_mrad * 1e3;
   fit["slope_error_deg"] = f.slope_error_mrad * 1e-3 * 180 / M_PI;
   fit["max_slope_deg"] = f.max_slope_deg;
   fit["height_field"] = f.height_field;
@@ -220,7 +252,52 @@ void WriteScanOutputs(const fs::path& dir, const ScanResult& r, const std::vecto
     WriteDeviationMap(dir / "reference_deviation.png", r.model, rd,
                       "fit - reference (rms " + Format(r.reference_rms_mm, 4) + " mm)");
   }
+  WriteSegmentationMap(dir / "segmentation.png", r);
   WriteTextAtomically(dir / "summary.json", SummaryJson(r, inputs, o));
+}
+
+void WriteSegmentationMap(const fs::path& path, const ScanResult& r) {
+  // View along the rim axis: mirror blue, planes grey (the clamp region
+  // green), clutter red; the rim circle and the fit radius drawn.
+  const int size = 640;
+  const Segmentation& g = r.segmentation;
+  const Eigen::Vector3d ez = g.axis, ex = ez.unitOrthogonal(), ey = ez.cross(ex);
+  const Points& P = r.scene_preview;
+  cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
+  if (P.rows() > 0) {
+    std::vector<double> us(P.rows()), vs(P.rows());
+    double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const Eigen::Vector3d d = P.row(i).transpose() - g.rim_center;
+      us[i] = d.dot(ex), vs[i] = d.dot(ey);
+      lo_u = std::min(lo_u, us[i]), hi_u = std::max(hi_u, us[i]), lo_v = std::min(lo_v, vs[i]), hi_v = std::max(hi_v, vs[i]);
+    }
+    const double half = std::max({std::abs(lo_u), std::abs(hi_u), std::abs(lo_v), std::abs(hi_v), 1.0}) * 1.02;
+    auto px = [&](double u, double v) {
+      return cv::Point(static_cast<int>((u + half) / (2 * half) * (size - 1)),
+                       static_cast<int>((half - v) / (2 * half) * (size - 1)));
+    };
+    for (int pass = 0; pass < 3; ++pass)  // planes below, then clutter, then the mirror on top
+      for (Eigen::Index i = 0; i < P.rows(); ++i) {
+        const PointClass c = r.scene_preview_class[i];
+        if ((pass == 0) != (c == PointClass::kPlane) || (pass == 2) != (c == PointClass::kMirror)) continue;
+        const cv::Scalar colour = c == PointClass::kMirror ? cv::Scalar(200, 90, 30)
+                                  : c == PointClass::kClutter ? cv::Scalar(30, 30, 220)
+                                                              : cv::Scalar(170, 170, 170);
+        const cv::Point q = px(us[i], vs[i]);
+        if (q.x >= 0 && q.y >= 0 && q.x < size && q.y < size) img.at<cv::Vec3b>(q) = cv::Vec3b(colour[0], colour[1], colour[2]);
+      }
+    const double scale = (size - 1) / (2 * half);
+    if (g.has_rim) cv::circle(img, px(0, 0), static_cast<int>(g.rim_radius_mm * scale), cv::Scalar(0, 160, 0), 1, cv::LINE_AA);
+    if (r.fit_radius_mm > 0)
+      cv::circle(img, px(0, 0), static_cast<int>(r.fit_radius_mm * scale), cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "mirror (blue) planes (grey) clutter (red) rim (green) fit radius (black)", cv::Point(8, 18),
+              cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  WriteAtomically(path, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string() + ".png", img)) throw Error("cannot write '" + path.string() + "'");
+    fs::rename(tmp.string() + ".png", tmp);
+  });
 }
 
 }  // namespace anamorph::scan

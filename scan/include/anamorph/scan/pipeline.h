@@ -13,6 +13,7 @@
 #include "anamorph/scan/io.h"
 #include "anamorph/scan/mirror_mesh.h"
 #include "anamorph/scan/register.h"
+#include "anamorph/scan/segment.h"
 
 namespace anamorph::scan {
 
@@ -26,10 +27,11 @@ struct ScanOptions {
   OutlierOptions outliers;
   double voxel_mm = 0;               // > 0: downsample each cleaned scan
   FixtureOptions fixture;
-  bool remove_bench = true;          // drop the bench plane (RANSAC)
-  double die_diameter_mm = 0;        // > 0: mirror = this circle about the ring axis
+  bool remove_bench = true;          // kept for the command line; segmentation drops every plane
+  SegmentOptions segment;            // planes, mirror, clutter and rim (segment.h)
+  double die_diameter_mm = 0;        // > 0: mirror = this circle about the rim axis
   double aperture_diameter_mm = 0;   // > 0: polished aperture for the fit and mesh
-  double edge_margin_mm = 3;         // dropped inside the ring opening before fitting
+  double edge_margin_mm = 3;         // dropped inside the rim before fitting
   RegistrationOptions registration;
   FitOptions fit;
   MirrorMeshOptions mesh;
@@ -50,6 +52,10 @@ struct ScanResult {
   SurfaceModel model;
   FitSummary fit;
   RegistrationSummary registration;
+  Segmentation segmentation;          // labels dropped (see scene_preview)
+  double fit_radius_mm = 0;           // mirror points kept within this distance of the rim axis (0: all)
+  Points scene_preview;               // up to 200k scene points (first scan's frame) ...
+  std::vector<PointClass> scene_preview_class;  // ... and their classes
   mesh::TriMesh mirror;               // output mesh with analytic normals
   Points mirror_points;               // registered mirror points (first scan's frame)
   long long points_in = 0;
@@ -82,6 +88,9 @@ void WriteScanOutputs(const std::filesystem::path& dir, const ScanResult& result
 
 // The summary document (JSON text) of a result.
 std::string SummaryJson(const ScanResult& result, const std::vector<std::string>& inputs, const ScanOptions& options);
+
+// Scene points seen along the rim axis, coloured by class (segmentation.png).
+void WriteSegmentationMap(const std::filesystem::path& path, const ScanResult& result);
 
 // Deviation map of the points against the fit (colour PNG, mm scale bar).
 void WriteDeviationMap(const std::filesystem::path& path, const SurfaceModel& model, const Points& mirror_frame_xy_dev,

@@ -43,22 +43,39 @@ struct SimulateOptions {
   double ripple_amplitude_mm = 0.03; // polishing ripple
   double ripple_period_mm = 100;
   double ring_outer_mm = 440;        // clamp ring outer diameter
-  double ring_height_mm = 25;        // ring top above the bench
+  double ring_height_mm = 25;        // mirror rim (and ring top) above the bench
+  double flange_mm = 0;              // flat sheet flange at the rim height, from the rim to the ring
+  double ring_step_mm = 0;           // ring top above the flange (0: flush with the rim)
   int bolts = 16;                    // bolt heads on the ring
   double bolt_diameter_mm = 16;
   double bolt_height_mm = 10;
   int blocks = 8;                    // clamping blocks / reference blocks on the ring top
   double block_height_mm = 6;        // each 30 mm long (tangential) by 14 mm wide
   double bench_size_mm = 700;        // square bench, side
+  bool bench = true;                 // false: no bench in view (the ring stands on nothing scanned)
+  bool fixture_in_every_view = false;  // every view sees the whole ring (flange, bolts, blocks), not only its sector
+  int clutter = 0;                   // boxes (tools, blocks) standing on the bench beside the ring
   int scans = 3;
   double overlap = 0.3;              // fraction of each scan's sector shared with each neighbour
   int points_per_scan = 300000;      // approximate
-  double noise_mm = 0.2;             // Gaussian, per coordinate
+  double noise_mm = 0.2;             // Gaussian, per coordinate (anisotropic: along the view ray)
+  // Lateral / axial noise: 1 is isotropic; below 1 the noise lies mostly along
+  // the ray from the scanner head (above the sector, looking at the centre).
+  double noise_lateral_ratio = 1;
   double outlier_fraction = 0.02;
   int holes_per_scan = 6;            // specular drop-outs on the mirror
   double hole_radius_mm = 12;
   double max_rotation_deg = 20;      // random motion of each scan
   double max_translation_mm = 100;
+  // >= 0: the motion is a spin about the fixture Z axis of up to this angle
+  // (either way), then a tilt of up to max_rotation_deg about a random
+  // horizontal axis, then a translation of up to max_translation_mm per axis.
+  // < 0: a rotation of up to max_rotation_deg about a random axis.
+  double max_spin_deg = -1;
+  // "separate": each scan in its own scanner frame; "aligned": all scans in one
+  // (moved) frame, as scanner software exports them; "fused": one cloud of
+  // all views in that frame.
+  std::string export_mode = "separate";
   int markers = 0;                   // reference markers on the bench
   double marker_noise_mm = 0.03;     // Gaussian, per coordinate, of the located centres
   double marker_dropout = 0.1;       // probability that a scan misses a marker it sees
@@ -81,5 +98,21 @@ struct SimulatedScans {
 };
 
 SimulatedScans SimulateScans(const SimulateOptions& options);
+
+// A scene drawn at random from wide ranges (scene_generator.cpp): aperture
+// 250-1000 mm dome of sag 5-15 % of the aperture, rim 15-80 mm above a bench
+// of random size (or no bench), ring 20-80 mm wide with a flange and a step,
+// 4-12 bolts and blocks at irregular angles, 0-3 clutter boxes, 2-5 views with
+// 15-40 % overlap, any spin, +-30 deg tilt, +-300 mm, noise 0.05-0.3 mm
+// mostly along the view ray, 0-3 % outliers, drop-outs, a polishing ripple of
+// 0.02-0.1 mm and 80-200 mm period, 100k-1M points a view (times `density`).
+SimulateOptions RandomScene(unsigned seed, double density = 1.0);
+
+// The scene of the issue that motivated RandomScene: a 1000 mm dome 120 mm
+// high, 0.10 mm / 150 mm ripple, 0.2 mm noise along the view, 2 % outliers,
+// six 30 mm drop-outs, bench 40 mm below the rim, flat clamp ring 5-60 mm
+// outside the rim with 8 bolts, a clutter box, three 160 deg sectors.
+// export_mode "separate" (moved by 5-20 deg, +-100 mm), "aligned" or "fused".
+SimulateOptions UnseenScene(const std::string& export_mode, int points_per_view = 300000, unsigned seed = 12);
 
 }  // namespace anamorph::scan

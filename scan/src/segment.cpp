@@ -1,0 +1,505 @@
+// Segmentation of a scene into planes, mirror and clutter with thresholds
+// taken from the scene's own noise and point spacing.
+#include "anamorph/scan/segment.h"
+
+#include <Eigen/Eigenvalues>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <numeric>
+#include <random>
+
+#include "anamorph/mesh/error.h"
+
+namespace anamorph::scan {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Fixed(double v, int digits = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto at = v.begin() + static_cast<std::ptrdiff_t>(q * (v.size() - 1));
+  std::nth_element(v.begin(), at, v.end());
+  return *at;
+}
+
+// The analysed subset, centred (PCL works in float).
+struct Sample {
+  Points P;                 // centred coordinates
+  Eigen::Vector3d origin;   // added back for the caller's frame
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+};
+
+// Connected parts of the points with mask[i] (link radius r), largest first.
+std::vector<std::vector<int>> Components(const Sample& s, const std::vector<char>& mask, double r) {
+  const int n = static_cast<int>(s.P.rows());
+  std::vector<char> seen(n, 0);
+  std::vector<std::vector<int>> parts;
+  pcl::Indices nb;
+  std::vector<float> d2;
+  for (int i = 0; i < n; ++i) {
+    if (!mask[i] || seen[i]) continue;
+    std::vector<int> part{i};
+    seen[i] = 1;
+    for (std::size_t q = 0; q < part.size(); ++q) {
+      s.tree.radiusSearch(static_cast<pcl::index_t>(part[q]), r, nb, d2);
+      for (const auto j : nb)
+        if (mask[j] && !seen[j]) seen[j] = 1, part.push_back(static_cast<int>(j));
+    }
+    parts.push_back(std::move(part));
+  }
+  std::stable_sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return parts;
+}
+
+// Least-squares plane (PCA) of points.
+void FitPlane(const Points& P, const std::vector<int>& idx, Eigen::Vector3d* n, double* offset) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : idx) c += P.row(i).transpose();
+  c /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : idx) {
+    const Eigen::Vector3d d = P.row(i).transpose() - c;
+    cov += d * d.transpose();
+  }
+  *n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  *offset = -n->dot(c);
+}
+
+// Peak-to-valley (5-95 %) of the quadratic part of a quadric fitted to the
+// points in the frame of their plane: about 0 for a plane, about the band
+// for a curved cap cut out of a smooth surface.
+double Bend(const Points& P, const std::vector<int>& idx, const Eigen::Vector3d& n, double offset, double* extent) {
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : idx) c += P.row(i).transpose();
+  c /= static_cast<double>(idx.size());
+  const Eigen::Index m = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd A(m, 6);
+  Eigen::VectorXd w(m);
+  std::vector<double> radius(m);
+  double scale = 1;
+  for (Eigen::Index k = 0; k < m; ++k) scale = std::max(scale, (P.row(idx[k]).transpose() - c).norm());
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::Vector3d d = P.row(idx[k]).transpose() - c;
+    const double u = d.dot(e1) / scale, v = d.dot(e2) / scale;
+    A.row(k) << u * u, u * v, v * v, u, v, 1;
+    w[k] = n.dot(P.row(idx[k]).transpose()) + offset;
+    radius[k] = std::hypot(u, v) * scale;
+  }
+  *extent = Quantile(radius, 0.95);
+  if (m < 12) return 0;
+  const Eigen::VectorXd q = A.colPivHouseholderQr().solve(w);
+  std::vector<double> part(m);
+  for (Eigen::Index k = 0; k < m; ++k) part[k] = A.row(k).head<3>().dot(q.head<3>());
+  return Quantile(part, 0.95) - Quantile(part, 0.05);
+}
+
+// Geometric circle fit (Gauss-Newton) to 2-D points, started at c.
+void FitCircle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* c, double* r) {
+  double rr = 0;
+  for (const auto& p : pts) rr += (p - *c).norm();
+  rr /= pts.size();
+  for (int it = 0; it < 50; ++it) {
+    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) {
+      const Eigen::Vector2d d = p - *c;
+      const double len = std::max(d.norm(), 1e-9);
+      const Eigen::Vector3d J(-d.x() / len, -d.y() / len, -1);
+      JtJ += J * J.transpose();
+      Jtr += J * (len - rr);
+    }
+    const Eigen::Vector3d step = JtJ.ldlt().solve(-Jtr);
+    *c += step.head<2>();
+    rr += step.z();
+    if (step.norm() < 1e-7) break;
+  }
+  *r = rr;
+}
+
+}  // namespace
+
+void SegmentOptions::Check() const {
+  auto fail = [](const std::string& f, double v, const std::string& rule) {
+    throw Error("segment." + f + " = " + std::to_string(v) + ": " + rule);
+  };
+  if (sample < 1000) fail("sample", sample, "must be >= 1000");
+  if (!(plane_sigmas >= 1)) fail("plane_sigmas", plane_sigmas, "must be >= 1");
+  if (max_planes < 0) fail("max_planes", max_planes, "must be >= 0");
+  if (!(min_plane_share > 0 && min_plane_share < 1)) fail("min_plane_share", min_plane_share, "must be in (0, 1)");
+  if (!(link_spacings >= 1)) fail("link_spacings", link_spacings, "must be >= 1");
+  if (threads < 0) fail("threads", threads, "must be >= 0 (0: all cores)");
+}
+
+Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
+  o.Check();
+  const Eigen::Index N = all.rows();
+  if (N < 1000) throw Error("segmentation: only " + std::to_string(N) + " points in the scene (need >= 1000)");
+  Segmentation seg;
+  auto note = [&](const std::string& s) { seg.decisions.push_back(s); };
+  // Deterministic subset.
+  std::vector<int> pick(static_cast<std::size_t>(N));
+  std::iota(pick.begin(), pick.end(), 0);
+  std::mt19937 rng(o.seed);
+  if (N > o.sample) {
+    std::shuffle(pick.begin(), pick.end(), rng);
+    pick.resize(o.sample);
+    std::sort(pick.begin(), pick.end());
+  }
+  Sample s;
+  const int n = static_cast<int>(pick.size());
+  s.origin = all.colwise().mean().transpose();
+  s.P.resize(n, 3);
+  s.cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  s.cloud->resize(n);
+  for (int i = 0; i < n; ++i) {
+    s.P.row(i) = all.row(pick[i]) - s.origin.transpose();
+    (*s.cloud)[i] = pcl::PointXYZ(static_cast<float>(s.P(i, 0)), static_cast<float>(s.P(i, 1)), static_cast<float>(s.P(i, 2)));
+  }
+  s.tree.setInputCloud(s.cloud);
+
+  // 1. Noise and spacing from k-NN patches of 2000 points.
+  {
+    const int probes = std::min(n, 2000), k = 24;
+    std::vector<double> sigma(probes), gap(probes);
+    tbb::parallel_for(0, probes, [&](int p) {
+      const int i = static_cast<int>(static_cast<long long>(p) * n / probes);
+      pcl::Indices nb;
+      std::vector<float> d2;
+      s.tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nb, d2);
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (auto j : nb) c += s.P.row(j).transpose();
+      c /= static_cast<double>(nb.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (auto j : nb) {
+        const Eigen::Vector3d d = s.P.row(j).transpose() - c;
+        cov += d * d.transpose();
+      }
+      cov /= static_cast<double>(nb.size() - 3);  // three fitted plane parameters
+      sigma[p] = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues()[0]));
+      gap[p] = nb.size() > 1 ? std::sqrt(d2[1]) : 0.0;
+    });
+    seg.noise_mm = Quantile(sigma, 0.5);
+    seg.spacing_mm = Quantile(gap, 0.5);
+    // On a surface the spacing goes as 1 / sqrt(density).
+    seg.point_spacing_mm = seg.spacing_mm * std::sqrt(static_cast<double>(n) / static_cast<double>(N));
+  }
+  // Floor: the float precision of the analysis and a tenth of the spacing.
+  const double sigma = std::max({seg.noise_mm, 1e-3, 0.02 * seg.spacing_mm});
+  seg.plane_band_mm = o.plane_sigmas * sigma;
+  seg.link_mm = o.link_spacings * seg.spacing_mm;
+  note("noise " + Fixed(seg.noise_mm, 3) + " mm (median out-of-plane sigma of 24-point patches), point spacing " +
+       Fixed(seg.spacing_mm, 2) + " mm over the " + std::to_string(n) + " analysed points: plane band +-" +
+       Fixed(seg.plane_band_mm, 3) + " mm (" + Fixed(o.plane_sigmas, 1) + " sigma), link radius " +
+       Fixed(seg.link_mm, 2) + " mm (" + Fixed(o.link_spacings, 1) + " spacings)");
+
+  // 2. Planes.
+  std::vector<int> plane_of(n, -1);
+  std::vector<char> in_pool(n, 1);  // still offered to RANSAC
+  for (int round = 0; round < o.max_planes; ++round) {
+    std::vector<int> pool;
+    for (int i = 0; i < n; ++i)
+      if (in_pool[i]) pool.push_back(i);
+    if (static_cast<double>(pool.size()) < o.min_plane_share * n || pool.size() < 50) break;
+    // Hypothesis on at most 40000 pool points.
+    std::vector<int> hyp = pool;
+    if (hyp.size() > 40000) {
+      std::shuffle(hyp.begin(), hyp.end(), rng);
+      hyp.resize(40000);
+    }
+    auto hc = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (int i : hyp) hc->push_back((*s.cloud)[i]);
+    pcl::SACSegmentation<pcl::PointXYZ> sac;
+    sac.setModelType(pcl::SACMODEL_PLANE);
+    sac.setMethodType(pcl::SAC_RANSAC);
+    sac.setDistanceThreshold(seg.plane_band_mm);
+    sac.setMaxIterations(400);
+    sac.setOptimizeCoefficients(false);
+    sac.setInputCloud(hc);
+    pcl::PointIndices inl;
+    pcl::ModelCoefficients coeff;
+    sac.segment(inl, coeff);
+    if (coeff.values.size() != 4 || inl.indices.size() < 3) break;
+    Eigen::Vector3d nrm(coeff.values[0], coeff.values[1], coeff.values[2]);
+    double off = coeff.values[3];
+    const double len = nrm.norm();
+    if (!(len > 0)) break;
+    nrm /= len, off /= len;
+    std::vector<char> band(n, 0);
+    for (int i : pool) band[i] = std::abs(nrm.dot(s.P.row(i).transpose()) + off) < seg.plane_band_mm;
+    auto parts = Components(s, band, seg.link_mm);
+    if (parts.empty()) break;
+    std::vector<int>& part = parts.front();
+    if (static_cast<double>(part.size()) < o.min_plane_share * n) break;
+    // Refit on the part and collect its band once more (within the part's reach).
+    FitPlane(s.P, part, &nrm, &off);
+    double extent = 0;
+    const double bend = Bend(s.P, part, nrm, off, &extent);
+    for (int i : part) in_pool[i] = 0;
+    const std::string what = std::to_string(part.size()) + " points, " + Fixed(extent, 0) + " mm across, bend " +
+                             Fixed(bend, 3) + " mm";
+    if (bend > 0.5 * seg.plane_band_mm) {
+      note("RANSAC candidate " + std::to_string(round) + " (" + what + ") is curved (bend > half the band, " +
+           Fixed(0.5 * seg.plane_band_mm, 3) + " mm): not a plane, left to the surfaces");
+      continue;
+    }
+    ScenePlane pl;
+    pl.normal = nrm;
+    pl.offset = off - nrm.dot(s.origin);  // back in the caller's frame
+    pl.points = static_cast<long long>(part.size());
+    pl.bend_mm = bend;
+    pl.extent_mm = extent;
+    pl.role = "plane";
+    const int id = static_cast<int>(seg.planes.size());
+    for (int i : part) plane_of[i] = id;
+    seg.planes.push_back(pl);
+    note("plane " + std::to_string(id) + ": " + what + " (flat: bend <= " + Fixed(0.5 * seg.plane_band_mm, 3) + " mm)");
+  }
+
+  // 3. Surfaces: connected parts off the planes; the mirror is the largest curved one.
+  std::vector<char> off_plane(n);
+  for (int i = 0; i < n; ++i) off_plane[i] = plane_of[i] < 0;
+  const auto parts = Components(s, off_plane, seg.link_mm);
+  std::vector<PointClass> label(n, PointClass::kClutter);
+  for (int i = 0; i < n; ++i)
+    if (plane_of[i] >= 0) label[i] = PointClass::kPlane;
+  int mirror_part = -1;
+  for (std::size_t k = 0; k < parts.size() && k < 5; ++k) {
+    if (parts[k].size() < 100) break;
+    Eigen::Vector3d nrm;
+    double off, extent;
+    FitPlane(s.P, parts[k], &nrm, &off);
+    const double bend = Bend(s.P, parts[k], nrm, off, &extent);
+    if (bend > 0.5 * seg.plane_band_mm) {
+      mirror_part = static_cast<int>(k);
+      note("mirror: the largest curved connected surface, " + std::to_string(parts[k].size()) + " points (" +
+           Fixed(100.0 * parts[k].size() / n, 1) + " %), " + Fixed(extent, 0) + " mm across, bend " +
+           Fixed(bend, 2) + " mm" + (k ? "; " + std::to_string(k) + " larger flat part(s) passed over" : ""));
+      break;
+    }
+  }
+  if (mirror_part < 0)
+    throw Error("segmentation: no curved surface found (" + std::to_string(seg.planes.size()) + " planes, " +
+                std::to_string(parts.size()) + " other parts): is the mirror in the scans? Crop closer to it");
+  for (int i : parts[mirror_part]) label[i] = PointClass::kMirror;
+  const std::vector<int>& mirror = parts[mirror_part];
+
+  // 4. The flat clamp region: the plane the mirror touches most.
+  std::vector<long long> contacts(seg.planes.size(), 0);
+  {
+    std::vector<int> touch(mirror.size(), -1);
+    tbb::parallel_for(std::size_t(0), mirror.size(), [&](std::size_t m) {
+      pcl::Indices nb;
+      std::vector<float> d2;
+      s.tree.radiusSearch(static_cast<pcl::index_t>(mirror[m]), seg.link_mm, nb, d2, 32);
+      for (auto j : nb)
+        if (plane_of[j] >= 0) {
+          touch[m] = plane_of[j];
+          break;
+        }
+    });
+    for (int t : touch)
+      if (t >= 0) ++contacts[t];
+  }
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+  for (int i : mirror) mc += s.P.row(i).transpose();
+  mc = mc / static_cast<double>(mirror.size()) + s.origin;
+  for (std::size_t k = 0; k < seg.planes.size(); ++k) {
+    seg.planes[k].mirror_contacts = contacts[k];
+    if (contacts[k] > 0 && (seg.clamp_plane < 0 || contacts[k] > contacts[seg.clamp_plane]))
+      seg.clamp_plane = static_cast<int>(k);
+  }
+  Eigen::Vector3d axis;
+  Eigen::Vector3d plane_point = mc;
+  if (seg.clamp_plane >= 0) {
+    ScenePlane& cp = seg.planes[seg.clamp_plane];
+    if (cp.normal.dot(mc) + cp.offset < 0) cp.normal = -cp.normal, cp.offset = -cp.offset;
+    cp.role = "clamp";
+    axis = cp.normal;
+    plane_point = mc - (cp.normal.dot(mc) + cp.offset) * cp.normal;
+    note("flat clamp region: plane " + std::to_string(seg.clamp_plane) + ", touched by " +
+         std::to_string(contacts[seg.clamp_plane]) + " mirror points (most of any plane); axis = its normal");
+    // The bench: the farthest plane parallel to it on the far side from the mirror.
+    int bench = -1;
+    double lowest = 0;
+    for (std::size_t k = 0; k < seg.planes.size(); ++k) {
+      if (static_cast<int>(k) == seg.clamp_plane || std::abs(seg.planes[k].normal.dot(axis)) < 0.99) continue;
+      const double h = axis.dot(-seg.planes[k].offset * seg.planes[k].normal) - axis.dot(plane_point);
+      if (h < lowest) lowest = h, bench = static_cast<int>(k);
+    }
+    if (bench >= 0) {
+      seg.planes[bench].role = "bench";
+      note("bench: plane " + std::to_string(bench) + ", " + Fixed(-lowest, 1) + " mm below the clamp region, parallel to it");
+    }
+  } else {
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (int i : mirror) {
+      const Eigen::Vector3d d = s.P.row(i).transpose() + s.origin - mc;
+      cov += d * d.transpose();
+    }
+    axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    if (axis.z() < 0) axis = -axis;
+    note("no plane touches the mirror: axis = the mirror's least-variance direction (no rim from a clamp region)");
+  }
+  seg.axis = axis;
+
+  // 5. Rim: circle through the outermost mirror points per azimuth.
+  const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+  std::vector<Eigen::Vector2d> uv(mirror.size());
+  for (std::size_t m = 0; m < mirror.size(); ++m) {
+    const Eigen::Vector3d d = s.P.row(mirror[m]).transpose() + s.origin - plane_point;
+    uv[m] = Eigen::Vector2d(d.dot(e1), d.dot(e2));
+  }
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& p : uv) c += p;
+  c /= static_cast<double>(uv.size());
+  double r_boundary = 0, rim_rms = 0;
+  const int bins = 180;
+  for (int pass = 0; pass < 4; ++pass) {
+    std::vector<double> best(bins, -1), second(bins, -1);
+    std::vector<Eigen::Vector2d> at(bins), at2(bins);
+    for (const auto& p : uv) {
+      const Eigen::Vector2d d = p - c;
+      const int b = std::clamp(static_cast<int>((std::atan2(d.y(), d.x()) + kPi) / (2 * kPi) * bins), 0, bins - 1);
+      const double r = d.norm();
+      if (r > best[b]) second[b] = best[b], at2[b] = at[b], best[b] = r, at[b] = p;
+      else if (r > second[b]) second[b] = r, at2[b] = p;
+    }
+    std::vector<Eigen::Vector2d> edge;
+    for (int b = 0; b < bins; ++b)
+      if (second[b] > 0) edge.push_back(at2[b]);  // the second outermost: one stray point does not move it
+    if (edge.size() < 8) break;
+    // Trim bins far inside the rest (drop-outs at the rim, missing coverage).
+    double r = 0;
+    Eigen::Vector2d cc = c;
+    FitCircle(edge, &cc, &r);
+    std::vector<double> res;
+    for (const auto& p : edge) res.push_back((p - cc).norm() - r);
+    const double med = Quantile(res, 0.5);
+    std::vector<double> dev;
+    for (double v : res) dev.push_back(std::abs(v - med));
+    const double mad = std::max(1.4826 * Quantile(dev, 0.5), seg.spacing_mm * 0.1);
+    std::vector<Eigen::Vector2d> kept;
+    for (std::size_t k = 0; k < edge.size(); ++k)
+      if (std::abs(res[k] - med) < 3 * mad) kept.push_back(edge[k]);
+    if (kept.size() < 8) break;
+    FitCircle(kept, &cc, &r);
+    double sse = 0;
+    for (const auto& p : kept) sse += std::pow((p - cc).norm() - r, 2);
+    rim_rms = std::sqrt(sse / kept.size());
+    c = cc, r_boundary = r;
+  }
+  seg.rim_boundary_radius_mm = r_boundary;
+  seg.rim_fit_rms_mm = rim_rms;
+  seg.rim_center = plane_point + c.x() * e1 + c.y() * e2;
+  seg.rim_radius_mm = r_boundary;
+  seg.rim_method = r_boundary > 0 ? "boundary" : "none";
+  seg.has_rim = r_boundary > 0;
+  if (seg.has_rim && rim_rms > 0.02 * r_boundary) {
+    note("the outermost mirror points are no circle (fit rms " + Fixed(rim_rms, 2) + " mm > 2 % of the radius " +
+         Fixed(r_boundary, 1) + " mm): no round rim, the aperture comes from the mirror's footprint");
+    seg.has_rim = false;
+    seg.rim_method = "none";
+  }
+  if (seg.has_rim)
+    note("rim from the outermost mirror points in " + std::to_string(bins) + " azimuth bins: radius " +
+         Fixed(r_boundary, 2) + " mm, circle-fit rms " + Fixed(rim_rms, 2) + " mm");
+  // Where the mirror meets the clamp plane, the best-fit sphere cut by that
+  // plane gives the rim without the band's inward bias.
+  if (seg.has_rim && seg.clamp_plane >= 0) {
+    Eigen::MatrixXd A(mirror.size(), 4);
+    Eigen::VectorXd b(mirror.size());
+    for (std::size_t m = 0; m < mirror.size(); ++m) {
+      const Eigen::Vector3d p = s.P.row(mirror[m]).transpose();
+      A.row(m) << p.x(), p.y(), p.z(), 1.0;
+      b[m] = -p.squaredNorm();
+    }
+    const Eigen::Vector4d q = A.colPivHouseholderQr().solve(b);
+    const Eigen::Vector3d sc = -q.head<3>() / 2;
+    const double R = std::sqrt(std::max(0.0, sc.squaredNorm() - q[3]));
+    double sse = 0;
+    for (int i : mirror) sse += std::pow((s.P.row(i).transpose() - sc).norm() - R, 2);
+    const double sphere_rms = std::sqrt(sse / mirror.size());
+    const ScenePlane& cp = seg.planes[seg.clamp_plane];
+    const Eigen::Vector3d scw = sc + s.origin;
+    const double dist = cp.normal.dot(scw) + cp.offset;
+    if (R > std::abs(dist)) {
+      const double r_sp = std::sqrt(R * R - dist * dist);
+      const double slope = r_sp / std::abs(dist);  // tan of the surface slope at the rim
+      const double bias = seg.plane_band_mm / std::max(slope, 1e-3) + 2 * seg.spacing_mm;
+      seg.rim_sphere_radius_mm = r_sp;
+      const Eigen::Vector3d foot = scw - dist * cp.normal;
+      const Eigen::Vector3d dc = foot - seg.rim_center;
+      const double shift = (dc - dc.dot(axis) * axis).norm();
+      if (sphere_rms < 10 * seg.plane_band_mm && r_sp >= r_boundary - 2 * seg.spacing_mm &&
+          r_sp - r_boundary <= bias && shift <= bias) {
+        seg.rim_radius_mm = r_sp;
+        seg.rim_center = foot;
+        seg.rim_method = "sphere-plane";
+        note("rim where the mirror meets the clamp plane: best-fit sphere (R " + Fixed(R, 1) + " mm, rms " +
+             Fixed(sphere_rms, 3) + " mm) cut by the plane, radius " + Fixed(r_sp, 2) + " mm; agrees with the " +
+             "outermost points within the band's inward bias " + Fixed(bias, 2) + " mm (centres " + Fixed(shift, 2) +
+             " mm apart)");
+      } else {
+        note("the best-fit sphere (R " + Fixed(R, 1) + " mm, rms " + Fixed(sphere_rms, 3) + " mm) cuts the clamp " +
+             "plane at radius " + Fixed(r_sp, 2) + " mm, centre " + Fixed(shift, 2) + " mm off, which disagrees " +
+             "with the outermost points by more than " + Fixed(bias, 2) + " mm: the mirror does not meet the plane " +
+             "there, the rim is the outermost points");
+      }
+    }
+  }
+  // Mirror points beyond the rim (bolts or walls linked to it) are clutter.
+  if (seg.has_rim) {
+    long long dropped = 0;
+    for (int i : mirror) {
+      const Eigen::Vector3d d = s.P.row(i).transpose() + s.origin - seg.rim_center;
+      if ((d - d.dot(axis) * axis).norm() > seg.rim_radius_mm + seg.link_mm) label[i] = PointClass::kClutter, ++dropped;
+    }
+    if (dropped) note(std::to_string(dropped) + " analysed points linked to the mirror beyond the rim are clutter");
+  }
+
+  // Every input point takes the class of its nearest analysed point.
+  seg.labels.assign(static_cast<std::size_t>(N), PointClass::kClutter);
+  seg.plane_of.assign(static_cast<std::size_t>(N), -1);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, N, 4096), [&](const tbb::blocked_range<Eigen::Index>& r) {
+    pcl::Indices nb(1);
+    std::vector<float> d2(1);
+    for (Eigen::Index i = r.begin(); i < r.end(); ++i) {
+      const Eigen::Vector3d p = all.row(i).transpose() - s.origin;
+      const pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      if (s.tree.nearestKSearch(q, 1, nb, d2) < 1) continue;
+      // Farther than the link radius from everything analysed: a stray point.
+      if (d2[0] > seg.link_mm * seg.link_mm) continue;
+      seg.labels[i] = label[nb[0]];
+      seg.plane_of[i] = plane_of[nb[0]];
+    }
+  });
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (seg.labels[i] == PointClass::kMirror) ++seg.mirror_points;
+    else if (seg.labels[i] == PointClass::kPlane) ++seg.plane_points;
+    else ++seg.clutter_points;
+  }
+  note("classes of all " + std::to_string(N) + " points: mirror " + std::to_string(seg.mirror_points) + ", planes " +
+       std::to_string(seg.plane_points) + ", clutter " + std::to_string(seg.clutter_points));
+  return seg;
+}
+
+}  // namespace anamorph::scan

@@ -1,0 +1,147 @@
+// The scene generator, and the pipeline on scenes it was not built against:
+// the unseen scene of issue 12 (moved partial scans, aligned partial scans,
+// one fused scan) and seeded random scenes, at reduced density.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <set>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/scan/pipeline.h"
+#include "anamorph/scan/scene_check.h"
+#include "anamorph/scan/simulate.h"
+
+namespace anamorph::scan {
+namespace {
+
+TEST(ScanScenes, RandomScenesSpanTheRanges) {
+  std::set<std::string> modes;
+  int no_bench = 0, clutter = 0;
+  double noise_lo = 1, noise_hi = 0, width_lo = 1e9, width_hi = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    const SimulateOptions o = RandomScene(seed);
+    EXPECT_NO_THROW(o.Check());
+    const double width = (o.ring_outer_mm - o.aperture_mm) / 2 - o.flange_mm;
+    EXPECT_GE(width, 20);
+    EXPECT_LE(width, 80);
+    EXPECT_GE(o.bolts + o.blocks, 4);
+    EXPECT_LE(o.bolts + o.blocks, 12);
+    EXPECT_GE(o.scans, 2);
+    EXPECT_LE(o.scans, 5);
+    EXPECT_GE(o.overlap, 0.15);
+    EXPECT_LE(o.overlap, 0.40);
+    EXPECT_GE(o.points_per_scan, 100000);
+    EXPECT_LE(o.points_per_scan, 1000000);
+    EXPECT_EQ(o.max_spin_deg, 180);
+    EXPECT_EQ(o.max_rotation_deg, 30);
+    EXPECT_EQ(o.max_translation_mm, 300);
+    modes.insert(o.export_mode);
+    no_bench += !o.bench;
+    clutter += o.clutter > 0;
+    noise_lo = std::min(noise_lo, o.noise_mm), noise_hi = std::max(noise_hi, o.noise_mm);
+    width_lo = std::min(width_lo, width), width_hi = std::max(width_hi, width);
+  }
+  EXPECT_EQ(modes.size(), 3u);
+  EXPECT_GT(no_bench, 10);
+  EXPECT_GT(clutter, 100);
+  EXPECT_LT(noise_lo, 0.07);
+  EXPECT_GT(noise_hi, 0.28);
+  EXPECT_LT(width_lo, 25);
+  EXPECT_GT(width_hi, 75);
+  // The same seed is the same scene.
+  EXPECT_EQ(RandomScene(5).aperture_mm, RandomScene(5).aperture_mm);
+  EXPECT_NE(RandomScene(5).aperture_mm, RandomScene(6).aperture_mm);
+}
+
+TEST(ScanScenes, ExportModes) {
+  SimulateOptions o = UnseenScene("aligned", 20000);
+  const SimulatedScans aligned = SimulateScans(o);
+  ASSERT_EQ(aligned.scans.size(), 3u);
+  for (int i = 1; i < 3; ++i)
+    EXPECT_LT((aligned.scan_from_fixture[i].matrix() - aligned.scan_from_fixture[0].matrix()).norm(), 1e-12);
+  o.export_mode = "fused";
+  const SimulatedScans fused = SimulateScans(o);
+  ASSERT_EQ(fused.scans.size(), 1u);
+  EXPECT_EQ(fused.scans[0].size(), aligned.scans[0].size() + aligned.scans[1].size() + aligned.scans[2].size());
+  o.export_mode = "separate";
+  const SimulatedScans moved = SimulateScans(o);
+  EXPECT_GT((moved.scan_from_fixture[1].matrix() - moved.scan_from_fixture[0].matrix()).norm(), 1e-3);
+}
+
+TEST(ScanScenes, NoiseLiesAlongTheViewRay) {
+  // Flat bench points: with the noise mostly along the slanted view ray, the
+  // spread normal to the bench is below the axial sigma but above the lateral one.
+  SimulateOptions o = UnseenScene("fused", 40000);
+  o.outlier_fraction = 0;
+  const SimulatedScans s = SimulateScans(o);
+  const Eigen::Isometry3d fixture_from_scan = s.scan_from_fixture[0].inverse();
+  double sse = 0;
+  int n = 0;
+  for (int i = 0; i < s.scans[0].size(); ++i) {
+    const Eigen::Vector3d q = fixture_from_scan * Eigen::Vector3d(s.scans[0].P.row(i).transpose());
+    if (std::hypot(q.x(), q.y()) > o.ring_outer_mm / 2 + 5 && std::abs(q.z()) < 2) sse += q.z() * q.z(), ++n;
+  }
+  ASSERT_GT(n, 1000);
+  const double spread = std::sqrt(sse / n);
+  EXPECT_LT(spread, 0.97 * o.noise_mm);
+  EXPECT_GT(spread, 0.5 * o.noise_mm);
+}
+
+void ExpectWithinFigures(const SimulatedScans& sim, const ScanResult& r, const std::string& what) {
+  const SceneError e = CompareToScene(sim, r);
+  std::cout << what << ": height rms " << e.height_rms_mm << " mm, normal mean " << e.normal_mean_deg
+            << " deg, coverage " << e.coverage << ", rim " << r.segmentation.rim_radius_mm << " mm ("
+            << r.segmentation.rim_method << "), order " << r.fit.residual_order << ", fit rms " << r.fit.rms_mm << "\n";
+  for (const auto& d : r.segmentation.decisions) std::cout << "  " << d << "\n";
+  EXPECT_GE(e.coverage, 0.999) << what;
+  EXPECT_LE(e.height_rms_mm, 0.03) << what;
+  EXPECT_LE(e.normal_mean_deg, 0.05) << what;
+  EXPECT_NEAR(r.segmentation.rim_radius_mm, sim.options.aperture_mm / 2, 2.0) << what;
+}
+
+TEST(ScanScenes, UnseenAlignedPartialScans) {
+  const SimulatedScans sim = SimulateScans(UnseenScene("aligned", 150000));
+  ExpectWithinFigures(sim, ProcessScans(sim.scans, {}), "aligned");
+}
+
+TEST(ScanScenes, UnseenFusedScan) {
+  const SimulatedScans sim = SimulateScans(UnseenScene("fused", 150000));
+  ExpectWithinFigures(sim, ProcessScans(sim.scans, {}), "fused");
+}
+
+}  // namespace
+}  // namespace anamorph::scan
+
+namespace anamorph::scan {
+namespace {
+
+TEST(ScanScenes, UnseenMovedPartialScans) {
+  const SimulatedScans sim = SimulateScans(UnseenScene("separate", 150000));
+  const ScanResult r = ProcessScans(sim.scans, {});
+  for (int k = 1; k < 3; ++k) EXPECT_NE(r.registration.coarse_method[k], "aligned");
+  ExpectWithinFigures(sim, r, "separate");
+}
+
+TEST(ScanScenes, SeededScenesAtReducedDensity) {
+  // Seeds from the benchmark's set (1000...), a tenth of the points. Each must
+  // be within the figures or refused with a message naming the scan; nothing
+  // in between (a finished model outside the figures fails).
+  int within = 0;
+  for (unsigned seed : {1000u, 1001u, 1002u}) {
+    const SimulateOptions so = RandomScene(seed, 0.1);
+    const SimulatedScans sim = SimulateScans(so);
+    const std::string what = "seed " + std::to_string(seed) + " " + so.export_mode;
+    try {
+      const ScanResult r = ProcessScans(sim.scans, {});
+      ExpectWithinFigures(sim, r, what);
+      ++within;
+    } catch (const Error& e) {
+      std::cout << what << ": refused: " << e.what() << "\n";
+      EXPECT_NE(std::string(e.what()).find("scan "), std::string::npos) << what << ": " << e.what();
+    }
+  }
+  EXPECT_GE(within, 1);
+}
+
+}  // namespace
+}  // namespace anamorph::scan
