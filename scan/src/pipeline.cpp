@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numeric>
 
@@ -94,6 +95,53 @@ bool FixtureFromSegmentation(const Segmentation& seg, Fixture* f) {
   return true;
 }
 
+std::string Fixed(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// The model must be the mirror seen from its reflective side: one smooth,
+// non-planar surface facing away from the clamp plane (and the bench), convex
+// as a pressed dome is, and filling the rim where one was found. A model
+// that fails any of these is refused with the evidence: a wrong mirror is
+// worse than none.
+void CheckMirror(const Segmentation& seg, const FitSummary& fit, const SurfaceModel& model, const ScanOptions& o) {
+  std::vector<std::string> why;
+  const double noise = std::max(seg.noise_mm, 1e-3);
+  if (fit.rms_mm > o.max_fit_noise_ratio * noise)
+    why.push_back("the fitted surface leaves " + Fixed(fit.rms_mm, 3) + " mm rms, more than " +
+                  Fixed(o.max_fit_noise_ratio, 1) + " times the measured noise " + Fixed(noise, 3) +
+                  " mm: the points taken for the mirror are not one smooth surface");
+  if (seg.clamp_plane >= 0) {
+    const Eigen::Vector3d n = model.world_from_mirror.linear() * model.Normal(model.xc, model.yc);
+    const double tilt = std::acos(std::clamp(n.normalized().dot(seg.axis), -1.0, 1.0)) * 180 / M_PI;
+    if (tilt > o.max_axis_tilt_deg)
+      why.push_back("the mirror's normal at its centre is " + Fixed(tilt, 1) + " deg from the clamp plane's axis (" +
+                    Fixed(o.max_axis_tilt_deg, 0) + " deg allowed): the surface taken for the mirror does not face "
+                    "away from the clamp plane");
+    if (seg.has_rim && fit.model == "sphere") {
+      // A pressed dome bulges away from the bench: its sphere centre lies on
+      // the bench side of the rim plane.
+      const double side = (fit.sphere_center_mm - seg.rim_center).dot(seg.axis);
+      if (side > 0 && fit.sphere_radius_mm < o.convexity_radius_ratio * seg.rim_radius_mm)
+        why.push_back("the best-fit sphere (R " + Fixed(fit.sphere_radius_mm, 1) + " mm) has its centre " +
+                      Fixed(side, 1) + " mm on the far side of the rim plane from the bench: the surface is concave "
+                      "seen from the scanner (a dome upside down, or the underside taken for the mirror)");
+    }
+  }
+  if (seg.has_rim && fit.aperture == "round" && fit.disk_coverage < o.min_rim_coverage)
+    why.push_back("the mirror points cover only " + Fixed(100 * fit.disk_coverage, 0) + " % of the rim's disk (" +
+                  Fixed(100 * o.min_rim_coverage, 0) + " % needed): the surface found is not the one the rim bounds");
+  if (why.empty()) return;
+  std::string msg = "scan: the mirror found is not trustworthy, nothing written: ";
+  for (std::size_t k = 0; k < why.size(); ++k) msg += (k ? "; " : "") + why[k];
+  msg += ". Evidence: " + std::to_string(seg.mirror_points) + " mirror points, rim " +
+         (seg.has_rim ? Fixed(seg.rim_radius_mm, 1) + " mm (" + seg.rim_method + ")" : std::string("none")) + ", " +
+         std::to_string(seg.planes.size()) + " planes; crop closer to the mirror or check the scans' orientation";
+  throw Error(msg);
+}
+
 }  // namespace
 
 void ScanOptions::Check() const {
@@ -110,6 +158,14 @@ void ScanOptions::Check() const {
     throw Error("aperture_diameter_mm = " + std::to_string(aperture_diameter_mm) + ": must be >= 0");
   if (!(edge_margin_mm >= 0)) throw Error("edge_margin_mm = " + std::to_string(edge_margin_mm) + ": must be >= 0");
   if (threads < 0) throw Error("threads = " + std::to_string(threads) + ": must be >= 0 (0: all cores)");
+  if (!(max_fit_noise_ratio >= 1))
+    throw Error("max_fit_noise_ratio = " + std::to_string(max_fit_noise_ratio) + ": must be >= 1");
+  if (!(max_axis_tilt_deg > 0 && max_axis_tilt_deg <= 90))
+    throw Error("max_axis_tilt_deg = " + std::to_string(max_axis_tilt_deg) + ": must be in (0, 90]");
+  if (!(convexity_radius_ratio >= 0))
+    throw Error("convexity_radius_ratio = " + std::to_string(convexity_radius_ratio) + ": must be >= 0");
+  if (!(min_rim_coverage >= 0 && min_rim_coverage <= 1))
+    throw Error("min_rim_coverage = " + std::to_string(min_rim_coverage) + ": must be in [0, 1]");
 }
 
 namespace {
@@ -210,25 +266,40 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   res.counts.push_back({"planes", seg.plane_points});
   res.counts.push_back({"clutter", seg.clutter_points});
   double crop_radius = 0;
-  if (o.die_diameter_mm > 0) {
-    if (!seg.has_rim)
-      throw Error("--die-diameter needs the rim of the mirror to place the die circle; crop with --crop-radius instead");
-    crop_radius = o.die_diameter_mm / 2;
-  } else if (seg.has_rim) {
-    crop_radius = seg.rim_radius_mm - o.edge_margin_mm;
-  }
   FitOptions fo = o.fit;
   fo.threads = threads;
   fo.up = seg.axis;
   if (seg.has_rim) fo.aperture_center = seg.rim_center;
   std::vector<int> keep;
-  for (Eigen::Index k = 0; k < scene.rows(); ++k) {
-    if (seg.labels[k] != PointClass::kMirror) continue;
-    if (crop_radius > 0) {
-      const Eigen::Vector3d d = scene.row(k).transpose() - seg.rim_center;
-      if ((d - d.dot(seg.axis) * seg.axis).norm() >= crop_radius) continue;
+  if (o.die_diameter_mm > 0 && !seg.has_rim) {
+    // No rim in the scene (a sparse photo cloud, no clamp region): the die
+    // circle is placed about the first scan's fixture (bench plane and ring
+    // centre) and holds every point above half the ring height.
+    const Fixture& f0 = fixtures[0];
+    if (!f0.has_bench)
+      throw Error("--die-diameter needs the rim of the mirror or the bench and clamp ring in the first scan to place "
+                  "the die circle (" + (f0.note.empty() ? std::string("neither found") : f0.note) +
+                  "); crop with --crop-radius instead");
+    crop_radius = o.die_diameter_mm / 2;
+    fo.up = f0.bench.normal;
+    const Eigen::Isometry3d scan_from_fixture = f0.fixture_from_scan.inverse();
+    if (f0.has_ring) fo.aperture_center = scan_from_fixture * Eigen::Vector3d(0, 0, f0.ring_height_mm);
+    for (Eigen::Index k = 0; k < scene.rows(); ++k) {
+      const Eigen::Vector3d q = f0.fixture_from_scan * Eigen::Vector3d(scene.row(k).transpose());
+      if (std::hypot(q.x(), q.y()) < crop_radius && q.z() > 0.5 * f0.ring_height_mm) keep.push_back(static_cast<int>(k));
     }
-    keep.push_back(static_cast<int>(k));
+    res.warnings.push_back("no rim found: the die circle is placed about the first scan's clamp ring");
+  } else {
+    if (o.die_diameter_mm > 0) crop_radius = o.die_diameter_mm / 2;
+    else if (seg.has_rim) crop_radius = seg.rim_radius_mm - o.edge_margin_mm;
+    for (Eigen::Index k = 0; k < scene.rows(); ++k) {
+      if (seg.labels[k] != PointClass::kMirror) continue;
+      if (crop_radius > 0) {
+        const Eigen::Vector3d d = scene.row(k).transpose() - seg.rim_center;
+        if ((d - d.dot(seg.axis) * seg.axis).norm() >= crop_radius) continue;
+      }
+      keep.push_back(static_cast<int>(k));
+    }
   }
   Points all(keep.size(), 3);
   for (std::size_t k = 0; k < keep.size(); ++k) all.row(k) = scene.row(keep[k]);
@@ -249,6 +320,7 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   res.seconds.push_back({"segmentation", timer.Lap()});
   say("fitting " + std::to_string(all.rows()) + " mirror points");
   res.model = FitSurface(all, fo, &res.fit);
+  CheckMirror(seg, res.fit, res.model, o);
   res.warnings.insert(res.warnings.end(), res.fit.warnings.begin(), res.fit.warnings.end());
   res.points_used = res.fit.points_used;
   res.mirror_points = std::move(all);

@@ -218,14 +218,14 @@ Eigen::Isometry3d Increment(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::
 }
 
 
-// Fixture feature points of a scan mapped by `T` into the frame of fixture
-// `f`: what stands off the bench, outside the ring opening (bolts, blocks,
-// objects on the bench; the plain ring top is dropped later).
+// Fixture points of a scan mapped by `T` into the frame of fixture `f`:
+// everything outside the ring opening (bench, flange, ring top, bolts,
+// blocks, objects on the bench). The height images keep the flat cells and
+// take as features those that stand out of the symmetric profile.
 Points FixtureFeatures(const PointCloud& scan, const Eigen::Isometry3d& T, const Fixture& f) {
   std::vector<Eigen::Vector3d> kept;
   for (Eigen::Index r = 0; r < scan.P.rows(); ++r) {
     const Eigen::Vector3d p = T * Eigen::Vector3d(scan.P.row(r).transpose());
-    if (p.z() < 2) continue;
     if (f.has_ring && std::hypot(p.x(), p.y()) < f.ring_inner_radius_mm + 2) continue;
     kept.push_back(p);
   }
@@ -240,9 +240,29 @@ std::string Percent(double f) {
   return buf;
 }
 
-// Every scan must be linked to the first through pairs that share surface
-// (min_overlap of either scan's points) and whose fixture features agree;
-// fills sum->pairs and throws naming the scans that are not linked.
+std::string Number(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// The quality test of every registered pair. Shared surface alone proves
+// little: a dome and a plain ring slide onto each other under any rotation
+// about their axis, so a pair links two scans only when
+//  - shared surface: at least min_overlap of either scan's points lie within
+//    the joint distance of the other's surface at the final poses;
+//  - no contradiction: of the fixture feature cells both scans see at the
+//    final poses (bolts, blocks and objects against the other's bench, flange
+//    and ring top), at most max_fixture_disagreement disagree (and never 2 or
+//    more above that share);
+//  - the motion the surfaces leave free is fixed by evidence of its own: at
+//    least 3 shared markers; or scans exported in one frame; or at least
+//    min_fixture_cells agreeing fixture cells, at the final poses or in the
+//    rotation search that placed the later scan; or a pose Hessian so well
+//    conditioned (eigenvalue ratio >= well_conditioned for both scans) that
+//    the surface itself fixes all six degrees of freedom.
+// Every scan must be linked to the first; the refusal names each scan that is
+// not, with the evidence of its best pair.
 void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
                   const std::vector<std::unique_ptr<Prepared>>& prep, const Accumulator& acc,
                   const RegistrationOptions& o, RegistrationSummary* sum) {
@@ -251,14 +271,12 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
   std::vector<Points> features(n);
   for (int i = 0; i < n; ++i)
     if (f0.has_bench && fixtures[i].has_bench) features[i] = FixtureFeatures(scans[i], f0.fixture_from_scan * sum->first_from_scan[i], f0);
-  const double plain = f0.has_ring ? f0.ring_height_mm : -1e9;
   std::vector<int> parent(n);
   for (int i = 0; i < n; ++i) parent[i] = i;
   auto root = [&](int i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
-  std::vector<const PairResidual*> best(n, nullptr);  // each scan's pair with the most shared surface
   sum->pairs.clear();
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
@@ -271,33 +289,63 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
       pr.markers = acc.pair_markers[i][j];
       pr.marker_rms_mm = pr.markers ? std::sqrt(acc.pair_marker_sse[i][j] / pr.markers) : 0.0;
       if (features[i].rows() > 0 && features[j].rows() > 0) {
-        const FixtureAgreement a = CompareFixtures(features[i], features[j], plain, 2 * o.height_cell_mm);
+        const FixtureAgreement a = CompareFixtures(features[i], features[j], o.height_cell_mm);
         pr.fixture_agree = a.agree, pr.fixture_disagree = a.disagree;
       }
       sum->pairs.push_back(pr);
     }
   auto shared = [](const PairResidual& p) { return std::max(p.overlap, p.reverse_overlap); };
-  auto consistent = [&](const PairResidual& p) {
-    const int seen = p.fixture_agree + p.fixture_disagree;
-    return seen < 10 || p.fixture_disagree <= o.max_fixture_disagreement * seen;
+  auto seen = [](const PairResidual& p) { return p.fixture_agree + p.fixture_disagree; };
+  auto contradicted = [&](const PairResidual& p) {
+    return p.fixture_disagree >= 2 && p.fixture_disagree > o.max_fixture_disagreement * seen(p);
   };
-  for (const auto& p : sum->pairs) {
-    for (int k : {p.i, p.j})
-      if (!best[k] || shared(p) > shared(*best[k])) best[k] = &p;
-    if (shared(p) >= o.min_overlap && consistent(p)) parent[root(p.i)] = root(p.j);
+  auto searched = [&](const PairResidual& p) {  // cells agreeing in the search that placed the later scan
+    return sum->coarse_method[p.j] == "fixture" || sum->coarse_method[p.j] == "bench" ? sum->coarse_matched[p.j] : 0;
+  };
+  auto fixed_by = [&](const PairResidual& p) -> std::string {
+    if (p.markers >= 3) return "markers";
+    auto in_one_frame = [&](int k) { return k == 0 || sum->coarse_method[k] == "aligned"; };
+    if (in_one_frame(p.i) && in_one_frame(p.j)) return "one frame";
+    if (std::max(p.fixture_agree, searched(p)) >= o.min_fixture_cells) return "fixture";
+    if (std::min(sum->constraint[p.i], sum->constraint[p.j]) >= o.well_conditioned) return "surface";
+    return "";
+  };
+  for (auto& p : sum->pairs) {
+    const bool links = shared(p) >= o.min_overlap && !contradicted(p) && !fixed_by(p).empty();
+    p.links = links;
+    p.evidence = links ? fixed_by(p) : "";
+    if (links) parent[root(p.i)] = root(p.j);
   }
+  auto evidence = [&](const PairResidual& p) {
+    return "scans " + std::to_string(p.i) + "-" + std::to_string(p.j) + ": " + Percent(shared(p)) +
+                    " of the points on the other's surface (rms " + Number(p.rms_mm, 3) + " mm), fixture feature cells " +
+                    std::to_string(p.fixture_agree) + " agree / " + std::to_string(p.fixture_disagree) +
+                    " disagree at the final poses, " + std::to_string(searched(p)) + " agreeing in the rotation search (" +
+                    std::to_string(o.min_fixture_cells) + " agreeing needed, at most " +
+                    Percent(o.max_fixture_disagreement) + " disagreeing), pose Hessian ratios " +
+                    Number(sum->constraint[p.i], 4) + " / " + Number(sum->constraint[p.j], 4) + " (" +
+                    Number(o.well_conditioned, 3) + " lets the surface alone fix the pose), " +
+                    std::to_string(p.markers) + " shared markers";
+  };
   std::string lonely;
   for (int i = 1; i < n; ++i) {
     if (root(i) == root(0)) continue;
+    const PairResidual* p = nullptr;  // the pair of scan i with the most shared surface
+    for (const auto& q : sum->pairs)
+      if ((q.i == i || q.j == i) && (!p || shared(q) > shared(*p))) p = &q;
     std::string why = "under " + Percent(o.min_overlap) + " of its points have a partner in any other scan";
-    if (const PairResidual* p = best[i]; p && shared(*p) >= o.min_overlap) {
+    if (p && shared(*p) >= o.min_overlap) {
       const int other = p->i == i ? p->j : p->i;
-      if (!consistent(*p))
-        why = "it meets scan " + std::to_string(other) + " only on symmetric parts (bench, ring, mirror): " +
-              std::to_string(p->fixture_disagree) + " of the " + std::to_string(p->fixture_agree + p->fixture_disagree) +
-              " fixture feature cells both scans see disagree (a spurious rotation of the ring)";
+      if (contradicted(*p))
+        why = "it meets scan " + std::to_string(other) + " only on symmetric parts (bench, ring, mirror) under a " +
+              "spurious rotation of the ring: its fixture features disagree";
+      else if (fixed_by(*p).empty())
+        why = "it meets scan " + std::to_string(other) + " only where the surfaces leave the rotation about the " +
+              "axis free, and nothing fixes that rotation";
       else
         why = "it overlaps scan " + std::to_string(other) + ", but neither is linked to scan 0";
+      why += " (" + evidence(*p) + "; coarse " + sum->coarse_method[i] + ", " + Number(sum->coarse_angle_deg[i], 1) +
+             " deg, contrast " + Number(sum->coarse_contrast[i], 2) + ")";
     } else if (p) {
       why += " (best: " + Percent(shared(*p)) + " with scan " + std::to_string(p->i == i ? p->j : p->i) + ")";
     }
@@ -307,7 +355,7 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
   if (!lonely.empty())
     throw Error("registration: " + lonely +
                 ". Partial scans of one mirror need about 30 % overlap between neighbours, including the clamp ring "
-                "with its bolts");
+                "with its bolts (or shared markers)");
 }
 
 // Coarse pose of scan k from the markers it shares with the scans placed
@@ -352,6 +400,7 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
   sum.first_from_scan.assign(n, Eigen::Isometry3d::Identity());
   sum.coarse_angle_deg.assign(n, 0.0);
   sum.coarse_contrast.assign(n, 0.0);
+  sum.coarse_matched.assign(n, 0);
   sum.coarse_method.assign(n, "reference");
   std::vector<std::unique_ptr<Prepared>> prep(n);
   for (int i = 0; i < n; ++i) {
@@ -445,13 +494,14 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
       int matched = 0;
       double angle = 0;
       try {
-        angle = SearchRingRotation(R, M, fk.has_ring ? fk.ring_height_mm : -1e9, o, &contrast, &matched);
+        angle = SearchRingRotation(R, M, o, &contrast, &matched);
       } catch (const Error& e) {
-        throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name +
-                    "') against the scans before it: " + e.what());
+        throw Error("registration: scan " + std::to_string(k) + " ('" + scans[k].name +
+                    "') does not overlap the scans before it: " + e.what());
       }
       sum.coarse_angle_deg[k] = angle * 180 / M_PI;
       sum.coarse_contrast[k] = contrast;
+      sum.coarse_matched[k] = matched;
       sum.coarse_method[k] = f0.has_ring && fk.has_ring ? "fixture" : "bench";
       if (contrast < o.min_coarse_contrast)
         throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name +

@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 #include <unordered_map>
+#include <vector>
 
 #include <tbb/parallel_for.h>
 
@@ -31,6 +32,9 @@ void RegistrationOptions::Check() const {
   if (!(max_fixture_disagreement >= 0 && max_fixture_disagreement <= 1))
     fail("max_fixture_disagreement", max_fixture_disagreement, "must be in [0, 1]");
   if (!(min_constraint >= 0)) fail("min_constraint", min_constraint, "must be >= 0");
+  if (min_fixture_cells < 1) fail("min_fixture_cells", min_fixture_cells, "must be >= 1");
+  if (!(well_conditioned > min_constraint && well_conditioned <= 1))
+    fail("well_conditioned", well_conditioned, "must be in (min_constraint, 1]");
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 10)) fail("coarse_step_deg", coarse_step_deg, "must be in (0, 10]");
   if (!(height_cell_mm > 0)) fail("height_cell_mm", height_cell_mm, "must be > 0");
   if (!(min_coarse_contrast >= 1)) fail("min_coarse_contrast", min_coarse_contrast, "must be >= 1");
@@ -66,15 +70,31 @@ class HeightImage {
     }
   }
 
-  // Cell centres and heights of the flat cells off the plain ring top: the
-  // features (bolt heads, blocks, objects) that break the symmetry.
-  Points Features(double plain_height) const {
+  // Cell centres and heights of the flat cells that stand out of the
+  // rotationally symmetric profile: a cell whose height differs by more than
+  // 2 mm from the median height of the flat cells at its radius (and at the
+  // neighbouring radii, so the edges of the ring and flange are not taken).
+  // Bolt heads, blocks and objects on the bench are features; the bench, the
+  // flange and every level of the ring top are not, however many there are.
+  Points Features() const {
+    std::unordered_map<long long, std::vector<double>> by_radius;
+    for (const auto& [k, z] : flat_) by_radius[RadiusBin(k)].push_back(z);
+    std::unordered_map<long long, double> profile;
+    for (auto& [b, zs] : by_radius) {
+      std::nth_element(zs.begin(), zs.begin() + zs.size() / 2, zs.end());
+      profile[b] = zs[zs.size() / 2];
+    }
+    auto stands_out = [&](long long bin, double z) {
+      const auto it = profile.find(bin);
+      return it == profile.end() || std::abs(z - it->second) > 2;
+    };
     Points f(static_cast<Eigen::Index>(flat_.size()), 3);
     Eigen::Index r = 0;
     for (const auto& [k, z] : flat_) {
-      if (std::abs(z - plain_height) < 2) continue;
-      const long long ix = (k >> 21) - (1LL << 20), iy = (k & ((1LL << 21) - 1)) - (1LL << 20);
-      f.row(r++) << (ix + 0.5) * cell_, (iy + 0.5) * cell_, z;
+      const long long b = RadiusBin(k);
+      if (!stands_out(b, z) || !stands_out(b - 1, z) || !stands_out(b + 1, z)) continue;
+      const Eigen::Vector2d c = Centre(k);
+      f.row(r++) << c.x(), c.y(), z;
     }
     f.conservativeResize(r, 3);
     return f;
@@ -97,6 +117,11 @@ class HeightImage {
   }
 
  private:
+  Eigen::Vector2d Centre(long long k) const {
+    const long long ix = (k >> 21) - (1LL << 20), iy = (k & ((1LL << 21) - 1)) - (1LL << 20);
+    return {(ix + 0.5) * cell_, (iy + 0.5) * cell_};
+  }
+  long long RadiusBin(long long k) const { return static_cast<long long>(std::floor(Centre(k).norm() / cell_)); }
   long long Key(double x, double y) const {
     const long long ix = static_cast<long long>(std::floor(x / cell_)) + (1LL << 20);
     const long long iy = static_cast<long long>(std::floor(y / cell_)) + (1LL << 20);
@@ -108,16 +133,16 @@ class HeightImage {
 
 }  // namespace
 
-FixtureAgreement CompareFixtures(const Points& a, const Points& b, double plain_height, double cell_mm) {
+FixtureAgreement CompareFixtures(const Points& a, const Points& b, double cell_mm) {
   const HeightImage ia(a, cell_mm), ib(b, cell_mm);
-  FixtureAgreement x = ib.Compare(ia.Features(plain_height), 0), y = ia.Compare(ib.Features(plain_height), 0);
+  FixtureAgreement x = ib.Compare(ia.Features(), 0), y = ia.Compare(ib.Features(), 0);
   return {x.agree + y.agree, x.disagree + y.disagree};
 }
 
-double SearchRingRotation(const Points& reference, const Points& moving, double plain_height,
-                          const RegistrationOptions& o, double* contrast, int* matched) {
+double SearchRingRotation(const Points& reference, const Points& moving, const RegistrationOptions& o,
+                          double* contrast, int* matched) {
   const HeightImage ref_image(reference, o.height_cell_mm), mov_image(moving, o.height_cell_mm);
-  const Points ref_features = ref_image.Features(plain_height), mov_features = mov_image.Features(plain_height);
+  const Points ref_features = ref_image.Features(), mov_features = mov_image.Features();
   // Both directions: features of each scan tested against the other's image.
   auto agreement = [&](double angle) {
     const FixtureAgreement a = ref_image.Compare(mov_features, angle), b = mov_image.Compare(ref_features, -angle);

@@ -125,6 +125,7 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
     e["coarse"] = r.registration.coarse_method[i];
     e["coarse_angle_deg"] = r.registration.coarse_angle_deg[i];
     e["coarse_contrast"] = r.registration.coarse_contrast[i];
+    e["coarse_matched_cells"] = r.registration.coarse_matched[i];
     e["first_from_scan"] = Pose(r.registration.first_from_scan[i]);
     reg.push_back(e);
   }
@@ -140,7 +141,9 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
                      {"fixture_cells_agree", p.fixture_agree},
                      {"fixture_cells_disagree", p.fixture_disagree},
                      {"markers", p.markers},
-                     {"marker_rms_mm", p.marker_rms_mm}});
+                     {"marker_rms_mm", p.marker_rms_mm},
+                     {"links", p.links},
+                     {"evidence", p.evidence}});
   j["registration_pairs"] = pairs;
   {
     const Segmentation& g = r.segmentation;

@@ -206,6 +206,9 @@ TEST(ScanIo, ScansThatDoNotOverlapWriteNothing) {
   const fs::path out = d / "out";
   const std::string msg = MessageOf([&] { RunScan({d / "a.ply", d / "b.ply"}, out, ScanOptions{}); });
   EXPECT_NE(msg.find("scan 1 ('b.ply') does not overlap"), std::string::npos) << msg;
+  // The refusal carries the evidence of the best pair.
+  EXPECT_NE(msg.find("fixture feature cells"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("pose Hessian ratios"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(out));
 }
 

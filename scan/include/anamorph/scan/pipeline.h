@@ -32,6 +32,14 @@ struct ScanOptions {
   double die_diameter_mm = 0;        // > 0: mirror = this circle about the rim axis
   double aperture_diameter_mm = 0;   // > 0: polished aperture for the fit and mesh
   double edge_margin_mm = 3;         // dropped inside the rim before fitting
+  // The mirror check after the fit (a model failing it is refused, never written):
+  double max_fit_noise_ratio = 4;    // fit rms <= this times the measured noise (one smooth surface)
+  double max_axis_tilt_deg = 45;     // model normal at the centre within this of the clamp-plane axis
+  // A round mirror whose best-fit sphere bulges towards the bench (concave
+  // seen from the scanner) with R below this times the rim radius is refused
+  // as upside down (0: off).
+  double convexity_radius_ratio = 20;
+  double min_rim_coverage = 0.6;     // share of the rim's disk the mirror points must cover
   RegistrationOptions registration;
   FitOptions fit;
   MirrorMeshOptions mesh;

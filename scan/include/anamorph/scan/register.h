@@ -14,11 +14,13 @@
 //     constrain motions a symmetric surface leaves free).
 // An alignment whose point-to-plane Hessian is (nearly) singular, or whose
 // rotation search has no distinct optimum, is reported as degenerate and
-// rejected with anamorph::Error. So is a scan that does not overlap the
-// others: every scan must be linked to the first through pairs that share
-// enough surface and whose fixture features agree at the final poses (a
-// symmetric ring and dome can otherwise be slid onto each other by a
-// spurious rotation).
+// rejected with anamorph::Error. Every registration then passes a quality
+// test: each scan must be linked to the first through pairs that share
+// surface at the final poses AND whose rotation about the axis (the motion a
+// dome and a plain ring leave free) is fixed by evidence of its own: shared
+// markers, scans exported in one frame, fixture features both scans see and
+// agree on, or a pose Hessian well conditioned enough for the surface alone.
+// A scan without such a link is refused with the evidence of its best pair.
 #include <Eigen/Geometry>
 #include <string>
 #include <vector>
@@ -40,6 +42,14 @@ struct RegistrationOptions {
   // Largest fraction of the fixture feature cells two scans both see that may
   // disagree at the final poses (true overlaps of the simulated fixture measure 0).
   double max_fixture_disagreement = 0.05;
+  // Agreeing fixture feature cells (at the final poses, or in the rotation
+  // search that placed the later scan) for the fixture to fix the rotation
+  // about the axis.
+  int min_fixture_cells = 10;
+  // Smallest / largest eigenvalue of a scan's pose Hessian at which the
+  // surfaces alone fix all six degrees of freedom (no fixture, marker or
+  // one-frame evidence needed). A dome with a plain ring measures about 1e-3.
+  double well_conditioned = 0.05;
   double min_constraint = 1e-3;     // smallest / largest eigenvalue of the pose Hessian
   double coarse_step_deg = 1.0;     // rotation search step (refined to step / 10)
   double height_cell_mm = 2.0;      // height-image cell of the rotation search
@@ -60,6 +70,8 @@ struct PairResidual {
   int fixture_disagree = 0;    // ... and not agreeing
   int markers = 0;             // reference markers both scans located
   double marker_rms_mm = 0;    // RMS distance between their two positions at the final poses
+  bool links = false;          // passed the quality test (see RegisterScans)
+  std::string evidence;        // what fixes its rotation about the axis: markers, one frame, fixture, surface
 };
 
 // Feature cells of a height-image comparison of two fixture point sets.
@@ -73,6 +85,7 @@ struct RegistrationSummary {
   std::vector<double> constraint;                  // per scan: eigenvalue ratio of the pose Hessian
   std::vector<double> coarse_angle_deg;            // rotation found about the ring axis
   std::vector<double> coarse_contrast;             // runner-up / best score
+  std::vector<int> coarse_matched;                 // fixture feature cells agreeing at the rotation found
   std::vector<std::string> coarse_method;          // "markers", "fixture", "bench", "aligned" or "none"
   std::vector<PairResidual> pairs;
   std::vector<std::string> warnings;
@@ -84,17 +97,19 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
 
 // Coarse step alone: rotation about the fixture Z axis that best maps `moving`
 // onto `reference` (fixture points outside the ring opening, each in its
-// fixture frame). Height-image cells at `plain_height` (the ring top) are not
-// features; features of `moving` that land on reference cells of another
-// height count against a rotation. Returns the angle (radians); *contrast is
-// best / runner-up score (about 1: ambiguous) and *matched the number of
-// agreeing cells. Throws if the scans share no feature.
-double SearchRingRotation(const Points& reference, const Points& moving, double plain_height,
-                          const RegistrationOptions& options, double* contrast, int* matched);
+// fixture frame). The features are the flat height-image cells that stand out
+// of the scan's rotationally symmetric profile (the median height at their
+// radius: bench, flange, ring top); features of `moving` that land on
+// reference cells of another height count against a rotation. Returns the
+// angle (radians); *contrast is best / runner-up score (about 1: ambiguous)
+// and *matched the number of agreeing cells. Throws if the scans share no
+// feature.
+double SearchRingRotation(const Points& reference, const Points& moving, const RegistrationOptions& options,
+                          double* contrast, int* matched);
 
 // The same comparison at one pose: fixture points of two scans, both in one
 // fixture frame, on height images of `cell_mm` cells; features of each are
 // tested against the other's image.
-FixtureAgreement CompareFixtures(const Points& a, const Points& b, double plain_height, double cell_mm);
+FixtureAgreement CompareFixtures(const Points& a, const Points& b, double cell_mm);
 
 }  // namespace anamorph::scan
