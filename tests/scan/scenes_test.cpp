@@ -145,3 +145,28 @@ TEST(ScanScenes, SeededScenesAtReducedDensity) {
 
 }  // namespace
 }  // namespace anamorph::scan
+
+namespace anamorph::scan {
+namespace {
+
+TEST(ScanScenes, SeedsOnceWrongAreRefusedOrRight) {
+  // At a twentieth of the points, seed 1003 once gave an upside-down model
+  // (normal error 168 deg) and seed 1004 took another surface for the mirror
+  // (height error 3.8 m). Wrong is worse than refused: each must now be
+  // within the figures or refused with a message, never a finished wrong model.
+  for (unsigned seed : {1003u, 1004u}) {
+    const SimulateOptions so = RandomScene(seed, 0.05);
+    const SimulatedScans sim = SimulateScans(so);
+    const std::string what = "seed " + std::to_string(seed) + " " + so.export_mode;
+    try {
+      const ScanResult r = ProcessScans(sim.scans, {});
+      ExpectWithinFigures(sim, r, what);
+    } catch (const Error& e) {
+      std::cout << what << ": refused: " << e.what() << "\n";
+      EXPECT_GT(std::string(e.what()).size(), 40u) << what;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace anamorph::scan
