@@ -6,5 +6,3 @@ foreach(module mesh optics scan press fab deflect piece studio apps e2e)
     add_subdirectory(${module})
   endif()
 endforeach()
-# scan_tests' files still share helper names; built file by file until they are merged.
-set_target_properties(scan_tests PROPERTIES UNITY_BUILD OFF)

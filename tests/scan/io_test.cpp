@@ -13,31 +13,19 @@
 #include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/simulate.h"
+#include "error_message.h"
+#include "test_support.h"
 
 namespace anamorph::scan {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::path(ANAMORPH_BINARY_DIR) / "test_out" / "scan" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 void WriteText(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::MessageOf;
 
 TEST(ScanIo, ReadsXyzCsvWithNormalsAndIntensity) {
-  const fs::path d = TempDir("xyz");
+  const fs::path d = test_support::EmptyOutputDir("scan", "xyz");
   WriteText(d / "a.xyz", "# comment\nx y z\n1 2 3\n4 5 6\n7 8 9.5\n");
   WriteText(d / "b.csv", "1,2,3,0,0,1,0.5\n4,5,6,0,1,0,0.25\n");
   const PointCloud a = LoadScan(d / "a.xyz", ImportOptions{"mm"});
@@ -53,7 +41,7 @@ TEST(ScanIo, ReadsXyzCsvWithNormalsAndIntensity) {
 }
 
 TEST(ScanIo, PlyRoundTripAndMetreGuess) {
-  const fs::path d = TempDir("ply");
+  const fs::path d = test_support::EmptyOutputDir("scan", "ply");
   PointCloud c;
   c.P.resize(100, 3);
   for (int i = 0; i < 100; ++i) c.P.row(i) << 0.001 * i, 0.002 * i, 0.5;  // metres
@@ -71,7 +59,7 @@ TEST(ScanIo, PlyRoundTripAndMetreGuess) {
 }
 
 TEST(ScanIo, MarkerFiles) {
-  const fs::path d = TempDir("markers");
+  const fs::path d = test_support::EmptyOutputDir("scan", "markers");
   WriteText(d / "a.csv", "# exported by the scanner\nid,x,y,z\n7,1.5,2,3\nR12;-4;5.25;6\n");
   const std::vector<Marker> m = LoadMarkers(d / "a.csv", 10.0);
   ASSERT_EQ(m.size(), 2u);
@@ -111,7 +99,7 @@ TEST(ScanIo, MarkerFiles) {
 }
 
 TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {
-  const fs::path d = TempDir("bad");
+  const fs::path d = test_support::EmptyOutputDir("scan", "bad");
   WriteText(d / "empty.ply", "");
   WriteText(d / "scan.abc", "1 2 3\n");
   WriteText(d / "nan.xyz", "1 2 3\n4 nan 6\n");
@@ -130,7 +118,7 @@ TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {
 }
 
 TEST(ScanIo, MarkerFileCountMustMatchTheScans) {
-  const fs::path d = TempDir("marker_count");
+  const fs::path d = test_support::EmptyOutputDir("scan", "marker_count");
   PointCloud c;
   c.P = Points::Random(500, 3) * 100;
   SaveScan(d / "a.ply", c);
@@ -145,7 +133,7 @@ TEST(ScanIo, MarkerFileCountMustMatchTheScans) {
 }
 
 TEST(ScanIo, PhotoScanWithoutAModelWritesNothing) {
-  const fs::path d = TempDir("photo_no_model");
+  const fs::path d = test_support::EmptyOutputDir("scan", "photo_no_model");
   fs::create_directories(d / "model" / "sparse");
   WriteText(d / "model" / "cameras.txt", "# only cameras\n");
   fs::create_directories(d / "images");
@@ -167,7 +155,7 @@ TEST(ScanIo, PhotoScanFailingAfterTheImportWritesNothing) {
   // A valid COLMAP text model (a plane and a cap, model units), scaled from the
   // die diameter; the crop then leaves too few points, so the pipeline fails
   // after the photo cloud exists (photo_points.ply used to be left behind).
-  const fs::path d = TempDir("photo_late_failure");
+  const fs::path d = test_support::EmptyOutputDir("scan", "photo_late_failure");
   fs::create_directories(d / "model");
   WriteText(d / "model" / "cameras.txt", "1 SIMPLE_PINHOLE 800 600 700 400 300\n");
   WriteText(d / "model" / "images.txt", "");
@@ -194,7 +182,7 @@ TEST(ScanIo, PhotoScanFailingAfterTheImportWritesNothing) {
 }
 
 TEST(ScanIo, ScansThatDoNotOverlapWriteNothing) {
-  const fs::path d = TempDir("no_overlap");
+  const fs::path d = test_support::EmptyOutputDir("scan", "no_overlap");
   SimulateOptions o;
   o.scans = 4;
   o.overlap = 0;

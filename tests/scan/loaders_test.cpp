@@ -14,17 +14,11 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/io.h"
 #include "anamorph/scan/photos.h"
+#include "test_support.h"
 
 namespace anamorph::scan {
 namespace {
 namespace fs = std::filesystem;
-
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::path(ANAMORPH_BINARY_DIR) / "test_out" / "scan_loaders" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 std::string ReadAll(const fs::path& p) { return ReadFileBytes(p, "test file"); }
 
@@ -44,7 +38,7 @@ pcl::PointCloud<pcl::PointXYZINormal> Sample(int n) {
 }
 
 TEST(ScanLoaders, PcdInAllThreeEncodingsReadsWhatPclWrote) {
-  const fs::path d = TempDir("pcd");
+  const fs::path d = test_support::EmptyOutputDir("scan_loaders", "pcd");
   const auto cloud = Sample(300);
   pcl::PCDWriter writer;
   for (const char* name : {"ascii.pcd", "binary.pcd", "compressed.pcd"}) {
@@ -65,7 +59,7 @@ TEST(ScanLoaders, PcdInAllThreeEncodingsReadsWhatPclWrote) {
 }
 
 TEST(ScanLoaders, PlyWrittenByPclAndBySaveScanReadsBack) {
-  const fs::path d = TempDir("ply");
+  const fs::path d = test_support::EmptyOutputDir("scan_loaders", "ply");
   pcl::io::savePLYFileBinary((d / "pcl.ply").string(), Sample(50));
   const PointCloud a = LoadScan(d / "pcl.ply", {.units = "mm"});
   ASSERT_EQ(a.size(), 50);
@@ -83,7 +77,7 @@ TEST(ScanLoaders, PlyWrittenByPclAndBySaveScanReadsBack) {
 }
 
 TEST(ScanLoaders, MalformedPcdIsAnErrorNamingTheFile) {
-  const fs::path d = TempDir("bad_pcd");
+  const fs::path d = test_support::EmptyOutputDir("scan_loaders", "bad_pcd");
   pcl::PCDWriter writer;
   writer.writeBinaryCompressed((d / "c.pcd").string(), Sample(40));
   writer.writeBinary((d / "b.pcd").string(), Sample(40));
@@ -129,7 +123,7 @@ void Put(std::string* s, T v) {
 }
 
 TEST(ScanLoaders, ColmapTextAndBinaryModelsReadTheSameAndCorruptOnesAreRefused) {
-  const fs::path text = TempDir("colmap_txt"), bin = TempDir("colmap_bin");
+  const fs::path text = test_support::EmptyOutputDir("scan_loaders", "colmap_txt"), bin = test_support::EmptyOutputDir("scan_loaders", "colmap_bin");
   WriteAll(text / "cameras.txt", "# Camera list\n1 SIMPLE_RADIAL 640 480 500 320 240 0.01\n");
   WriteAll(text / "images.txt", "# Image list\n7 1 0 0 0 0.5 0 2 1 img 01.jpg\n100.5 200 -1\n");
   WriteAll(text / "points3D.txt", "# points\n3 1 2 3 255 0 0 0.25 7 0\n4 -1 -2 -3 0 0 0 0.5\n");

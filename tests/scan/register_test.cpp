@@ -10,18 +10,12 @@
 #include "anamorph/scan/register.h"
 #include "anamorph/scan/simulate.h"
 #include "truth.h"
+#include "error_message.h"
 
 namespace anamorph::scan {
 namespace {
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::MessageOf;
 
 TEST(ScanRegister, BareSymmetricDomeIsDegenerate) {
   // Only the spherical dome, already roughly aligned: ICP can slide it freely.
