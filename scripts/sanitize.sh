@@ -7,17 +7,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=build-asan
+# -O1, as ASan's authors advise: a third of -O3's compile time, and the reports
+# still point at the right lines. NDEBUG as in Release, so the same code runs.
 # -Wno-restrict: GCC 12 warns falsely in <string> when ASan instruments it.
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wno-restrict"
-launcher=()
-if command -v ccache >/dev/null; then
-  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-  export CCACHE_BASEDIR="$PWD"
-fi
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DANAMORPH_BUILD_BENCHMARKS=OFF \
+export CCACHE_BASEDIR="$PWD"  # CMakeLists.txt picks ccache up
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_FLAGS_RELEASE="-O1 -DNDEBUG" -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
+  -DANAMORPH_BUILD_BENCHMARKS=OFF \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}"
-unit_tests=(mesh_tests optics_tests press_tests fab_tests scan_tests)
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
+unit_tests=(mesh_tests optics_tests press_tests fab_tests scan_tests deflect_tests)
 cmake --build "$build_dir" -j "$(nproc)" --target "${unit_tests[@]}"
 # Leaks are reported by LeakSanitizer too; a finding fails the test that made it.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
