@@ -78,7 +78,7 @@ std::string WireConfig(const std::string& dir) {
   j["control"]["decel_time_s"] = 0.4;
   j["identify"]["min_s"] = 0.5;
   j["identify"]["compliance_pressure_bar"] = 0.5;
-  j["safety"]["gauge_max_age_ms"] = 1000;
+  j["safety"]["gauge_max_age_ms"] = 2500;  // as the wire tests: a busy machine holds the simulator up
   j["modbus"]["timeout_ms"] = 500;
   const std::string path = dir + "/press.json";
   std::ofstream(path) << j.dump(2);

@@ -291,7 +291,9 @@ PressConfig WireConfig(const std::string& file) {
   c.identify.min_s = 0.5;
   c.identify.compliance_pressure_bar = 0.5;  // a 28 mm dome of the softer sheet needs about 1 bar
   c.control.decel_time_s = 0.4;  // still more than control.decel_lag_factor x the pump's lag
-  c.safety.gauge_max_age_ms = 1000.0;
+  // A busy machine can hold the simulator up for a second: these tests prove the
+  // I/O path. Staleness itself is tested on the simulated press.
+  c.safety.gauge_max_age_ms = 2500.0;
   c.modbus.timeout_ms = 500;
   return c;
 }
