@@ -24,7 +24,11 @@ option(ANAMORPH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
+# imgcodecs only as the tests' peer: the programs read and write images with libpng
+# and libjpeg (mesh/image_file.h).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco plot)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(Ceres 2 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features sample_consensus segmentation registration surface)
 find_package(CGAL 5.5 REQUIRED)

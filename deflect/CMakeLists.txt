@@ -14,5 +14,5 @@ anamorph_add_module(deflect
 target_link_libraries(anamorph_deflect
   PUBLIC anamorph::mesh Eigen3::Eigen
   PRIVATE opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE opencv_imgproc opencv_calib3d opencv_aruco nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(anamorph_deflect SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -31,4 +31,4 @@ target_compile_definitions(anamorph_fab PRIVATE CGAL_LINKED_WITH_TBB CGAL_EIGEN3
 target_link_libraries(anamorph_fab
   PUBLIC anamorph::mesh
   PRIVATE CGAL::CGAL OpenVDB::openvdb TBB::tbb ${LIB3MF_LIBRARY} nlohmann_json::nlohmann_json
-          opencv_core opencv_imgproc opencv_imgcodecs)
+          opencv_core opencv_imgproc)

@@ -2,6 +2,7 @@ anamorph_add_module(mesh
   src/atomic_file.cpp
   src/bounding_box.cpp
   src/byte_reader.cpp
+  src/image_file.cpp
   src/io.cpp
   src/obj_reader.cpp
   src/ply_reader.cpp
@@ -12,4 +13,4 @@ anamorph_add_module(mesh
   src/validate.cpp
   src/vertex_normals.cpp
   src/weld.cpp)
-target_link_libraries(anamorph_mesh PUBLIC Eigen3::Eigen PRIVATE assimp::assimp)
+target_link_libraries(anamorph_mesh PUBLIC Eigen3::Eigen opencv_core PRIVATE assimp::assimp PNG::PNG JPEG::JPEG)

@@ -22,8 +22,7 @@ anamorph_add_module(press
   src/simulator.cpp
   src/simulator_for_config.cpp
   src/swift_fit.cpp)
-find_package(PNG REQUIRED)
 target_link_libraries(anamorph_press
   PUBLIC anamorph::mesh
-  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres opencv_core opencv_imgproc opencv_plot PNG::PNG
+  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres opencv_core opencv_imgproc opencv_plot
           PkgConfig::MODBUS PkgConfig::LIBSERIAL util)

@@ -29,7 +29,7 @@ anamorph_add_module(scan
   src/zernike.cpp)
 target_link_libraries(anamorph_scan
   PUBLIC anamorph::mesh Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} Ceres::ceres opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
+  PRIVATE ${PCL_LIBRARIES} Ceres::ceres opencv_core opencv_imgproc opencv_calib3d opencv_aruco
           nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(anamorph_scan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)

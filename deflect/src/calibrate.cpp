@@ -8,19 +8,13 @@
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "markers.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::deflect {
 namespace {
-
-cv::Mat ReadGrey(const std::filesystem::path& file) {
-  cv::Mat image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  if (image.empty()) throw Error(file.string() + ": missing or not a readable image");
-  return image;
-}
 
 Eigen::Isometry3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
   cv::Mat R;
@@ -68,7 +62,7 @@ Rig Calibrate(const std::filesystem::path& folder, const CalibrateOptions& o, Ca
   std::vector<cv::Mat> all_corners, all_ids;
   cv::Size size;
   for (const auto& file : views) {
-    const cv::Mat image = ReadGrey(file);
+    const cv::Mat image = ReadGreyImage(file);
     if (size.area() == 0) size = image.size();
     if (image.size() != size) throw Error(file.string() + ": differs in size from the other ChArUco views");
     std::vector<std::vector<cv::Point2f>> corners;
@@ -101,7 +95,7 @@ Rig Calibrate(const std::filesystem::path& folder, const CalibrateOptions& o, Ca
   if (rig.reference.markers.empty())
     throw Error((folder / "rig.json").string() + ": reference.markers is empty; list the markers on the flat reference mirror (id and corners_mm)");
   const auto dictionary = Dictionary(rig.reference.dictionary, "reference.dictionary");
-  const cv::Mat marker_photo = ReadGrey(folder / "reference" / "markers.png");
+  const cv::Mat marker_photo = ReadGreyImage(folder / "reference" / "markers.png");
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
   auto params = cv::aruco::DetectorParameters::create();

@@ -2,13 +2,13 @@
 // at (PNG, in urad and um, with a labelled colour bar) and summary.json.
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "anamorph/deflect/decode.h"
 #include "anamorph/deflect/staging.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/io.h"
 
 namespace anamorph::deflect {
@@ -66,10 +66,6 @@ cv::Mat RenderMap(const GridMap& g, const std::string& title, bool is_signed) {
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   return canvas;
-}
-
-void WritePng(const std::filesystem::path& file, const cv::Mat& image) {
-  if (!cv::imwrite(file.string(), image)) throw Error(file.string() + ": cannot write the PNG");
 }
 
 }  // namespace

@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <fstream>
 #include <numbers>
-#include <opencv2/imgcodecs.hpp>
 
 #include "anamorph/deflect/staging.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::deflect {
 
@@ -72,7 +72,7 @@ void WritePatterns(const std::filesystem::path& folder, const Rig& rig) {
     shown.fringes = fringes;
     for (const Frame& f : frames) {
       const auto file = staging.path() / sub / (f.name + ".png");
-      if (!cv::imwrite(file.string(), RenderFrame(f, shown))) throw Error(file.string() + ": cannot write the PNG");
+      WritePng(file, RenderFrame(f, shown));
       order << f.name << ".png\n";
     }
   };

@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "anamorph/deflect/patterns.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::deflect {
 namespace {
@@ -18,8 +18,7 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 
 cv::Mat LoadPhoto(const std::filesystem::path& file, const Camera& camera) {
   if (!std::filesystem::exists(file)) throw Error(file.string() + ": missing photo");
-  cv::Mat image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  if (image.empty()) throw Error(file.string() + ": not a readable image");
+  cv::Mat image = ReadGreyImage(file);
   if (image.cols != camera.width || image.rows != camera.height)
     throw Error(file.string() + ": " + std::to_string(image.cols) + " x " + std::to_string(image.rows) + " px, but rig.json's camera is " +
                 std::to_string(camera.width) + " x " + std::to_string(camera.height) + " px; fix camera.width_px/height_px or the photo");

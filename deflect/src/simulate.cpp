@@ -8,7 +8,6 @@
 #include <numbers>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -18,6 +17,7 @@
 #include "anamorph/deflect/staging.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::deflect {
 namespace {
@@ -128,10 +128,6 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& position, const Eigen::Vector3d&
   T.linear().col(2) = z;
   T.translation() = position;
   return T;
-}
-
-void Write(const std::filesystem::path& file, const cv::Mat& image) {
-  if (!cv::imwrite(file.string(), image)) throw Error(file.string() + ": cannot write the PNG");
 }
 
 // A printed marker lying on the plane z = surface, seen from above; nullopt off its paper.
@@ -261,7 +257,7 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     return ToScreen(rig.screen, *p, Reflect(d, field.At(p->x(), p->y())->normal));
   });
   const auto sequence = MeasurementSequence(rig.fringes);
-  for (const Frame& f : sequence) Write(root / "measure" / (f.name + ".png"), chain.Photo(dome, chain.Screen(f), ++stream));
+  for (const Frame& f : sequence) WritePng(root / "measure" / (f.name + ".png"), chain.Photo(dome, chain.Screen(f), ++stream));
 
   say("tracing the flat reference mirror");
   std::vector<cv::Mat> bitmaps;
@@ -280,11 +276,11 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     if (std::abs(p.x()) > half || std::abs(p.y()) > half) return Sample{Sample::Kind::kPrint, 0.05f, 0};  // dark floor
     return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
   });
-  Write(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
+  WritePng(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
   const CameraChain reference_chain(o, rig.reference_fringes);
   for (const Frame& f : MeasurementSequence(rig.reference_fringes))
-    Write(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
-  for (const Frame& f : GreySequence(rig)) Write(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
+    WritePng(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
+  for (const Frame& f : GreySequence(rig)) WritePng(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
 
   say("rendering the ChArUco views");
   const auto board = Board(rig.charuco);
@@ -335,7 +331,7 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     });
     char name[32];
     std::snprintf(name, sizeof name, "view_%02d.png", v);
-    Write(root / "charuco" / name, chain.Photo(views_image, chain.Prints(), ++stream));
+    WritePng(root / "charuco" / name, chain.Photo(views_image, chain.Prints(), ++stream));
   }
 
   SaveRig(root / "true_rig.json", rig);

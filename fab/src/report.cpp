@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <numeric>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::fab::internal {
 
@@ -38,17 +38,6 @@ json CheckToJson(const SolidCheck& c) {
 }
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
-  WriteAtomically(path, [&](const std::filesystem::path& temporary) {
-    std::vector<uchar> bytes;
-    if (!cv::imencode(".png", image, bytes)) throw Error("cannot encode PNG '" + path.string() + "'");
-    std::FILE* file = std::fopen(temporary.c_str(), "wb");
-    if (!file) throw Error("cannot write '" + path.string() + "'");
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-    if (std::fclose(file) != 0 || !ok) throw Error("cannot write '" + path.string() + "'");
-  });
-}
 
 std::string Escape(const std::string& text) {
   std::string out;

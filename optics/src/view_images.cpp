@@ -1,20 +1,14 @@
 #include "anamorph/optics/view_images.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/error.h"
 
 namespace anamorph::optics {
 namespace {
-
-void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
-  WriteAtomically(path, [&](const std::filesystem::path& temporary) {
-    if (!cv::imwrite(temporary.string(), image)) throw Error("cannot write image '" + path.string() + "'");
-  });
-}
 
 cv::Mat ShadeView(const mesh::Vertices& V, const mesh::Faces& faces, const ViewBuffer& view, const Camera& camera) {
   cv::Mat image(view.height, view.width, CV_8UC3, cv::Scalar(40, 40, 40));
@@ -70,11 +64,7 @@ void WriteArtifactPng(const std::filesystem::path& path, const mesh::Vertices& V
 
 std::vector<unsigned char> EncodeArtifactPng(const mesh::Vertices& V, const mesh::Faces& faces, const ViewBuffer& physical,
                                              const Camera& camera, const ArtifactReport& report) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", ArtifactImage(V, faces, physical, camera, report), png)) {
-    throw Error("cannot encode the artifact preview as PNG");
-  }
-  return png;
+  return EncodePng(ArtifactImage(V, faces, physical, camera, report));
 }
 
 void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,

@@ -1,14 +1,10 @@
 #include "anamorph/press/run_plot.h"
 
-#include <png.h>
-
 #include <algorithm>
-#include <csetjmp>
-#include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/plot.hpp>
 
-#include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/error.h"
 
 namespace anamorph::press {
@@ -76,35 +72,6 @@ cv::Mat Panel(const std::vector<Series>& series, const std::string& title, int w
   return canvas;
 }
 
-// An 8-bit BGR image as an RGB PNG, with libpng: OpenCV's imgcodecs would
-// load some hundred codec libraries into every program that links the press
-// (a second of start-up per test process on a loaded machine) for this one file.
-void WritePng(const std::filesystem::path& path, const cv::Mat& bgr) {
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file) throw Error("cannot write " + path.string());
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info || setjmp(png_jmpbuf(png))) {  // libpng reports its errors by longjmp here
-    png_destroy_write_struct(&png, &info);
-    std::fclose(file);
-    throw Error("cannot write the PNG " + path.string());
-  }
-  png_init_io(png, file);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(bgr.cols), static_cast<png_uint_32>(bgr.rows), 8, PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  png_set_bgr(png);
-  for (int y = 0; y < bgr.rows; ++y) png_write_row(png, bgr.ptr<png_byte>(y));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  if (std::fclose(file) != 0) throw Error("cannot write " + path.string());
-}
-
-void Save(const std::filesystem::path& path, const cv::Mat& img) {
-  if (img.type() != CV_8UC3) throw Error("plot of " + path.string() + ": not an 8-bit colour image");
-  WriteAtomically(path, [&](const std::filesystem::path& tmp) { WritePng(tmp, img); });
-}
-
 Series ModelCurve(const BulgeModel& m, double h_max, cv::Scalar color) {
   Series s;
   s.color = color;
@@ -137,7 +104,7 @@ void WriteRunPlot(const std::filesystem::path& path, const std::vector<LogRow>& 
   cv::Mat c = Panel(curves, "pressure [bar] vs height [mm]: run (blue), prior model (grey), refit (red)", w, hh);
   cv::Mat all;
   cv::vconcat(std::vector<cv::Mat>{a, b, c}, all);
-  Save(path, all);
+  WritePng(path, all);
 }
 
 void WriteBulgePlot(const std::filesystem::path& path, const std::vector<double>& hs, const std::vector<double>& ps,
@@ -149,7 +116,7 @@ void WriteBulgePlot(const std::filesystem::path& path, const std::vector<double>
   const cv::Scalar colors[] = {cv::Scalar(150, 150, 150), cv::Scalar(20, 20, 200), cv::Scalar(20, 140, 20)};
   for (size_t i = 0; i < models.size(); ++i) all.push_back(ModelCurve(*models[i], h_max, colors[i % 3]));
   all.push_back(data);
-  Save(path, Panel(all, "pressure [bar] vs height [mm]: logs (blue), prior (grey), fitted (red)", 900, 450));
+  WritePng(path, Panel(all, "pressure [bar] vs height [mm]: logs (blue), prior (grey), fitted (red)", 900, 450));
 }
 
 }  // namespace anamorph::press

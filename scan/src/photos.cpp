@@ -4,7 +4,6 @@
 
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <Eigen/SVD>
 #include <algorithm>
@@ -15,6 +14,7 @@
 #include <sstream>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/scan/clean.h"
 #include "colmap_model.h"
 
@@ -67,8 +67,7 @@ double MarkerScale(const ColmapModel& m, const fs::path& images, const PhotoOpti
   // observations[marker][corner] = (image, normalised point)
   std::map<int, std::array<std::vector<std::pair<const ColmapImage*, Eigen::Vector2d>>, 4>> obs;
   for (const auto& im : m.images) {
-    const cv::Mat img = cv::imread((images / im.name).string(), cv::IMREAD_GRAYSCALE);
-    if (img.empty()) continue;
+    const cv::Mat img = ReadGreyImage(images / im.name);
     std::vector<std::vector<cv::Point2f>> corners;
     std::vector<int> ids;
     cv::aruco::detectMarkers(img, dict, corners, ids, params);

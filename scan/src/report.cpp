@@ -1,6 +1,5 @@
 // Outputs of `anamorph scan`: mirror.ply, summary.json, deviation maps.
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/scan/pipeline.h"
 
@@ -102,10 +102,7 @@ void WriteDeviationMap(const fs::path& path, const SurfaceModel& model, const Po
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::putText(canvas, "mm", cv::Point(bx, margin - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  WriteAtomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string() + ".png", canvas)) throw Error("cannot write '" + path.string() + "'");
-    fs::rename(tmp.string() + ".png", tmp);
-  });
+  WritePng(path, canvas);
 }
 
 std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inputs, const ScanOptions& o) {
@@ -297,10 +294,7 @@ void WriteSegmentationMap(const fs::path& path, const ScanResult& r) {
   }
   cv::putText(img, "mirror (blue) planes (grey) clutter (red) rim (green) fit radius (black)", cv::Point(8, 18),
               cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  WriteAtomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string() + ".png", img)) throw Error("cannot write '" + path.string() + "'");
-    fs::rename(tmp.string() + ".png", tmp);
-  });
+  WritePng(path, img);
 }
 
 }  // namespace anamorph::scan

@@ -2,13 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 #include "anamorph/deflect/calibrate.h"
 #include "anamorph/deflect/decode.h"
 #include "anamorph/deflect/dome.h"
 #include "anamorph/deflect/simulate.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::deflect {
 namespace {
@@ -31,9 +31,9 @@ std::string DecodeError(const fs::path& rig, const fs::path& out) {
 void EditPhotos(const fs::path& folder, const std::string& prefix, const std::function<void(cv::Mat&)>& edit) {
   for (const auto& e : fs::directory_iterator(folder)) {
     if (e.path().filename().string().rfind(prefix, 0) != 0) continue;
-    cv::Mat image = cv::imread(e.path().string(), cv::IMREAD_GRAYSCALE);
+    cv::Mat image = anamorph::ReadGreyImage(e.path());
     edit(image);
-    ASSERT_TRUE(cv::imwrite(e.path().string(), image));
+    anamorph::WritePng(e.path(), image);
   }
 }
 
@@ -78,7 +78,7 @@ TEST(DeflectBadInput, EachFaultGetsAClearMessageAndWritesNothing) {
 
   // No modulation: the screen showed a flat grey instead of fringes.
   const fs::path flat = broken("flat");
-  const cv::Mat grey = cv::imread((flat / "reference" / "grey_128.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat grey = anamorph::ReadGreyImage(flat / "reference" / "grey_128.png");
   EditPhotos(flat / "measure", "fringe_", [&](cv::Mat& m) { grey.copyTo(m); });
   expect(flat, "no modulation");
 

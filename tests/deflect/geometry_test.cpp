@@ -3,12 +3,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 
 #include "anamorph/deflect/dome.h"
 #include "anamorph/deflect/height_field.h"
 #include "anamorph/deflect/patterns.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::deflect {
 namespace {
@@ -56,7 +56,7 @@ TEST(DeflectPatterns, WritesTheSequenceWithTheDocumentedValues) {
   pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir / "reference")) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, static_cast<int>(MeasurementSequence(rig.reference_fringes).size() + rig.grey_levels.size()));
-  const cv::Mat fine = cv::imread((dir / "measure" / "fringe_x_p24_s1.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat fine = anamorph::ReadGreyImage(dir / "measure" / "fringe_x_p24_s1.png");
   ASSERT_EQ(fine.cols, 1920);
   ASSERT_EQ(fine.rows, 1080);
   for (int c : {0, 5, 11, 1900}) {
@@ -64,7 +64,7 @@ TEST(DeflectPatterns, WritesTheSequenceWithTheDocumentedValues) {
     EXPECT_NEAR(fine.at<std::uint8_t>(500, c), expected, 0.51) << c;
     EXPECT_EQ(fine.at<std::uint8_t>(0, c), fine.at<std::uint8_t>(1079, c));  // x fringes are constant along y
   }
-  const cv::Mat coarse_y = cv::imread((dir / "measure" / "fringe_y_p2048_s0.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat coarse_y = anamorph::ReadGreyImage(dir / "measure" / "fringe_y_p2048_s0.png");
   EXPECT_GT(coarse_y.at<std::uint8_t>(0, 0), coarse_y.at<std::uint8_t>(1079, 0));  // cos falls over the first half period
   std::ifstream order(dir / "measure" / "sequence.txt");
   std::string line;

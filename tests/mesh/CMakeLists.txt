@@ -1,3 +1,7 @@
 anamorph_add_test(mesh_tests
   SOURCES io_test.cpp primitives_test.cpp readers_test.cpp transform_test.cpp validate_test.cpp
   LIBS anamorph::mesh)
+# Its own program: OpenCV's imgcodecs, the peer it is checked against, is slow to load.
+anamorph_add_test(image_file_tests
+  SOURCES image_file_test.cpp
+  LIBS anamorph::mesh opencv_core opencv_imgcodecs ZLIB::ZLIB)

@@ -7,7 +7,7 @@ target_include_directories(scan_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)
   anamorph_add_test(scan_photos_tests
     SOURCES photos_test.cpp
-    LIBS anamorph::scan opencv_core opencv_imgproc opencv_imgcodecs opencv_aruco)
+    LIBS anamorph::scan opencv_core opencv_imgproc opencv_aruco)
   target_include_directories(scan_photos_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(scan_photos_tests PRIVATE ANAMORPH_TEST_COLMAP="${COLMAP_EXECUTABLE}")
 endif()

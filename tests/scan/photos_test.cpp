@@ -3,7 +3,6 @@
 // reconstructed, scaled from the markers and fitted.
 #include <gtest/gtest.h>
 #include <opencv2/aruco.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -12,6 +11,7 @@
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/scan/fit.h"
 #include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
@@ -116,7 +116,7 @@ void Render(const fs::path& dir) {
         }
       char name[32];
       std::snprintf(name, sizeof name, "view_%02d.png", index++);
-      cv::imwrite((dir / name).string(), img);
+      anamorph::WritePng(dir / name, img);
     }
   }
 }
