@@ -8,4 +8,5 @@ foreach(module optics scan press fab deflect piece)
   endif()
 endforeach()
 # Put the program at the top of the build folder: build/anamorph.
-set_target_properties(anamorph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set_target_properties(anamorph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+  UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)  # each command file parses CLI11 and the modules' headers

@@ -20,7 +20,7 @@ std::function<void(const std::string&)> Progress(const CommonFlags& flags, const
   return [tag](const std::string& s) { std::cerr << tag << ": " << s << "\n"; };
 }
 
-const bool registered = RegisterCommand(
+const bool registered_deflect = RegisterCommand(
     "deflect", "Deflectometry: measure a polished mirror's slopes from fringe photos, correcting the scanned shape",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       static std::string rig_folder, prior, out;

@@ -31,7 +31,7 @@ Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
   return p;
 }
 
-const bool registered = RegisterCommand(
+const bool registered_fab = RegisterCommand(
     "fab", "Make a sculpture castable or printable: repair, hollow, drain holes, shrink, STL/3MF, report",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       struct Args {

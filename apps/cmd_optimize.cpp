@@ -9,7 +9,7 @@
 namespace anamorph::apps {
 namespace {
 
-const bool registered = RegisterCommand(
+const bool registered_optimize = RegisterCommand(
     "optimize", "Search delta, mu and the allowed moves of an installation for fewer optical artifacts (lower E)",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       static std::string installation, out_dir;

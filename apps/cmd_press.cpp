@@ -256,7 +256,7 @@ int DomeCommand(const DomeArgs& a, const CommonFlags& flags) {
   return kOk;
 }
 
-const bool registered = RegisterCommand(
+const bool registered_press = RegisterCommand(
     "press", "Form a mirror dome on the hydroforming press (run, simulate, calibrate, dome)",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       cmd.require_subcommand(1);

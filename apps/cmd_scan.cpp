@@ -107,7 +107,7 @@ void PrintResult(const scan::ScanResult& r, const std::filesystem::path& out, co
   }
 }
 
-const bool registered = RegisterCommand(
+const bool registered_scan = RegisterCommand(
     "scan", "Turn raw scans (or photos) of a polished mirror into a smooth mirror mesh with trusted normals",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       static std::vector<std::string> inputs;

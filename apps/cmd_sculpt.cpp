@@ -9,7 +9,7 @@
 namespace anamorph::apps {
 namespace {
 
-const bool registered = RegisterCommand(
+const bool registered_sculpt = RegisterCommand(
     "sculpt", "Deform the sculpture of an installation so it looks right through its mirrors and lenses",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       static std::string installation, out_dir;

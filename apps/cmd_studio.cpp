@@ -14,7 +14,7 @@ namespace {
 std::atomic<bool> g_studio_stop{false};
 extern "C" void OnStudioSignal(int) { g_studio_stop = true; }
 
-const bool registered = RegisterCommand(
+const bool registered_studio = RegisterCommand(
     "studio", "Edit a piece in the browser (live preview, Save, Optimise, Export) and watch the press",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       static std::vector<std::string> pieces;

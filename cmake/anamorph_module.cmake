@@ -9,6 +9,9 @@ function(anamorph_add_module name)
   add_library(anamorph::${name} ALIAS anamorph_${name})
   target_include_directories(anamorph_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(anamorph_${name} PRIVATE anamorph_warnings)
+  # Unity batches: most of a small file's compile time is parsing the same
+  # headers. Modules whose files each instantiate CGAL or PCL turn it off.
+  set_target_properties(anamorph_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endfunction()
 
 # anamorph_add_test(NAME SOURCES... LIBS libs...) defines a GoogleTest program

@@ -22,6 +22,12 @@ anamorph_add_module(fab
   src/solids.cpp
   src/validate_solid.cpp
   src/wall_thickness.cpp)
+# Each CGAL, OpenVDB or lib3mf file is a long compile of its own: batched, they
+# would serialise the build on one core.
+set_source_files_properties(
+  src/alpha_wrap.cpp src/boolean.cpp src/bounds_volume.cpp src/cgal_mesh.cpp src/distance.cpp
+  src/export_3mf.cpp src/hollow.cpp src/repair_solid.cpp src/self_intersections.cpp src/validate_solid.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(anamorph_fab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(anamorph_fab SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
 # The self-intersection test (its slabs in parallel; CGAL's own on

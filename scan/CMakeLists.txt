@@ -27,6 +27,8 @@ anamorph_add_module(scan
   src/staging.cpp
   src/surface_model.cpp
   src/zernike.cpp)
+# The PCL files are long compiles of their own: batched, they would serialise the build.
+set_source_files_properties(src/clean.cpp src/register.cpp src/segment.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(anamorph_scan
   PUBLIC anamorph::mesh Eigen3::Eigen
   PRIVATE ${PCL_LIBRARIES} Ceres::ceres opencv_core opencv_imgproc opencv_calib3d opencv_aruco

@@ -9,6 +9,7 @@
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
+#include "anamorph/mesh/json_eigen.h"
 
 namespace anamorph::fab::internal {
 
@@ -37,7 +38,6 @@ json CheckToJson(const SolidCheck& c) {
           {"problems", c.Problems()}};
 }
 
-json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 std::string Escape(const std::string& text) {
   std::string out;
@@ -70,7 +70,7 @@ json ReportToJson(const FabResult& r, const FabOptions& o, const std::string& in
   report["output"] = CheckToJson(r.output_check);
   report["volume_mm3"] = r.volume_mm3;
   report["area_mm2"] = r.area_mm2;
-  report["bbox_mm"] = {{"min", Vec(r.bbox.min())}, {"max", Vec(r.bbox.max())}, {"size", Vec(r.bbox.sizes())}};
+  report["bbox_mm"] = {{"min", ToJson(r.bbox.min())}, {"max", ToJson(r.bbox.max())}, {"size", ToJson(r.bbox.sizes())}};
   report["cast_volume_mm3"] = r.cast_volume_mm3;
   report["mass_g"] = r.mass_g;
   report["density_g_cm3"] = o.density_g_cm3;
@@ -79,7 +79,7 @@ json ReportToJson(const FabResult& r, const FabOptions& o, const std::string& in
                                {kTinBronze.name, MassGrams(r.cast_volume_mm3, kTinBronze.density_g_cm3)}};
   report["shrink_percent"] = o.shrink.percent;
   report["shrink_factor"] = r.shrink_factor;
-  report["shrink_origin_mm"] = Vec(r.shrink_origin);
+  report["shrink_origin_mm"] = ToJson(r.shrink_origin);
   json wall = {{"target", r.hollowed ? o.hollow_options.wall_mm : 0.0}, {"hollow", r.hollowed}};
   if (r.wall_measured) {
     wall["min"] = r.wall.min_mm;
@@ -87,7 +87,7 @@ json ReportToJson(const FabResult& r, const FabOptions& o, const std::string& in
     wall["mean"] = r.wall.mean_mm;
     wall["max"] = r.wall.max_mm;
     wall["samples"] = r.wall.samples;
-    wall["thinnest_at_mm"] = Vec(r.wall.thinnest_at);
+    wall["thinnest_at_mm"] = ToJson(r.wall.thinnest_at);
     wall["histogram"] = {{"edges_mm", r.wall.bin_edges_mm}, {"counts", r.wall.bin_counts}};
     wall["voxel_mm"] = r.voxel_mm;
     wall["cavities"] = r.cavities;
@@ -99,15 +99,15 @@ json ReportToJson(const FabResult& r, const FabOptions& o, const std::string& in
   report["wall_mm"] = wall;
   json holes = json::array();
   for (const DrainHole& h : r.holes) {
-    holes.push_back({{"position_mm", Vec(h.position)},
-                     {"direction", Vec(h.direction)},
+    holes.push_back({{"position_mm", ToJson(h.position)},
+                     {"direction", ToJson(h.direction)},
                      {"diameter_mm", h.diameter_mm},
                      {"automatic", h.automatic}});
   }
   report["holes"] = holes;
   report["base"] = {{"cut", r.base_cut}, {"height_mm", o.base.height_mm}, {"plane_z_mm", r.base_plane_z}};
   report["overhang"] = {{"angle_deg", o.overhang.angle_deg},
-                        {"build_direction", Vec(o.overhang.build_direction.normalized())},
+                        {"build_direction", ToJson(o.overhang.build_direction.normalized())},
                         {"area_mm2", r.overhang_area_mm2},
                         {"fraction", r.area_mm2 > 0.0 ? r.overhang_area_mm2 / r.area_mm2 : 0.0}};
   json steps = json::array();

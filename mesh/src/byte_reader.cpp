@@ -112,4 +112,11 @@ bool TextTokens::Next(std::string_view* token) {
   return true;
 }
 
+std::vector<std::string_view> Words(std::string_view line) {
+  std::vector<std::string_view> out;
+  TextTokens tokens(line);
+  for (std::string_view t; tokens.Next(&t);) out.push_back(t);
+  return out;
+}
+
 }  // namespace anamorph

@@ -9,13 +9,6 @@
 namespace anamorph::mesh {
 namespace {
 
-std::vector<std::string_view> Words(std::string_view line) {
-  std::vector<std::string_view> out;
-  TextTokens tokens(line);
-  for (std::string_view t; tokens.Next(&t);) out.push_back(t);
-  return out;
-}
-
 // An OBJ index (1-based, or negative from the end) into `count` items; -1 if bad.
 int Resolve(std::string_view text, std::size_t count) {
   std::int64_t i = 0;

@@ -74,13 +74,6 @@ void CheckReferences(const ColmapModel& m, const fs::path& dir) {
   }
 }
 
-std::vector<std::string_view> Words(std::string_view line) {
-  std::vector<std::string_view> out;
-  TextTokens tokens(line);
-  for (std::string_view t; tokens.Next(&t);) out.push_back(t);
-  return out;
-}
-
 int Integer(std::string_view text, std::int64_t min, const std::string& at, const char* field) {
   std::int64_t v = 0;
   if (!ParseInteger(text, min, INT32_MAX, &v)) {

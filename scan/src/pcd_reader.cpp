@@ -27,13 +27,6 @@ struct Header {
   int body_line = 1;
 };
 
-std::vector<std::string_view> Words(std::string_view line) {
-  std::vector<std::string_view> out;
-  TextTokens tokens(line);
-  for (std::string_view t; tokens.Next(&t);) out.push_back(t);
-  return out;
-}
-
 Header ParseHeader(std::string_view data, const std::string& what) {
   ByteReader reader(data, what);
   Header h;

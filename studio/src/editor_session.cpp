@@ -11,6 +11,7 @@
 #include "anamorph/fab/fab.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/io.h"
+#include "anamorph/mesh/json_eigen.h"
 #include "anamorph/optics/optimize.h"
 #include "anamorph/optics/sculpt.h"
 #include "anamorph/optics/view_images.h"
@@ -23,11 +24,10 @@ namespace {
 
 using nlohmann::json;
 
-json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 json BoxJson(const Eigen::AlignedBox3d& b) {
   if (b.isEmpty()) return nullptr;
-  return {{"min", Vec(b.min())}, {"max", Vec(b.max())}, {"size_mm", Vec(b.sizes())}};
+  return {{"min", ToJson(b.min())}, {"max", ToJson(b.max())}, {"size_mm", ToJson(b.sizes())}};
 }
 
 // An empty body means "no options".

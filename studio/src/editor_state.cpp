@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anamorph/mesh/json_eigen.h"
 #include "anamorph/studio/request_error.h"
 
 namespace anamorph::studio {
@@ -11,7 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 RequestError Bad(const std::string& message) { return RequestError(400, message); }
 
@@ -46,7 +46,7 @@ void MergePlacement(PlacementState& p, const json& j, const std::string& where) 
   if (j.contains("rotate_deg")) p.rotate_deg = Vector(j["rotate_deg"], where + ".rotate_deg");
 }
 
-json PlacementJson(const PlacementState& p) { return {{"translate", Vec(p.translate)}, {"rotate_deg", Vec(p.rotate_deg)}}; }
+json PlacementJson(const PlacementState& p) { return {{"translate", ToJson(p.translate)}, {"rotate_deg", ToJson(p.rotate_deg)}}; }
 
 }  // namespace
 
@@ -86,7 +86,7 @@ std::string EditorStateToJson(const EditorState& state) {
   for (const PlacementState& p : state.optics) optics.push_back(PlacementJson(p));
   const json j = {{"delta", state.delta ? json(*state.delta) : json("auto")},
                   {"mu", state.mu},
-                  {"viewer", {{"eye", Vec(state.eye)}, {"look_at", Vec(state.look_at)}}},
+                  {"viewer", {{"eye", ToJson(state.eye)}, {"look_at", ToJson(state.look_at)}}},
                   {"sculpture", PlacementJson(state.sculpture)},
                   {"optics", optics}};
   return j.dump();

@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 namespace anamorph {
 
@@ -90,5 +91,8 @@ class TextTokens {
   std::size_t pos_ = 0;
   int line_ = 1;
 };
+
+// The whitespace-separated words of one line.
+std::vector<std::string_view> Words(std::string_view line);
 
 }  // namespace anamorph
