@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "run_command.h"
+#include "test_support.h"
 
 namespace anamorph::apps {
 namespace {
@@ -16,8 +17,7 @@ using testing::RunAnamorph;
 const std::string kExample = std::string(ANAMORPH_SOURCE_DIR) + "/examples/occluded/installation.json";
 
 TEST(OptimizeCommand, PrintsTheSummaryAndWritesTheImprovedInstallation) {
-  const fs::path out = fs::temp_directory_path() / "anamorph_cli_optimize";
-  fs::remove_all(out);
+  const fs::path out = test_support::AbsentOutputDir("optimize_command", "summary");
   const auto r = RunAnamorph("optimize " + kExample + " --out " + out.string() +
                              " --budget 16 --size 64 --seed 3 --threads 1 --quiet --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -36,8 +36,7 @@ TEST(OptimizeCommand, PrintsTheSummaryAndWritesTheImprovedInstallation) {
 }
 
 TEST(OptimizeCommand, ProgressGoesToStderr) {
-  const fs::path out = fs::temp_directory_path() / "anamorph_cli_optimize_progress";
-  fs::remove_all(out);
+  const fs::path out = test_support::AbsentOutputDir("optimize_command", "progress");
   const auto r = RunAnamorph("optimize " + kExample + " --out " + out.string() + " --budget 6 --size 48");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("[optimize]"), std::string::npos) << r.err;

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "run_command.h"
+#include "test_support.h"
 
 namespace anamorph::apps {
 namespace {
@@ -16,9 +17,7 @@ using testing::RunAnamorph;
 class SculptCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("anamorph_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = test_support::EmptyOutputDir("sculpt_command", ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
   void TearDown() override { fs::remove_all(dir_); }
 

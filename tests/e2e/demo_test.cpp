@@ -10,6 +10,7 @@
 
 #include "headless_chromium.h"
 #include "run_command.h"
+#include "test_support.h"
 
 namespace anamorph {
 namespace {
@@ -17,8 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
-  const fs::path dir = fs::temp_directory_path() / "anamorph_e2e_demo";
-  fs::remove_all(dir);
+  const fs::path dir = test_support::AbsentOutputDir("e2e", "demo");
   const auto r = apps::testing::RunAnamorph("demo --out " + dir.string() + " --quiet --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json d = nlohmann::json::parse(r.out);

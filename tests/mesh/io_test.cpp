@@ -8,6 +8,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/signed_volume.h"
+#include "test_support.h"
 
 namespace anamorph::mesh {
 namespace {
@@ -17,9 +18,7 @@ namespace fs = std::filesystem;
 class MeshIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("anamorph_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                        "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    dir_ = test_support::EmptyOutputDir("mesh_io", ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;

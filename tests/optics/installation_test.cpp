@@ -8,6 +8,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/primitives.h"
+#include "test_support.h"
 
 namespace anamorph::optics {
 namespace {
@@ -17,8 +18,7 @@ namespace fs = std::filesystem;
 class InstallationTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("anamorph_inst_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
+    dir_ = test_support::EmptyOutputDir("installation", ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_ / "meshes");
     mesh::SaveMesh(dir_ / "meshes" / "ball.ply", mesh::MakeIcosphere(3, 50));
   }

@@ -7,13 +7,12 @@
 #include "anamorph/mesh/io.h"
 #include "anamorph/piece/new_piece.h"
 #include "anamorph/press/dome_mesh.h"
+#include "test_support.h"
 
 namespace anamorph::piece::testing {
 
 inline std::filesystem::path FreshFolder(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("anamorph_piece_" + name);
-  std::filesystem::remove_all(dir);
-  return dir;
+  return test_support::AbsentOutputDir("piece", name);
 }
 
 inline PieceLayout PieceWithDomeMirror(const std::string& name) {
