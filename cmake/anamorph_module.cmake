@@ -14,10 +14,16 @@ function(anamorph_add_module name)
   set_target_properties(anamorph_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endfunction()
 
-# anamorph_add_test(NAME SOURCES... LIBS libs...) defines a GoogleTest program
-# registered with CTest, one test per TEST().
+# anamorph_add_test(NAME SOURCES... LIBS libs... [COST seconds]) defines a
+# GoogleTest program registered with CTest, one test per TEST(). COST is the
+# typical time of one of its tests: a clean build folder has no timings yet,
+# and CTest then starts the costliest first, so that a long test does not run
+# alone at the end while the other core waits.
 function(anamorph_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "COST" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_COST)
+    set(ARG_COST 0)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json anamorph_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -26,5 +32,5 @@ function(anamorph_add_test name)
   # Built as unity batches: each test file parses GoogleTest, Eigen and the module
   # headers again, which is most of its compile time.
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name} COST ${ARG_COST})
 endfunction()

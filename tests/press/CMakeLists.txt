@@ -7,5 +7,6 @@ anamorph_add_test(press_tests
 # The command-line program as a user runs it (needs the anamorph program).
 anamorph_add_test(press_cli_tests
   SOURCES cli_test.cpp
-  LIBS nlohmann_json::nlohmann_json)
+  LIBS nlohmann_json::nlohmann_json
+  COST 8)
 add_dependencies(press_cli_tests anamorph)

@@ -14,6 +14,7 @@ if(NODE_EXECUTABLE)
     add_test(NAME studio_browser_${spec} COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${spec}.test.mjs)
     set_tests_properties(studio_browser_${spec} PROPERTIES
       TIMEOUT 300
+      COST 20
       ENVIRONMENT "ANAMORPH_PROGRAM=$<TARGET_FILE:anamorph>;ANAMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};STUDIO_NODE_MODULES=${STUDIO_NODE_MODULES};STUDIO_CHROMIUM=${STUDIO_CHROMIUM};STUDIO_ARTIFACTS=${PROJECT_BINARY_DIR}/test_out/studio/browser")
   endforeach()
 endif()
