@@ -15,4 +15,6 @@ sudo_cmd=""
 [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
 export DEBIAN_FRONTEND=noninteractive
 $sudo_cmd apt-get update
-$sudo_cmd apt-get install -y --no-install-recommends "${missing[@]}"
+# force-unsafe-io: dpkg skips an fsync per unpacked file, most of the unpacking time
+# on a first install; a machine that loses power meanwhile just runs this again.
+$sudo_cmd apt-get install -y --no-install-recommends -o Dpkg::Options::=--force-unsafe-io "${missing[@]}"
