@@ -76,9 +76,9 @@ bool EncodePngRows(const cv::Mat& image, std::vector<unsigned char>* bytes, Libr
   return true;
 }
 
-// Reads the header and asks libpng for 8-bit grey rows.
-bool ReadPngHeader(png_structp png, png_infop info, std::FILE* file, png_uint_32* width, png_uint_32* height,
-                   int* passes) {
+// Reads the header and asks libpng for 8-bit grey or BGR rows.
+bool ReadPngHeader(png_structp png, png_infop info, std::FILE* file, bool grey, png_uint_32* width,
+                   png_uint_32* height, int* passes) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, file);
   png_read_info(png, info);
@@ -90,9 +90,10 @@ bool ReadPngHeader(png_structp png, png_infop info, std::FILE* file, png_uint_32
   png_set_packing(png);
   if (colour == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_expand_gray_1_2_4_to_8(png);
-  if ((colour & PNG_COLOR_MASK_COLOR) != 0) {  // palette images carry the colour bit too
-    png_set_rgb_to_gray(png, PNG_ERROR_ACTION_NONE, 0.299, 0.587);
-  }
+  const bool colour_source = (colour & PNG_COLOR_MASK_COLOR) != 0;  // palette images carry the colour bit too
+  if (grey && colour_source) png_set_rgb_to_gray(png, PNG_ERROR_ACTION_NONE, 0.299, 0.587);
+  if (!grey && !colour_source) png_set_gray_to_rgb(png);
+  if (!grey) png_set_bgr(png);
   *passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
   return true;
@@ -123,7 +124,7 @@ struct FileCloser {
 };
 using File = std::unique_ptr<std::FILE, FileCloser>;
 
-cv::Mat ReadPngGrey(const std::filesystem::path& path, std::FILE* file) {
+cv::Mat ReadPng(const std::filesystem::path& path, std::FILE* file, bool grey) {
   LibraryError error;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, PngFail, PngIgnoreWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -133,7 +134,7 @@ cv::Mat ReadPngGrey(const std::filesystem::path& path, std::FILE* file) {
   }
   png_uint_32 width = 0, height = 0;
   int passes = 1;
-  if (!ReadPngHeader(png, info, file, &width, &height, &passes)) {
+  if (!ReadPngHeader(png, info, file, grey, &width, &height, &passes)) {
     png_destroy_read_struct(&png, &info, nullptr);
     ThrowUnreadable(path, "PNG", error.message);
   }
@@ -143,7 +144,7 @@ cv::Mat ReadPngGrey(const std::filesystem::path& path, std::FILE* file) {
     png_destroy_read_struct(&png, &info, nullptr);
     throw;
   }
-  cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_8UC1);
+  cv::Mat image(static_cast<int>(height), static_cast<int>(width), grey ? CV_8UC1 : CV_8UC3);
   const bool ok = ReadPngRows(png, &image, passes);
   png_destroy_read_struct(&png, &info, nullptr);
   if (!ok) ThrowUnreadable(path, "PNG", error.message);
@@ -164,12 +165,12 @@ void JpegFail(j_common_ptr cinfo) {
 
 void JpegQuiet(j_common_ptr) {}
 
-bool ReadJpegHeader(jpeg_decompress_struct* cinfo, JpegErrors* errors, std::FILE* file) {
+bool ReadJpegHeader(jpeg_decompress_struct* cinfo, JpegErrors* errors, std::FILE* file, bool grey) {
   if (setjmp(errors->jump)) return false;
   jpeg_create_decompress(cinfo);
   jpeg_stdio_src(cinfo, file);
   jpeg_read_header(cinfo, TRUE);
-  cinfo->out_color_space = JCS_GRAYSCALE;
+  cinfo->out_color_space = grey ? JCS_GRAYSCALE : JCS_EXT_BGR;
   jpeg_start_decompress(cinfo);
   return true;
 }
@@ -184,13 +185,13 @@ bool ReadJpegRows(jpeg_decompress_struct* cinfo, JpegErrors* errors, cv::Mat* im
   return true;
 }
 
-cv::Mat ReadJpegGrey(const std::filesystem::path& path, std::FILE* file) {
+cv::Mat ReadJpeg(const std::filesystem::path& path, std::FILE* file, bool grey) {
   jpeg_decompress_struct cinfo;
   JpegErrors errors;
   cinfo.err = jpeg_std_error(&errors.manager);
   errors.manager.error_exit = JpegFail;
   errors.manager.output_message = JpegQuiet;
-  if (!ReadJpegHeader(&cinfo, &errors, file)) {
+  if (!ReadJpegHeader(&cinfo, &errors, file, grey)) {
     jpeg_destroy_decompress(&cinfo);
     ThrowUnreadable(path, "JPEG", errors.error.message);
   }
@@ -200,7 +201,7 @@ cv::Mat ReadJpegGrey(const std::filesystem::path& path, std::FILE* file) {
     jpeg_destroy_decompress(&cinfo);
     throw;
   }
-  cv::Mat image(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), CV_8UC1);
+  cv::Mat image(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), grey ? CV_8UC1 : CV_8UC3);
   const bool ok = ReadJpegRows(&cinfo, &errors, &image);
   // libjpeg fills a truncated or corrupt stream with grey and only warns: a
   // measurement must not read such pixels as if they were photographed.
@@ -209,6 +210,17 @@ cv::Mat ReadJpegGrey(const std::filesystem::path& path, std::FILE* file) {
   jpeg_destroy_decompress(&cinfo);
   if (!ok || warnings > 0) ThrowUnreadable(path, "JPEG", errors.error.message);
   return image;
+}
+
+cv::Mat ReadImage(const std::filesystem::path& path, bool grey) {
+  File file(std::fopen(path.c_str(), "rb"));
+  if (!file) throw Error(path.string() + ": missing or not readable");
+  std::array<unsigned char, 8> magic{};
+  const std::size_t got = std::fread(magic.data(), 1, magic.size(), file.get());
+  std::rewind(file.get());
+  if (got == magic.size() && png_sig_cmp(magic.data(), 0, magic.size()) == 0) return ReadPng(path, file.get(), grey);
+  if (got >= 3 && magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF) return ReadJpeg(path, file.get(), grey);
+  throw Error(path.string() + ": neither a PNG nor a JPEG file; convert the image to PNG or JPEG");
 }
 
 }  // namespace
@@ -234,15 +246,8 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
   });
 }
 
-cv::Mat ReadGreyImage(const std::filesystem::path& path) {
-  File file(std::fopen(path.c_str(), "rb"));
-  if (!file) throw Error(path.string() + ": missing or not readable");
-  std::array<unsigned char, 8> magic{};
-  const std::size_t got = std::fread(magic.data(), 1, magic.size(), file.get());
-  std::rewind(file.get());
-  if (got == magic.size() && png_sig_cmp(magic.data(), 0, magic.size()) == 0) return ReadPngGrey(path, file.get());
-  if (got >= 3 && magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF) return ReadJpegGrey(path, file.get());
-  throw Error(path.string() + ": neither a PNG nor a JPEG file; convert the image to PNG or JPEG");
-}
+cv::Mat ReadGreyImage(const std::filesystem::path& path) { return ReadImage(path, true); }
+
+cv::Mat ReadColourImage(const std::filesystem::path& path) { return ReadImage(path, false); }
 
 }  // namespace anamorph

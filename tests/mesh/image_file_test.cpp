@@ -36,7 +36,7 @@ int LargestDifference(const cv::Mat& a, const cv::Mat& b) {
   EXPECT_EQ(a.type(), b.type());
   if (a.size() != b.size() || a.type() != b.type()) return 256;
   double largest = 0;
-  cv::minMaxLoc(cv::abs(cv::Mat_<int>(a) - cv::Mat_<int>(b)), nullptr, &largest);
+  cv::minMaxLoc(cv::abs(cv::Mat_<int>(a.reshape(1)) - cv::Mat_<int>(b.reshape(1))), nullptr, &largest);
   return static_cast<int>(largest);
 }
 
@@ -71,6 +71,22 @@ TEST(ImageFile, ColourPngIsWrittenInBgrOrderAndReadAsLuma) {
     }
   }
   EXPECT_LE(LargestDifference(ReadGreyImage(dir / "colour.png"), luma), 1);
+}
+
+TEST(ImageFile, ColourIsReadBackExactlyFromPngAndAsOpenCvDecodesJpeg) {
+  const fs::path dir = EmptyOutputDir("image_file", "colour_read");
+  const cv::Mat bgr = TestPicture(CV_8UC3);
+  WritePng(dir / "colour.png", bgr);
+  EXPECT_EQ(LargestDifference(ReadColourImage(dir / "colour.png"), bgr), 0);
+  // A grey file comes back as three equal channels.
+  const cv::Mat grey = TestPicture(CV_8UC1);
+  WritePng(dir / "grey.png", grey);
+  cv::Mat grey3;
+  cv::Mat planes[] = {grey, grey, grey};
+  cv::merge(planes, 3, grey3);
+  EXPECT_EQ(LargestDifference(ReadColourImage(dir / "grey.png"), grey3), 0);
+  ASSERT_TRUE(cv::imwrite((dir / "colour.jpg").string(), bgr));
+  EXPECT_LE(LargestDifference(ReadColourImage(dir / "colour.jpg"), cv::imread((dir / "colour.jpg").string(), cv::IMREAD_COLOR)), 1);
 }
 
 TEST(ImageFile, SixteenBitAndAlphaPngsFromAnotherWriterAreRead) {

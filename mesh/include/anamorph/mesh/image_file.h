@@ -21,4 +21,7 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image);
 // byte. Throws Error naming the file when it is missing, neither format, or damaged.
 cv::Mat ReadGreyImage(const std::filesystem::path& path);
 
+// The same as 8-bit BGR (CV_8UC3); grey files give three equal channels.
+cv::Mat ReadColourImage(const std::filesystem::path& path);
+
 }  // namespace anamorph
