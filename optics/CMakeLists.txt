@@ -11,6 +11,7 @@ anamorph_add_module(optics
   src/mesh_scene.cpp
   src/optics_scene.cpp
   src/optimize.cpp
+  src/optimize_defaults.cpp
   src/optimize_spec.cpp
   src/pattern_search.cpp
   src/quadric_patch.cpp

@@ -31,7 +31,9 @@ Placement ReadPlacement(ObjectReader& parent) {
 
 std::filesystem::path ResolvePath(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
   std::filesystem::path path = r.String(key);
-  if (path.is_relative()) path = base / path;
+  // Lexically normal: an installation written for a folder that does not
+  // exist yet (optimize's output) names its meshes through "..".
+  if (path.is_relative()) path = (base / path).lexically_normal();
   if (!std::filesystem::exists(path)) {
     throw Error(r.Where(key) + " = \"" + r.String(key) + "\": file '" + path.string() +
                 "' does not exist (relative paths start at the installation file's folder)");
@@ -167,6 +169,7 @@ MoveLimits ReadMoveLimits(ObjectReader r) {
 }
 
 void ReadOptimize(ObjectReader r, OptimizeSpec& o) {
+  o.given = true;
   if (r.Has("delta")) o.delta = ReadInterval(r, "delta");
   if (r.Has("mu")) o.mu = ReadInterval(r, "mu");
   if (r.Has("viewer")) {
@@ -174,7 +177,11 @@ void ReadOptimize(ObjectReader r, OptimizeSpec& o) {
     o.viewer_translate_mm = ReadLimits(v, "translate_mm");
     v.Finish();
   }
-  if (r.Has("sculpture")) o.sculpture = ReadMoveLimits(r.Object("sculpture"));
+  if (r.Has("sculpture")) {
+    ObjectReader sculpture = r.Object("sculpture");
+    o.sculpture_depth_mm = sculpture.Number("depth_mm", 0.0);
+    o.sculpture = ReadMoveLimits(std::move(sculpture));
+  }
   if (r.Has("optics")) o.optics = ReadMoveLimits(r.Object("optics"));
   if (r.Has("workspace")) {
     ObjectReader w = r.Object("workspace");

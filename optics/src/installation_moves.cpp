@@ -23,6 +23,12 @@ InstallationMoves::InstallationMoves(const Installation& base, const Eigen::Vect
     }
   };
   add_limits(Group::kViewer, 0, "viewer.translate_mm.", o.viewer_translate_mm);
+  if (o.sculpture_depth_mm > 0) {
+    // The first polls reach the bounds: E along the depth is bumpy (each
+    // optic's focus sweeps through the sculpture), half-way is no guide.
+    Add(Group::kSculptureDepth, 0, 0, "sculpture.depth_mm", -o.sculpture_depth_mm, o.sculpture_depth_mm, 0,
+        o.sculpture_depth_mm);
+  }
   add_limits(Group::kSculptureTranslate, 0, "sculpture.translate_mm.", o.sculpture.translate_mm);
   add_limits(Group::kSculptureRotate, 0, "sculpture.rotate_deg.", o.sculpture.rotate_deg);
   for (int e = 0; e < static_cast<int>(base.optics.size()); ++e) {
@@ -48,12 +54,14 @@ Installation InstallationMoves::Apply(const Eigen::VectorXd& x) const {
   Installation inst = base_;
   Eigen::Vector3d viewer_move = Eigen::Vector3d::Zero(), sculpture_move = Eigen::Vector3d::Zero(),
                   sculpture_turn = Eigen::Vector3d::Zero();
+  double depth = 0;
   for (size_t i = 0; i < dofs_.size(); ++i) {
     const Dof& d = dofs_[i];
     switch (d.group) {
       case Group::kDelta: inst.deformation.delta = x[i]; break;
       case Group::kMu: inst.deformation.mu = x[i]; break;
       case Group::kViewer: viewer_move[d.axis] = x[i]; break;
+      case Group::kSculptureDepth: depth = x[i]; break;
       case Group::kSculptureTranslate: sculpture_move[d.axis] = x[i]; break;
       case Group::kSculptureRotate: sculpture_turn[d.axis] = x[i]; break;
       case Group::kOpticTranslate: inst.optics[d.element].placement.translate[d.axis] += x[i]; break;
@@ -66,8 +74,11 @@ Installation InstallationMoves::Apply(const Eigen::VectorXd& x) const {
   // translation alone puts it.
   Placement& p = inst.sculpture.placement;
   const Eigen::Vector3d centre = p.WorldFromLocal() * sculpture_centre_;
+  // Depth is along the line from the eye as read through the centre, so the
+  // sculpture stays where the eye looks for it and only its distance changes.
+  const Eigen::Vector3d line_of_sight = (centre - base_.viewer.eye).normalized();
   p.rotate_deg += sculpture_turn;
-  p.translate += centre - p.WorldFromLocal() * sculpture_centre_ + sculpture_move;
+  p.translate += centre - p.WorldFromLocal() * sculpture_centre_ + sculpture_move + depth * line_of_sight;
   return inst;
 }
 

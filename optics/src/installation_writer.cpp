@@ -55,6 +55,7 @@ json OptimizeJson(const OptimizeSpec& o) {
   j["mu"] = {o.mu.min, o.mu.max};
   j["viewer"] = {{"translate_mm", Vec(o.viewer_translate_mm)}};
   j["sculpture"] = LimitsJson(o.sculpture);
+  if (o.sculpture_depth_mm > 0) j["sculpture"]["depth_mm"] = o.sculpture_depth_mm;
   j["optics"] = LimitsJson(o.optics);
   if (o.workspace) j["workspace"] = {{"min", Vec(o.workspace->min())}, {"max", Vec(o.workspace->max())}};
   if (o.max_size_mm) j["max_size_mm"] = *o.max_size_mm;
@@ -105,7 +106,8 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
   const ArtifactOptions& a = inst.artifacts;
   root["artifacts"] = {{"w0_reflection", a.w_reflection}, {"w1_occlusion", a.w_occlusion}, {"w2_path", a.w_path},
                        {"tolerance_px", a.tolerance_px}, {"max_stretch", a.max_stretch}};
-  root["optimize"] = OptimizeJson(inst.optimize);
+  // No key in, no key out: the defaults are worked out again where it is read.
+  if (inst.optimize.given) root["optimize"] = OptimizeJson(inst.optimize);
   return root.dump(2) + "\n";
 }
 

@@ -12,6 +12,7 @@
 #include "anamorph/optics/artifact_energy.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/installation_moves.h"
+#include "anamorph/optics/optimize_defaults.h"
 #include "anamorph/optics/pattern_search.h"
 #include "anamorph/optics/sculpt.h"
 #include "anamorph/optics/staging_dir.h"
@@ -60,6 +61,11 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   };
   const Installation as_read = LoadInstallation(installation_file);
   Installation base = as_read;
+  {
+    Eigen::AlignedBox3d optics_box;
+    for (const OpticalElement& e : BuildOpticalElements(as_read)) optics_box.extend(mesh::BoundingBox(e.mesh.V));
+    base.optimize = EffectiveOptimizeSpec(as_read, optics_box, mesh::BoundingBox(BuildTargetSculpture(as_read).V));
+  }
   if (options.width > 0) base.viewer.width = options.width;
   if (options.height > 0) base.viewer.height = options.height;
   if (options.budget > 0) base.optimize.budget = options.budget;
@@ -74,20 +80,32 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   }
   const double delta0 = base.deformation.delta ? *base.deformation.delta : start.d_min / start.diagonal;
   const InstallationMoves moves(base, mesh::BoundingBox(energy.local_sculpture().V).center(), delta0);
+  if (!as_read.optimize.given && IsRefractive(as_read)) {
+    const Eigen::AlignedBox3d& w = *base.optimize.workspace;
+    log("no optimize key: searching the refractive placements (depth +-%.0f mm, rotation +-%.0f deg, eye height +-%.0f mm) "
+        "on the plinth [%.0f %.0f %.0f]..[%.0f %.0f %.0f] mm",
+        base.optimize.sculpture_depth_mm, base.optimize.sculpture.rotate_deg.x(), base.optimize.viewer_translate_mm.z(),
+        w.min().x(), w.min().y(), w.min().z(), w.max().x(), w.max().y(), w.max().z());
+  }
 
   EnergyConstraints constraints;
   constraints.workspace = base.optimize.workspace;
   constraints.max_size_mm = base.optimize.max_size_mm;
-  constraints.min_mapped = start.mapped;  // every vertex seen through the optics stays so
+  // Most vertices seen through the optics stay so; all of them would pin a
+  // sculpture behind glass in place (moved nearer, more of it shows past the glass).
+  constraints.min_mapped = static_cast<int>(std::ceil(base.optimize.min_coverage * start.mapped));
   constraints.min_intended_pixels = static_cast<int>(std::ceil(base.optimize.min_coverage * start.intended_pixels));
   std::string start_violation;
   const double start_infeasibility = ConstraintViolation(start, constraints, &start_violation);
   if (start_infeasibility > 0) log("the start violates a constraint: %s", start_violation.c_str());
 
+  // E counts pixels, and a sculpture moved away covers fewer of them: the
+  // search ranks candidates by E at the start's image size, so shrinking the
+  // sculpture in view is no gain (delta and mu keep the size, and E itself).
   const auto objective = [&](const Eigen::VectorXd& x) {
     const Evaluation e = energy.Evaluate(moves.Apply(x));
     const double violation = ConstraintViolation(e, constraints);
-    return violation > 0 ? kInfeasible * (1 + violation) : e.E;
+    return violation > 0 ? kInfeasible * (1 + violation) : e.E * start.intended_pixels / std::max(1, e.intended_pixels);
   };
   log("E = %.1f (R %d, O %d, P %d) at the start; budget %d evaluations, seed %d", start.E, start.R, start.O, start.P,
       base.optimize.budget, base.optimize.seed);
@@ -196,6 +214,9 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   report["seed"] = base.optimize.seed;
   report["render"] = {{"width", base.viewer.width}, {"height", base.viewer.height}};
   report["changed"] = changed;
+  json searched = json::array();
+  for (const SearchParameter& p : moves.parameters()) searched.push_back({{"name", p.name}, {"min", p.min}, {"max", p.max}});
+  report["searched"] = searched;
   report["constraints"] = {{"min_mapped", constraints.min_mapped}, {"min_intended_pixels", constraints.min_intended_pixels},
                            {"workspace", constraints.workspace ? json{{"min", Vec(constraints.workspace->min())},
                                                                       {"max", Vec(constraints.workspace->max())}}

@@ -21,6 +21,7 @@ void OptimizeSpec::Check(const std::string& where) const {
   check_limits("viewer.translate_mm", viewer_translate_mm);
   check_limits("sculpture.translate_mm", sculpture.translate_mm);
   check_limits("sculpture.rotate_deg", sculpture.rotate_deg);
+  if (!(sculpture_depth_mm >= 0)) fail("sculpture.depth_mm", Str(sculpture_depth_mm), "must be >= 0 (0 locks it)");
   check_limits("optics.translate_mm", optics.translate_mm);
   check_limits("optics.rotate_deg", optics.rotate_deg);
   if ((sculpture.rotate_deg.array() > 90).any() || (optics.rotate_deg.array() > 90).any()) {

@@ -13,6 +13,7 @@
 #include "anamorph/optics/artifact_energy.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/installation_moves.h"
+#include "anamorph/optics/optimize_defaults.h"
 #include "anamorph/optics/sculpt.h"
 
 #include "test_support.h"
@@ -189,6 +190,115 @@ TEST(OptimizeSpec, BadLimitsNameTheKey) {
   expect_error({{"budget", 0}}, "optimize.budget");
   expect_error({{"workspace", {{"min", {0, 0, 0}}, {"max", {1, -1, 1}}}}}, "optimize.workspace");
   expect_error({{"speed", 3}}, "speed");
+  expect_error({{"sculpture", {{"depth_mm", -1}}}}, "sculpture.depth_mm");
+}
+
+Eigen::AlignedBox3d OpticsBox(const Installation& inst) {
+  Eigen::AlignedBox3d box;
+  for (const OpticalElement& e : BuildOpticalElements(inst)) box.extend(mesh::BoundingBox(e.mesh.V));
+  return box;
+}
+
+TEST(OptimizeDefaults, AGlassPieceWithoutAKeySearchesDepthRotationAndEyeHeightOnAPlinthBehindIt) {
+  const Installation glass = LoadInstallation(ExampleInstallation("glass-spheres"));
+  ASSERT_FALSE(glass.optimize.given);
+  ASSERT_TRUE(IsRefractive(glass));
+  const Eigen::AlignedBox3d optics = OpticsBox(glass), target = mesh::BoundingBox(BuildTargetSculpture(glass).V);
+  const OptimizeSpec spec = EffectiveOptimizeSpec(glass, optics, target);
+  // The target (front at y ~ 200) may come to within a tenth of its gap of the spheres (back at y = 70).
+  EXPECT_GT(spec.sculpture_depth_mm, 90);
+  EXPECT_LT(spec.sculpture_depth_mm, 0.9 * (target.min().y() - optics.max().y()) + 1e-9);
+  EXPECT_EQ(spec.sculpture.rotate_deg, Eigen::Vector3d::Constant(30));
+  EXPECT_EQ(spec.sculpture.translate_mm, Eigen::Vector3d::Zero());
+  EXPECT_EQ(spec.viewer_translate_mm, Eigen::Vector3d(0, 0, 70));  // half the spheres' height
+  ASSERT_TRUE(spec.workspace);
+  EXPECT_DOUBLE_EQ(spec.workspace->min().y(), 0);  // behind the spheres' centres, away from the eye
+  EXPECT_GT(spec.workspace->max().y(), 1000);
+  EXPECT_DOUBLE_EQ(spec.workspace->min().x(), optics.min().x() - optics.sizes().x());
+  EXPECT_EQ(spec.budget, glass.optimize.budget);
+  const InstallationMoves moves(glass, mesh::BoundingBox(LoadLocalSculpture(glass).V).center(), 0.5);
+  std::vector<std::string> names;
+  for (const SearchParameter& p : moves.parameters()) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"delta", "mu"}));  // the file's own spec: no moves
+  Installation with_defaults = glass;
+  with_defaults.optimize = spec;
+  names.clear();
+  const InstallationMoves refractive_moves(with_defaults, Eigen::Vector3d::Zero(), 0.5);
+  for (const SearchParameter& p : refractive_moves.parameters()) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"delta", "mu", "viewer.translate_mm.z", "sculpture.depth_mm",
+                                             "sculpture.rotate_deg.x", "sculpture.rotate_deg.y",
+                                             "sculpture.rotate_deg.z"}));
+  // A mirror piece, or a glass piece whose file has an "optimize" key, keeps its own spec.
+  const Installation mirror = LoadInstallation(ExampleInstallation("sphere-mirror"));
+  EXPECT_FALSE(IsRefractive(mirror));
+  EXPECT_EQ(EffectiveOptimizeSpec(mirror, OpticsBox(mirror), target).sculpture_depth_mm, 0);
+  EXPECT_FALSE(EffectiveOptimizeSpec(mirror, OpticsBox(mirror), target).workspace);
+  Installation keyed = glass;
+  keyed.optimize.given = true;
+  EXPECT_EQ(EffectiveOptimizeSpec(keyed, optics, target).sculpture_depth_mm, 0);
+}
+
+TEST(InstallationMoves, DepthMovesTheSculptureAlongTheLineOfSight) {
+  Installation base = LoadInstallation(ExampleInstallation("glass-spheres"));
+  base.optimize.sculpture_depth_mm = 100;
+  const Eigen::Vector3d centre = mesh::BoundingBox(LoadLocalSculpture(base).V).center();
+  const InstallationMoves moves(base, centre, 0.5);
+  ASSERT_EQ(moves.parameters()[2].name, "sculpture.depth_mm");
+  EXPECT_EQ(moves.parameters()[2].min, -100);
+  Eigen::VectorXd x = moves.Start();
+  x[2] = -60;
+  const Installation moved = moves.Apply(x);
+  const Eigen::Vector3d eye = base.viewer.eye;
+  const Eigen::Vector3d before = base.sculpture.placement.WorldFromLocal() * centre - eye;
+  const Eigen::Vector3d after = moved.sculpture.placement.WorldFromLocal() * centre - eye;
+  EXPECT_NEAR(after.norm(), before.norm() - 60, 1e-9);
+  EXPECT_LT(after.normalized().cross(before.normalized()).norm(), 1e-12);  // same direction from the eye
+  EXPECT_EQ(moved.viewer.eye, base.viewer.eye);
+}
+
+TEST(InstallationWriter, NoOptimizeKeyInNoKeyOutAndTheDepthLimitReadsBack) {
+  const fs::path elsewhere = test_support::AbsentOutputDir("optimize", "writer_keys");
+  Installation glass = LoadInstallation(ExampleInstallation("glass-spheres"));
+  EXPECT_FALSE(nlohmann::json::parse(InstallationToJson(glass, elsewhere)).contains("optimize"));
+  glass.optimize.given = true;
+  glass.optimize.sculpture_depth_mm = 42;
+  const Installation back = ParseInstallation(InstallationToJson(glass, elsewhere), elsewhere / "installation.json");
+  EXPECT_TRUE(back.optimize.given);
+  EXPECT_EQ(back.optimize.sculpture_depth_mm, 42);
+}
+
+// Issue figure: glass-spheres agrees over the whole view (no mask) after a
+// search of the refractive placements alone. Small render and budget: the
+// deciding move (the sculpture nearer the glass) is polled first.
+TEST(Optimize, GlassSpheresWithoutAKeyReachesNinetyPercentAgreement) {
+  OptimizeOptions options;
+  options.quiet = true;
+  options.budget = 60;
+  options.width = options.height = 128;
+  const Installation as_read = LoadInstallation(ExampleInstallation("glass-spheres"));
+  SculptOptions sculpt;
+  sculpt.quiet = true;
+  sculpt.width = sculpt.height = 128;
+  const double before = ComputeSculpt(as_read, sculpt).stats.agreement;
+  const fs::path out = test_support::AbsentOutputDir("optimize", "glass_spheres");
+  const OptimizeSummary s = RunOptimize(ExampleInstallation("glass-spheres"), out, options);
+  EXPECT_LT(s.E_after, s.E_before);
+  const nlohmann::json summary = ReadJsonFile(out / "summary.json");
+  const double after = summary["verification"]["agreement"].get<double>();
+  EXPECT_LT(before, 0.87);
+  EXPECT_GE(after, 0.9);
+  const nlohmann::json report = ReadJsonFile(out / "optimize.json");
+  bool moved_nearer = false;
+  for (const auto& c : report["changed"]) {
+    if (c["name"] == "sculpture.depth_mm" && c["to"].get<double>() < -50) moved_nearer = true;
+  }
+  EXPECT_TRUE(moved_nearer) << report["changed"].dump();
+  // The deformed sculpture stays on the plinth behind the spheres, and the
+  // written installation carries no optimize key, as read.
+  const Eigen::AlignedBox3d box = mesh::BoundingBox(mesh::LoadMesh(out / "sculpture.ply").V);
+  EXPECT_GT(box.min().y(), 0);
+  const Installation improved = LoadInstallation(out / "installation.json");
+  EXPECT_FALSE(improved.optimize.given);
 }
 
 }  // namespace

@@ -2,8 +2,8 @@
 // The parameters `anamorph optimize` searches over, and how a parameter
 // vector turns into an installation: delta and mu, then (where the
 // installation's "optimize" key allows) the viewer's translation (eye and
-// look_at together), the sculpture's translation and rotation about its
-// centre, and each optical element's translation and rotation about its
+// look_at together), the sculpture's depth along the eye's line of sight,
+// its translation and rotation about its centre, and each optical element's translation and rotation about its
 // origin. Moves are offsets from the installation as read.
 #include <string>
 #include <vector>
@@ -35,7 +35,9 @@ class InstallationMoves {
   std::vector<Change> Changes(const Eigen::VectorXd& x) const;
 
  private:
-  enum class Group { kDelta, kMu, kViewer, kSculptureTranslate, kSculptureRotate, kOpticTranslate, kOpticRotate };
+  enum class Group {
+    kDelta, kMu, kViewer, kSculptureDepth, kSculptureTranslate, kSculptureRotate, kOpticTranslate, kOpticRotate
+  };
   struct Dof {
     Group group;
     int element = 0;  // optical element

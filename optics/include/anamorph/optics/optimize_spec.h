@@ -26,12 +26,14 @@ struct OptimizeSpec {
   Interval mu{0.5, 2.0};          // bounds on mu
   Eigen::Vector3d viewer_translate_mm = Eigen::Vector3d::Zero();  // eye and look_at move together
   MoveLimits sculpture;           // rigid moves of the target sculpture (rotation about its centre)
+  double sculpture_depth_mm = 0;  // the sculpture's move along the eye's line of sight through its centre
   MoveLimits optics;              // rigid moves of every optical element (rotation about its origin)
   std::optional<Eigen::AlignedBox3d> workspace;  // the deformed sculpture must fit inside
   std::optional<double> max_size_mm;             // longest side of the deformed sculpture's box
   double min_coverage = 0.9;  // the intended view must keep this fraction of its sculpture pixels
   int budget = 200;           // evaluations of E
   int seed = 1;               // random kicks out of local minima
+  bool given = false;         // the installation file has an "optimize" key (else defaults apply)
   // Throws anamorph::Error naming `where` (e.g. "installation.json: optimize"), the field and the rule.
   void Check(const std::string& where) const;
 };
