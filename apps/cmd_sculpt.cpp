@@ -19,6 +19,8 @@ const bool registered = RegisterCommand(
       cmd.add_option("--out", out_dir, "Output folder (default for a piece: PIECE/sculpt)");
       cmd.add_option("--width", options.width, "Verification render width in pixels (default: the installation's)");
       cmd.add_option("--height", options.height, "Verification render height in pixels");
+      cmd.add_flag("--povray", options.povray,
+                   "Also render the physical view with POV-Ray (independent check): povray/, verification.povray");
       AddCommonFlags(cmd, flags);
       cmd.footer("Example: anamorph sculpt examples/sphere-mirror/installation.json --out out/sphere-mirror\n"
                  "         anamorph sculpt my-piece");

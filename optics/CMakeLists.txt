@@ -14,6 +14,7 @@ anamorph_add_module(optics
   src/optimize_defaults.cpp
   src/optimize_spec.cpp
   src/pattern_search.cpp
+  src/povray_check.cpp
   src/quadric_patch.cpp
   src/render.cpp
   src/sculpt.cpp

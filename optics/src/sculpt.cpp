@@ -17,6 +17,7 @@
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/staging_dir.h"
+#include "anamorph/optics/povray_check.h"
 #include "anamorph/optics/verification.h"
 #include "anamorph/optics/view_images.h"
 #include "json_util.h"
@@ -69,6 +70,7 @@ void SculptOptions::Check() const {
 SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   options.Check();
   SculptResult result;
+  result.povray = options.povray;
   StageTimer timer(options.quiet, result.timing_s);
   if (options.width > 0) inst.viewer.width = options.width;
   if (options.height > 0) inst.viewer.height = options.height;
@@ -161,6 +163,15 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                              {"error_px_max", stats.error_px_max}, {"intended_pixels", stats.intended_pixels},
                              {"physical_pixels", stats.physical_pixels}, {"both_pixels", stats.both_pixels},
                              {"images", {"view_intended.png", "view_physical.png", "error.png"}}};
+  if (r.povray) {
+    const auto t0 = Clock::now();
+    const std::string pov = PovrayScene(inst, scene.elements(), deformed.mesh, inst.viewer);
+    const std::vector<int> seen = RenderFaceIdsWithPovray(pov, inst.viewer, dir / "povray");
+    summary["verification"]["povray"] = {
+        {"agreement", ImageAgreement(r.intended.face, seen, r.target, deformed.mesh.F, inst.viewer)},
+        {"scene", "povray/scene.pov"}, {"image", "povray/scene.png"},
+        {"time_s", std::chrono::duration<double>(Clock::now() - t0).count()}};
+  }
   summary["artifacts"] = ArtifactCountsJson(artifacts, inst.artifacts);
   summary["artifacts"]["images"] = {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"};
   summary["timing_s"] = r.timing_s;

@@ -6,6 +6,7 @@ anamorph_add_test(optics_tests
     medium_tracking_test.cpp
     optimize_test.cpp
     pattern_search_test.cpp
+    povray_check_test.cpp
     refraction_test.cpp
     sculpt_test.cpp
     shapes_test.cpp

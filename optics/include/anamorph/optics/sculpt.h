@@ -19,6 +19,9 @@ namespace anamorph::optics {
 struct SculptOptions {
   int width = 0, height = 0;  // verification render size; 0 = the installation's (default 512)
   bool quiet = false;         // no progress on stderr
+  // Also render the physical view with POV-Ray (an independent tracer, see
+  // povray_check.h) into povray/ and report its agreement in summary.json.
+  bool povray = false;
   void Check() const;
 };
 
@@ -32,6 +35,7 @@ struct SculptResult {
   VerificationStats stats;
   ArtifactReport artifacts;
   std::map<std::string, double> timing_s;
+  bool povray = false;  // as SculptOptions::povray
 };
 
 struct SculptSummary {
