@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -90,6 +91,9 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
                 "behind the mirror (or beyond the lens) as seen from the eye");
   }
 
+  timer.Start("looking for folds", "folds");
+  result.folds = FindFolds(result.deformed.mesh);
+
   const Camera camera(inst.viewer);
   timer.Start("rendering the intended view", "render_intended");
   result.intended = RenderIntended(MeshScene(result.target), camera);
@@ -155,7 +159,16 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
   summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
-                      {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces}};
+                      {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces},
+                      {"folded", r.folds.folded_faces.size()}};
+  // Folds are not resolved: named here (face indices of sculpture.ply) so
+  // the artist knows before the foundry does.
+  nlohmann::json first = nlohmann::json::array();
+  for (size_t k = 0; k < std::min<size_t>(r.folds.crossings.size(), 50); ++k) {
+    first.push_back({r.folds.crossings[k].first, r.folds.crossings[k].second});
+  }
+  summary["folds"] = {{"faces", r.folds.folded_faces.size()}, {"crossings", r.folds.crossings.size()},
+                      {"first_crossings", first}};
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
@@ -204,6 +217,10 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
     std::fprintf(stderr, "[sculpt] %d of %d vertices mapped; agreement %.4f, error median %.3f px, p95 %.3f px\n",
                  summary.mapped, result.deformed.total, summary.agreement, summary.error_px_median,
                  summary.error_px_p95);
+    if (!result.folds.folded_faces.empty()) {
+      std::fprintf(stderr, "[sculpt] warning: the deformed sculpture passes through itself at %zu faces (%zu crossings; "
+                   "summary.json \"folds\" names them)\n", result.folds.folded_faces.size(), result.folds.crossings.size());
+    }
   }
   return summary;
 }

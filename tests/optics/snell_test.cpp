@@ -7,19 +7,19 @@
 namespace anamorph::optics {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+constexpr double kRadiansPerDegree = M_PI / 180;
 
 Eigen::Vector3d Incoming(double angle) { return Eigen::Vector3d(std::sin(angle), 0, -std::cos(angle)); }
 
 TEST(Snell, RefractionObeysTheSineLawWhicheverWayTheNormalPoints) {
   const Eigen::Vector3d n(0, 0, 1);
   for (double angle : {0.0, 10.0, 35.0, 60.0, 89.0}) {
-    const Eigen::Vector3d d = Incoming(angle * kDeg);
+    const Eigen::Vector3d d = Incoming(angle * kRadiansPerDegree);
     for (const Eigen::Vector3d& normal : {n, Eigen::Vector3d(-n)}) {
       const auto t = Refract(d, normal, 1.0, 1.5);
       ASSERT_TRUE(t);
       const double sin_t = std::hypot(t->x(), t->y());
-      EXPECT_NEAR(1.0 * std::sin(angle * kDeg), 1.5 * sin_t, 1e-12);
+      EXPECT_NEAR(1.0 * std::sin(angle * kRadiansPerDegree), 1.5 * sin_t, 1e-12);
       EXPECT_LT(t->z(), 0);  // continues through the surface
       EXPECT_NEAR(t->norm(), 1.0, 1e-12);
     }
@@ -38,7 +38,7 @@ TEST(Snell, TotalInternalReflectionStartsAtTheCriticalAngle) {
 }
 
 TEST(Snell, ReflectionKeepsTheAngle) {
-  const Eigen::Vector3d d = Incoming(30 * kDeg);
+  const Eigen::Vector3d d = Incoming(30 * kRadiansPerDegree);
   const Eigen::Vector3d r = Reflect(d, Eigen::Vector3d(0, 0, -1));
   EXPECT_NEAR(r.x(), d.x(), 1e-15);
   EXPECT_NEAR(r.z(), -d.z(), 1e-15);

@@ -9,6 +9,7 @@
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/deform.h"
+#include "anamorph/optics/folds.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/render.h"
@@ -36,6 +37,7 @@ struct SculptResult {
   ArtifactReport artifacts;
   std::map<std::string, double> timing_s;
   bool povray = false;  // as SculptOptions::povray
+  FoldReport folds;     // where the deformed sculpture passes through itself
 };
 
 struct SculptSummary {
