@@ -4,6 +4,7 @@ anamorph_add_module(optics
   src/camera.cpp
   src/deform.cpp
   src/embree_util.cpp
+  src/folds.cpp
   src/installation.cpp
   src/installation_moves.cpp
   src/installation_writer.cpp
@@ -11,8 +12,10 @@ anamorph_add_module(optics
   src/mesh_scene.cpp
   src/optics_scene.cpp
   src/optimize.cpp
+  src/optimize_defaults.cpp
   src/optimize_spec.cpp
   src/pattern_search.cpp
+  src/povray_check.cpp
   src/quadric_patch.cpp
   src/render.cpp
   src/sculpt.cpp

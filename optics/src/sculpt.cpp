@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -17,6 +18,7 @@
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/staging_dir.h"
+#include "anamorph/optics/povray_check.h"
 #include "anamorph/optics/verification.h"
 #include "anamorph/optics/view_images.h"
 #include "json_util.h"
@@ -69,6 +71,7 @@ void SculptOptions::Check() const {
 SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   options.Check();
   SculptResult result;
+  result.povray = options.povray;
   StageTimer timer(options.quiet, result.timing_s);
   if (options.width > 0) inst.viewer.width = options.width;
   if (options.height > 0) inst.viewer.height = options.height;
@@ -87,6 +90,9 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
     throw Error(file + ": no vertex of the sculpture is seen through the optics from viewer.eye; move the sculpture "
                 "behind the mirror (or beyond the lens) as seen from the eye");
   }
+
+  timer.Start("looking for folds", "folds");
+  result.folds = FindFolds(result.deformed.mesh);
 
   const Camera camera(inst.viewer);
   timer.Start("rendering the intended view", "render_intended");
@@ -153,7 +159,16 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
   summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
-                      {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces}};
+                      {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces},
+                      {"folded", r.folds.folded_faces.size()}};
+  // Folds are not resolved: named here (face indices of sculpture.ply) so
+  // the artist knows before the foundry does.
+  nlohmann::json first = nlohmann::json::array();
+  for (size_t k = 0; k < std::min<size_t>(r.folds.crossings.size(), 50); ++k) {
+    first.push_back({r.folds.crossings[k].first, r.folds.crossings[k].second});
+  }
+  summary["folds"] = {{"faces", r.folds.folded_faces.size()}, {"crossings", r.folds.crossings.size()},
+                      {"first_crossings", first}};
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
@@ -161,6 +176,15 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                              {"error_px_max", stats.error_px_max}, {"intended_pixels", stats.intended_pixels},
                              {"physical_pixels", stats.physical_pixels}, {"both_pixels", stats.both_pixels},
                              {"images", {"view_intended.png", "view_physical.png", "error.png"}}};
+  if (r.povray) {
+    const auto t0 = Clock::now();
+    const std::string pov = PovrayScene(inst, scene.elements(), deformed.mesh, inst.viewer);
+    const std::vector<int> seen = RenderFaceIdsWithPovray(pov, inst.viewer, dir / "povray");
+    summary["verification"]["povray"] = {
+        {"agreement", ImageAgreement(r.intended.face, seen, r.target, deformed.mesh.F, inst.viewer)},
+        {"scene", "povray/scene.pov"}, {"image", "povray/scene.png"},
+        {"time_s", std::chrono::duration<double>(Clock::now() - t0).count()}};
+  }
   summary["artifacts"] = ArtifactCountsJson(artifacts, inst.artifacts);
   summary["artifacts"]["images"] = {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"};
   summary["timing_s"] = r.timing_s;
@@ -193,6 +217,10 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
     std::fprintf(stderr, "[sculpt] %d of %d vertices mapped; agreement %.4f, error median %.3f px, p95 %.3f px\n",
                  summary.mapped, result.deformed.total, summary.agreement, summary.error_px_median,
                  summary.error_px_p95);
+    if (!result.folds.folded_faces.empty()) {
+      std::fprintf(stderr, "[sculpt] warning: the deformed sculpture passes through itself at %zu faces (%zu crossings; "
+                   "summary.json \"folds\" names them)\n", result.folds.folded_faces.size(), result.folds.crossings.size());
+    }
   }
   return summary;
 }

@@ -9,6 +9,7 @@
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/deform.h"
+#include "anamorph/optics/folds.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/render.h"
@@ -19,6 +20,9 @@ namespace anamorph::optics {
 struct SculptOptions {
   int width = 0, height = 0;  // verification render size; 0 = the installation's (default 512)
   bool quiet = false;         // no progress on stderr
+  // Also render the physical view with POV-Ray (an independent tracer, see
+  // povray_check.h) into povray/ and report its agreement in summary.json.
+  bool povray = false;
   void Check() const;
 };
 
@@ -32,6 +36,8 @@ struct SculptResult {
   VerificationStats stats;
   ArtifactReport artifacts;
   std::map<std::string, double> timing_s;
+  bool povray = false;  // as SculptOptions::povray
+  FoldReport folds;     // where the deformed sculpture passes through itself
 };
 
 struct SculptSummary {
