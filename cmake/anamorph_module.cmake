@@ -1,6 +1,8 @@
 # Shared compile warnings for every anamorph target.
 add_library(anamorph_warnings INTERFACE)
-target_compile_options(anamorph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+target_compile_options(anamorph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter
+  # GCC 12 warns falsely on "text" + std::string once it is inlined (GCC bug 105329).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
 # anamorph_add_module(NAME SOURCES...) defines the library anamorph_NAME (alias
 # anamorph::NAME) with its public headers under NAME/include.

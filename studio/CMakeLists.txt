@@ -9,6 +9,9 @@ anamorph_add_module(studio
   src/piece_files.cpp
   src/press_dashboard.cpp
   src/studio_server.cpp)
+# Its session type lives in an anonymous namespace and is a member of Impl, which
+# GCC flags (-Wsubobject-linkage) once the file is included into a unity batch.
+set_source_files_properties(src/studio_server.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)  # GLOBAL: tests/studio use it too
 find_package(Threads REQUIRED)
 # Only piece/'s header-only folder layout is used (not its library).

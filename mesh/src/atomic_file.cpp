@@ -17,12 +17,8 @@ void WriteAtomically(const std::filesystem::path& path,
   }
   // Keep the real extension last: some writers pick the format from it.
   fs::path temporary = path;
-  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "." + string.
-  std::string name = ".";
-  name += path.stem().string();
-  name += ".tmp" + std::to_string(getpid());
-  name += path.extension().string();
-  temporary.replace_filename(name);
+  temporary.replace_filename("." + path.stem().string() + ".tmp" + std::to_string(getpid()) +
+                             path.extension().string());
   try {
     write(temporary);
   } catch (...) {

@@ -1,7 +1,5 @@
 #include "anamorph/optics/povray_check.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +9,7 @@
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 
 namespace anamorph::optics {
 namespace {
@@ -179,7 +178,7 @@ std::vector<int> RenderFaceIdsWithPovray(const std::string& scene, const CameraS
     throw Error("POV-Ray check: '" + command + "' failed (status " + std::to_string(status) + "); see " +
                 (dir / "povray.log").string() + " (is POV-Ray installed? scripts/setup.sh installs it)");
   }
-  const cv::Mat image = cv::imread((dir / "scene.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat image = ReadColourImage(dir / "scene.png");
   if (image.rows != camera.height || image.cols != camera.width) {
     throw Error("POV-Ray check: " + (dir / "scene.png").string() + " is not " + std::to_string(camera.width) + "x" +
                 std::to_string(camera.height));
