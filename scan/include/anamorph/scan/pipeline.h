@@ -40,6 +40,12 @@ struct ScanOptions {
   // as upside down (0: off).
   double convexity_radius_ratio = 20;
   double min_rim_coverage = 0.6;     // share of the rim's disk the mirror points must cover
+  // Largest slope standard error of the fit (RMS over the aperture, from the
+  // coefficient covariance) a model may have; 0: no limit. On the seeded
+  // scenes the mean normal error measured 0.5-1 times this figure, so 0.06
+  // keeps a model refused rather than wrong where the points cannot give
+  // 0.05 deg normals (sparse or noisy scans).
+  double max_slope_error_deg = 0.06;
   RegistrationOptions registration;
   FitOptions fit;
   MirrorMeshOptions mesh;
