@@ -223,7 +223,7 @@ TEST(ScanScenes, TooFewPointsForTheNormalsAreRefused) {
   ScanOptions lifted;
   lifted.max_slope_error_deg = 0;
   const ScanResult r = ProcessScans(sim.scans, lifted);
-  EXPECT_GT(r.fit.slope_error_mrad * 0.18 / M_PI, 0.06);
+  EXPECT_GT(r.fit.slope_error_mrad * 0.18 / M_PI, ScanOptions{}.max_slope_error_deg);
 }
 
 }  // namespace
