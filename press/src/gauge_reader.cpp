@@ -9,6 +9,9 @@
 #include <cmath>
 #include <cstring>
 #include <libserial/SerialPort.h>
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
 
 #include "anamorph/mesh/error.h"
 
@@ -123,8 +126,11 @@ void GaugeReader::Close() {
   // close of the descriptor and the object is intentionally not destroyed.
   if (closed) {
     delete port_;
-  } else if (fd_ >= 0) {
-    ::close(fd_);
+  } else {
+    if (fd_ >= 0) ::close(fd_);
+#if defined(__SANITIZE_ADDRESS__)
+    __lsan_ignore_object(port_);  // the deliberate leak above (~100 bytes per unplug), not a finding
+#endif
   }
   port_ = nullptr;
   fd_ = -1;
