@@ -7,6 +7,7 @@ anamorph_add_module(mesh
   src/obj_reader.cpp
   src/ply_reader.cpp
   src/primitives.cpp
+  src/run_program.cpp
   src/signed_volume.cpp
   src/stl_reader.cpp
   src/transform.cpp

@@ -10,6 +10,7 @@
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
+#include "anamorph/mesh/run_program.h"
 
 namespace anamorph::optics {
 namespace {
@@ -170,13 +171,15 @@ std::vector<int> RenderFaceIdsWithPovray(const std::string& scene, const CameraS
   WriteTextAtomically(dir / "scene.pov", scene);
   std::filesystem::remove(dir / "scene.png");
   // No anti-aliasing, no dithering, linear output: every pixel is one ray's exact colour.
-  const std::string command = "cd '" + dir.string() + "' && '" + options.program +
-                              "' -D -A +FN8 File_Gamma=1.0 +Iscene.pov +Oscene.png +W" + std::to_string(camera.width) +
-                              " +H" + std::to_string(camera.height) + " > povray.log 2>&1";
-  const int status = std::system(command.c_str());
+  const std::vector<std::string> command = {options.program,  "-D", "-A", "+FN8", "File_Gamma=1.0", "+Iscene.pov",
+                                            "+Oscene.png",    "+W" + std::to_string(camera.width),
+                                            "+H" + std::to_string(camera.height)};
+  const std::filesystem::path log = dir / "povray.log";
+  const int status = RunProgram(command, {dir, log, {}});
   if (status != 0 || !std::filesystem::exists(dir / "scene.png")) {
-    throw Error("POV-Ray check: '" + command + "' failed (status " + std::to_string(status) + "); see " +
-                (dir / "povray.log").string() + " (is POV-Ray installed? scripts/setup.sh installs it)");
+    throw Error("POV-Ray check: '" + options.program + "' failed (exit " + std::to_string(status) + ") in " +
+                dir.string() + "; the end of " + log.string() + ":\n" + LastLines(log, 8) +
+                "(is POV-Ray installed? scripts/setup.sh installs it)");
   }
   const cv::Mat image = ReadColourImage(dir / "scene.png");
   if (image.rows != camera.height || image.cols != camera.width) {

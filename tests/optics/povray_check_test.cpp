@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/optimize.h"
 #include "anamorph/optics/sculpt.h"
 
+#include "error_message.h"
 #include "test_support.h"
 
 namespace anamorph::optics {
@@ -57,6 +59,32 @@ TEST(PovrayCheck, SeesTheTargetWhereOurCameraDoes) {
     for (int x = 0; x < 96; ++x) flipped[y * 96 + x] = direct[y * 96 + (95 - x)];
   }
   EXPECT_LT(ImageAgreement(s.intended.face, flipped, s.target, s.target.F, bare.viewer), 0.5);
+}
+
+// POV-Ray runs without a shell: a folder with a quote and a space in its
+// name used to break the command line.
+TEST(PovrayCheck, RendersInAFolderWhoseNameHasAQuote) {
+  Installation inst = LoadInstallation(ExampleInstallation("glass-spheres"));
+  inst.optics.clear();
+  CameraSpec camera = inst.viewer;
+  camera.width = camera.height = 24;
+  const mesh::TriMesh target = BuildTargetSculpture(inst);
+  const std::vector<int> faces = RenderFaceIdsWithPovray(PovrayScene(inst, {}, target, camera), camera,
+                                                         test_support::AbsentOutputDir("povray", "Jo's piece"));
+  ASSERT_EQ(faces.size(), 24u * 24u);
+  EXPECT_GT(std::count_if(faces.begin(), faces.end(), [](int f) { return f >= 0; }), 24 * 24 / 20);
+}
+
+TEST(PovrayCheck, AMissingRendererIsAClearError) {
+  Installation inst = LoadInstallation(ExampleInstallation("glass-spheres"));
+  CameraSpec camera = inst.viewer;
+  camera.width = camera.height = 8;
+  PovrayOptions options;
+  options.program = "anamorph-no-such-povray";
+  const std::string message = test_support::MessageOf([&] {
+    RenderFaceIdsWithPovray("", camera, test_support::AbsentOutputDir("povray", "missing"), options);
+  });
+  EXPECT_NE(message.find("cannot start 'anamorph-no-such-povray'"), std::string::npos) << message;
 }
 
 TEST(PovrayCheck, WaterJarAgreesAsOurTracerSays) {
