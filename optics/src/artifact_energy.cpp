@@ -1,6 +1,7 @@
 #include "anamorph/optics/artifact_energy.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
@@ -28,6 +29,9 @@ std::vector<double> GeometryKey(const Installation& inst) {
   for (const ElementSpec& e : inst.optics) AppendPlacement(key, e.placement);
   return key;
 }
+
+// Lengths in messages to 0.1 mm: finer digits mean nothing to the person reading them.
+std::string Millimetres(double mm) { return Str(std::round(mm * 10) / 10) + " mm"; }
 
 bool SameOpticsPlacement(const Installation& a, const Installation& b) {
   for (size_t i = 0; i < a.optics.size(); ++i) {
@@ -70,12 +74,12 @@ double ConstraintViolation(const Evaluation& e, const EnergyConstraints& c, std:
   if (c.workspace) {
     const double scale = c.workspace->sizes().norm();
     const double outside = (c.workspace->min() - e.box.min()).cwiseMax(0).sum() + (e.box.max() - c.workspace->max()).cwiseMax(0).sum();
-    violate(outside / scale, "the deformed sculpture leaves the workspace box by " + Str(outside) + " mm");
+    violate(outside / scale, "the deformed sculpture leaves the workspace box by " + Millimetres(outside));
   }
   if (c.max_size_mm) {
     const double size = e.box.sizes().maxCoeff();
     violate((size - *c.max_size_mm) / *c.max_size_mm,
-            "the deformed sculpture is " + Str(size) + " mm long (max_size_mm " + Str(*c.max_size_mm) + ")");
+            "the deformed sculpture is " + Millimetres(size) + " long (max_size_mm " + Str(*c.max_size_mm) + ")");
   }
   return violation;
 }

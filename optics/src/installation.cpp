@@ -29,11 +29,15 @@ Placement ReadPlacement(ObjectReader& parent) {
   return p;
 }
 
-std::filesystem::path ResolvePath(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
+// Lexically normal: an installation written for a folder that does not
+// exist yet (optimize's output) names its meshes through "..".
+std::filesystem::path Resolved(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
   std::filesystem::path path = r.String(key);
-  // Lexically normal: an installation written for a folder that does not
-  // exist yet (optimize's output) names its meshes through "..".
-  if (path.is_relative()) path = (base / path).lexically_normal();
+  return path.is_relative() ? (base / path).lexically_normal() : path;
+}
+
+std::filesystem::path ResolvePath(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
+  const std::filesystem::path path = Resolved(r, key, base);
   if (!std::filesystem::exists(path)) {
     throw Error(r.Where(key) + " = \"" + r.String(key) + "\": file '" + path.string() +
                 "' does not exist (relative paths start at the installation file's folder)");
@@ -197,6 +201,27 @@ void ReadOptimize(ObjectReader r, OptimizeSpec& o) {
   o.Check(where.substr(0, where.size() - 2));
 }
 
+// "mesh", or while that file does not exist, its stand-in "predicted_mesh"
+// (marked as predicted, never mistaken for the real one).
+void ReadElementMesh(ObjectReader& r, const std::filesystem::path& base, ElementSpec& e) {
+  if (!r.Has("predicted_mesh")) {
+    e.mesh = ResolvePath(r, "mesh", base);
+    return;
+  }
+  e.mesh = Resolved(r, "mesh", base);
+  e.predicted_mesh = Resolved(r, "predicted_mesh", base);
+  if (std::filesystem::exists(e.mesh)) return;
+  e.predicted = true;
+  if (!std::filesystem::exists(e.predicted_mesh)) {
+    throw Error(r.Where("mesh") + " = \"" + r.String("mesh") + "\": file '" + e.mesh.string() +
+                "' does not exist, and neither does its stand-in \"predicted_mesh\": \"" + r.String("predicted_mesh") +
+                "\" ('" + e.predicted_mesh.string() +
+                "'); scan the mirror, or predict it: commands given a piece folder write press/predicted_dome.ply "
+                "from the piece's press.json (restore press.json if it is gone), `anamorph press dome CONFIG --out FILE` "
+                "writes one anywhere");
+  }
+}
+
 ElementSpec ReadElement(ObjectReader r, const std::filesystem::path& base, int index) {
   ElementSpec e;
   e.name = r.String("name", "element" + std::to_string(index));
@@ -213,7 +238,8 @@ ElementSpec ReadElement(ObjectReader r, const std::filesystem::path& base, int i
   }
   const bool has_mesh = r.Has("mesh"), has_shape = r.Has("shape");
   if (has_mesh == has_shape) r.Fail(has_mesh ? "shape" : "mesh", "give exactly one of \"mesh\" (a file) or \"shape\" (built-in)");
-  if (has_mesh) e.mesh = ResolvePath(r, "mesh", base);
+  if (has_mesh) ReadElementMesh(r, base, e);
+  if (has_shape && r.Has("predicted_mesh")) r.Fail("predicted_mesh", "stands in for a \"mesh\" file not made yet; a built-in \"shape\" needs none");
   if (has_shape) e.shape = ReadShape(r.Object("shape"));
   const std::string trace = r.String("trace", "analytic");
   if (trace != "analytic" && trace != "mesh") r.Fail("trace", "must be \"analytic\" or \"mesh\"");
@@ -322,6 +348,14 @@ mesh::TriMesh BuildTargetSculpture(const Installation& inst) {
   return mesh::Transformed(LoadLocalSculpture(inst), inst.sculpture.placement.WorldFromLocal());
 }
 
+std::vector<const ElementSpec*> PredictedOptics(const Installation& inst) {
+  std::vector<const ElementSpec*> predicted;
+  for (const ElementSpec& e : inst.optics) {
+    if (e.predicted) predicted.push_back(&e);
+  }
+  return predicted;
+}
+
 std::vector<OpticalElement> BuildOpticalElements(const Installation& inst) {
   std::vector<OpticalElement> elements;
   for (size_t i = 0; i < inst.optics.size(); ++i) {
@@ -341,12 +375,12 @@ std::vector<OpticalElement> BuildOpticalElements(const Installation& inst) {
         for (auto& p : e.patches) p.SetWorldFromLocal(world_from_local);
       }
     } else {
-      local = mesh::LoadMesh(spec.mesh);
-      mesh::ValidateMesh(local, where, {.allow_degenerate_faces = true});
+      local = mesh::LoadMesh(spec.TracedMesh());
+      mesh::ValidateMesh(local, where + (spec.predicted ? " (predicted)" : ""), {.allow_degenerate_faces = true});
       if (!local.HasNormals()) local.N = mesh::VertexNormals(local.V, local.F);
       e.closed = IsClosedMesh(local);
       if (spec.material == Material::kDielectric && !e.closed) {
-        throw Error(where + ": mesh '" + spec.mesh.string() +
+        throw Error(where + ": mesh '" + spec.TracedMesh().string() +
                     "' is not closed, but a dielectric must bound a volume; close its holes first (anamorph fab can repair it)");
       }
       if (e.closed && mesh::SignedVolume(local.V, local.F) < 0) local.F.col(1).swap(local.F.col(2));  // outward

@@ -90,6 +90,7 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
       o["trace"] = e.analytic ? "analytic" : "mesh";
     } else {
       o["mesh"] = PathFrom(e.mesh, folder);
+      if (!e.predicted_mesh.empty()) o["predicted_mesh"] = PathFrom(e.predicted_mesh, folder);
     }
     o["transform"] = PlacementJson(e.placement);
     optics.push_back(o);

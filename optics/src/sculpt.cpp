@@ -122,11 +122,17 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
   mesh::SaveMesh(dir / "target.ply", r.target);
   std::filesystem::create_directories(dir / "optics");
   nlohmann::json optics = nlohmann::json::array();
-  for (const OpticalElement& e : scene.elements()) {
+  for (size_t i = 0; i < scene.elements().size(); ++i) {
+    const OpticalElement& e = scene.elements()[i];
+    const ElementSpec& spec = inst.optics.at(i);
     mesh::SaveMesh(dir / "optics" / (e.name + ".ply"), e.mesh);
     nlohmann::json o = {{"name", e.name}, {"material", ToString(e.material)}, {"traced", e.IsAnalytic() ? "analytic" : "mesh"},
                         {"triangles", e.mesh.NumFaces()}, {"file", "optics/" + e.name + ".ply"}};
     o["ior"] = e.material == Material::kDielectric ? nlohmann::json(e.ior) : nlohmann::json(nullptr);
+    // A prediction standing in for a mesh not made yet (a dome not scanned yet) says so.
+    o["predicted"] = spec.predicted;
+    if (!spec.mesh.empty()) o["mesh"] = std::filesystem::absolute(spec.TracedMesh()).lexically_normal().string();
+    if (spec.predicted) o["instead_of"] = std::filesystem::absolute(spec.mesh).lexically_normal().string();
     optics.push_back(o);
   }
   WriteViewPng(dir / "view_intended.png", r.target.V, r.target.F, r.intended, camera);

@@ -95,5 +95,58 @@ TEST_F(InstallationTest, EveryMistakeIsNamed) {
   EXPECT_NE(ErrorOf(dir_ / "broken.json").find("is not valid JSON"), std::string::npos);
 }
 
+// The largest distance of a vertex of the traced element from its centre:
+// which sphere was traced.
+double TracedRadius(const Installation& inst) {
+  const mesh::TriMesh m = BuildOpticalElements(inst).at(0).mesh;
+  return m.V.rowwise().norm().maxCoeff();
+}
+
+TEST_F(InstallationTest, PredictedMeshStandsInUntilTheMeshExistsAndSaysSo) {
+  mesh::SaveMesh(dir_ / "meshes" / "predicted.ply", mesh::MakeIcosphere(3, 40));
+  const fs::path path = Write(viewer_, R"([{ "name": "dome", "material": "mirror", "mesh": "scan/mirror.ply",
+                                             "predicted_mesh": "meshes/predicted.ply" }])");
+  const Installation predicted = LoadInstallation(path);
+  ASSERT_EQ(predicted.optics.size(), 1u);
+  const ElementSpec& e = predicted.optics[0];
+  EXPECT_TRUE(e.predicted);
+  EXPECT_EQ(e.mesh, dir_ / "scan/mirror.ply");  // what the file names, not replaced
+  EXPECT_EQ(e.predicted_mesh, dir_ / "meshes/predicted.ply");
+  EXPECT_EQ(e.TracedMesh(), e.predicted_mesh);
+  ASSERT_EQ(PredictedOptics(predicted).size(), 1u);
+  EXPECT_EQ(PredictedOptics(predicted)[0]->name, "dome");
+  EXPECT_NEAR(TracedRadius(predicted), 40, 1e-3);
+
+  // Written back as it was read: the stand-in never becomes the mesh.
+  const Installation again = ParseInstallation(InstallationToJson(predicted, dir_), path);
+  EXPECT_TRUE(again.optics[0].predicted);
+  EXPECT_EQ(again.optics[0].mesh, e.mesh);
+  EXPECT_EQ(again.optics[0].predicted_mesh, e.predicted_mesh);
+
+  // Once the mesh exists it is traced, and nothing is predicted any more.
+  fs::create_directories(dir_ / "scan");
+  mesh::SaveMesh(dir_ / "scan" / "mirror.ply", mesh::MakeIcosphere(3, 50));
+  const Installation scanned = LoadInstallation(path);
+  EXPECT_FALSE(scanned.optics[0].predicted);
+  EXPECT_EQ(scanned.optics[0].TracedMesh(), dir_ / "scan/mirror.ply");
+  EXPECT_TRUE(PredictedOptics(scanned).empty());
+  EXPECT_NEAR(TracedRadius(scanned), 50, 1e-3);
+  EXPECT_NE(InstallationToJson(scanned, dir_).find("\"predicted_mesh\": \"meshes/predicted.ply\""), std::string::npos);
+}
+
+TEST_F(InstallationTest, APredictedMeshMissingTooIsNamedWithTheMesh) {
+  const std::string both_missing = ErrorOf(Write(viewer_, R"([{ "name": "dome", "material": "mirror",
+      "mesh": "scan/mirror.ply", "predicted_mesh": "press/predicted_dome.ply" }])"));
+  EXPECT_NE(both_missing.find("optics[0].mesh = \"scan/mirror.ply\": file"), std::string::npos) << both_missing;
+  EXPECT_NE(both_missing.find("neither does its stand-in \"predicted_mesh\": \"press/predicted_dome.ply\""),
+            std::string::npos)
+      << both_missing;
+  EXPECT_NE(both_missing.find("press.json"), std::string::npos) << both_missing;
+  const std::string with_shape = ErrorOf(Write(viewer_, R"([{ "name": "b", "material": "mirror",
+      "shape": { "type": "sphere", "radius": 5 }, "predicted_mesh": "meshes/ball.ply" }])"));
+  EXPECT_NE(with_shape.find("optics[0].predicted_mesh"), std::string::npos) << with_shape;
+  EXPECT_NE(with_shape.find("a built-in \"shape\" needs none"), std::string::npos) << with_shape;
+}
+
 }  // namespace
 }  // namespace anamorph::optics

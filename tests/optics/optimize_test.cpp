@@ -107,6 +107,24 @@ TEST(ConstraintViolation, NamesTheConstraintAndGrowsWithTheExcess) {
   EXPECT_NE(why.find("max_size_mm"), std::string::npos) << why;
 }
 
+// The studio shows these messages: lengths to 0.1 mm, not to the last digit of a double.
+TEST(ConstraintViolation, SaysLengthsToATenthOfAMillimetre) {
+  Evaluation e;
+  e.mapped = 100;
+  e.intended_pixels = 500;
+  e.box = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100.04, 100, 100));
+  EnergyConstraints c;
+  c.workspace = Eigen::AlignedBox3d(Eigen::Vector3d(-10, -10, -10), Eigen::Vector3d(75.62779858, 200, 200));
+  std::string why;
+  ConstraintViolation(e, c, &why);
+  EXPECT_EQ(why, "the deformed sculpture leaves the workspace box by 24.4 mm");
+  c.workspace.reset();
+  c.max_size_mm = 80;
+  why.clear();
+  ConstraintViolation(e, c, &why);
+  EXPECT_EQ(why, "the deformed sculpture is 100 mm long (max_size_mm 80)");
+}
+
 TEST(Optimize, HalvesTheEnergyOfTheOccludedExampleInsideTheWorkspace) {
   const fs::path out = test_support::AbsentOutputDir("optimize", "occluded");
   OptimizeOptions options;

@@ -44,6 +44,15 @@ struct ElementSpec {
   std::optional<ShapeSpec> shape;  // a built-in shape
   bool analytic = true;            // built-in shapes: trace exactly ("analytic") or as a mesh ("mesh")
   Placement placement;
+  // "predicted_mesh": what is traced while `mesh` does not exist yet, e.g. a
+  // new piece's dome predicted from its press configuration until the mirror
+  // is scanned. Both paths are kept (the file is written back as it was
+  // read); `predicted` says that `mesh` was missing when the file was read,
+  // so every summary and the studio can say the optic is a prediction.
+  std::filesystem::path predicted_mesh;
+  bool predicted = false;
+  // The mesh file traced: `predicted_mesh` while predicted, else `mesh`.
+  const std::filesystem::path& TracedMesh() const { return predicted ? predicted_mesh : mesh; }
 };
 
 struct Installation {
@@ -74,6 +83,9 @@ mesh::TriMesh LoadLocalSculpture(const Installation& installation);
 
 // The target sculpture placed in the world frame.
 mesh::TriMesh BuildTargetSculpture(const Installation& installation);
+
+// The optics traced from their "predicted_mesh" (their "mesh" was missing).
+std::vector<const ElementSpec*> PredictedOptics(const Installation& installation);
 
 // Every optical element in the world frame, as traced. Also checks that the
 // viewer is outside every closed element.
