@@ -34,7 +34,8 @@ const bool registered_new = RegisterCommand(
         const piece::PieceLayout p = piece::CreatePiece(name);
         if (!flags.quiet) {
           std::cout << "created " << p.root().string() << ": installation.json, press.json, material.json, scans/ and a "
-                    << "folder per step\nnext: anamorph press run " << name << "\n";
+                    << "folder per step\nnext: anamorph press run " << name << "  (or design it now: anamorph studio "
+                    << name << "; its mirror is the dome predicted from press.json until scan/mirror.ply exists)\n";
         }
         exit_code = kOk;
       });

@@ -6,6 +6,7 @@ anamorph_add_module(piece
   src/demo.cpp
   src/fab_step.cpp
   src/new_piece.cpp
+  src/predicted_dome.cpp
   src/press_step.cpp
   src/report.cpp
   src/scan_step.cpp

@@ -4,6 +4,7 @@
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/piece/predicted_dome.h"
 #include "anamorph/press/material.h"
 #include "anamorph/press/press_config.h"
 
@@ -26,11 +27,14 @@ const char* const kInstallation = R"(// The installation of this piece (docs/ins
     "transform": { "translate": [60, 380, 40], "rotate_deg": [80, 0, 15] }
   },
   // The polished dome as scanned: `anamorph scan PIECE` writes scan/mirror.ply
-  // in the mirror's own frame (+Z out of the polished side); 90 degrees about
-  // X turns that side toward the viewer, 30 about Z sends the reflected rays
-  // off to the side, so the deformed sculpture stands out of the line of sight.
+  // in the mirror's own frame (+Z out of the polished side). Until then the
+  // dome predicted from press.json stands in for it (press/predicted_dome.ply,
+  // kept up to date by the commands given this folder), marked as predicted
+  // in every summary and in the studio. 90 degrees about X turns the polished
+  // side toward the viewer, 30 about Z sends the reflected rays off to the
+  // side, so the deformed sculpture stands out of the line of sight.
   "optics": [
-    { "name": "dome", "material": "mirror", "mesh": "scan/mirror.ply",
+    { "name": "dome", "material": "mirror", "mesh": "scan/mirror.ply", "predicted_mesh": "press/predicted_dome.ply",
       "transform": { "rotate_deg": [90, 0, 30] } }
   ],
   // delta: distance of the deformed sculpture from the mirror, in sculpture
@@ -78,6 +82,7 @@ PieceLayout CreatePiece(const fs::path& root) {
     WriteTextAtomically(piece.scans() / "README.txt",
                         "Put the raw scans of the polished mirror here (PLY, PCD, OBJ, STL, XYZ/CSV), several partial "
                         "views welcome, then run `anamorph scan PIECE`.\n");
+    UpdatePredictedDome(piece);  // the mirror until it is scanned
   } catch (...) {
     std::error_code ec;
     fs::remove_all(root, ec);  // nothing half-made is left

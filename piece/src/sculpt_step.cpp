@@ -1,5 +1,6 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/optics/installation.h"
+#include "anamorph/piece/predicted_dome.h"
 #include "anamorph/piece/step_record.h"
 #include "anamorph/piece/steps.h"
 #include "stale_warnings.h"
@@ -7,15 +8,29 @@
 namespace anamorph::piece {
 namespace {
 
-// The installation and every file it names: what sculpt and optimize depend on.
-std::vector<std::filesystem::path> InstallationInputs(const PieceLayout& piece) {
-  const optics::Installation inst = optics::LoadInstallation(piece.installation());
+// The record of a step on the installation, with every file it names as an
+// input (what sculpt and optimize depend on): a predicted optic's stand-in
+// is recorded with the file it stands in for, and said as a warning.
+StepRecord InstallationStepRecord(const PieceLayout& piece, const std::string& step, const StepProgress& progress) {
+  const optics::Installation inst = LoadPieceInstallation(piece);
   std::vector<std::filesystem::path> inputs = {piece.installation()};
-  if (!inst.sculpture.mesh.empty()) inputs.push_back(inst.sculpture.mesh);
-  for (const optics::ElementSpec& e : inst.optics) {
-    if (!e.mesh.empty()) inputs.push_back(e.mesh);
+  std::vector<std::string> stands_in_for = {""};
+  if (!inst.sculpture.mesh.empty()) {
+    inputs.push_back(inst.sculpture.mesh);
+    stands_in_for.emplace_back();
   }
-  return inputs;
+  for (const optics::ElementSpec& e : inst.optics) {
+    if (e.mesh.empty()) continue;
+    inputs.push_back(e.TracedMesh());
+    stands_in_for.push_back(e.predicted ? PathInPiece(piece, e.mesh) : "");
+  }
+  StepRecord record = MakeStepRecord(piece, step, inputs);
+  for (size_t i = 0; i < inputs.size(); ++i) record.inputs[i].stands_in_for = stands_in_for[i];
+  record.warnings = PredictedOpticsWarnings(piece, inst);
+  if (progress) {
+    for (const std::string& w : record.warnings) progress("warning: " + w);
+  }
+  return record;
 }
 
 void WarnStale(const PieceLayout& piece, const std::string& step, const StepProgress& progress) {
@@ -28,7 +43,7 @@ void WarnStale(const PieceLayout& piece, const std::string& step, const StepProg
 optics::SculptSummary RunSculptStep(const PieceLayout& piece, const optics::SculptOptions& options,
                                     const StepProgress& progress) {
   WarnStale(piece, "sculpt", progress);
-  StepRecord record = MakeStepRecord(piece, "sculpt", InstallationInputs(piece));
+  StepRecord record = InstallationStepRecord(piece, "sculpt", progress);
   const optics::SculptSummary s = optics::RunSculpt(piece.installation(), piece.sculpt(), options);
   record.options = {{"width", options.width}, {"height", options.height}};
   const nlohmann::json summary = nlohmann::json::parse(s.json);
@@ -42,7 +57,7 @@ optics::SculptSummary RunSculptStep(const PieceLayout& piece, const optics::Scul
 optics::OptimizeSummary RunOptimizeStep(const PieceLayout& piece, const optics::OptimizeOptions& options,
                                         const StepProgress& progress) {
   WarnStale(piece, "optimize", progress);
-  StepRecord record = MakeStepRecord(piece, "optimize", InstallationInputs(piece));
+  StepRecord record = InstallationStepRecord(piece, "optimize", progress);
   const optics::OptimizeSummary s = optics::RunOptimize(piece.installation(), piece.optimize(), options);
   record.options = {{"budget", options.budget}, {"seed", options.seed}, {"width", options.width}};
   record.results = {{"E_before", s.E_before}, {"E_after", s.E_after}, {"evaluations", s.evaluations}};

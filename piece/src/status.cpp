@@ -51,7 +51,10 @@ std::vector<StepStatus> PieceStatus(const PieceLayout& piece) {
       s.state = StepState::kUpToDate;
       for (const InputRecord& input : s.record->inputs) {
         const fs::path file = piece.root() / input.path;
-        if (!fs::exists(file)) {
+        if (!input.stands_in_for.empty() && fs::exists(piece.root() / input.stands_in_for)) {
+          s.reasons.push_back(input.stands_in_for + " exists now; " + step + " ran on " + input.path +
+                              ", which stood in for it");
+        } else if (!fs::exists(file)) {
           s.reasons.push_back(input.path + " is missing");
         } else if (Sha256OfFile(file) != input.sha256) {
           s.reasons.push_back(input.path + " changed since " + step + " ran");

@@ -39,6 +39,11 @@ long long ModificationTimeNs(const fs::path& file) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(fs::last_write_time(file).time_since_epoch()).count();
 }
 
+std::string PathInPiece(const PieceLayout& piece, const fs::path& file) {
+  const fs::path relative = fs::absolute(file).lexically_normal().lexically_relative(fs::absolute(piece.root()).lexically_normal());
+  return relative.empty() ? file.string() : relative.generic_string();
+}
+
 StepRecord MakeStepRecord(const PieceLayout& piece, const std::string& step, const std::vector<fs::path>& inputs) {
   StepRecord r;
   r.step = step;
@@ -47,16 +52,16 @@ StepRecord MakeStepRecord(const PieceLayout& piece, const std::string& step, con
   char text[32];
   std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   r.finished_utc = text;
-  for (const fs::path& input : inputs) {
-    const fs::path relative = fs::absolute(input).lexically_normal().lexically_relative(fs::absolute(piece.root()).lexically_normal());
-    r.inputs.push_back({relative.generic_string(), Sha256OfFile(input), ModificationTimeNs(input)});
-  }
+  for (const fs::path& input : inputs) r.inputs.push_back({PathInPiece(piece, input), Sha256OfFile(input), ModificationTimeNs(input)});
   return r;
 }
 
 void WriteStepRecord(const fs::path& step_dir, const StepRecord& r) {
   nlohmann::json inputs = nlohmann::json::array();
-  for (const InputRecord& i : r.inputs) inputs.push_back({{"path", i.path}, {"sha256", i.sha256}, {"mtime_ns", i.mtime_ns}});
+  for (const InputRecord& i : r.inputs) {
+    inputs.push_back({{"path", i.path}, {"sha256", i.sha256}, {"mtime_ns", i.mtime_ns}});
+    if (!i.stands_in_for.empty()) inputs.back()["stands_in_for"] = i.stands_in_for;
+  }
   const nlohmann::json j = {{"step", r.step},       {"version", r.version}, {"finished_utc", r.finished_utc},
                             {"inputs", inputs},     {"options", r.options}, {"results", r.results},
                             {"warnings", r.warnings}};
@@ -75,7 +80,8 @@ std::optional<StepRecord> ReadStepRecord(const fs::path& step_dir) {
     r.version = j.at("version").get<std::string>();
     r.finished_utc = j.at("finished_utc").get<std::string>();
     for (const auto& i : j.at("inputs")) {
-      r.inputs.push_back({i.at("path").get<std::string>(), i.at("sha256").get<std::string>(), i.at("mtime_ns").get<long long>()});
+      r.inputs.push_back({i.at("path").get<std::string>(), i.at("sha256").get<std::string>(), i.at("mtime_ns").get<long long>(),
+                          i.value("stands_in_for", std::string())});
     }
     r.options = j.value("options", nlohmann::json::object());
     r.results = j.value("results", nlohmann::json::object());

@@ -30,14 +30,15 @@ TEST(NewPiece, WritesFilesTheStepsRead) {
   std::ifstream in(piece.installation());
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("// "), std::string::npos);
-  try {
-    optics::LoadInstallation(piece.installation());
-    FAIL() << "loaded without scan/mirror.ply";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("scan/mirror.ply"), std::string::npos) << e.what();
-  }
+  // Not scanned yet: the dome predicted from press.json stands in for scan/mirror.ply, marked as predicted.
+  EXPECT_TRUE(fs::is_regular_file(piece.predicted_dome()));
+  const optics::Installation fresh = optics::LoadInstallation(piece.installation());
+  ASSERT_EQ(fresh.optics.size(), 1u);
+  EXPECT_TRUE(fresh.optics[0].predicted);
+  EXPECT_EQ(fresh.optics[0].mesh, piece.scanned_mirror());
+  EXPECT_EQ(fresh.optics[0].TracedMesh(), piece.predicted_dome());
   const PieceLayout with_mirror = testing::PieceWithDomeMirror("new_with_mirror");
-  EXPECT_NO_THROW(optics::LoadInstallation(with_mirror.installation()));
+  EXPECT_FALSE(optics::LoadInstallation(with_mirror.installation()).optics[0].predicted);
 }
 
 TEST(NewPiece, RefusesAFolderInUseAndLeavesItAlone) {

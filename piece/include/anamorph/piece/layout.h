@@ -4,7 +4,8 @@
 // writes these, so the steps run in order without repeating paths
 // (docs/piece.md).
 //
-//   PIECE/installation.json   viewer, sculpture, optics (the mirror is scan/mirror.ply)
+//   PIECE/installation.json   viewer, sculpture, optics (the mirror is scan/mirror.ply;
+//                             press/predicted_dome.ply stands in until it is scanned)
 //   PIECE/press.json          press configuration (register map, die, sheet, target height)
 //   PIECE/material.json       sheet material (Swift law), updated by `press calibrate`
 //   PIECE/scans/              raw scans of the polished mirror (input of `scan`)
@@ -33,6 +34,10 @@ class PieceLayout {
   std::filesystem::path optimize() const { return root_ / "optimize"; }
   std::filesystem::path fab() const { return root_ / "fab"; }
   std::filesystem::path report() const { return root_ / "report"; }
+  // The mirror as scanned (the scan step's output), and the dome predicted
+  // from press.json that stands in for it until then.
+  std::filesystem::path scanned_mirror() const { return scan() / "mirror.ply"; }
+  std::filesystem::path predicted_dome() const { return press() / "predicted_dome.ply"; }
 
  private:
   std::filesystem::path root_;

@@ -18,6 +18,10 @@ struct InputRecord {
   std::string path;    // relative to the piece folder
   std::string sha256;  // of the content
   long long mtime_ns = 0;
+  // The file this input stood in for because it did not exist yet (the
+  // scanned mirror, for the dome predicted from press.json); "" for none.
+  // The step is stale once that file exists.
+  std::string stands_in_for;
 };
 
 struct StepRecord {
@@ -33,6 +37,10 @@ struct StepRecord {
 // SHA-256 of a file's content, lower-case hex. Throws anamorph::Error if unreadable.
 std::string Sha256OfFile(const std::filesystem::path& file);
 long long ModificationTimeNs(const std::filesystem::path& file);
+
+// `file` relative to the piece folder ("scan/mirror.ply"), as step records
+// name their inputs; a file outside the folder keeps its path.
+std::string PathInPiece(const PieceLayout& piece, const std::filesystem::path& file);
 
 // Records `inputs` (paths inside the piece) as they are now.
 StepRecord MakeStepRecord(const PieceLayout& piece, const std::string& step,
