@@ -14,10 +14,9 @@ anamorph_add_module(studio
 set_source_files_properties(src/studio_server.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)  # GLOBAL: tests/studio use it too
 find_package(Threads REQUIRED)
-# Only piece/'s header-only folder layout is used (not its library).
-target_include_directories(anamorph_studio PUBLIC ${PROJECT_SOURCE_DIR}/piece/include)
+# piece/: the folder layout, and the dome predicted until the mirror is scanned.
 target_link_libraries(anamorph_studio
-  PUBLIC anamorph::optics anamorph::mesh
+  PUBLIC anamorph::piece anamorph::optics anamorph::mesh
   PRIVATE anamorph::fab anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 
 # The front-end: npm ci into the build, then the page, its scripts and

@@ -15,6 +15,7 @@
 #include "anamorph/optics/optimize.h"
 #include "anamorph/optics/sculpt.h"
 #include "anamorph/optics/view_images.h"
+#include "anamorph/piece/step_record.h"
 #include "anamorph/studio/mesh_buffer.h"
 #include "anamorph/studio/piece_files.h"
 #include "anamorph/studio/request_error.h"
@@ -54,6 +55,32 @@ double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
   return std::chrono::duration<double>(b - a).count();
 }
 
+// Each optic and what is traced for it; a predicted one says so, and what it
+// was predicted from, so the page never shows a prediction as the scan.
+json OpticsJson(const optics::Installation& inst, const piece::PieceLayout& layout,
+                const std::optional<piece::PredictedDome>& dome) {
+  json optics = json::array();
+  for (const optics::ElementSpec& e : inst.optics) {
+    json o = {{"name", e.name}, {"material", e.material == optics::Material::kMirror ? "mirror" : "glass"},
+              {"predicted", e.predicted}, {"mesh", nullptr}, {"traced", nullptr}};
+    std::string source = std::string("built-in ") + (e.shape ? optics::ToString(e.shape->type) : "shape");
+    if (!e.mesh.empty()) {
+      o["mesh"] = piece::PathInPiece(layout, e.mesh);
+      o["traced"] = piece::PathInPiece(layout, e.TracedMesh());
+      source = "mesh " + o["mesh"].get<std::string>();
+    }
+    if (e.predicted) {
+      const bool from_press = dome && std::filesystem::absolute(dome->mesh).lexically_normal() ==
+                                          std::filesystem::absolute(e.predicted_mesh).lexically_normal();
+      source = "PREDICTED, not scanned: " + o["mesh"].get<std::string>() + " does not exist yet; " +
+               (from_press ? dome->Describe() : "its stand-in " + o["traced"].get<std::string>()) + " is traced instead";
+    }
+    o["source"] = source;
+    optics.push_back(o);
+  }
+  return optics;
+}
+
 optics::EnergyConstraints ConstraintsOf(const optics::Installation& inst) {
   optics::EnergyConstraints c;
   c.workspace = inst.optimize.workspace;
@@ -73,6 +100,7 @@ EditorSession::EditorSession(const std::filesystem::path& piece, const SessionOp
   options_.Check();
   if (!piece::PieceLayout::IsPiece(piece))
     throw Error(piece.string() + ": not a piece folder (it needs installation.json; see docs/piece.md)");
+  predicted_dome_ = piece::UpdatePredictedDome(layout_);
   base_ = optics::LoadInstallation(layout_.installation());
   energy_ = std::make_shared<const optics::ArtifactEnergy>(base_, options_.preview_size, options_.preview_size);
   state_ = saved_state_ = EditorStateFromInstallation(base_);
@@ -88,11 +116,32 @@ void EditorSession::WaitForJobs() {
   export_.Wait();
 }
 
-std::string EditorSession::StateJson() const {
+void EditorSession::UseMeshesMadeSince() {
   std::lock_guard<std::mutex> lock(mutex_);
-  json optics = json::array();
-  for (const optics::ElementSpec& e : base_.optics)
-    optics.push_back({{"name", e.name}, {"material", e.material == optics::Material::kMirror ? "mirror" : "glass"}});
+  optics::Installation updated = base_;
+  bool changed = false;
+  for (optics::ElementSpec& e : updated.optics) {
+    if (!e.predicted || !std::filesystem::exists(e.mesh)) continue;
+    e.predicted = false;
+    changed = true;
+  }
+  if (!changed) return;
+  try {
+    energy_ = std::make_shared<const optics::ArtifactEnergy>(updated, options_.preview_size, options_.preview_size);
+  } catch (const Error& e) {
+    throw RequestError(422, std::string("the mirror made since the studio started cannot be used: ") + e.what());
+  }
+  base_ = std::move(updated);
+}
+
+std::string EditorSession::StateJson() {
+  try {
+    UseMeshesMadeSince();
+  } catch (const RequestError&) {
+    // A mirror that cannot be used yet: the state stays as it was, and the next preview says why.
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  const json optics = OpticsJson(base_, layout_, predicted_dome_);
   json workspace = nullptr;
   if (base_.optimize.workspace) workspace = BoxJson(*base_.optimize.workspace);
   const long version = queue_.Latest().ticket;
@@ -158,6 +207,7 @@ PreviewResult EditorSession::Compute(const Request& request) {
                         {"vertices", p.deformed.mesh.NumVertices()},
                         {"faces", p.deformed.mesh.NumFaces()},
                         {"torn_faces", p.deformed.torn_faces},
+                        {"optics", OpticsJson(request.base, layout_, predicted_dome_)},
                         {"constraints_ok", violation == 0.0},
                         {"constraint", why},
                         {"seconds", r.seconds},
@@ -167,6 +217,7 @@ PreviewResult EditorSession::Compute(const Request& request) {
 }
 
 std::string EditorSession::Preview(const std::string& json_body) {
+  UseMeshesMadeSince();
   Request request;
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -66,20 +66,41 @@ function fmt(x, digits = 1) {
   return typeof x === 'number' ? x.toFixed(digits) : '–';
 }
 
+// Shown to what matters: 0.1 mm and 0.1° (δ and μ, steps of 0.01, to 0.01).
+const rounded = (x, digits) => Number(Number(x).toFixed(digits));
+
+// What each optic is traced from; a predicted dome (no scan yet) stands out.
+function showOptics(optics) {
+  const box = $('optics-source');
+  box.innerHTML = '';
+  for (const o of optics) {
+    const line = document.createElement('div');
+    line.className = 'source' + (o.predicted ? ' predicted' : '');
+    line.textContent = `${o.name}: ${o.source}`;
+    box.appendChild(line);
+  }
+  box.dataset.predicted = optics.filter((o) => o.predicted).length;
+  optics.forEach((o, i) => {
+    const legend = document.getElementById(`optic${i}-legend`);
+    if (legend) legend.textContent = `Optic “${o.name}” (${o.material}${o.predicted ? ', predicted' : ''})`;
+  });
+}
+
 async function show(summary) {
   state = summary.state;
   $('version').textContent = summary.version;
   $('stat-R').textContent = summary.R;
   $('stat-O').textContent = summary.O;
   $('stat-P').textContent = summary.P;
-  $('stat-E').textContent = fmt(summary.E, 4);
+  $('stat-E').textContent = fmt(summary.E, 1);  // pixels
   $('stat-mapped').textContent = `${summary.mapped} / ${summary.total}`;
   $('stat-delta').textContent = fmt(summary.delta_used, 3);
   $('stat-constraints').textContent = summary.constraints_ok ? 'ok' : summary.constraint;
   $('stat-constraints').className = 'num' + (summary.constraints_ok ? '' : ' red');
   $('stat-ms').textContent = `${Math.round(summary.seconds * 1000)} ms`;
+  if (summary.optics) showOptics(summary.optics);
   const size = summary.box ? summary.box.size_mm : null;
-  $('bbox-size').textContent = size ? size.map((s) => s.toFixed(0)).join(' × ') : '–';
+  $('bbox-size').textContent = size ? size.map((s) => s.toFixed(1)).join(' × ') : '–';
   $('bbox-size').dataset.size = size ? JSON.stringify(size) : '';
   const img = $('preview-img');
   const old = img.src;
@@ -93,7 +114,9 @@ async function show3d(summary) {
   const s = summary.state;
   const meshes = [api(`${base}/mesh/deformed`)];
   const sculptureMoved = JSON.stringify(s.sculpture) !== lastSculpture;
-  const opticsMoved = JSON.stringify(s.optics) !== lastOptics;
+  // Moved, or traced from another file (the scan replacing the predicted dome).
+  const opticsKey = JSON.stringify([s.optics, (summary.optics || []).map((o) => o.traced)]);
+  const opticsMoved = opticsKey !== lastOptics;
   if (sculptureMoved) meshes.push(api(`${base}/mesh/target`));
   const [deformed, target] = await Promise.all(meshes);
   view.setDeformed(parseMesh(deformed));
@@ -103,7 +126,7 @@ async function show3d(summary) {
     view.setOptics(optics.map(parseMesh));
   }
   lastSculpture = JSON.stringify(s.sculpture);
-  lastOptics = JSON.stringify(s.optics);
+  lastOptics = opticsKey;
   view.setViewer(s.viewer.eye, s.viewer.look_at);
   view.setBox('bbox', summary.box, 0xf08a3c);
   view.frame();
@@ -117,20 +140,21 @@ function slider(parent, id, label, value, min, max, step, onInput) {
   row.innerHTML = `<label for="${id}">${label}</label><input type="range" id="${id}"><input type="number" id="${id}-value">`;
   parent.appendChild(row);
   const range = row.children[1], number = row.children[2];
+  const digits = step < 0.1 ? 2 : 1;
   Object.assign(range, { min, max, step, value });
-  Object.assign(number, { step, value });
-  range.addEventListener('input', () => { number.value = range.value; onInput(Number(range.value)); });
+  Object.assign(number, { step, value: rounded(value, digits) });
+  range.addEventListener('input', () => { number.value = rounded(range.value, digits); onInput(Number(range.value)); });
   number.addEventListener('change', () => {
     if (!Number.isFinite(Number(number.value))) return;
     range.value = number.value;
     onInput(Number(number.value));
   });
-  return { range, number, set(v) { range.value = v; number.value = v; } };
+  return { range, number, set(v) { range.value = v; number.value = rounded(v, digits); } };
 }
 
-function group(title) {
+function group(title, id = '') {
   const fieldset = document.createElement('fieldset');
-  fieldset.innerHTML = `<legend>${title}</legend>`;
+  fieldset.innerHTML = `<legend${id ? ` id="${id}"` : ''}>${title}</legend>`;
   $('controls').appendChild(fieldset);
   return fieldset;
 }
@@ -158,7 +182,7 @@ function buildControls(info) {
   vectorSliders(sculpture, 'sculpture-t', 'move', s.sculpture.translate, 800, 5, (v) => change({ sculpture: { translate: v } }));
   vectorSliders(sculpture, 'sculpture-r', 'turn', s.sculpture.rotate_deg, 180, 1, (v) => change({ sculpture: { rotate_deg: v } }));
   info.optics.forEach((optic, i) => {
-    const g = group(`Optic “${optic.name}” (${optic.material})`);
+    const g = group(`Optic “${optic.name}” (${optic.material}${optic.predicted ? ', predicted' : ''})`, `optic${i}-legend`);
     const entry = (p) => info.optics.map((_, k) => (k === i ? p : null));
     vectorSliders(g, `optic${i}-t`, 'move', s.optics[i].translate, 500, 5, (v) => change({ optics: entry({ translate: v }) }));
     vectorSliders(g, `optic${i}-r`, 'turn', s.optics[i].rotate_deg, 180, 1, (v) => change({ optics: entry({ rotate_deg: v }) }));
@@ -172,6 +196,7 @@ async function load() {
   $('press-link').href = `/piece/${encodeURIComponent(piece)}/press${tokenQuery}`;
   setSaved(info.saved);
   buildControls(info);
+  showOptics(info.optics);
   if (view && info.workspace) view.setBox('workspace', info.workspace, 0x3fbf6f);
   pending = merge(pending, {});  // the first preview shows the state as it is
   send();
@@ -203,14 +228,14 @@ async function optimise() {
       if (last && typeof last === 'object') {
         $('optimise-progress').max = last.budget || 1;
         $('optimise-progress').value = last.evaluations || 0;
-        $('optimise-status').textContent = `${s.state}: ${last.phase} iteration ${last.iteration}, E best ${fmt(last.E_best, 4)}`;
+        $('optimise-status').textContent = `${s.state}: ${last.phase} iteration ${last.iteration}, E best ${fmt(last.E_best, 1)}`;
       } else {
         $('optimise-status').textContent = s.state;
       }
     });
     $('cancel-optimise').disabled = true;
     if (status.state === 'done') {
-      $('optimise-status').textContent = `done: E ${fmt(status.result.E_before, 4)} → ${fmt(status.result.E_after, 4)}`;
+      $('optimise-status').textContent = `done: E ${fmt(status.result.E_before, 1)} → ${fmt(status.result.E_after, 1)}`;
       $('apply-optimised').disabled = false;
     } else {
       $('optimise-status').textContent = `${status.state}: ${status.error}`;

@@ -2,7 +2,7 @@
 # Debian's chromium, run by node's test runner; screenshots kept in
 # build/test_out/studio/browser).
 anamorph_add_test(studio_tests
-  SOURCES editor_state_test.cpp latest_wins_test.cpp access_test.cpp piece_files_test.cpp server_api_test.cpp
+  SOURCES editor_state_test.cpp latest_wins_test.cpp access_test.cpp piece_files_test.cpp server_api_test.cpp new_piece_test.cpp
           press_dashboard_test.cpp
   LIBS anamorph::studio anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(studio_tests studio_web)
@@ -10,7 +10,7 @@ add_dependencies(studio_tests studio_web)
 find_program(NODE_EXECUTABLE node)
 set(STUDIO_CHROMIUM /usr/bin/chromium CACHE FILEPATH "Chromium for the studio's browser tests")
 if(NODE_EXECUTABLE)
-  foreach(spec editor press)
+  foreach(spec editor new_piece press)
     add_test(NAME studio_browser_${spec} COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${spec}.test.mjs)
     set_tests_properties(studio_browser_${spec} PROPERTIES
       TIMEOUT 300

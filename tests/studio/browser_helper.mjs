@@ -1,7 +1,7 @@
 // Shared by the browser tests: a piece folder from an example, the studio
 // program on an ephemeral loopback port, and Debian's chromium through
 // playwright-core (installed into the build by npm ci).
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -22,6 +22,22 @@ export function makePiece(name, example = 'occluded') {
   fs.mkdirSync(dir, { recursive: true });
   fs.copyFileSync(path.join(env('ANAMORPH_SOURCE_DIR'), 'examples', example, 'installation.json'),
                   path.join(dir, 'installation.json'));
+  return dir;
+}
+
+// Runs `anamorph ARGS` to its end; throws with its stderr when it fails.
+export function run(args) {
+  const r = spawnSync(env('ANAMORPH_PROGRAM'), args, { encoding: 'utf8' });
+  if (r.status !== 0) throw new Error(`anamorph ${args.join(' ')} exited with ${r.status}:\n${r.stderr}`);
+  return r.stdout;
+}
+
+// A piece folder straight from `anamorph new` (no press run, no scan).
+export function newPiece(name) {
+  const dir = path.join(artifacts, 'pieces', name);
+  fs.rmSync(dir, { recursive: true, force: true });
+  fs.mkdirSync(path.dirname(dir), { recursive: true });
+  run(['new', dir, '--quiet']);
   return dir;
 }
 

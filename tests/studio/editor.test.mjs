@@ -36,7 +36,7 @@ test('editor: δ slider, preview, box, save and reload', async () => {
     await previewShown(page);
     const before = await readout(page);
     assert.equal(before.delta, '0.600');
-    assert.match(before.size, /^\d+ × \d+ × \d+$/);
+    assert.match(before.size, /^\d+\.\d × \d+\.\d × \d+\.\d$/);  // to 0.1 mm
     await shot(page, 'editor-start');
 
     // Twenty key presses on the slider: a burst of input events, 0.01 each.

@@ -32,8 +32,11 @@ inline std::string ReadAll(const std::filesystem::path& file) {
 class StudioTest : public ::testing::Test {
  protected:
   void StartStudio(StudioOptions options = {}) {
+    StartStudioOn(MakePiece(::testing::UnitTest::GetInstance()->current_test_info()->name()), options);
+  }
+  void StartStudioOn(const std::filesystem::path& piece, StudioOptions options = {}) {
     options.port = 0;
-    piece_ = MakePiece(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    piece_ = piece;
     server_ = std::make_unique<StudioServer>(std::vector<std::filesystem::path>{piece_}, options);
     server_->Start();
     client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());

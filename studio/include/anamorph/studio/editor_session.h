@@ -6,12 +6,14 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "anamorph/optics/artifact_energy.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/piece/layout.h"
+#include "anamorph/piece/predicted_dome.h"
 #include "anamorph/studio/background_job.h"
 #include "anamorph/studio/editor_state.h"
 #include "anamorph/studio/latest_wins.h"
@@ -35,20 +37,23 @@ struct PreviewResult {
 
 class EditorSession {
  public:
-  // Reads PIECE/installation.json; throws anamorph::Error when the folder
-  // is no piece or its installation is invalid.
+  // Reads PIECE/installation.json (a piece not scanned yet gets the dome
+  // predicted from its press.json, see piece/predicted_dome.h); throws
+  // anamorph::Error when the folder is no piece or its installation is invalid.
   EditorSession(const std::filesystem::path& piece, const SessionOptions& options);
   ~EditorSession();
 
   const std::string& name() const { return name_; }
   const piece::PieceLayout& layout() const { return layout_; }
 
-  // {"piece", "state", "saved", "sculpture", "optics": [{"name", "material"}], "workspace", "max_size_mm",
-  //  "preview_size", "version", "previews_computed", "previews_replaced"}
-  std::string StateJson() const;
+  // {"piece", "state", "saved", "sculpture", "optics": [{"name", "material", "mesh", "traced", "predicted",
+  //  "source"}], "workspace", "max_size_mm", "preview_size", "version", "previews_computed", "previews_replaced"}
+  // A predicted optic says so in "predicted" and "source" (docs/studio.md).
+  std::string StateJson();
 
   // Applies a partial state (JSON, see MergeEditorState) and returns the
-  // summary of the preview of it or of a later change (never older). Throws
+  // summary of the preview of it or of a later change (never older). A
+  // mirror scanned since the last request replaces its prediction first. Throws
   // RequestError: 400 bad JSON or values, 422 a state the optics cannot
   // evaluate (the message says why).
   std::string Preview(const std::string& json_body);
@@ -89,10 +94,14 @@ class EditorSession {
     std::shared_ptr<const optics::ArtifactEnergy> energy;
   };
   PreviewResult Compute(const Request& request);
+  // Optics whose "mesh" has appeared (the mirror was scanned) stop being
+  // predicted: the installation traces the file itself from now on.
+  void UseMeshesMadeSince();
 
   piece::PieceLayout layout_;
   std::string name_;
   SessionOptions options_;
+  std::optional<piece::PredictedDome> predicted_dome_;  // as the session started
   mutable std::mutex mutex_;  // guards the members below
   optics::Installation base_;
   std::shared_ptr<const optics::ArtifactEnergy> energy_;
