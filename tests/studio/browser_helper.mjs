@@ -79,3 +79,20 @@ export async function launch() {
 export function shot(page, name) {
   return page.screenshot({ path: path.join(artifacts, `${name}.png`) });
 }
+
+// Resolves once the editor shows a preview of at least `minVersion`
+// (its first preview on a new piece may take a while on a loaded machine).
+export const previewShown = (page, minVersion = 1) =>
+  page.waitForFunction((v) => Number(document.getElementById('preview-img').dataset.version || 0) >= v, minVersion,
+                       { timeout: 60000 });
+
+// A page on the editor at `url`, its first preview shown; `errors` collects
+// the page's uncaught exceptions.
+export async function openEditor(browser, url) {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.goto(url);
+  await previewShown(page);
+  return { page, errors };
+}

@@ -3,7 +3,7 @@
 // saved value.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { launch, makePiece, shot, startStudio } from './browser_helper.mjs';
+import { launch, makePiece, openEditor, previewShown, shot, startStudio } from './browser_helper.mjs';
 
 async function readout(page) {
   return page.evaluate(async () => {
@@ -21,19 +21,12 @@ async function readout(page) {
   });
 }
 
-const previewShown = (page, minVersion = 1) =>
-  page.waitForFunction((v) => Number(document.getElementById('preview-img').dataset.version || 0) >= v, minVersion);
-
 test('editor: δ slider, preview, box, save and reload', async () => {
   const piece = makePiece('editor');
   let studio = await startStudio([piece]);
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
-    const errors = [];
-    page.on('pageerror', (e) => errors.push(e.message));
-    await page.goto(studio.url);
-    await previewShown(page);
+    const { page, errors } = await openEditor(browser, studio.url);
     const before = await readout(page);
     assert.equal(before.delta, '0.600');
     assert.match(before.size, /^\d+\.\d × \d+\.\d × \d+\.\d$/);  // to 0.1 mm

@@ -6,7 +6,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { launch, newPiece, run, shot, startStudio } from './browser_helper.mjs';
+import { launch, newPiece, openEditor, previewShown, run, shot, startStudio } from './browser_helper.mjs';
 
 // The preview image as drawn: its size, how many pixels differ from its
 // corner (the background), and a hash of its pixels.
@@ -29,9 +29,6 @@ async function previewPixels(page) {
   });
 }
 
-const previewShown = (page) =>
-  page.waitForFunction(() => Number(document.getElementById('preview-img').dataset.version || 0) >= 1, null, { timeout: 60000 });
-
 test('a new piece opens on its predicted dome, then on the scanned mirror', async () => {
   const piece = newPiece('fresh');
   // A viewer placed to more digits than matter, to see them rounded.
@@ -44,11 +41,7 @@ test('a new piece opens on its predicted dome, then on the scanned mirror', asyn
   const studio = await startStudio([piece]);
   const browser = await launch();
   try {
-    const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
-    const errors = [];
-    page.on('pageerror', (e) => errors.push(e.message));
-    await page.goto(studio.url);
-    await previewShown(page);
+    const { page, errors } = await openEditor(browser, studio.url);
 
     // Labelled as predicted, with what it was predicted from.
     assert.equal(await page.textContent('#optics-source'),
