@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/bounding_box.h"
@@ -38,6 +39,167 @@ struct Phase {
   std::vector<int> indices;  // into the full parameter vector
 };
 
+template <typename... Args>
+void Log(const OptimizeOptions& options, const char* format, Args... args) {
+  if (options.quiet) return;
+  std::fprintf(stderr, "[optimize] ");
+  std::fprintf(stderr, format, args...);
+  std::fprintf(stderr, "\n");
+}
+
+// The installation as searched: its optimize spec made explicit (a glass
+// piece without one gets the refractive placements), and the options' render
+// size, budget and seed.
+Installation SearchedInstallation(const Installation& as_read, const OptimizeOptions& options) {
+  Installation base = as_read;
+  Eigen::AlignedBox3d optics_box;
+  for (const OpticalElement& e : BuildOpticalElements(as_read)) optics_box.extend(mesh::BoundingBox(e.mesh.V));
+  base.optimize = EffectiveOptimizeSpec(as_read, optics_box, mesh::BoundingBox(BuildTargetSculpture(as_read).V));
+  if (options.width > 0) base.viewer.width = options.width;
+  if (options.height > 0) base.viewer.height = options.height;
+  if (options.budget > 0) base.optimize.budget = options.budget;
+  if (options.seed >= 0) base.optimize.seed = options.seed;
+  return base;
+}
+
+EnergyConstraints ConstraintsAtStart(const Installation& base, const Evaluation& start) {
+  EnergyConstraints constraints;
+  constraints.workspace = base.optimize.workspace;
+  constraints.max_size_mm = base.optimize.max_size_mm;
+  // Most vertices seen through the optics stay so; all of them would pin a
+  // sculpture behind glass in place (moved nearer, more of it shows past the glass).
+  constraints.min_mapped = static_cast<int>(std::ceil(base.optimize.min_coverage * start.mapped));
+  constraints.min_intended_pixels = static_cast<int>(std::ceil(base.optimize.min_coverage * start.intended_pixels));
+  return constraints;
+}
+
+// Phase 1: delta and mu only (paper: they do not change the intended
+// image); phase 2: every allowed parameter.
+std::vector<Phase> SearchPhases(const InstallationMoves& moves) {
+  std::vector<Phase> phases = {{"delta, mu", moves.DeformationParameters()}};
+  if (moves.parameters().size() > 2) {
+    Phase everything{"all moves", {}};
+    for (int i = 0; i < static_cast<int>(moves.parameters().size()); ++i) everything.indices.push_back(i);
+    phases.push_back(everything);
+  }
+  return phases;
+}
+
+struct SearchOutcome {
+  Eigen::VectorXd x;  // the best parameters found
+  int evaluations = 1;  // the start's included
+  json history = json::array();
+  std::vector<EnergyCurve> curves;
+};
+
+// The pattern search, phase by phase, within the installation's budget.
+SearchOutcome SearchPlacements(const InstallationMoves& moves, const Installation& base, const OptimizeOptions& options,
+                               const std::function<double(const Eigen::VectorXd&)>& objective, double start_value) {
+  const std::vector<SearchParameter>& all = moves.parameters();
+  const std::vector<Phase> phases = SearchPhases(moves);
+  SearchOutcome out;
+  out.x = moves.Start();
+  double value = start_value;
+  int iteration = 0;
+  for (size_t k = 0; k < phases.size(); ++k) {
+    const Phase& phase = phases[k];
+    const int remaining = base.optimize.budget - out.evaluations;
+    if (remaining <= 0) break;
+    std::vector<SearchParameter> subset;
+    for (int i : phase.indices) {
+      SearchParameter p = all[i];
+      p.start = out.x[i];
+      subset.push_back(p);
+    }
+    PatternSearchOptions search;
+    // The first phase gets a third of the budget when a second one follows.
+    search.budget = k + 1 < phases.size() ? std::max(1, remaining / 3) : remaining;
+    search.seed = base.optimize.seed + static_cast<int>(k);
+    EnergyCurve curve{phase.label, {}};
+    search.progress = [&](const SearchRecord& r) {
+      const int done = out.evaluations + r.evaluations;
+      const double best = r.best >= kInfeasible ? NAN : r.best;
+      json entry = {{"iteration", iteration}, {"phase", phase.label}, {"evaluations", done},
+                    {"E_best", r.best >= kInfeasible ? json(nullptr) : json(r.best)}, {"step", r.step},
+                    {"move", r.move}};
+      out.history.push_back(entry);
+      if (options.progress) {
+        entry["budget"] = base.optimize.budget;
+        options.progress(entry.dump());
+      }
+      if (options.cancelled && options.cancelled()) throw Error("optimisation cancelled; nothing was written");
+      if (std::isfinite(best)) curve.points.emplace_back(iteration, best);
+      Log(options, "%-9s iteration %3d: E %8.1f after %3d evaluations (%s)", phase.label.c_str(), iteration, best, done,
+          r.move.c_str());
+      ++iteration;
+    };
+    const auto sub_objective = [&](const Eigen::VectorXd& y) {
+      Eigen::VectorXd full = out.x;
+      for (size_t j = 0; j < phase.indices.size(); ++j) full[phase.indices[j]] = y[j];
+      return objective(full);
+    };
+    const PatternSearchSummary result = PatternSearch(subset, sub_objective, search, &value);
+    out.evaluations += result.evaluations;
+    for (size_t j = 0; j < phase.indices.size(); ++j) out.x[phase.indices[j]] = result.best_x[j];
+    value = result.best;
+    if (!curve.points.empty()) out.curves.push_back(curve);
+  }
+  return out;
+}
+
+// installation.json (the file's own render size and optimize limits), the
+// sculpt outputs at the evaluation size (so their artifact counts are the
+// ones optimize.json reports) and the energy plot, into `dir`.
+void WriteImprovedInstallation(const Installation& best, const Installation& as_read, const Installation& base,
+                               const std::filesystem::path& out_dir, const std::filesystem::path& dir,
+                               std::vector<EnergyCurve> curves, double start_E) {
+  Installation to_write = best;
+  to_write.viewer.width = as_read.viewer.width;
+  to_write.viewer.height = as_read.viewer.height;
+  to_write.optimize = as_read.optimize;
+  const std::string installation_text = InstallationToJson(to_write, out_dir);
+  // What the user gets back must read and run: parse it as it will be read from out_dir.
+  const Installation written = ParseInstallation(installation_text, out_dir / "installation.json");
+  WriteTextAtomically(dir / "installation.json", installation_text);
+  SculptOptions sculpt_options;
+  sculpt_options.quiet = true;
+  sculpt_options.width = base.viewer.width;
+  sculpt_options.height = base.viewer.height;
+  WriteSculptOutputs(ComputeSculpt(written, sculpt_options), dir);
+  if (curves.empty()) curves.push_back({"start", {Eigen::Vector2d(0, start_E)}});
+  WriteEnergyPlotPng(dir / "optimize_plot.png", curves);
+}
+
+json OptimizeReport(const Installation& base, const InstallationMoves& moves, const SearchOutcome& search,
+                    const EnergyConstraints& constraints, const Evaluation& start, const Evaluation& after) {
+  json changed = json::array();
+  for (const InstallationMoves::Change& c : moves.Changes(search.x))
+    changed.push_back({{"name", c.name}, {"from", c.from}, {"to", c.to}});
+  json report;
+  report["installation"] = std::filesystem::absolute(base.file).lexically_normal().string();
+  report["E_before"] = start.E;
+  report["E_after"] = after.E;
+  report["before"] = EvaluationJson(start);
+  report["after"] = EvaluationJson(after);
+  report["weights"] = ArtifactCountsJson({}, base.artifacts)["weights"];
+  report["evaluations"] = search.evaluations;
+  report["budget"] = base.optimize.budget;
+  report["seed"] = base.optimize.seed;
+  report["render"] = {{"width", base.viewer.width}, {"height", base.viewer.height}};
+  report["changed"] = changed;
+  json searched = json::array();
+  for (const SearchParameter& p : moves.parameters()) searched.push_back({{"name", p.name}, {"min", p.min}, {"max", p.max}});
+  report["searched"] = searched;
+  report["constraints"] = {{"min_mapped", constraints.min_mapped}, {"min_intended_pixels", constraints.min_intended_pixels},
+                           {"workspace", constraints.workspace ? json{{"min", Vec(constraints.workspace->min())},
+                                                                      {"max", Vec(constraints.workspace->max())}}
+                                                               : json(nullptr)},
+                           {"max_size_mm", constraints.max_size_mm ? json(*constraints.max_size_mm) : json(nullptr)}};
+  report["history"] = search.history;
+  report["images"] = {"optimize_plot.png", "view_artifacts.png", "side_view.png"};
+  return report;
+}
+
 }  // namespace
 
 void OptimizeOptions::Check() const {
@@ -52,27 +214,11 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
                             const OptimizeOptions& options) {
   options.Check();
   const auto t0 = std::chrono::steady_clock::now();
-  auto log = [&](const char* format, auto... args) {
-    if (!options.quiet) {
-      std::fprintf(stderr, "[optimize] ");
-      std::fprintf(stderr, format, args...);
-      std::fprintf(stderr, "\n");
-    }
-  };
   const Installation as_read = LoadInstallation(installation_file);
-  Installation base = as_read;
-  {
-    Eigen::AlignedBox3d optics_box;
-    for (const OpticalElement& e : BuildOpticalElements(as_read)) optics_box.extend(mesh::BoundingBox(e.mesh.V));
-    base.optimize = EffectiveOptimizeSpec(as_read, optics_box, mesh::BoundingBox(BuildTargetSculpture(as_read).V));
-  }
-  if (options.width > 0) base.viewer.width = options.width;
-  if (options.height > 0) base.viewer.height = options.height;
-  if (options.budget > 0) base.optimize.budget = options.budget;
-  if (options.seed >= 0) base.optimize.seed = options.seed;
+  const Installation base = SearchedInstallation(as_read, options);
   const std::string file = base.file.filename().string();
 
-  log("building the optics and tracing the sculpture of %s", file.c_str());
+  Log(options, "building the optics and tracing the sculpture of %s", file.c_str());
   const ArtifactEnergy energy(base);
   const Evaluation start = energy.Evaluate(base);
   if (start.mapped == 0) {
@@ -82,22 +228,17 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   const InstallationMoves moves(base, mesh::BoundingBox(energy.local_sculpture().V).center(), delta0);
   if (!as_read.optimize.given && IsRefractive(as_read)) {
     const Eigen::AlignedBox3d& w = *base.optimize.workspace;
-    log("no optimize key: searching the refractive placements (depth +-%.0f mm, rotation +-%.0f deg, eye height +-%.0f mm) "
+    Log(options,
+        "no optimize key: searching the refractive placements (depth +-%.0f mm, rotation +-%.0f deg, eye height +-%.0f mm) "
         "on the plinth [%.0f %.0f %.0f]..[%.0f %.0f %.0f] mm",
         base.optimize.sculpture_depth_mm, base.optimize.sculpture.rotate_deg.x(), base.optimize.viewer_translate_mm.z(),
         w.min().x(), w.min().y(), w.min().z(), w.max().x(), w.max().y(), w.max().z());
   }
 
-  EnergyConstraints constraints;
-  constraints.workspace = base.optimize.workspace;
-  constraints.max_size_mm = base.optimize.max_size_mm;
-  // Most vertices seen through the optics stay so; all of them would pin a
-  // sculpture behind glass in place (moved nearer, more of it shows past the glass).
-  constraints.min_mapped = static_cast<int>(std::ceil(base.optimize.min_coverage * start.mapped));
-  constraints.min_intended_pixels = static_cast<int>(std::ceil(base.optimize.min_coverage * start.intended_pixels));
+  const EnergyConstraints constraints = ConstraintsAtStart(base, start);
   std::string start_violation;
   const double start_infeasibility = ConstraintViolation(start, constraints, &start_violation);
-  if (start_infeasibility > 0) log("the start violates a constraint: %s", start_violation.c_str());
+  if (start_infeasibility > 0) Log(options, "the start violates a constraint: %s", start_violation.c_str());
 
   // E counts pixels, and a sculpture moved away covers fewer of them: the
   // search ranks candidates by E at the start's image size, so shrinking the
@@ -107,133 +248,34 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
     const double violation = ConstraintViolation(e, constraints);
     return violation > 0 ? kInfeasible * (1 + violation) : e.E * start.intended_pixels / std::max(1, e.intended_pixels);
   };
-  log("E = %.1f (R %d, O %d, P %d) at the start; budget %d evaluations, seed %d", start.E, start.R, start.O, start.P,
-      base.optimize.budget, base.optimize.seed);
+  Log(options, "E = %.1f (R %d, O %d, P %d) at the start; budget %d evaluations, seed %d", start.E, start.R, start.O,
+      start.P, base.optimize.budget, base.optimize.seed);
+  const SearchOutcome search = SearchPlacements(
+      moves, base, options, objective, start_infeasibility > 0 ? kInfeasible * (1 + start_infeasibility) : start.E);
 
-  // Phase 1: delta and mu only (paper: they do not change the intended
-  // image); phase 2: every allowed parameter.
-  const std::vector<SearchParameter>& all = moves.parameters();
-  std::vector<Phase> phases = {{"delta, mu", moves.DeformationParameters()}};
-  if (all.size() > 2) {
-    Phase everything{"all moves", {}};
-    for (int i = 0; i < static_cast<int>(all.size()); ++i) everything.indices.push_back(i);
-    phases.push_back(everything);
-  }
-  Eigen::VectorXd x = moves.Start();
-  double value = start_infeasibility > 0 ? kInfeasible * (1 + start_infeasibility) : start.E;
-  int evaluations = 1, iteration = 0;
-  json history = json::array();
-  std::vector<EnergyCurve> curves;
-  for (size_t k = 0; k < phases.size(); ++k) {
-    const Phase& phase = phases[k];
-    const int remaining = base.optimize.budget - evaluations;
-    if (remaining <= 0) break;
-    std::vector<SearchParameter> subset;
-    for (int i : phase.indices) {
-      SearchParameter p = all[i];
-      p.start = x[i];
-      subset.push_back(p);
-    }
-    PatternSearchOptions search;
-    // The first phase gets a third of the budget when a second one follows.
-    search.budget = k + 1 < phases.size() ? std::max(1, remaining / 3) : remaining;
-    search.seed = base.optimize.seed + static_cast<int>(k);
-    EnergyCurve curve{phase.label, {}};
-    search.progress = [&](const SearchRecord& r) {
-      const int done = evaluations + r.evaluations;
-      const double best = r.best >= kInfeasible ? NAN : r.best;
-      json entry = {{"iteration", iteration}, {"phase", phase.label}, {"evaluations", done},
-                    {"E_best", r.best >= kInfeasible ? json(nullptr) : json(r.best)}, {"step", r.step},
-                    {"move", r.move}};
-      history.push_back(entry);
-      if (options.progress) {
-        entry["budget"] = base.optimize.budget;
-        options.progress(entry.dump());
-      }
-      if (options.cancelled && options.cancelled()) throw Error("optimisation cancelled; nothing was written");
-      if (std::isfinite(best)) curve.points.emplace_back(iteration, best);
-      log("%-9s iteration %3d: E %8.1f after %3d evaluations (%s)", phase.label.c_str(), iteration, best, done,
-          r.move.c_str());
-      ++iteration;
-    };
-    const auto sub_objective = [&](const Eigen::VectorXd& y) {
-      Eigen::VectorXd full = x;
-      for (size_t j = 0; j < phase.indices.size(); ++j) full[phase.indices[j]] = y[j];
-      return objective(full);
-    };
-    const PatternSearchSummary result = PatternSearch(subset, sub_objective, search, &value);
-    evaluations += result.evaluations;
-    for (size_t j = 0; j < phase.indices.size(); ++j) x[phase.indices[j]] = result.best_x[j];
-    value = result.best;
-    if (!curve.points.empty()) curves.push_back(curve);
-  }
-
-  Installation best = moves.Apply(x);
+  const Installation best = moves.Apply(search.x);
   const Evaluation after = energy.Evaluate(best);
   std::string why;
   if (ConstraintViolation(after, constraints, &why) > 0) {
     throw Error(file + ": no placement within the optimize limits satisfies every constraint (" + why +
                 "); widen optimize.workspace or optimize.max_size_mm, or allow more moves");
   }
-  log("E = %.1f (R %d, O %d, P %d) after %d evaluations; writing %s", after.E, after.R, after.O, after.P, evaluations,
-      out_dir.string().c_str());
+  Log(options, "E = %.1f (R %d, O %d, P %d) after %d evaluations; writing %s", after.E, after.R, after.O, after.P,
+      search.evaluations, out_dir.string().c_str());
 
   StagingDir staging(out_dir);
-  const std::filesystem::path dir = staging.path();
-  // The improved installation keeps the file's own render size and optimize
-  // limits; the outputs beside it are rendered at the evaluation size, so
-  // their artifact counts are the ones optimize.json reports.
-  Installation to_write = best;
-  to_write.viewer.width = as_read.viewer.width;
-  to_write.viewer.height = as_read.viewer.height;
-  to_write.optimize = as_read.optimize;
-  const std::string installation_text = InstallationToJson(to_write, out_dir);
-  // What the user gets back must read and run: parse it as it will be read from out_dir.
-  const Installation written = ParseInstallation(installation_text, out_dir / "installation.json");
-  WriteTextAtomically(dir / "installation.json", installation_text);
-  SculptOptions sculpt_options;
-  sculpt_options.quiet = true;
-  sculpt_options.width = base.viewer.width;
-  sculpt_options.height = base.viewer.height;
-  const SculptResult sculpt = ComputeSculpt(written, sculpt_options);
-  WriteSculptOutputs(sculpt, dir);
-  if (curves.empty()) curves.push_back({"start", {Eigen::Vector2d(0, start.E)}});
-  WriteEnergyPlotPng(dir / "optimize_plot.png", curves);
-
-  json changed = json::array();
-  for (const InstallationMoves::Change& c : moves.Changes(x)) changed.push_back({{"name", c.name}, {"from", c.from}, {"to", c.to}});
-  json report;
-  report["installation"] = std::filesystem::absolute(base.file).lexically_normal().string();
-  report["E_before"] = start.E;
-  report["E_after"] = after.E;
-  report["before"] = EvaluationJson(start);
-  report["after"] = EvaluationJson(after);
-  report["weights"] = ArtifactCountsJson({}, base.artifacts)["weights"];
-  report["evaluations"] = evaluations;
-  report["budget"] = base.optimize.budget;
-  report["seed"] = base.optimize.seed;
-  report["render"] = {{"width", base.viewer.width}, {"height", base.viewer.height}};
-  report["changed"] = changed;
-  json searched = json::array();
-  for (const SearchParameter& p : moves.parameters()) searched.push_back({{"name", p.name}, {"min", p.min}, {"max", p.max}});
-  report["searched"] = searched;
-  report["constraints"] = {{"min_mapped", constraints.min_mapped}, {"min_intended_pixels", constraints.min_intended_pixels},
-                           {"workspace", constraints.workspace ? json{{"min", Vec(constraints.workspace->min())},
-                                                                      {"max", Vec(constraints.workspace->max())}}
-                                                               : json(nullptr)},
-                           {"max_size_mm", constraints.max_size_mm ? json(*constraints.max_size_mm) : json(nullptr)}};
-  report["history"] = history;
-  report["images"] = {"optimize_plot.png", "view_artifacts.png", "side_view.png"};
+  WriteImprovedInstallation(best, as_read, base, out_dir, staging.path(), search.curves, start.E);
+  json report = OptimizeReport(base, moves, search, constraints, start, after);
   report["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string text = report.dump(2) + "\n";
-  WriteTextAtomically(dir / "optimize.json", text);
+  WriteTextAtomically(staging.path() / "optimize.json", text);
   staging.Commit();
 
   OptimizeSummary summary;
   summary.json = text;
   summary.E_before = start.E;
   summary.E_after = after.E;
-  summary.evaluations = evaluations;
+  summary.evaluations = search.evaluations;
   return summary;
 }
 
