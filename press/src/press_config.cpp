@@ -397,6 +397,103 @@ RegisterSpec ParseRegister(const std::string& name, const json& j) {
   return s;
 }
 
+void ReadModbus(const json& j, ModbusOptions& o) {
+  Section s(j, "modbus");
+  s.Get("url", o.url);
+  s.Get("unit_id", o.unit_id);
+  s.Get("timeout_ms", o.timeout_ms);
+  s.Get("retries", o.retries);
+  s.Finish("url, unit_id, timeout_ms, retries");
+}
+
+void ReadGauge(const json& j, GaugeOptions& o) {
+  Section s(j, "gauge");
+  s.Get("source", o.source);
+  s.Get("device", o.device);
+  s.Get("baud", o.baud);
+  s.Get("mode", o.mode);
+  s.Get("query", o.query);
+  s.Get("regex", o.regex);
+  s.Get("scale", o.scale);
+  s.Get("offset_mm", o.offset_mm);
+  s.Get("min_mm", o.min_mm);
+  s.Get("max_mm", o.max_mm);
+  s.Finish(s.Known());
+}
+
+void ReadControl(const json& j, ControlOptions& o) {
+  Section s(j, "control");
+  s.Get("rate_hz", o.rate_hz);
+  s.Get("max_flow_l_min", o.max_flow_l_min);
+  s.Get("fill_flow_l_min", o.fill_flow_l_min);
+  s.Get("purge_volume_l", o.purge_volume_l);
+  s.Get("contact_pressure_bar", o.contact_pressure_bar);
+  s.Get("first_stop_fraction", o.first_stop_fraction);
+  s.Get("approach_band_mm", o.approach_band_mm);
+  s.Get("decel_time_s", o.decel_time_s);
+  s.Get("min_flow_l_min", o.min_flow_l_min);
+  s.Get("hold_s", o.hold_s);
+  s.Get("unload_pressure_bar", o.unload_pressure_bar);
+  s.Get("settle_s", o.settle_s);
+  s.Get("tolerance_mm", o.tolerance_mm);
+  s.Get("margin_mm", o.margin_mm);
+  s.Get("max_steps", o.max_steps);
+  s.Get("volume_allowance", o.volume_allowance);
+  s.Get("realtime_priority", o.realtime_priority);
+  s.Get("pump_time_constant_s", o.pump_time_constant_s);
+  s.Get("pump_dead_time_s", o.pump_dead_time_s);
+  s.Get("stop_ahead_s", o.stop_ahead_s);
+  s.Get("decel_lag_factor", o.decel_lag_factor);
+  s.Get("filter_window_s", o.filter_window_s);
+  s.Get("vented_pressure_bar", o.vented_pressure_bar);
+  s.Get("measure_s", o.measure_s);
+  s.Finish(s.Known());
+}
+
+void ReadSafety(const json& j, SafetyOptions& o) {
+  Section s(j, "safety");
+  s.Get("max_pressure_bar", o.max_pressure_bar);
+  s.Get("instability_margin", o.instability_margin);
+  s.Get("max_pressure_rate_bar_s", o.max_pressure_rate_bar_s);
+  s.Get("max_pressure_drop_bar_s", o.max_pressure_drop_bar_s);
+  s.Get("max_height_jump_mm", o.max_height_jump_mm);
+  s.Get("verify_tolerance_l", o.verify_tolerance_l);
+  s.Get("verify_fraction", o.verify_fraction);
+  s.Get("verify_time_s", o.verify_time_s);
+  s.Get("gauge_max_age_ms", o.gauge_max_age_ms);
+  s.Get("gauge_stuck_s", o.gauge_stuck_s);
+  s.Get("max_run_time_s", o.max_run_time_s);
+  s.Get("pump_slew_l_min_per_s", o.pump_slew_l_min_per_s);
+  s.Get("pump_feedback_tolerance_l_min", o.pump_feedback_tolerance_l_min);
+  s.Get("pump_feedback_time_s", o.pump_feedback_time_s);
+  s.Get("watchdog_echo_timeout_s", o.watchdog_echo_timeout_s);
+  s.Get("zero_pressure_bar", o.zero_pressure_bar);
+  s.Get("vent_test_timeout_s", o.vent_test_timeout_s);
+  s.Get("fault_vent_hold_s", o.fault_vent_hold_s);
+  s.Get("pump_feedback_fraction", o.pump_feedback_fraction);
+  s.Get("leak_limit_l_min", o.leak_limit_l_min);
+  s.Get("leak_window_s", o.leak_window_s);
+  s.Get("leak_time_s", o.leak_time_s);
+  s.Get("vent_confirm_timeout_s", o.vent_confirm_timeout_s);
+  s.Get("plc_watchdog_timeout_s", o.plc_watchdog_timeout_s);
+  s.Get("watchdog_overshoot_budget_mm", o.watchdog_overshoot_budget_mm);
+  s.Finish(s.Known());
+}
+
+void ReadIdentify(const json& j, IdentifyOptions& o) {
+  Section s(j, "identify");
+  s.Get("min_s", o.min_s);
+  s.Get("settle_time_constants", o.settle_time_constants);
+  s.Get("max_s", o.max_s);
+  s.Get("max_time_constant_s", o.max_time_constant_s);
+  s.Get("max_dead_time_s", o.max_dead_time_s);
+  s.Get("gain_tolerance", o.gain_tolerance);
+  s.Get("max_fit_rms_fraction", o.max_fit_rms_fraction);
+  s.Get("compliance_pressure_bar", o.compliance_pressure_bar);
+  s.Get("max_compliance_l_per_bar", o.max_compliance_l_per_bar);
+  s.Finish(s.Known());
+}
+
 }  // namespace
 
 PressConfig ParsePressConfig(const std::string& text, const std::filesystem::path& source) {
@@ -412,28 +509,8 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
   c.text = text;
   try {
     Section top(j, "config");
-    if (top.Has("modbus")) {
-      Section s(top.At("modbus"), "modbus");
-      s.Get("url", c.modbus.url);
-      s.Get("unit_id", c.modbus.unit_id);
-      s.Get("timeout_ms", c.modbus.timeout_ms);
-      s.Get("retries", c.modbus.retries);
-      s.Finish("url, unit_id, timeout_ms, retries");
-    }
-    if (top.Has("gauge")) {
-      Section s(top.At("gauge"), "gauge");
-      s.Get("source", c.gauge.source);
-      s.Get("device", c.gauge.device);
-      s.Get("baud", c.gauge.baud);
-      s.Get("mode", c.gauge.mode);
-      s.Get("query", c.gauge.query);
-      s.Get("regex", c.gauge.regex);
-      s.Get("scale", c.gauge.scale);
-      s.Get("offset_mm", c.gauge.offset_mm);
-      s.Get("min_mm", c.gauge.min_mm);
-      s.Get("max_mm", c.gauge.max_mm);
-      s.Finish(s.Known());
-    }
+    if (top.Has("modbus")) ReadModbus(top.At("modbus"), c.modbus);
+    if (top.Has("gauge")) ReadGauge(top.At("gauge"), c.gauge);
     if (top.Has("registers")) {
       const json& r = top.At("registers");
       if (!r.is_object()) throw Error("registers: must be an object of name -> register");
@@ -463,79 +540,9 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
       c.material = ResolveMaterial(c.material_name);
     }
     top.Get("target_height_mm", c.target_height_mm);
-    if (top.Has("control")) {
-      Section s(top.At("control"), "control");
-      auto& o = c.control;
-      s.Get("rate_hz", o.rate_hz);
-      s.Get("max_flow_l_min", o.max_flow_l_min);
-      s.Get("fill_flow_l_min", o.fill_flow_l_min);
-      s.Get("purge_volume_l", o.purge_volume_l);
-      s.Get("contact_pressure_bar", o.contact_pressure_bar);
-      s.Get("first_stop_fraction", o.first_stop_fraction);
-      s.Get("approach_band_mm", o.approach_band_mm);
-      s.Get("decel_time_s", o.decel_time_s);
-      s.Get("min_flow_l_min", o.min_flow_l_min);
-      s.Get("hold_s", o.hold_s);
-      s.Get("unload_pressure_bar", o.unload_pressure_bar);
-      s.Get("settle_s", o.settle_s);
-      s.Get("tolerance_mm", o.tolerance_mm);
-      s.Get("margin_mm", o.margin_mm);
-      s.Get("max_steps", o.max_steps);
-      s.Get("volume_allowance", o.volume_allowance);
-      s.Get("realtime_priority", o.realtime_priority);
-      s.Get("pump_time_constant_s", o.pump_time_constant_s);
-      s.Get("pump_dead_time_s", o.pump_dead_time_s);
-      s.Get("stop_ahead_s", o.stop_ahead_s);
-      s.Get("decel_lag_factor", o.decel_lag_factor);
-      s.Get("filter_window_s", o.filter_window_s);
-      s.Get("vented_pressure_bar", o.vented_pressure_bar);
-      s.Get("measure_s", o.measure_s);
-      s.Finish(s.Known());
-    }
-    if (top.Has("safety")) {
-      Section s(top.At("safety"), "safety");
-      auto& o = c.safety;
-      s.Get("max_pressure_bar", o.max_pressure_bar);
-      s.Get("instability_margin", o.instability_margin);
-      s.Get("max_pressure_rate_bar_s", o.max_pressure_rate_bar_s);
-      s.Get("max_pressure_drop_bar_s", o.max_pressure_drop_bar_s);
-      s.Get("max_height_jump_mm", o.max_height_jump_mm);
-      s.Get("verify_tolerance_l", o.verify_tolerance_l);
-      s.Get("verify_fraction", o.verify_fraction);
-      s.Get("verify_time_s", o.verify_time_s);
-      s.Get("gauge_max_age_ms", o.gauge_max_age_ms);
-      s.Get("gauge_stuck_s", o.gauge_stuck_s);
-      s.Get("max_run_time_s", o.max_run_time_s);
-      s.Get("pump_slew_l_min_per_s", o.pump_slew_l_min_per_s);
-      s.Get("pump_feedback_tolerance_l_min", o.pump_feedback_tolerance_l_min);
-      s.Get("pump_feedback_time_s", o.pump_feedback_time_s);
-      s.Get("watchdog_echo_timeout_s", o.watchdog_echo_timeout_s);
-      s.Get("zero_pressure_bar", o.zero_pressure_bar);
-      s.Get("vent_test_timeout_s", o.vent_test_timeout_s);
-      s.Get("fault_vent_hold_s", o.fault_vent_hold_s);
-      s.Get("pump_feedback_fraction", o.pump_feedback_fraction);
-      s.Get("leak_limit_l_min", o.leak_limit_l_min);
-      s.Get("leak_window_s", o.leak_window_s);
-      s.Get("leak_time_s", o.leak_time_s);
-      s.Get("vent_confirm_timeout_s", o.vent_confirm_timeout_s);
-      s.Get("plc_watchdog_timeout_s", o.plc_watchdog_timeout_s);
-      s.Get("watchdog_overshoot_budget_mm", o.watchdog_overshoot_budget_mm);
-      s.Finish(s.Known());
-    }
-    if (top.Has("identify")) {
-      Section s(top.At("identify"), "identify");
-      auto& o = c.identify;
-      s.Get("min_s", o.min_s);
-      s.Get("settle_time_constants", o.settle_time_constants);
-      s.Get("max_s", o.max_s);
-      s.Get("max_time_constant_s", o.max_time_constant_s);
-      s.Get("max_dead_time_s", o.max_dead_time_s);
-      s.Get("gain_tolerance", o.gain_tolerance);
-      s.Get("max_fit_rms_fraction", o.max_fit_rms_fraction);
-      s.Get("compliance_pressure_bar", o.compliance_pressure_bar);
-      s.Get("max_compliance_l_per_bar", o.max_compliance_l_per_bar);
-      s.Finish(s.Known());
-    }
+    if (top.Has("control")) ReadControl(top.At("control"), c.control);
+    if (top.Has("safety")) ReadSafety(top.At("safety"), c.safety);
+    if (top.Has("identify")) ReadIdentify(top.At("identify"), c.identify);
     top.Finish("modbus, gauge, registers, die, sheet, target_height_mm, control, safety, identify");
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
