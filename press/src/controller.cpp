@@ -204,6 +204,9 @@ class Controller {
   void Fault(const std::string& code, const std::string& message);
   void Write();
   void Log();
+  void OpenRunLog();
+  std::string VentNotConfirmedMessage() const;
+  void FinishRun();
 
   void Enter(State s) { state_ = s; t_state_ = t_; avg_h_.Reset(); avg_p_.Reset(); }
   double InState() const { return t_ - t_state_; }
@@ -851,11 +854,9 @@ void Controller::Log() {
   rows_.push_back(r);
 }
 
-RunSummary Controller::Run() {
-  std::filesystem::create_directories(o_.out_dir);
-  summary_.target_height_mm = c_.target_height_mm;
-  summary_.pressure_limit_bar = p_limit_;
-  summary_.hardware = hw_.Describe();
+// run.csv, headed by what a person reading it later needs: the
+// configuration, the hardware and the priors the run started from.
+void Controller::OpenRunLog() {
   log_.Open(o_.out_dir / "run.csv",
             {{"started_utc", UtcNow()},
              {"config_file", c_.source.string()},
@@ -872,6 +873,56 @@ RunSummary Controller::Run() {
              {"plc_watchdog_timeout_s", Fmt(c_.safety.plc_watchdog_timeout_s)},
              {"prior_pump_time_constant_s", Fmt(c_.control.pump_time_constant_s, 4)},
              {"prior_compliance_l_per_bar", Fmt(monitor_.compliance_l_per_bar(), 5)}});
+}
+
+// What the operator must be told when a fault's vent was never confirmed.
+std::string Controller::VentNotConfirmedMessage() const {
+  std::ostringstream s;
+  s << "FAULT \xe2\x80\x94 VENT NOT CONFIRMED: " << summary_.faults[0].code << " at t=" << Fmt(t_fault_) << " s ("
+    << summary_.faults[0].message << "); the vent was commanded at t=" << Fmt(summary_.vent_commanded_t_s) << " s but for "
+    << Fmt(c_.safety.vent_confirm_timeout_s) << " s (safety.vent_confirm_timeout_s) neither the vent feedback read open nor the pressure read zero";
+  if (have_last_)
+    s << "; last good PLC read at t=" << Fmt(last_.t_s) << " s: pressure " << Fmt(last_.pressure_bar) << " bar, vent feedback "
+      << (last_.has_vent_feedback ? (last_.vent_feedback ? "open" : "closed") : "absent") << ", pump feedback "
+      << Fmt(last_.pump_feedback_l_min, 1) << " L/min";
+  else
+    s << "; the PLC never answered";
+  if (m_.have_height) s << "; last height " << Fmt(m_.height_mm) << " mm at t=" << Fmt(m_.t_height_sample_s) << " s";
+  s << ". The PLC's watchdog (safety.plc_watchdog_timeout_s = " << Fmt(c_.safety.plc_watchdog_timeout_s)
+    << " s) must have vented the press: check it before anyone goes near";
+  return s.str();
+}
+
+// Closes the log and the hardware, then writes summary.json and the plot.
+void Controller::FinishRun() {
+  log_.Close();
+  hw_.Close();
+  summary_.state = state_ == State::kDone ? "done" : "faulted";
+  const LoopStatsSummary ls = stats_.Summarize();
+  summary_.loop_rate_hz = ls.rate_hz;
+  summary_.loop_period_p50_ms = ls.p50_ms;
+  summary_.loop_period_p99_ms = ls.p99_ms;
+  summary_.loop_period_max_ms = ls.max_ms;
+  summary_.loops = ls.loops;
+  summary_.duration_s = t_;
+  summary_.modbus_transactions = hw_.transactions();
+  summary_.modbus_failures = hw_.failures();
+  WriteTextAtomically(o_.out_dir / "summary.json", summary_.ToJson());
+  if (o_.write_plot) {
+    try {
+      WriteRunPlot(o_.out_dir / "run.png", rows_, model_, fitted_ ? &*fitted_ : nullptr, c_.target_height_mm);
+    } catch (const std::exception& e) {
+      if (o_.progress) o_.progress(std::string("plot not written: ") + e.what());
+    }
+  }
+}
+
+RunSummary Controller::Run() {
+  std::filesystem::create_directories(o_.out_dir);
+  summary_.target_height_mm = c_.target_height_mm;
+  summary_.pressure_limit_bar = p_limit_;
+  summary_.hardware = hw_.Describe();
+  OpenRunLog();
   // Optional real-time scheduling of this (the I/O) thread, restored at the end.
   int old_policy = 0;
   sched_param old_param{};
@@ -924,42 +975,9 @@ RunSummary Controller::Run() {
     hw_.WaitUntil(next);
   }
   pthread_setschedparam(pthread_self(), old_policy, &old_param);
-  if (state_ == State::kFaulted && !summary_.vent_confirmed()) {
-    std::ostringstream s;
-    s << "FAULT \xe2\x80\x94 VENT NOT CONFIRMED: " << summary_.faults[0].code << " at t=" << Fmt(t_fault_) << " s ("
-      << summary_.faults[0].message << "); the vent was commanded at t=" << Fmt(summary_.vent_commanded_t_s) << " s but for "
-      << Fmt(c_.safety.vent_confirm_timeout_s) << " s (safety.vent_confirm_timeout_s) neither the vent feedback read open nor the pressure read zero";
-    if (have_last_)
-      s << "; last good PLC read at t=" << Fmt(last_.t_s) << " s: pressure " << Fmt(last_.pressure_bar) << " bar, vent feedback "
-        << (last_.has_vent_feedback ? (last_.vent_feedback ? "open" : "closed") : "absent") << ", pump feedback "
-        << Fmt(last_.pump_feedback_l_min, 1) << " L/min";
-    else
-      s << "; the PLC never answered";
-    if (m_.have_height) s << "; last height " << Fmt(m_.height_mm) << " mm at t=" << Fmt(m_.t_height_sample_s) << " s";
-    s << ". The PLC's watchdog (safety.plc_watchdog_timeout_s = " << Fmt(c_.safety.plc_watchdog_timeout_s)
-      << " s) must have vented the press: check it before anyone goes near";
-    summary_.vent_not_confirmed = s.str();  // the caller says it (`press run` on stderr, whatever --quiet)
-  }
-  log_.Close();
-  hw_.Close();
-  summary_.state = state_ == State::kDone ? "done" : "faulted";
-  const LoopStatsSummary ls = stats_.Summarize();
-  summary_.loop_rate_hz = ls.rate_hz;
-  summary_.loop_period_p50_ms = ls.p50_ms;
-  summary_.loop_period_p99_ms = ls.p99_ms;
-  summary_.loop_period_max_ms = ls.max_ms;
-  summary_.loops = ls.loops;
-  summary_.duration_s = t_;
-  summary_.modbus_transactions = hw_.transactions();
-  summary_.modbus_failures = hw_.failures();
-  WriteTextAtomically(o_.out_dir / "summary.json", summary_.ToJson());
-  if (o_.write_plot) {
-    try {
-      WriteRunPlot(o_.out_dir / "run.png", rows_, model_, fitted_ ? &*fitted_ : nullptr, c_.target_height_mm);
-    } catch (const std::exception& e) {
-      if (o_.progress) o_.progress(std::string("plot not written: ") + e.what());
-    }
-  }
+  if (state_ == State::kFaulted && !summary_.vent_confirmed())
+    summary_.vent_not_confirmed = VentNotConfirmedMessage();  // the caller says it (`press run` on stderr, whatever --quiet)
+  FinishRun();
   return summary_;
 }
 
