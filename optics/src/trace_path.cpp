@@ -54,6 +54,66 @@ std::uint64_t HashEvent(std::uint64_t h, int from, int to, EventKind kind) {
   return h == 0 ? 1 : h;
 }
 
+// What one surface hit does to the ray.
+struct Interaction {
+  enum Outcome { kFailed, kNothing, kBent } outcome = kFailed;
+  PathEvent event;
+  int from = -1, to = -1;      // what the interaction is between, for the signature
+  Eigen::Vector3d direction;   // kBent: the new direction (not normalised)
+  int medium_after = -1;       // the medium the ray goes on in
+  double t_past = 0;           // kNothing: where along the same ray to go on from
+};
+
+// A mirror reflects. A dielectric interface refracts, or reflects totally;
+// or changes nothing optically (the same index beyond). kFailed when the
+// medium beyond cannot be told, or contradicts the surface's winding.
+Interaction Interact(const OpticsScene& scene, const Ray& ray, const SurfaceHit& hit, int medium) {
+  const OpticalElement& element = scene.elements()[hit.element];
+  const Eigen::Vector3d& d = ray.direction;
+  Interaction in;
+  in.event = PathEvent{hit.element, EventKind::kReflect};
+  in.from = in.to = hit.element;
+  in.medium_after = medium;
+  if (element.material == Material::kMirror) {
+    in.direction = Reflect(d, hit.shading_normal);
+    // An interpolated normal can send a grazing ray through the surface: use the true one.
+    if (in.direction.dot(hit.geometric_normal) * d.dot(hit.geometric_normal) > 0)
+      in.direction = Reflect(d, hit.geometric_normal);
+  } else {
+    const Interface face = FindInterface(scene, ray, hit);
+    const std::optional<int> beyond = scene.MediumAt(ray.origin + face.t_past * d);
+    if (!beyond) return in;
+    // A lone surface must agree with its winding: past a surface entered
+    // there is no air, past one left there is not the same body.
+    const double cosine = d.dot(hit.geometric_normal);
+    if (face.crossed == 1 && std::abs(cosine) > 0.05 &&
+        ((cosine < 0 && *beyond < 0) || (cosine > 0 && *beyond == hit.element))) {
+      return in;
+    }
+    const double n1 = IndexOf(scene, medium), n2 = IndexOf(scene, *beyond);
+    if (*beyond == medium || n1 == n2) {
+      in.outcome = Interaction::kNothing;
+      in.medium_after = *beyond;
+      in.t_past = face.t_past;
+      return in;
+    }
+    in.event.element = face.element;
+    in.from = medium;
+    in.to = *beyond;
+    if (auto refracted = Refract(d, hit.shading_normal, n1, n2)) {
+      in.direction = *refracted;
+      in.event.kind = EventKind::kRefract;
+      in.medium_after = *beyond;
+    } else {
+      in.direction = Reflect(d, hit.shading_normal);
+      in.event.kind = EventKind::kTotalInternalReflection;
+    }
+  }
+  if (!in.direction.allFinite()) return in;
+  in.outcome = Interaction::kBent;
+  return in;
+}
+
 // Casts the segment that starts at the ray's origin, and checks it by a
 // containment query just before the surface it meets: the medium there must
 // be the one the ray is in. Embree's single precision can miss a ray passing
@@ -145,61 +205,30 @@ TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const 
       path.end = PathEnd::kMaxBounces;
       return path;
     }
-    const OpticalElement& element = scene.elements()[hit->element];
-    const Eigen::Vector3d& d = ray.direction;
-    PathEvent event{hit->element, EventKind::kReflect};
-    int from = hit->element, to = hit->element;  // for the signature
-    Eigen::Vector3d next;
-    if (element.material == Material::kMirror) {
-      next = Reflect(d, hit->shading_normal);
-      // An interpolated normal can send a grazing ray through the surface: use the true one.
-      if (next.dot(hit->geometric_normal) * d.dot(hit->geometric_normal) > 0) next = Reflect(d, hit->geometric_normal);
-      ++path.reflections;
-    } else {
-      const Interface face = FindInterface(scene, ray, *hit);
-      const std::optional<int> beyond = scene.MediumAt(ray.origin + face.t_past * d);
-      if (!beyond) return fail();
-      // A lone surface must agree with its winding: past a surface entered
-      // there is no air, past one left there is not the same body.
-      const double cosine = d.dot(hit->geometric_normal);
-      if (face.crossed == 1 && std::abs(cosine) > 0.05 &&
-          ((cosine < 0 && *beyond < 0) || (cosine > 0 && *beyond == hit->element))) {
-        return fail();
-      }
-      const double n1 = IndexOf(scene, *medium), n2 = IndexOf(scene, *beyond);
-      if (*beyond == *medium || n1 == n2) {
-        // Nothing changes optically here: go on along the same ray, past it.
-        medium = beyond;
-        query.t_min = face.t_past;
-        query.skip_element = -1;
-        smoothed_by = 0;
-        continue;
-      }
-      event.element = face.element;
-      from = *medium;
-      to = *beyond;
-      if (auto refracted = Refract(d, hit->shading_normal, n1, n2)) {
-        next = *refracted;
-        event.kind = EventKind::kRefract;
-        medium = beyond;
-      } else {
-        next = Reflect(d, hit->shading_normal);
-        event.kind = EventKind::kTotalInternalReflection;
-        path.tir = true;
-        ++path.reflections;
-      }
+    const Interaction in = Interact(scene, ray, *hit, *medium);
+    if (in.outcome == Interaction::kFailed) return fail();
+    medium = in.medium_after;
+    if (in.outcome == Interaction::kNothing) {
+      // Nothing changes optically here: go on along the same ray, past it.
+      query.t_min = in.t_past;
+      query.skip_element = -1;
+      smoothed_by = 0;
+      continue;
     }
-    if (!next.allFinite()) return fail();
+    const Eigen::Vector3d& next = in.direction;
+    const PathEvent& event = in.event;
+    if (event.kind != EventKind::kRefract) ++path.reflections;
+    if (event.kind == EventKind::kTotalInternalReflection) path.tir = true;
+    const int from = in.from, to = in.to;  // for the signature
     if (!path.first_hit) path.first_hit = hit->point;
     if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
     path.signature = HashEvent(path.signature, from, to, event.kind);
     ++path.bounces;
-    next.normalize();
     // The next ray starts exactly at the double-precision hit: offsetting it
     // along the normal would shift the ray line itself (by ~1e-6 of the
     // coordinates). Self-hits of the surface just left are skipped instead.
     ray.origin = hit->point;
-    ray.direction = next;
+    ray.direction = next.normalized();
     smoothed_by = std::abs(hit->t - hit->surface_t);
     query.t_max = std::numeric_limits<double>::infinity();
     // Surfaces this close were just crossed as one interface; the surface
