@@ -9,8 +9,7 @@ anamorph_add_module(deflect
   src/patterns.cpp
   src/phase.cpp
   src/rig.cpp
-  src/simulate.cpp
-  src/staging.cpp)
+  src/simulate.cpp)
 target_link_libraries(anamorph_deflect
   PUBLIC anamorph::mesh Eigen3::Eigen
   PRIVATE opencv_core

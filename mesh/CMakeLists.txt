@@ -9,6 +9,7 @@ anamorph_add_module(mesh
   src/primitives.cpp
   src/run_program.cpp
   src/signed_volume.cpp
+  src/staging_dir.cpp
   src/stl_reader.cpp
   src/transform.cpp
   src/validate.cpp

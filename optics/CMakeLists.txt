@@ -21,7 +21,6 @@ anamorph_add_module(optics
   src/sculpt.cpp
   src/shapes.cpp
   src/snell.cpp
-  src/staging_dir.cpp
   src/trace_path.cpp
   src/verification.cpp
   src/view_images.cpp)

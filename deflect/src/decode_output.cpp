@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "anamorph/deflect/decode.h"
-#include "anamorph/deflect/staging.h"
+#include "anamorph/mesh/staging_dir.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
@@ -71,7 +71,7 @@ cv::Mat RenderMap(const GridMap& g, const std::string& title, bool is_signed) {
 }  // namespace
 
 void WriteDecode(const std::filesystem::path& out, const DecodeResult& r, const Rig& rig) {
-  Staging staging(out);
+  StagingDir staging(out);
   const auto dir = staging.path();
   mesh::SaveMesh(dir / "mirror.ply", r.mirror);
   WritePng(dir / "slope_urad.png", RenderMap(r.slope_urad, "normal vs prior (urad)", false));

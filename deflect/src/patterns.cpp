@@ -5,7 +5,7 @@
 #include <fstream>
 #include <numbers>
 
-#include "anamorph/deflect/staging.h"
+#include "anamorph/mesh/staging_dir.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
 
@@ -63,7 +63,7 @@ cv::Mat RenderFrame(const Frame& frame, const Rig& rig) {
 
 void WritePatterns(const std::filesystem::path& folder, const Rig& rig) {
   rig.Check();
-  Staging staging(folder);
+  StagingDir staging(folder);
   auto write = [&](const std::filesystem::path& sub, std::vector<Frame> frames, const FringeSpec& fringes, const std::string& note) {
     std::filesystem::create_directories(staging.path() / sub);
     std::ofstream order(staging.path() / sub / "sequence.txt");

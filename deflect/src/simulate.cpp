@@ -14,7 +14,7 @@
 #include "anamorph/deflect/height_field.h"
 #include "markers.h"
 #include "anamorph/deflect/patterns.h"
-#include "anamorph/deflect/staging.h"
+#include "anamorph/mesh/staging_dir.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
@@ -243,7 +243,7 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
   const Rig rig = SimulatedRig(mirror, o);
   const HeightField field(mirror);
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
-  Staging staging(folder);
+  StagingDir staging(folder);
   const auto root = staging.path();
   for (const char* sub : {"measure", "reference", "charuco"}) std::filesystem::create_directories(root / sub);
   const CameraChain chain(o, rig.fringes);

@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "anamorph/mesh/error.h"
 #include "error_message.h"
@@ -14,13 +13,6 @@ namespace anamorph {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class RunProgramTest : public ::testing::Test {
  protected:
@@ -36,14 +28,14 @@ class RunProgramTest : public ::testing::Test {
 TEST_F(RunProgramTest, ExitStatusAndBothStreamsReachTheLog) {
   const fs::path log = dir_ / "log.txt";
   EXPECT_EQ(RunProgram({"sh", "-c", "echo to-out; echo to-err >&2; exit 3"}, {{}, log, {}}), 3);
-  EXPECT_EQ(Read(log), "to-out\nto-err\n");
+  EXPECT_EQ(test_support::ReadTextFile(log), "to-out\nto-err\n");
 }
 
 TEST_F(RunProgramTest, ArgumentsArePassedVerbatimAndTheFolderIsTheWorkingDir) {
   const fs::path log = dir_ / "log.txt";
   const std::string tricky = "a 'b' \"c\" $HOME `x` ; > y";
   EXPECT_EQ(RunProgram({"sh", "-c", "printf '%s|' \"$1\" \"$(pwd)\"", "sh", tricky}, {dir_, log, {}}), 0);
-  EXPECT_EQ(Read(log), tricky + "|" + fs::canonical(dir_).string() + "|");
+  EXPECT_EQ(test_support::ReadTextFile(log), tricky + "|" + fs::canonical(dir_).string() + "|");
   EXPECT_FALSE(fs::exists(dir_ / "y")) << "an argument was interpreted by a shell";
 }
 
@@ -53,7 +45,7 @@ TEST_F(RunProgramTest, AddedEnvironmentReplacesOursAndKeepsTheRest) {
   EXPECT_EQ(RunProgram({"sh", "-c", "printf '%s %s' \"$ANAMORPH_RUN_PROGRAM_TEST\" \"$ANAMORPH_ADDED\""},
                        {{}, log, {"ANAMORPH_RUN_PROGRAM_TEST=theirs", "ANAMORPH_ADDED=1"}}),
             0);
-  EXPECT_EQ(Read(log), "theirs 1");
+  EXPECT_EQ(test_support::ReadTextFile(log), "theirs 1");
   EXPECT_EQ(RunProgram({"sh", "-c", "test -n \"$PATH\""}), 0) << "the rest of the environment is kept";
 }
 

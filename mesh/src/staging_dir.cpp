@@ -1,14 +1,16 @@
-#include "anamorph/optics/staging_dir.h"
+#include "anamorph/mesh/staging_dir.h"
 
 #include <unistd.h>
 
 #include "anamorph/mesh/error.h"
 
-namespace anamorph::optics {
+namespace anamorph {
 
 namespace fs = std::filesystem;
 
-StagingDir::StagingDir(const fs::path& destination) : destination_(fs::absolute(destination)) {
+StagingDir::StagingDir(const fs::path& destination) {
+  if (destination.empty()) throw Error("output folder: empty path; pass --out DIR");
+  destination_ = fs::absolute(destination);
   const fs::path parent = destination_.parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
@@ -46,4 +48,4 @@ void StagingDir::Commit() {
   committed_ = true;
 }
 
-}  // namespace anamorph::optics
+}  // namespace anamorph

@@ -2,10 +2,10 @@
 // All-or-nothing output folders: a command writes into a hidden staging
 // folder beside the destination and commits it at the end; if anything
 // throws before Commit(), the staging folder is removed and the destination
-// is untouched.
+// is untouched. Every module writes its output folders through it.
 #include <filesystem>
 
-namespace anamorph::optics {
+namespace anamorph {
 
 class StagingDir {
  public:
@@ -23,4 +23,4 @@ class StagingDir {
   bool committed_ = false;
 };
 
-}  // namespace anamorph::optics
+}  // namespace anamorph
