@@ -3,12 +3,15 @@
 // mean normal error <= 0.05 deg over 95 % of the aperture), refusals, the
 // error distribution and the time per scene.
 //
-//   scenes_bench [--first-seed 1000] [--count 50] [--density 1] [--threads 0] [--unseen]
+//   scenes_bench [--first-seed 1000] [--count 50] [--density 1] [--threads 0] [--unseen] [--decisions]
+//
+// --decisions prints the segmentation's decisions of every finished scene.
 //
 // The default scenes use seeds 7 (SimulateOptions) and 12 (UnseenScene); the
 // seeded set starts at 1000.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,6 +33,8 @@ struct Outcome {
   long long points = 0;
 };
 
+bool print_decisions = false;
+
 Outcome Run(const std::string& name, const SimulateOptions& so, int threads) {
   Outcome out;
   out.name = name;
@@ -44,11 +49,19 @@ Outcome Run(const std::string& name, const SimulateOptions& so, int threads) {
     const SceneError e = CompareToScene(sim, r);
     out.height = e.height_rms_mm, out.normal = e.normal_mean_deg;
     out.rim_error = r.segmentation.rim_radius_mm - so.aperture_mm / 2;
+    if (print_decisions) {
+      std::printf("  %s: aperture %.1f mm, sag radius %.1f mm, flange %.1f mm, step %.1f mm, ring %.1f mm high, "
+                  "%.1f mm outer, noise %.3f mm, ripple %.3f mm / %.0f mm, %s\n",
+                  name.c_str(), so.aperture_mm, so.radius_mm, so.flange_mm, so.ring_step_mm, so.ring_height_mm,
+                  so.ring_outer_mm, so.noise_mm, so.ripple_amplitude_mm, so.ripple_period_mm,
+                  so.bench ? "bench" : "no bench");
+      for (const auto& d : r.segmentation.decisions) std::printf("  %s: %s\n", name.c_str(), d.c_str());
+    }
     const bool ok = e.coverage >= 0.999 && e.height_rms_mm <= 0.03 && e.normal_mean_deg <= 0.05;
     out.status = ok ? "ok" : "WRONG";
     char buf[160];
-    std::snprintf(buf, sizeof buf, "coverage %.3f, order %d, rim %s", e.coverage, r.fit.residual_order,
-                  r.segmentation.rim_method.c_str());
+    std::snprintf(buf, sizeof buf, "coverage %.3f, order %d, slope error %.4f deg, rim %s", e.coverage,
+                  r.fit.residual_order, r.fit.slope_error_mrad * 0.18 / M_PI, r.segmentation.rim_method.c_str());
     out.detail = buf;
     for (const auto& [step, sec] : r.seconds) {
       std::snprintf(buf, sizeof buf, ", %s %.1f s", step.c_str(), sec);
@@ -89,6 +102,7 @@ int main(int argc, char** argv) {
     else if (a == "--density") density = std::atof(next());
     else if (a == "--threads") threads = std::atoi(next());
     else if (a == "--unseen") unseen = true;
+    else if (a == "--decisions") print_decisions = true;
     else {
       std::fprintf(stderr, "scenes_bench: unknown argument '%s'\n", a.c_str());
       return 2;

@@ -130,6 +130,12 @@ void CheckMirror(const Segmentation& seg, const FitSummary& fit, const SurfaceMo
                       "seen from the scanner (a dome upside down, or the underside taken for the mirror)");
     }
   }
+  const double slope_error_deg = fit.slope_error_mrad * 1e-3 * 180 / M_PI;
+  if (o.max_slope_error_deg > 0 && slope_error_deg > o.max_slope_error_deg)
+    why.push_back("the points do not fix the normals: the fit's own slope standard error is " +
+                  Fixed(slope_error_deg, 3) + " deg (RMS over the aperture, " + Fixed(fit.slope_error_mrad * 1000, 0) +
+                  " urad; " + Fixed(o.max_slope_error_deg, 3) + " deg allowed) from " + std::to_string(fit.points_used) +
+                  " points at " + Fixed(fit.rms_mm, 3) + " mm rms: scan denser or with less noise");
   if (seg.has_rim && fit.aperture == "round" && fit.disk_coverage < o.min_rim_coverage)
     why.push_back("the mirror points cover only " + Fixed(100 * fit.disk_coverage, 0) + " % of the rim's disk (" +
                   Fixed(100 * o.min_rim_coverage, 0) + " % needed): the surface found is not the one the rim bounds");
@@ -164,6 +170,8 @@ void ScanOptions::Check() const {
     throw Error("max_axis_tilt_deg = " + std::to_string(max_axis_tilt_deg) + ": must be in (0, 90]");
   if (!(convexity_radius_ratio >= 0))
     throw Error("convexity_radius_ratio = " + std::to_string(convexity_radius_ratio) + ": must be >= 0");
+  if (!(max_slope_error_deg >= 0))
+    throw Error("max_slope_error_deg = " + std::to_string(max_slope_error_deg) + ": must be >= 0 (0: no limit)");
   if (!(min_rim_coverage >= 0 && min_rim_coverage <= 1))
     throw Error("min_rim_coverage = " + std::to_string(min_rim_coverage) + ": must be in [0, 1]");
 }

@@ -1,12 +1,11 @@
-// Fine registration: PCL point-to-plane ICP and a joint Gauss-Newton
-// refinement of all poses. This is the only file that includes PCL's
-// registration headers (they are slow to compile).
+// Fine registration: point-to-plane ICP of each scan against the scans
+// placed before it and a joint Gauss-Newton refinement of all poses, both on
+// the same correspondences, computed in parallel over fixed blocks of points.
 #include "anamorph/scan/register.h"
 
 #include <Eigen/Eigenvalues>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
-#include <pcl/registration/icp.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -24,21 +23,6 @@
 
 namespace anamorph::scan {
 namespace {
-
-using Cloud = pcl::PointCloud<pcl::PointNormal>;
-
-Cloud::Ptr ToPcl(const Points& P, const Points& N, const Eigen::Isometry3d& T, const Eigen::Vector3d& origin) {
-  auto out = std::make_shared<Cloud>();
-  out->resize(static_cast<std::size_t>(P.rows()));
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    const Eigen::Vector3d p = T * Eigen::Vector3d(P.row(i).transpose()) - origin;
-    const Eigen::Vector3d n = T.linear() * N.row(i).transpose();
-    auto& q = (*out)[i];
-    q.x = static_cast<float>(p.x()), q.y = static_cast<float>(p.y()), q.z = static_cast<float>(p.z());
-    q.normal_x = static_cast<float>(n.x()), q.normal_y = static_cast<float>(n.y()), q.normal_z = static_cast<float>(n.z());
-  }
-  return out;
-}
 
 Eigen::Isometry3d RotZ(double angle) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -95,9 +79,11 @@ struct Partial {
 // Shared markers add three point-to-point rows each (one per axis), weighted
 // by (surface sigma / marker_sigma_mm)^2, the surface sigma being the current
 // RMS point-to-plane residual.
+// With `moving` >= 0 only that scan's points against the scans before it
+// count (the sequential fine step), without markers.
 void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<PointCloud>& scans,
                 const std::vector<Eigen::Isometry3d>& pose, const Eigen::Vector3d& origin, double max_distance,
-                double max_plane_distance, double marker_sigma_mm, Accumulator* acc) {
+                double max_plane_distance, double marker_sigma_mm, Accumulator* acc, int moving = -1) {
   const int n = static_cast<int>(prep.size());
   acc->H = Eigen::MatrixXd::Zero(6 * n, 6 * n);
   acc->g = Eigen::VectorXd::Zero(6 * n);
@@ -123,7 +109,7 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
   std::vector<Partial> parts;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      if (i == j) continue;
+      if (i == j || (moving >= 0 && (i != moving || j > moving))) continue;
       for (Eigen::Index b = 0; b < prep[i]->P.rows(); b += kBlock) {
         Partial p;
         p.i = i, p.j = j, p.begin = b, p.end = std::min(prep[i]->P.rows(), b + kBlock);
@@ -175,6 +161,7 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
     acc->pair_sse[i][j] += p.sse;
     acc->pair_count[i][j] += p.count;
   }
+  if (moving >= 0) return;
   double sse = 0;
   long long count = 0;
   for (int i = 0; i < n; ++i) sse += acc->sse[i], count += acc->count[i];
@@ -515,39 +502,22 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
       sum.warnings.push_back("scan " + std::to_string(k) +
                              ": no bench/fixture found, so no coarse alignment; ICP starts from the scan's own pose");
     }
-    // ICP against everything placed so far.
-    std::vector<Eigen::Index> sizes;
-    Points tp, tn;
-    {
-      Eigen::Index total = 0;
-      for (int i = 0; i < k; ++i) total += prep[i]->P.rows();
-      tp.resize(total, 3), tn.resize(total, 3);
-      Eigen::Index at = 0;
-      for (int i = 0; i < k; ++i) {
-        const Eigen::Isometry3d& T = sum.first_from_scan[i];
-        tp.middleRows(at, prep[i]->P.rows()) = (prep[i]->P * T.linear().transpose()).rowwise() + T.translation().transpose();
-        tn.middleRows(at, prep[i]->P.rows()) = prep[i]->N * T.linear().transpose();
-        at += prep[i]->P.rows();
+    // Point-to-plane ICP against everything placed so far: Gauss-Newton on
+    // the correspondences of the joint refinement (blocks of points in
+    // parallel, summed in a fixed order), at shrinking distances.
+    sum.first_from_scan[k] = guess;
+    for (double d : o.icp_distances_mm)
+      for (int it = 0; it < o.icp_iterations; ++it) {
+        Accumulator step;
+        Accumulate(prep, scans, sum.first_from_scan, origin, d, d, o.marker_sigma_mm, &step, k);
+        Eigen::Matrix<double, 6, 6> H = step.H.block<6, 6>(6 * k, 6 * k);
+        if (step.count[k] < 6) break;
+        H.diagonal().array() += 1e-9 * H.diagonal().maxCoeff();
+        const Eigen::Matrix<double, 6, 1> xi = H.ldlt().solve(-step.g.segment<6>(6 * k));
+        sum.first_from_scan[k] = Increment(xi, origin) * sum.first_from_scan[k];
+        // Converged: below 1 um of motion at a metre from the origin.
+        if (xi.head<3>().norm() * 1000 + xi.tail<3>().norm() < 1e-3) break;
       }
-    }
-    auto target = ToPcl(tp, tn, Eigen::Isometry3d::Identity(), origin);
-    auto source = ToPcl(prep[k]->P, prep[k]->N, guess, origin);
-    pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
-    icp.setInputSource(source);
-    icp.setInputTarget(target);
-    icp.setMaximumIterations(o.icp_iterations);
-    icp.setTransformationEpsilon(1e-9);
-    icp.setEuclideanFitnessEpsilon(1e-9);
-    Eigen::Matrix4f delta = Eigen::Matrix4f::Identity();
-    Cloud aligned;
-    for (double d : o.icp_distances_mm) {
-      icp.setMaxCorrespondenceDistance(d);
-      icp.align(aligned, delta);
-      delta = icp.getFinalTransformation();
-    }
-    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
-    D.matrix() = delta.cast<double>();
-    sum.first_from_scan[k] = Translation(origin) * D * Translation(-origin) * guess;
     marker_pose[k] = sum.coarse_method[k] == "markers" ? guess : sum.first_from_scan[k];
   }
 

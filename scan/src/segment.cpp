@@ -135,6 +135,52 @@ void FitCircle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* c, doub
   *r = rr;
 }
 
+// Sphere through points, robust to a minority off it: algebraic fit, then
+// refits on the points within 3 robust sigmas (MAD) of the last one.
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0, sigma = 1e300;  // sigma: 1.4826 MAD of the distances
+};
+
+bool RobustSphere(const Points& P, const std::vector<int>& idx, Sphere* out) {
+  if (idx.size() < 40) return false;
+  // Start from the inner half (nearest the centroid): walls and ring parts
+  // linked to the mirror lie at its outside.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : idx) mean += P.row(i).transpose();
+  mean /= static_cast<double>(idx.size());
+  std::vector<double> dist(idx.size());
+  for (std::size_t m = 0; m < idx.size(); ++m) dist[m] = (P.row(idx[m]).transpose() - mean).norm();
+  const double inner = Quantile(dist, 0.5);
+  std::vector<int> use;
+  for (std::size_t m = 0; m < idx.size(); ++m)
+    if (dist[m] <= inner) use.push_back(idx[m]);
+  for (int pass = 0; pass < 5; ++pass) {
+    if (use.size() < 20) return false;
+    Eigen::MatrixXd A(use.size(), 4);
+    Eigen::VectorXd b(use.size());
+    for (std::size_t m = 0; m < use.size(); ++m) {
+      const Eigen::Vector3d p = P.row(use[m]).transpose();
+      A.row(m) << p.x(), p.y(), p.z(), 1.0;
+      b[m] = -p.squaredNorm();
+    }
+    const Eigen::Vector4d q = A.colPivHouseholderQr().solve(b);
+    const Eigen::Vector3d c = -q.head<3>() / 2;
+    const double r2 = c.squaredNorm() - q[3];
+    if (!(r2 > 0)) return false;
+    const double r = std::sqrt(r2);
+    // Sigma of the points fitted (the others may be half of the part).
+    std::vector<double> ad(use.size());
+    for (std::size_t m = 0; m < use.size(); ++m) ad[m] = std::abs((P.row(use[m]).transpose() - c).norm() - r);
+    const double sigma = 1.4826 * Quantile(ad, 0.5);
+    out->center = c, out->radius = r, out->sigma = sigma;
+    use.clear();
+    for (int i : idx)
+      if (std::abs((P.row(i).transpose() - c).norm() - r) <= 3 * std::max(sigma, 1e-6)) use.push_back(i);
+  }
+  return true;
+}
+
 }  // namespace
 
 void SegmentOptions::Check() const {
@@ -300,16 +346,47 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     throw Error("segmentation: no curved surface found (" + std::to_string(seg.planes.size()) + " planes, " +
                 std::to_string(parts.size()) + " other parts): is the mirror in the scans? Crop closer to it");
   for (int i : parts[mirror_part]) label[i] = PointClass::kMirror;
-  const std::vector<int>& mirror = parts[mirror_part];
+  std::vector<int> mirror = parts[mirror_part];
+
+  // Points linked to the mirror that are off its smooth surface: at sparse
+  // sampling the link radius reaches stray points of the ring top, bolts and
+  // the step wall, which would otherwise move the rim outwards by the ring's
+  // width. When a sphere describes the mirror (robust rms within the band),
+  // points farther from it than max(band, 4 robust sigmas) are clutter.
+  Sphere dome;
+  const bool dome_fitted = RobustSphere(s.P, mirror, &dome) && dome.sigma <= seg.plane_band_mm;
+  double limit = 0;  // of the points kept on the sphere
+  if (dome_fitted) {
+    limit = std::max(seg.plane_band_mm, 4 * dome.sigma);
+    // On the sphere, and connected: a wall of the ring crosses the sphere's
+    // continuation beyond the rim in a band of its own.
+    std::vector<char> near(n, 0);
+    for (int i : mirror) near[i] = std::abs((s.P.row(i).transpose() - dome.center).norm() - dome.radius) <= limit;
+    std::vector<int> on = Components(s, near, seg.link_mm).front();
+    std::vector<char> keep(n, 0);
+    for (int i : on) keep[i] = 1;
+    for (int i : mirror)
+      if (!keep[i]) label[i] = PointClass::kClutter;
+    std::sort(on.begin(), on.end());
+    seg.mirror_sphere_sigma_mm = dome.sigma;
+    seg.mirror_off_surface = static_cast<long long>(mirror.size() - on.size());
+    note("mirror surface: robust best-fit sphere R " + Fixed(dome.radius, 1) + " mm, rms " + Fixed(dome.sigma, 3) +
+         " mm (within the band); " + std::to_string(mirror.size() - on.size()) + " linked points farther than " +
+         Fixed(limit, 3) + " mm from it, or not connected to the largest part near it, are clutter");
+    mirror = std::move(on);
+  } else {
+    note("mirror surface: no sphere within the band (robust rms " + Fixed(dome.sigma, 3) +
+         " mm): every linked point is kept");
+  }
 
   // 4. The flat clamp region: the plane the mirror touches most.
-  std::vector<long long> contacts(seg.planes.size(), 0);
-  {
-    std::vector<int> touch(mirror.size(), -1);
-    tbb::parallel_for(std::size_t(0), mirror.size(), [&](std::size_t m) {
+  auto count_contacts = [&](const std::vector<int>& from) {
+    std::vector<long long> c(seg.planes.size(), 0);
+    std::vector<int> touch(from.size(), -1);
+    tbb::parallel_for(std::size_t(0), from.size(), [&](std::size_t m) {
       pcl::Indices nb;
       std::vector<float> d2;
-      s.tree.radiusSearch(static_cast<pcl::index_t>(mirror[m]), seg.link_mm, nb, d2, 32);
+      s.tree.radiusSearch(static_cast<pcl::index_t>(from[m]), seg.link_mm, nb, d2, 32);
       for (auto j : nb)
         if (plane_of[j] >= 0) {
           touch[m] = plane_of[j];
@@ -317,8 +394,15 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
         }
     });
     for (int t : touch)
-      if (t >= 0) ++contacts[t];
-  }
+      if (t >= 0) ++c[t];
+    return c;
+  };
+  // The smooth surface's own contacts first (where the dome meets the flange
+  // or ring top); else those of the whole linked part, as a step wall joins
+  // the dome to a ring top above it.
+  std::vector<long long> contacts = count_contacts(mirror);
+  if (std::all_of(contacts.begin(), contacts.end(), [](long long c) { return c == 0; }))
+    contacts = count_contacts(parts[mirror_part]);
   Eigen::Vector3d mc = Eigen::Vector3d::Zero();
   for (int i : mirror) mc += s.P.row(i).transpose();
   mc = mc / static_cast<double>(mirror.size()) + s.origin;
@@ -371,21 +455,29 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (const auto& p : uv) c += p;
   c /= static_cast<double>(uv.size());
-  double r_boundary = 0, rim_rms = 0;
+  double r_boundary = 0, rim_rms = 0, depth = 0;
   const int bins = 180;
+  constexpr int kTop = 6;  // outermost points kept per bin
   for (int pass = 0; pass < 4; ++pass) {
-    std::vector<double> best(bins, -1), second(bins, -1);
-    std::vector<Eigen::Vector2d> at(bins), at2(bins);
+    // The kTop outermost points of each bin, outermost first.
+    std::vector<std::vector<std::pair<double, Eigen::Vector2d>>> top(bins);
     for (const auto& p : uv) {
       const Eigen::Vector2d d = p - c;
       const int b = std::clamp(static_cast<int>((std::atan2(d.y(), d.x()) + kPi) / (2 * kPi) * bins), 0, bins - 1);
+      auto& t = top[b];
       const double r = d.norm();
-      if (r > best[b]) second[b] = best[b], at2[b] = at[b], best[b] = r, at[b] = p;
-      else if (r > second[b]) second[b] = r, at2[b] = p;
+      if (t.size() == kTop && r <= t.back().first) continue;
+      t.insert(std::upper_bound(t.begin(), t.end(), r, [](double v, const auto& e) { return v > e.first; }),
+               std::make_pair(r, p));
+      if (t.size() > kTop) t.pop_back();
     }
     std::vector<Eigen::Vector2d> edge;
+    std::vector<double> gap;  // mean radial gap between the 2nd and the 6th outermost (-1: fewer points)
     for (int b = 0; b < bins; ++b)
-      if (second[b] > 0) edge.push_back(at2[b]);  // the second outermost: one stray point does not move it
+      if (top[b].size() >= 2) {
+        edge.push_back(top[b][1].second);  // the second outermost: one stray point does not move it
+        gap.push_back(top[b].size() == kTop ? (top[b][1].first - top[b][kTop - 1].first) / (kTop - 2) : -1.0);
+      }
     if (edge.size() < 8) break;
     // Trim bins far inside the rest (drop-outs at the rim, missing coverage).
     double r = 0;
@@ -398,13 +490,22 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     for (double v : res) dev.push_back(std::abs(v - med));
     const double mad = std::max(1.4826 * Quantile(dev, 0.5), seg.spacing_mm * 0.1);
     std::vector<Eigen::Vector2d> kept;
+    std::vector<double> gaps;
     for (std::size_t k = 0; k < edge.size(); ++k)
-      if (std::abs(res[k] - med) < 3 * mad) kept.push_back(edge[k]);
+      if (std::abs(res[k] - med) < 3 * mad) {
+        kept.push_back(edge[k]);
+        if (gap[k] >= 0) gaps.push_back(gap[k]);
+      }
     if (kept.size() < 8) break;
     FitCircle(kept, &cc, &r);
     double sse = 0;
     for (const auto& p : kept) sse += std::pow((p - cc).norm() - r, 2);
     rim_rms = std::sqrt(sse / kept.size());
+    // Points spread evenly over the surface lie, in a bin, at radial gaps of
+    // mean g; the second outermost is then about 2 g inside the edge (g from
+    // the median: a drop-out at the edge widens a few bins' gaps). Reported,
+    // not added: on the default scene the fit is better 5 mm inside the rim.
+    depth = gaps.empty() ? 0.0 : 2 * Quantile(gaps, 0.5) / 0.918;
     c = cc, r_boundary = r;
   }
   seg.rim_boundary_radius_mm = r_boundary;
@@ -421,9 +522,13 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   }
   if (seg.has_rim)
     note("rim from the outermost mirror points in " + std::to_string(bins) + " azimuth bins: radius " +
-         Fixed(r_boundary, 2) + " mm, circle-fit rms " + Fixed(rim_rms, 2) + " mm");
+         Fixed(r_boundary, 2) + " mm (the second outermost per bin; expected about " + Fixed(depth, 2) +
+         " mm inside the edge at this sampling: twice the median radial gap of the outermost points), circle-fit rms " +
+         Fixed(rim_rms, 2) + " mm");
   // Where the mirror meets the clamp plane, the best-fit sphere cut by that
-  // plane gives the rim without the band's inward bias.
+  // plane gives the rim without the band's inward bias. A ring with a flange
+  // and a step has two flat levels parallel to it: the dome meets the one
+  // whose cut agrees with the outermost points (the clamp plane is tried first).
   if (seg.has_rim && seg.clamp_plane >= 0) {
     Eigen::MatrixXd A(mirror.size(), 4);
     Eigen::VectorXd b(mirror.size());
@@ -438,33 +543,76 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     double sse = 0;
     for (int i : mirror) sse += std::pow((s.P.row(i).transpose() - sc).norm() - R, 2);
     const double sphere_rms = std::sqrt(sse / mirror.size());
-    const ScenePlane& cp = seg.planes[seg.clamp_plane];
     const Eigen::Vector3d scw = sc + s.origin;
-    const double dist = cp.normal.dot(scw) + cp.offset;
-    if (R > std::abs(dist)) {
+    std::vector<int> levels{seg.clamp_plane};
+    for (int k = 0; k < static_cast<int>(seg.planes.size()); ++k)
+      if (k != seg.clamp_plane && std::abs(seg.planes[k].normal.dot(axis)) > 0.99 && seg.planes[k].role != "bench")
+        levels.push_back(k);
+    // A flange too narrow for RANSAC is still a flat level: the linked
+    // points off the sphere near the boundary, when they share one height.
+    if (dome_fitted) {
+      const ScenePlane& clamp = seg.planes[seg.clamp_plane];
+      std::vector<double> heights;
+      for (int i : parts[mirror_part]) {
+        const Eigen::Vector3d p = s.P.row(i).transpose();
+        if (std::abs((p - dome.center).norm() - dome.radius) <= 2 * seg.plane_band_mm) continue;
+        const Eigen::Vector3d d = p + s.origin - seg.rim_center;
+        const double r = (d - d.dot(axis) * axis).norm();
+        if (r > r_boundary - seg.link_mm && r < r_boundary + seg.link_mm)
+          heights.push_back(clamp.normal.dot(p + s.origin) + clamp.offset);
+      }
+      if (heights.size() >= 20) {
+        const double h = Quantile(heights, 0.5);
+        std::vector<double> dev;
+        for (double v : heights) dev.push_back(std::abs(v - h));
+        if (Quantile(dev, 0.5) < 0.5 * seg.plane_band_mm) {
+          ScenePlane flange = clamp;
+          flange.offset = clamp.offset - h;
+          flange.points = static_cast<long long>(heights.size());
+          flange.role = "flange";
+          seg.planes.push_back(flange);
+          levels.insert(levels.begin() + 1, static_cast<int>(seg.planes.size()) - 1);
+          note("plane " + std::to_string(seg.planes.size() - 1) + " (flange): " + std::to_string(heights.size()) +
+               " points linked to the mirror off its sphere near the boundary share one height, " + Fixed(h, 2) +
+               " mm from the clamp plane (median deviation below half the band)");
+        }
+      }
+    }
+    bool met = false;
+    for (int k : levels) {
+      const ScenePlane& cp = seg.planes[k];
+      const double dist = cp.normal.dot(scw) + cp.offset;
+      if (!(R > std::abs(dist))) continue;
       const double r_sp = std::sqrt(R * R - dist * dist);
       const double slope = r_sp / std::abs(dist);  // tan of the surface slope at the rim
       const double bias = seg.plane_band_mm / std::max(slope, 1e-3) + 2 * seg.spacing_mm;
-      seg.rim_sphere_radius_mm = r_sp;
+      if (k == seg.clamp_plane) seg.rim_sphere_radius_mm = r_sp;
       const Eigen::Vector3d foot = scw - dist * cp.normal;
       const Eigen::Vector3d dc = foot - seg.rim_center;
       const double shift = (dc - dc.dot(axis) * axis).norm();
-      if (sphere_rms < 10 * seg.plane_band_mm && r_sp >= r_boundary - 2 * seg.spacing_mm &&
+      const std::string which = k == seg.clamp_plane ? "the clamp plane" : "plane " + std::to_string(k);
+      // Points of a flat level within `limit` of the sphere reach limit /
+      // slope beyond the rim: the outermost points may lie that far out.
+      const double outward = limit / std::max(slope, 1e-3) + 2 * seg.spacing_mm;
+      if (sphere_rms < 10 * seg.plane_band_mm && r_sp >= r_boundary - outward &&
           r_sp - r_boundary <= bias && shift <= bias) {
         seg.rim_radius_mm = r_sp;
+        seg.rim_sphere_radius_mm = r_sp;
         seg.rim_center = foot;
         seg.rim_method = "sphere-plane";
-        note("rim where the mirror meets the clamp plane: best-fit sphere (R " + Fixed(R, 1) + " mm, rms " +
+        seg.rim_plane = k;
+        note("rim where the mirror meets " + which + ": best-fit sphere (R " + Fixed(R, 1) + " mm, rms " +
              Fixed(sphere_rms, 3) + " mm) cut by the plane, radius " + Fixed(r_sp, 2) + " mm; agrees with the " +
              "outermost points within the band's inward bias " + Fixed(bias, 2) + " mm (centres " + Fixed(shift, 2) +
              " mm apart)");
-      } else {
-        note("the best-fit sphere (R " + Fixed(R, 1) + " mm, rms " + Fixed(sphere_rms, 3) + " mm) cuts the clamp " +
-             "plane at radius " + Fixed(r_sp, 2) + " mm, centre " + Fixed(shift, 2) + " mm off, which disagrees " +
-             "with the outermost points by more than " + Fixed(bias, 2) + " mm: the mirror does not meet the plane " +
-             "there, the rim is the outermost points");
+        met = true;
+        break;
       }
+      note("the best-fit sphere (R " + Fixed(R, 1) + " mm, rms " + Fixed(sphere_rms, 3) + " mm) cuts " + which +
+           " at radius " + Fixed(r_sp, 2) + " mm, centre " + Fixed(shift, 2) + " mm off, which disagrees " +
+           "with the outermost points by more than " + Fixed(bias, 2) + " mm: the mirror does not meet it there");
     }
+    if (!met) note("the mirror meets no flat level where the sphere cuts it: the rim is the outermost points");
   }
   // Mirror points beyond the rim (bolts or walls linked to it) are clutter.
   if (seg.has_rim) {

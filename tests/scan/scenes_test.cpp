@@ -170,3 +170,61 @@ TEST(ScanScenes, SeedsOnceWrongAreRefusedOrRight) {
 
 }  // namespace
 }  // namespace anamorph::scan
+
+namespace anamorph::scan {
+namespace {
+
+TEST(ScanScenes, FusedScanRimIsWhereTheDomeMeetsTheFlatRegion) {
+  // Fused scans at a twentieth of the points whose rim once came from the
+  // outermost linked points: the ring wall and stray ring-top points joined
+  // the mirror at this spacing (rim +57 mm and +85 mm, normals 0.43 and 0.67
+  // deg off). The points off the dome's sphere are clutter now; 1044 meets a
+  // flat level (clamp plane or flange) where its sphere cuts it.
+  for (unsigned seed : {1011u, 1044u}) {
+    const SimulateOptions so = RandomScene(seed, 0.05);
+    ASSERT_EQ(so.export_mode, "fused");
+    const SimulatedScans sim = SimulateScans(so);
+    // 1044's slope standard error (0.082 deg) is above the default limit;
+    // lifted here, as the rim and the figures are what this test checks.
+    ScanOptions o;
+    o.max_slope_error_deg = 0;
+    const ScanResult r = ProcessScans(sim.scans, o);
+    const SceneError e = CompareToScene(sim, r);
+    const std::string what = "seed " + std::to_string(seed);
+    std::cout << what << ": rim " << r.segmentation.rim_radius_mm - so.aperture_mm / 2 << " mm off ("
+              << r.segmentation.rim_method << "), height rms " << e.height_rms_mm << " mm, normal mean "
+              << e.normal_mean_deg << " deg, off-sphere points " << r.segmentation.mirror_off_surface << "\n";
+    // 1044 meets a flat level: its rim is within 2 mm. 1011 (a step wall, no
+    // flange) keeps the outermost points, about 2 point gaps (6 mm) inside at this sampling.
+    EXPECT_NEAR(r.segmentation.rim_radius_mm, so.aperture_mm / 2, seed == 1044 ? 2.0 : 6.0) << what;
+    EXPECT_GT(r.segmentation.mirror_off_surface, 1000) << what;
+    EXPECT_GE(e.coverage, 0.999) << what;
+    EXPECT_LE(e.height_rms_mm, 0.03) << what;
+    EXPECT_LE(e.normal_mean_deg, 0.05) << what;
+  }
+}
+
+TEST(ScanScenes, TooFewPointsForTheNormalsAreRefused) {
+  // Seed 1040 (fused, a twentieth of the points, 0.27 mm noise): its rim is
+  // right (flange level) but the model's normals read 0.10 deg off. Its own
+  // slope standard error (0.21 deg) says so before any truth is known: refused.
+  const SimulateOptions so = RandomScene(1040, 0.05);
+  const SimulatedScans sim = SimulateScans(so);
+  try {
+    ProcessScans(sim.scans, {});
+    ADD_FAILURE() << "seed 1040 at density 0.05 was not refused";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    std::cout << m << "\n";
+    EXPECT_NE(m.find("slope standard error"), std::string::npos) << m;
+    EXPECT_NE(m.find("nothing written"), std::string::npos) << m;
+  }
+  // With the limit lifted the same scene is finished (the check is the only reason).
+  ScanOptions lifted;
+  lifted.max_slope_error_deg = 0;
+  const ScanResult r = ProcessScans(sim.scans, lifted);
+  EXPECT_GT(r.fit.slope_error_mrad * 0.18 / M_PI, ScanOptions{}.max_slope_error_deg);
+}
+
+}  // namespace
+}  // namespace anamorph::scan

@@ -40,6 +40,13 @@ struct ScanOptions {
   // as upside down (0: off).
   double convexity_radius_ratio = 20;
   double min_rim_coverage = 0.6;     // share of the rim's disk the mirror points must cover
+  // Largest slope standard error of the fit (RMS over the aperture, from the
+  // coefficient covariance) a model may have; 0: no limit. On the seeded
+  // scenes the mean normal error measured 0.5-1 times this figure, so a model
+  // is refused where the points cannot give about 0.05 deg normals (sparse or
+  // noisy scans). 0.08: the Legendre basis of a rectangle reads higher at its
+  // corners (0.061 deg for the default rectangular saddle, 0.030 deg measured).
+  double max_slope_error_deg = 0.08;
   RegistrationOptions registration;
   FitOptions fit;
   MirrorMeshOptions mesh;

@@ -62,6 +62,9 @@ struct Segmentation {
   double rim_sphere_radius_mm = 0;    // sphere-plane intersection (0: the mirror does not meet the plane)
   std::string rim_method;          // "sphere-plane", "boundary" or "none"
   int clamp_plane = -1;            // index of the flat clamp region, -1: none
+  int rim_plane = -1;              // the flat level the "sphere-plane" rim lies on (clamp plane or flange), -1: none
+  double mirror_sphere_sigma_mm = 0;  // robust rms of the mirror about its best-fit sphere (0: not fitted)
+  long long mirror_off_surface = 0;   // analysed points linked to the mirror but off that sphere (clutter)
   std::vector<std::string> decisions;  // what was decided, with the evidence
 };
 
