@@ -163,6 +163,8 @@ void FitOptions::Check() const {
   if (!(up.norm() > 0)) fail("up", "(0, 0, 0)", "must be a non-zero vector");
   if (!(max_folded_fraction >= 0 && max_folded_fraction < 1))
     fail("max_folded_fraction", std::to_string(max_folded_fraction), "must be in [0, 1)");
+  if (!(figure_area_share > 0 && figure_area_share <= 1))
+    fail("figure_area_share", std::to_string(figure_area_share), "must be in (0, 1]");
   if (threads < 0) fail("threads", std::to_string(threads), "must be >= 0 (0: all cores)");
 }
 
@@ -398,8 +400,11 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
     const ResidualBasis basis(model.Round(), std::max(model.residual_order, 0));
     const Eigen::Matrix2d J = model.UnitJacobian();
     std::vector<double> z(basis.count()), zu(basis.count()), zv(basis.count());
-    double var_sum = 0, max_slope = 0;
-    int samples = 0;
+    double var_sum = 0, max_slope = 0, angle_sum = 0;
+    int samples = 0, central = 0;
+    // The central share by area: the disk of radius sqrt(share), or the
+    // rectangle of half sides sqrt(share) in unit coordinates.
+    const double inner = std::sqrt(o.figure_area_share);
     for (int iy = -30; iy <= 30; ++iy)
       for (int ix = -30; ix <= 30; ++ix) {
         const double u = ix / 30.0, v = iy / 30.0;
@@ -411,11 +416,16 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
           const Eigen::Map<const Eigen::VectorXd> gu(zu.data(), m), gv(zv.data(), m);
           // Slope components d/dx, d/dy of the residual as linear forms of the coefficients.
           const Eigen::VectorXd sx = J(0, 0) * gu + J(1, 0) * gv, sy = J(0, 1) * gu + J(1, 1) * gv;
-          var_sum += sx.dot(cov * sx) + sy.dot(cov * sy);
+          const double var = sx.dot(cov * sx) + sy.dot(cov * sy);
+          var_sum += var;
+          const bool in_figure = model.Round() ? u * u + v * v <= inner * inner
+                                               : std::abs(u) <= inner && std::abs(v) <= inner;
+          if (in_figure) angle_sum += std::sqrt(M_PI / 4 * var), ++central;
         }
         ++samples;
       }
     sum.slope_error_mrad = 1000 * std::sqrt(var_sum / std::max(samples, 1));
+    sum.normal_error_predicted_deg = angle_sum / std::max(central, 1) * 180 / M_PI;
     sum.max_slope_deg = std::atan(max_slope) * 180 / M_PI;
   }
   if (sum.max_slope_deg > 60)

@@ -135,7 +135,9 @@ void CheckMirror(const Segmentation& seg, const FitSummary& fit, const SurfaceMo
     why.push_back("the points do not fix the normals: the fit's own slope standard error is " +
                   Fixed(slope_error_deg, 3) + " deg (RMS over the aperture, " + Fixed(fit.slope_error_mrad * 1000, 0) +
                   " urad; " + Fixed(o.max_slope_error_deg, 3) + " deg allowed) from " + std::to_string(fit.points_used) +
-                  " points at " + Fixed(fit.rms_mm, 3) + " mm rms: scan denser or with less noise");
+                  " points at " + Fixed(fit.rms_mm, 3) + " mm rms; noise alone tilts them by " +
+                  Fixed(fit.normal_error_predicted_deg, 3) + " deg on average over the central 95 % (registration "
+                  "errors add to that): scan denser or with less noise");
   if (seg.has_rim && fit.aperture == "round" && fit.disk_coverage < o.min_rim_coverage)
     why.push_back("the mirror points cover only " + Fixed(100 * fit.disk_coverage, 0) + " % of the rim's disk (" +
                   Fixed(100 * o.min_rim_coverage, 0) + " % needed): the surface found is not the one the rim bounds");

@@ -149,6 +149,8 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
     seg["spacing_mm"] = g.spacing_mm;
     seg["plane_band_mm"] = g.plane_band_mm;
     seg["link_mm"] = g.link_mm;
+    seg["surface_spacing_mm"] = g.surface_spacing_mm;
+    seg["surface_link_mm"] = g.surface_link_mm;
     seg["points"] = {{"mirror", g.mirror_points}, {"planes", g.plane_points}, {"clutter", g.clutter_points}};
     nlohmann::json planes = nlohmann::json::array();
     for (const auto& p : g.planes)
@@ -204,6 +206,7 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   fit["slope_error_mrad"] = f.slope_error_mrad;
   fit["slope_error_urad"] = f.slope_error_mrad * 1e3;
   fit["slope_error_deg"] = f.slope_error_mrad * 1e-3 * 180 / M_PI;
+  fit["normal_error_predicted_deg"] = f.normal_error_predicted_deg;
   fit["max_slope_deg"] = f.max_slope_deg;
   fit["height_field"] = f.height_field;
   fit["folded_fraction"] = f.folded_fraction;

@@ -323,7 +323,42 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   // 3. Surfaces: connected parts off the planes; the mirror is the largest curved one.
   std::vector<char> off_plane(n);
   for (int i = 0; i < n; ++i) off_plane[i] = plane_of[i] < 0;
-  const auto parts = Components(s, off_plane, seg.link_mm);
+  // The surfaces are linked at their own spacing: where the planes are
+  // sampled more densely than the rest (a photo cloud's textured bench next
+  // to a sparsely matched dome), the spacing of all points would break the
+  // mirror into fragments.
+  // Median nearest-neighbour distance among the points idx (2000 probes).
+  auto own_spacing = [&](const std::vector<int>& idx) {
+    auto rc = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (int i : idx) rc->push_back((*s.cloud)[i]);
+    pcl::KdTreeFLANN<pcl::PointXYZ> rt;
+    rt.setInputCloud(rc);
+    const int probes = std::min<int>(static_cast<int>(idx.size()), 2000);
+    std::vector<double> gap(probes, 0.0);
+    tbb::parallel_for(0, probes, [&](int p) {
+      const int k = static_cast<int>(static_cast<long long>(p) * static_cast<long long>(idx.size()) / probes);
+      pcl::Indices nb;
+      std::vector<float> d2;
+      if (rt.nearestKSearch((*rc)[k], 2, nb, d2) == 2) gap[p] = std::sqrt(d2[1]);
+    });
+    return Quantile(gap, 0.5);
+  };
+  double surface_link = seg.link_mm;
+  {
+    std::vector<int> rest;
+    for (int i = 0; i < n; ++i)
+      if (off_plane[i]) rest.push_back(i);
+    if (rest.size() >= 100) {
+      seg.surface_spacing_mm = own_spacing(rest);
+      if (o.link_spacings * seg.surface_spacing_mm > surface_link) {
+        surface_link = o.link_spacings * seg.surface_spacing_mm;
+        note("the points off the planes are sparser than the scene (spacing " + Fixed(seg.surface_spacing_mm, 2) +
+             " mm over " + std::to_string(rest.size()) + " points): the surfaces are linked at " + Fixed(surface_link, 2) +
+             " mm (" + Fixed(o.link_spacings, 1) + " of their spacings)");
+      }
+    }
+  }
+  auto parts = Components(s, off_plane, surface_link);
   std::vector<PointClass> label(n, PointClass::kClutter);
   for (int i = 0; i < n; ++i)
     if (plane_of[i] >= 0) label[i] = PointClass::kPlane;
@@ -345,6 +380,25 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   if (mirror_part < 0)
     throw Error("segmentation: no curved surface found (" + std::to_string(seg.planes.size()) + " planes, " +
                 std::to_string(parts.size()) + " other parts): is the mirror in the scans? Crop closer to it");
+  // The mirror at its own spacing: sampled more sparsely than the other
+  // surfaces, its part found above may be one fragment of it. Parts linked at
+  // a larger radius are unions of these, so the one holding the fragment
+  // holds all of it.
+  {
+    const double mirror_spacing = own_spacing(parts[mirror_part]);
+    if (o.link_spacings * mirror_spacing > surface_link) {
+      const int seed_point = parts[mirror_part].front();
+      const std::size_t before = parts[mirror_part].size();
+      surface_link = o.link_spacings * mirror_spacing;
+      parts = Components(s, off_plane, surface_link);
+      for (std::size_t k = 0; k < parts.size(); ++k)
+        if (std::find(parts[k].begin(), parts[k].end(), seed_point) != parts[k].end()) mirror_part = static_cast<int>(k);
+      note("the mirror is sampled more sparsely (spacing " + Fixed(mirror_spacing, 2) + " mm among its " +
+           std::to_string(before) + " points): linked at " + Fixed(surface_link, 2) + " mm it holds " +
+           std::to_string(parts[mirror_part].size()) + " points");
+    }
+  }
+  seg.surface_link_mm = surface_link;
   for (int i : parts[mirror_part]) label[i] = PointClass::kMirror;
   std::vector<int> mirror = parts[mirror_part];
 
@@ -362,7 +416,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     // continuation beyond the rim in a band of its own.
     std::vector<char> near(n, 0);
     for (int i : mirror) near[i] = std::abs((s.P.row(i).transpose() - dome.center).norm() - dome.radius) <= limit;
-    std::vector<int> on = Components(s, near, seg.link_mm).front();
+    std::vector<int> on = Components(s, near, surface_link).front();
     std::vector<char> keep(n, 0);
     for (int i : on) keep[i] = 1;
     for (int i : mirror)
@@ -386,7 +440,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     tbb::parallel_for(std::size_t(0), from.size(), [&](std::size_t m) {
       pcl::Indices nb;
       std::vector<float> d2;
-      s.tree.radiusSearch(static_cast<pcl::index_t>(from[m]), seg.link_mm, nb, d2, 32);
+      s.tree.radiusSearch(static_cast<pcl::index_t>(from[m]), surface_link, nb, d2, 32);
       for (auto j : nb)
         if (plane_of[j] >= 0) {
           touch[m] = plane_of[j];
@@ -558,7 +612,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
         if (std::abs((p - dome.center).norm() - dome.radius) <= 2 * seg.plane_band_mm) continue;
         const Eigen::Vector3d d = p + s.origin - seg.rim_center;
         const double r = (d - d.dot(axis) * axis).norm();
-        if (r > r_boundary - seg.link_mm && r < r_boundary + seg.link_mm)
+        if (r > r_boundary - surface_link && r < r_boundary + surface_link)
           heights.push_back(clamp.normal.dot(p + s.origin) + clamp.offset);
       }
       if (heights.size() >= 20) {
@@ -619,7 +673,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     long long dropped = 0;
     for (int i : mirror) {
       const Eigen::Vector3d d = s.P.row(i).transpose() + s.origin - seg.rim_center;
-      if ((d - d.dot(axis) * axis).norm() > seg.rim_radius_mm + seg.link_mm) label[i] = PointClass::kClutter, ++dropped;
+      if ((d - d.dot(axis) * axis).norm() > seg.rim_radius_mm + surface_link) label[i] = PointClass::kClutter, ++dropped;
     }
     if (dropped) note(std::to_string(dropped) + " analysed points linked to the mirror beyond the rim are clutter");
   }

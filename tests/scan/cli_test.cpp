@@ -65,7 +65,12 @@ TEST(ScanCommand, BadInputExitsOneWithAMessageAndWritesNothing) {
 
 TEST(ScanCommand, SimulatedScansWithMarkersOnOneThread) {
   const fs::path d = TempDir("markers");
-  const Outcome sim = Anamorph("scan simulate --points 100000 --seed 3 --markers 30 --bolts 0 --blocks 0 -q --out '" +
+  // A plain ring: only the markers fix the rotation about the axis. At the
+  // default 0.2 mm noise and 100k points a scan the marker-led registration
+  // leaves 0.015 mm between the sectors along the normal and the model's
+  // normals read 0.12 deg off the truth (slope standard error 0.127 deg): it is
+  // rightly refused. At 0.1 mm noise they read 0.023 deg (0.034 deg).
+  const Outcome sim = Anamorph("scan simulate --points 100000 --noise 0.1 --seed 3 --markers 30 --bolts 0 --blocks 0 -q --out '" +
                                (d / "sim").string() + "'",
                            d);
   ASSERT_EQ(sim.exit_code, 0) << sim.err;

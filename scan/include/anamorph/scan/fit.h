@@ -36,6 +36,9 @@ struct FitOptions {
   // Share of the aperture cells that may hold several heights (height_field.h)
   // before the fallback frame search.
   double max_folded_fraction = 0.02;
+  // Central share of the aperture (by area) over which the normal error is
+  // predicted (FitSummary::normal_error_predicted_deg), as the figures count it.
+  double figure_area_share = 0.95;
   unsigned seed = 1;
   int threads = 0;                // Ceres threads of the base fit (0: all cores)
   void Check() const;
@@ -61,6 +64,11 @@ struct FitSummary {
   std::vector<double> cv_rms_mm;    // cross-validated RMS per order tried
   std::vector<int> cv_orders;
   double slope_error_mrad = 0;      // RMS slope standard error of the model over the aperture
+  // Mean angle by which noise alone tilts the model's normals over the
+  // central `figure_area_share` of the aperture (by area), from the same
+  // covariance: sqrt(pi/4 trace) of each point's 2x2 slope covariance (exact
+  // for isotropic errors), averaged. The figures are measured on this region.
+  double normal_error_predicted_deg = 0;
   double max_slope_deg = 0;         // steepest model slope in the aperture
   double folded_fraction = 0;       // cells holding several heights in the fit frame (height_field.h)
   double frame_tilt_deg = 0;        // fit axis from the least-variance axis (> 0: fallback frame)

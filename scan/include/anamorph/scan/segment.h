@@ -51,6 +51,10 @@ struct Segmentation {
   std::vector<ScenePlane> planes;
   double noise_mm = 0, spacing_mm = 0, plane_band_mm = 0, link_mm = 0;  // spacing of the analysed subset
   double point_spacing_mm = 0;     // median nearest-neighbour distance of all points (estimated)
+  // Spacing of the analysed points off the planes (among themselves), and the
+  // link radius of the surfaces: link_spacings times the larger of it and
+  // spacing_mm, so a mirror sampled more sparsely than the planes holds together.
+  double surface_spacing_mm = 0, surface_link_mm = 0;
   long long mirror_points = 0, clutter_points = 0, plane_points = 0;
   // Rim: centre, axis (out of the mirror's reflective side) and radius.
   bool has_rim = false;
