@@ -557,8 +557,8 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     rim_rms = std::sqrt(sse / kept.size());
     // Points spread evenly over the surface lie, in a bin, at radial gaps of
     // mean g; the second outermost is then about 2 g inside the edge (g from
-    // the median: a drop-out at the edge widens a few bins' gaps). Reported,
-    // not added: on the default scene the fit is better 5 mm inside the rim.
+    // the median: a drop-out at the edge widens a few bins' gaps). Added to
+    // a rim from the outermost points (below).
     depth = gaps.empty() ? 0.0 : 2 * Quantile(gaps, 0.5) / 0.918;
     c = cc, r_boundary = r;
   }
@@ -667,6 +667,15 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
            "with the outermost points by more than " + Fixed(bias, 2) + " mm: the mirror does not meet it there");
     }
     if (!met) note("the mirror meets no flat level where the sphere cuts it: the rim is the outermost points");
+  }
+  // A rim from the outermost points lies where the points end, about `depth`
+  // inside the edge: on fused scans at a twentieth of the points 2.3-9.2 mm,
+  // and the rim then came out 2.3-8.9 mm small, so the fit's aperture ended
+  // inside the figures' region.
+  if (seg.has_rim && seg.rim_method == "boundary" && depth > 0) {
+    seg.rim_radius_mm = r_boundary + depth;
+    note("rim radius " + Fixed(seg.rim_radius_mm, 2) + " mm: the outermost points' circle plus their expected depth " +
+         Fixed(depth, 2) + " mm inside the edge");
   }
   // Mirror points beyond the rim (bolts or walls linked to it) are clutter.
   if (seg.has_rim) {
