@@ -51,6 +51,10 @@ struct Segmentation {
   std::vector<ScenePlane> planes;
   double noise_mm = 0, spacing_mm = 0, plane_band_mm = 0, link_mm = 0;  // spacing of the analysed subset
   double point_spacing_mm = 0;     // median nearest-neighbour distance of all points (estimated)
+  // Spacing of the analysed points off the planes (among themselves), and the
+  // link radius of the surfaces: link_spacings times the larger of it and
+  // spacing_mm, so a mirror sampled more sparsely than the planes holds together.
+  double surface_spacing_mm = 0, surface_link_mm = 0;
   long long mirror_points = 0, clutter_points = 0, plane_points = 0;
   // Rim: centre, axis (out of the mirror's reflective side) and radius.
   bool has_rim = false;
@@ -62,6 +66,9 @@ struct Segmentation {
   double rim_sphere_radius_mm = 0;    // sphere-plane intersection (0: the mirror does not meet the plane)
   std::string rim_method;          // "sphere-plane", "boundary" or "none"
   int clamp_plane = -1;            // index of the flat clamp region, -1: none
+  int rim_plane = -1;              // the flat level the "sphere-plane" rim lies on (clamp plane or flange), -1: none
+  double mirror_sphere_sigma_mm = 0;  // robust rms of the mirror about its best-fit sphere (0: not fitted)
+  long long mirror_off_surface = 0;   // analysed points linked to the mirror but off that sphere (clutter)
   std::vector<std::string> decisions;  // what was decided, with the evidence
 };
 
