@@ -24,7 +24,6 @@ anamorph_add_module(scan
   src/scene_generator.cpp
   src/segment.cpp
   src/simulate.cpp
-  src/staging.cpp
   src/surface_model.cpp
   src/zernike.cpp)
 # The PCL files are long compiles of their own: batched, they would serialise the build.

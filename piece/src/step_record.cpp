@@ -52,7 +52,8 @@ StepRecord MakeStepRecord(const PieceLayout& piece, const std::string& step, con
   char text[32];
   std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   r.finished_utc = text;
-  for (const fs::path& input : inputs) r.inputs.push_back({PathInPiece(piece, input), Sha256OfFile(input), ModificationTimeNs(input)});
+  for (const fs::path& input : inputs)
+    r.inputs.push_back({PathInPiece(piece, input), Sha256OfFile(input), ModificationTimeNs(input), ""});
   return r;
 }
 

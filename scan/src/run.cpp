@@ -1,13 +1,13 @@
 // The command entry points: files in, outputs written only when every step
-// succeeded (staging.h).
+// succeeded (mesh/staging_dir.h).
 #include <utility>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/staging_dir.h"
 #include "anamorph/scan/io.h"
 #include "anamorph/scan/markers.h"
 #include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
-#include "staging.h"
 
 namespace anamorph::scan {
 namespace fs = std::filesystem;

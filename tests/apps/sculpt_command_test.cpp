@@ -34,7 +34,7 @@ class SculptCommandTest : public ::testing::Test {
     EXPECT_NE(r.err.find(message), std::string::npos) << "stderr: " << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "out"));
     for (const auto& entry : fs::directory_iterator(dir_)) {
-      EXPECT_EQ(entry.path().filename().string().find(".out.staging"), std::string::npos) << entry.path();
+      EXPECT_EQ(entry.path().filename().string().find(".out.partial"), std::string::npos) << entry.path();
     }
   }
   const std::string knot_ = R"({ "shape": { "type": "torus_knot" }, "transform": { "translate": [0, 200, 0], "scale": 20 } })";

@@ -25,7 +25,7 @@ class StagingDirTest : public ::testing::Test {
     std::size_t n = 0;
     for (const auto& e : fs::directory_iterator(dir_)) {
       ++n;
-      EXPECT_EQ(e.path().filename().string().find(".staging"), std::string::npos) << e.path();
+      EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
     }
     EXPECT_EQ(n, expected);
   }
@@ -78,13 +78,44 @@ TEST_F(StagingDirTest, BadDestinationsAreErrorsThatNameThem) {
   EXPECT_NE(test_support::MessageOf([] { StagingDir staging(""); }).find("--out"), std::string::npos);
   const fs::path file = dir_ / "a file";
   std::ofstream(file) << "x";
-  const std::string message = test_support::MessageOf([&] {
-    StagingDir staging(file);
-    staging.Commit();
-  });
+  const std::string message = test_support::MessageOf([&] { StagingDir staging(file); });
   EXPECT_NE(message.find(file.string()), std::string::npos) << message;
   EXPECT_NE(message.find("not a folder"), std::string::npos) << message;
   ExpectOnly(1);
+}
+
+TEST_F(StagingDirTest, ASubFolderIsReplacedWholeSoNoEarlierFileStaysInIt) {
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out / "optics");
+  std::ofstream(out / "optics" / "old_element.ply") << "old";
+  StagingDir staging(out);
+  fs::create_directories(staging.path() / "optics");
+  std::ofstream(staging.path() / "optics" / "new_element.ply") << "new";
+  staging.Commit();
+  EXPECT_TRUE(fs::exists(out / "optics" / "new_element.ply"));
+  EXPECT_FALSE(fs::exists(out / "optics" / "old_element.ply"));
+}
+
+TEST_F(StagingDirTest, FoldersCreatedForAFailedOutputAreRemovedAgain) {
+  const fs::path out = dir_ / "a" / "b" / "out";
+  {
+    StagingDir staging(out);
+    EXPECT_TRUE(fs::is_directory(dir_ / "a" / "b"));
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "a"));
+  ExpectOnly(0);
+}
+
+TEST_F(StagingDirTest, TwoOutputsStagedAtOnceInOneProcessDoNotShareAFolder) {
+  const fs::path out = dir_ / "out";
+  StagingDir first(out), second(out);
+  EXPECT_NE(first.path(), second.path());
+  std::ofstream(first.path() / "a.txt") << "first";
+  std::ofstream(second.path() / "b.txt") << "second";
+  first.Commit();
+  second.Commit();
+  EXPECT_EQ(test_support::ReadTextFile(out / "a.txt"), "first");
+  EXPECT_EQ(test_support::ReadTextFile(out / "b.txt"), "second");
 }
 
 }  // namespace
