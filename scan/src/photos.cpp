@@ -8,13 +8,15 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
+#include "anamorph/mesh/run_program.h"
 #include "anamorph/scan/clean.h"
 #include "colmap_model.h"
 
@@ -30,24 +32,14 @@ std::string DefaultColmap() {
 #endif
 }
 
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-void RunColmap(const std::string& exe, const std::string& args, const fs::path& log) {
-  const std::string cmd = "QT_QPA_PLATFORM=offscreen " + Quote(exe) + " " + args + " > " + Quote(log.string()) + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::ifstream in(log);
-    std::string line, tail;
-    std::vector<std::string> lines;
-    while (std::getline(in, line)) lines.push_back(line);
-    for (std::size_t i = lines.size() > 8 ? lines.size() - 8 : 0; i < lines.size(); ++i) tail += lines[i] + "\n";
-    throw std::runtime_error("colmap " + args.substr(0, args.find(' ')) + " failed (exit " + std::to_string(rc) +
-                             "); the last lines of its log:\n" + tail);
-  }
+// COLMAP without a shell (no path needs quoting) and without a display.
+void RunColmap(const std::string& exe, std::vector<std::string> args, const fs::path& log) {
+  const std::string command = args.front();
+  args.insert(args.begin(), exe);
+  const int rc = RunProgram(args, {{}, log, {"QT_QPA_PLATFORM=offscreen"}});
+  if (rc != 0)
+    throw std::runtime_error("colmap " + command + " failed (exit " + std::to_string(rc) + "); the last lines of its log:\n" +
+                             LastLines(log, 8));
 }
 
 cv::aruco::PREDEFINED_DICTIONARY_NAME Dictionary(const std::string& name) {
@@ -213,18 +205,20 @@ PhotoResult ReconstructPhotos(const fs::path& images, const fs::path& workspace,
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
-  std::string extract = "feature_extractor --database_path " + Quote(db.string()) + " --image_path " +
-                        Quote(images.string()) + " --ImageReader.single_camera 1 --ImageReader.camera_model " +
-                        o.camera_model + " --SiftExtraction.use_gpu 0";
-  if (!o.camera_params.empty()) extract += " --ImageReader.camera_params " + Quote(o.camera_params);
+  std::vector<std::string> extract = {"feature_extractor", "--database_path", db.string(), "--image_path",
+                                      images.string(), "--ImageReader.single_camera", "1", "--ImageReader.camera_model",
+                                      o.camera_model, "--SiftExtraction.use_gpu", "0"};
+  if (!o.camera_params.empty()) extract.insert(extract.end(), {"--ImageReader.camera_params", o.camera_params});
   say("colmap feature extraction (" + std::to_string(count) + " images)");
   RunColmap(exe, extract, workspace / "feature_extractor.log");
   say("colmap matching");
-  RunColmap(exe, "exhaustive_matcher --database_path " + Quote(db.string()) + " --SiftMatching.use_gpu 0",
+  RunColmap(exe, {"exhaustive_matcher", "--database_path", db.string(), "--SiftMatching.use_gpu", "0"},
             workspace / "matcher.log");
-  std::string map = "mapper --database_path " + Quote(db.string()) + " --image_path " + Quote(images.string()) +
-                    " --output_path " + Quote((workspace / "sparse").string());
-  if (!o.camera_params.empty()) map += " --Mapper.ba_refine_focal_length 0 --Mapper.ba_refine_principal_point 0 --Mapper.ba_refine_extra_params 0";
+  std::vector<std::string> map = {"mapper", "--database_path", db.string(), "--image_path", images.string(),
+                                  "--output_path", (workspace / "sparse").string()};
+  if (!o.camera_params.empty())
+    map.insert(map.end(), {"--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
+                           "--Mapper.ba_refine_extra_params", "0"});
   say("colmap sparse mapping");
   RunColmap(exe, map, workspace / "mapper.log");
   PhotoResult r = Finish(LoadColmapModel(workspace / "sparse" / "0"), images, o);

@@ -151,6 +151,34 @@ TEST(ScanIo, PhotoScanWithoutAModelWritesNothing) {
   EXPECT_EQ(entries, 2);  // model, images
 }
 
+// COLMAP is started without a shell, in folders whose names a shell would
+// misread; a COLMAP that fails or is missing is said, and nothing is written.
+TEST(ScanIo, PhotoScanWhoseColmapFailsSaysSoAndWritesNothing) {
+  const fs::path d = test_support::EmptyOutputDir("scan", "photo colmap 'fails'");
+  fs::create_directories(d / "images");
+  for (const char* name : {"a.png", "b.png", "c.png"}) WriteText(d / "images" / name, "not looked at");
+  PhotoOptions po;
+  po.marker_size_mm = 0;
+  po.die_diameter_mm = 300;
+  const fs::path out = d / "out";
+  po.colmap_executable = "false";  // exits 1
+  std::string msg;
+  try {
+    RunPhotoScan(d / "images", "", out, po, ScanOptions{});
+  } catch (const std::exception& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("colmap feature_extractor failed (exit 1)"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(out));
+  po.colmap_executable = "anamorph-no-such-colmap";
+  msg = MessageOf([&] { RunPhotoScan(d / "images", "", out, po, ScanOptions{}); });
+  EXPECT_NE(msg.find("cannot start 'anamorph-no-such-colmap'"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(out));
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++entries;
+  EXPECT_EQ(entries, 1);  // images: no staging folder left
+}
+
 TEST(ScanIo, PhotoScanFailingAfterTheImportWritesNothing) {
   // A valid COLMAP text model (a plane and a cap, model units), scaled from the
   // die diameter; the crop then leaves too few points, so the pipeline fails
