@@ -16,6 +16,19 @@ if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# GNU ld spends 20-60 s of wall time on each program that links PCL, VTK and CGAL;
+# lld links the same program in 1-3 s. A cold build links about thirty programs.
+option(ANAMORPH_USE_LLD "Link with lld when the compiler accepts -fuse-ld=lld" ON)
+if(ANAMORPH_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" ANAMORPH_LINKER_ACCEPTS_LLD)
+  if(ANAMORPH_LINKER_ACCEPTS_LLD)
+    add_link_options(-fuse-ld=lld)
+  else()
+    message(STATUS "lld not found: linking with the default linker (scripts/setup.sh installs lld)")
+  endif()
+endif()
+
 option(ANAMORPH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ANAMORPH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 

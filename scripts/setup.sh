@@ -9,7 +9,7 @@ build_dir=${1:-build}
 targets=("${@:2}")
 
 packages=(
-  build-essential cmake ninja-build ccache pkg-config git
+  build-essential cmake ninja-build ccache pkg-config git lld
   libeigen3-dev libembree-dev libtbb-dev
   libpcl-dev colmap libceres-dev
   libopencv-dev libopencv-contrib-dev
