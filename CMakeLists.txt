@@ -47,6 +47,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters featur
 find_package(CGAL 5.5 REQUIRED)
 find_package(assimp 5.2 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(nanoflann 1.4 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus>=3.1)

@@ -1,5 +1,5 @@
 # scan: import, clean, register and fit scans of a polished mirror (issue 4).
-# PCL's registration headers are confined to src/register.cpp (slow to compile).
+# PCL's headers only in the files that call PCL (slow to compile).
 anamorph_add_module(scan
   src/aperture.cpp
   src/clean.cpp
@@ -15,6 +15,7 @@ anamorph_add_module(scan
   src/pcd_reader.cpp
   src/photos.cpp
   src/pipeline.cpp
+  src/point_index.cpp
   src/point_cloud.cpp
   src/register.cpp
   src/register_coarse.cpp
@@ -27,10 +28,10 @@ anamorph_add_module(scan
   src/surface_model.cpp
   src/zernike.cpp)
 # The PCL files are long compiles of their own: batched, they would serialise the build.
-set_source_files_properties(src/clean.cpp src/register.cpp src/segment.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(src/clean.cpp src/segment.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(anamorph_scan
   PUBLIC anamorph::mesh Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} Ceres::ceres opencv_core opencv_imgproc opencv_calib3d opencv_aruco
+  PRIVATE ${PCL_LIBRARIES} nanoflann::nanoflann Ceres::ceres opencv_core opencv_imgproc opencv_calib3d opencv_aruco
           nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(anamorph_scan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)

@@ -10,7 +10,7 @@ targets=("${@:2}")
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config git lld
-  libeigen3-dev libembree-dev libtbb-dev
+  libeigen3-dev libembree-dev libtbb-dev libnanoflann-dev
   libpcl-dev colmap libceres-dev
   libopencv-dev libopencv-contrib-dev
   libmodbus-dev libserial-dev

@@ -4,8 +4,6 @@
 #include "anamorph/scan/register.h"
 
 #include <Eigen/Eigenvalues>
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -19,6 +17,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/clean.h"
 #include "anamorph/scan/markers.h"
+#include "anamorph/scan/point_index.h"
 #include "threads.h"
 
 namespace anamorph::scan {
@@ -39,7 +38,7 @@ Eigen::Isometry3d Translation(const Eigen::Vector3d& t) {
 struct Prepared {
   Points P, N;                // downsampled, own frame
   Eigen::Vector3d centroid;   // own frame
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;  // own frame, relative to centroid
+  std::unique_ptr<PointIndex> index;  // of P
 };
 
 // Point-to-plane correspondences of scan i's points in scan j at the current poses.
@@ -121,15 +120,13 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
     const Prepared& a = *prep[part.i];
     const Prepared& b = *prep[part.j];
     const Eigen::Isometry3d j_from_i = pose[part.j].inverse() * pose[part.i];
-    pcl::Indices nn(1);
-    std::vector<float> d2(1);
     for (Eigen::Index k = part.begin; k < part.end; ++k) {
       const Eigen::Vector3d pj = j_from_i * Eigen::Vector3d(a.P.row(k).transpose());
-      const Eigen::Vector3d rel = pj - b.centroid;
-      const pcl::PointXYZ query(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
-      if (b.tree.nearestKSearch(query, 1, nn, d2) < 1 || d2[0] > max_d2) continue;
-      const Eigen::Vector3d q = b.P.row(nn[0]).transpose();
-      const Eigen::Vector3d nq = b.N.row(nn[0]).transpose();
+      int nn = 0;
+      double d2 = 0;
+      if (!b.index->Nearest(pj, &nn, &d2) || d2 > max_d2) continue;
+      const Eigen::Vector3d q = b.P.row(nn).transpose();
+      const Eigen::Vector3d nq = b.N.row(nn).transpose();
       const double r = nq.dot(pj - q);
       if (std::abs(r) > max_plane_distance) continue;
       const Eigen::Vector3d x = pose[part.i] * Eigen::Vector3d(a.P.row(k).transpose());
@@ -397,13 +394,7 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
     p->centroid = ds.P.colwise().mean().transpose();
     Eigen::Vector3d up = fixtures[i].has_bench ? fixtures[i].bench.normal : Eigen::Vector3d::UnitZ();
     p->N = EstimateNormals(ds, o.normal_neighbors, p->centroid + 1e4 * up, o.threads);
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    cloud->resize(static_cast<std::size_t>(p->P.rows()));
-    for (Eigen::Index k = 0; k < p->P.rows(); ++k) {
-      const Eigen::Vector3d r = p->P.row(k).transpose() - p->centroid;
-      (*cloud)[k] = pcl::PointXYZ(static_cast<float>(r.x()), static_cast<float>(r.y()), static_cast<float>(r.z()));
-    }
-    p->tree.setInputCloud(cloud);
+    p->index = std::make_unique<PointIndex>(p->P);
     prep[i] = std::move(p);
   }
   const Eigen::Vector3d origin = prep[0]->centroid;
@@ -421,19 +412,17 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
     std::vector<double> near(n, 0.0), close(n, 0.0);
     tbb::parallel_for(1, n, [&](int k) {
       long long within = 0, onto = 0;
-      pcl::Indices nb(1);
-      std::vector<float> d2(1);
       const Eigen::Index count = prep[k]->P.rows();
       for (Eigen::Index r = 0; r < count; ++r) {
         const Eigen::Vector3d p = prep[k]->P.row(r).transpose();
         double best = 1e300, normal_gap = 1e300;
         for (int i = 0; i < n; ++i) {
           if (i == k) continue;
-          const Eigen::Vector3d q = p - prep[i]->centroid;
-          const pcl::PointXYZ x(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
-          if (prep[i]->tree.nearestKSearch(x, 1, nb, d2) < 1 || d2[0] >= best) continue;
-          best = d2[0];
-          normal_gap = std::abs(prep[i]->N.row(nb[0]).dot(p.transpose() - prep[i]->P.row(nb[0])));
+          int nb = 0;
+          double d2 = 0;
+          if (!prep[i]->index->Nearest(p, &nb, &d2) || d2 >= best) continue;
+          best = d2;
+          normal_gap = std::abs(prep[i]->N.row(nb).dot(p.transpose() - prep[i]->P.row(nb)));
         }
         if (best < 4 * o.voxel_mm * o.voxel_mm) {
           ++within;

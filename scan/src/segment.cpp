@@ -4,7 +4,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <pcl/ModelCoefficients.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -16,10 +15,12 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <memory>
 #include <numeric>
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/scan/point_index.h"
 
 namespace anamorph::scan {
 namespace {
@@ -43,8 +44,8 @@ double Quantile(std::vector<double> v, double q) {
 struct Sample {
   Points P;                 // centred coordinates
   Eigen::Vector3d origin;   // added back for the caller's frame
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;  // P in float, for PCL's plane fits
+  std::unique_ptr<PointIndex> index;          // of P
 };
 
 // Connected parts of the points with mask[i] (link radius r), largest first.
@@ -52,14 +53,13 @@ std::vector<std::vector<int>> Components(const Sample& s, const std::vector<char
   const int n = static_cast<int>(s.P.rows());
   std::vector<char> seen(n, 0);
   std::vector<std::vector<int>> parts;
-  pcl::Indices nb;
-  std::vector<float> d2;
+  std::vector<int> nb;
   for (int i = 0; i < n; ++i) {
     if (!mask[i] || seen[i]) continue;
     std::vector<int> part{i};
     seen[i] = 1;
     for (std::size_t q = 0; q < part.size(); ++q) {
-      s.tree.radiusSearch(static_cast<pcl::index_t>(part[q]), r, nb, d2);
+      s.index->WithinRadius(s.P.row(part[q]).transpose(), r, &nb);
       for (const auto j : nb)
         if (mask[j] && !seen[j]) seen[j] = 1, part.push_back(static_cast<int>(j));
     }
@@ -220,7 +220,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     s.P.row(i) = all.row(pick[i]) - s.origin.transpose();
     (*s.cloud)[i] = pcl::PointXYZ(static_cast<float>(s.P(i, 0)), static_cast<float>(s.P(i, 1)), static_cast<float>(s.P(i, 2)));
   }
-  s.tree.setInputCloud(s.cloud);
+  s.index = std::make_unique<PointIndex>(s.P);
 
   // 1. Noise and spacing from k-NN patches of 2000 points.
   {
@@ -228,9 +228,9 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     std::vector<double> sigma(probes), gap(probes);
     tbb::parallel_for(0, probes, [&](int p) {
       const int i = static_cast<int>(static_cast<long long>(p) * n / probes);
-      pcl::Indices nb;
-      std::vector<float> d2;
-      s.tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nb, d2);
+      std::vector<int> nb;
+      std::vector<double> d2;
+      s.index->KNearest(s.P.row(i).transpose(), k, &nb, &d2);
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (auto j : nb) c += s.P.row(j).transpose();
       c /= static_cast<double>(nb.size());
@@ -329,17 +329,17 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   // mirror into fragments.
   // Median nearest-neighbour distance among the points idx (2000 probes).
   auto own_spacing = [&](const std::vector<int>& idx) {
-    auto rc = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    for (int i : idx) rc->push_back((*s.cloud)[i]);
-    pcl::KdTreeFLANN<pcl::PointXYZ> rt;
-    rt.setInputCloud(rc);
+    Points sub(static_cast<Eigen::Index>(idx.size()), 3);
+    for (std::size_t m = 0; m < idx.size(); ++m) sub.row(static_cast<Eigen::Index>(m)) = s.P.row(idx[m]);
+    const PointIndex rt(std::move(sub));
     const int probes = std::min<int>(static_cast<int>(idx.size()), 2000);
     std::vector<double> gap(probes, 0.0);
     tbb::parallel_for(0, probes, [&](int p) {
       const int k = static_cast<int>(static_cast<long long>(p) * static_cast<long long>(idx.size()) / probes);
-      pcl::Indices nb;
-      std::vector<float> d2;
-      if (rt.nearestKSearch((*rc)[k], 2, nb, d2) == 2) gap[p] = std::sqrt(d2[1]);
+      std::vector<int> nb;
+      std::vector<double> d2;
+      rt.KNearest(rt.points().row(k).transpose(), 2, &nb, &d2);
+      if (nb.size() == 2) gap[p] = std::sqrt(d2[1]);
     });
     return Quantile(gap, 0.5);
   };
@@ -438,9 +438,8 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     std::vector<long long> c(seg.planes.size(), 0);
     std::vector<int> touch(from.size(), -1);
     tbb::parallel_for(std::size_t(0), from.size(), [&](std::size_t m) {
-      pcl::Indices nb;
-      std::vector<float> d2;
-      s.tree.radiusSearch(static_cast<pcl::index_t>(from[m]), surface_link, nb, d2, 32);
+      std::vector<int> nb;
+      s.index->WithinRadius(s.P.row(from[m]).transpose(), surface_link, &nb, 32);
       for (auto j : nb)
         if (plane_of[j] >= 0) {
           touch[m] = plane_of[j];
@@ -691,16 +690,15 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   seg.labels.assign(static_cast<std::size_t>(N), PointClass::kClutter);
   seg.plane_of.assign(static_cast<std::size_t>(N), -1);
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, N, 4096), [&](const tbb::blocked_range<Eigen::Index>& r) {
-    pcl::Indices nb(1);
-    std::vector<float> d2(1);
     for (Eigen::Index i = r.begin(); i < r.end(); ++i) {
       const Eigen::Vector3d p = all.row(i).transpose() - s.origin;
-      const pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-      if (s.tree.nearestKSearch(q, 1, nb, d2) < 1) continue;
+      int nb = 0;
+      double d2 = 0;
+      if (!s.index->Nearest(p, &nb, &d2)) continue;
       // Farther than the link radius from everything analysed: a stray point.
-      if (d2[0] > seg.link_mm * seg.link_mm) continue;
-      seg.labels[i] = label[nb[0]];
-      seg.plane_of[i] = plane_of[nb[0]];
+      if (d2 > seg.link_mm * seg.link_mm) continue;
+      seg.labels[i] = label[nb];
+      seg.plane_of[i] = plane_of[nb];
     }
   });
   for (Eigen::Index i = 0; i < N; ++i) {
