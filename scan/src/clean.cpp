@@ -1,21 +1,23 @@
-// PCL filters: crop, statistical outlier removal, voxel grid, RANSAC plane, normals.
+// Filters: crop, statistical outlier removal, voxel grid, RANSAC plane, normals.
 #include "anamorph/scan/clean.h"
 
 #include <Eigen/Eigenvalues>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/features/normal_3d_omp.h>
-#include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <numeric>
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/scan/point_index.h"
 #include "threads.h"
 
 namespace anamorph::scan {
@@ -63,20 +65,36 @@ void OutlierOptions::Check() const {
   if (!(stddev > 0)) throw Error("outliers.stddev = " + std::to_string(stddev) + ": must be > 0");
 }
 
+// PCL's StatisticalOutlierRemoval, computed the same way (the mean distance
+// to the k nearest other points; kept when at most mean + stddev * sigma of
+// those means), on PointIndex and in parallel: PCL's runs its queries through
+// FLANN one OpenMP region at a time, which took half of the import step.
 std::vector<int> StatisticalInliers(const PointCloud& cloud, const OutlierOptions& o) {
   o.Check();
-  if (cloud.size() <= o.neighbors) {
-    std::vector<int> all(cloud.size());
-    std::iota(all.begin(), all.end(), 0);
-    return all;
-  }
-  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-  sor.setInputCloud(ToPcl(cloud, Centroid(cloud)));
-  sor.setMeanK(o.neighbors);
-  sor.setStddevMulThresh(o.stddev);
-  pcl::Indices kept;
-  sor.filter(kept);
-  return std::vector<int>(kept.begin(), kept.end());
+  std::vector<int> kept(static_cast<std::size_t>(cloud.size()));
+  std::iota(kept.begin(), kept.end(), 0);
+  if (cloud.size() <= o.neighbors) return kept;
+  const PointIndex index(cloud.P);
+  std::vector<double> mean_gap(static_cast<std::size_t>(cloud.size()));
+  tbb::parallel_for(tbb::blocked_range<int>(0, cloud.size(), 4096), [&](const tbb::blocked_range<int>& r) {
+    std::vector<int> nb;
+    std::vector<double> d2;
+    for (int i = r.begin(); i < r.end(); ++i) {
+      index.KNearest(cloud.P.row(i).transpose(), o.neighbors + 1, &nb, &d2);  // the first is the point itself
+      double sum = 0;
+      for (std::size_t k = 1; k < d2.size(); ++k) sum += std::sqrt(d2[k]);
+      mean_gap[static_cast<std::size_t>(i)] = sum / o.neighbors;
+    }
+  });
+  double sum = 0, sum2 = 0;
+  for (double g : mean_gap) sum += g, sum2 += g * g;
+  const double n = static_cast<double>(mean_gap.size());
+  const double mean = sum / n, sigma = std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1)));
+  const double limit = mean + o.stddev * sigma;
+  kept.clear();
+  for (int i = 0; i < cloud.size(); ++i)
+    if (mean_gap[static_cast<std::size_t>(i)] <= limit) kept.push_back(i);
+  return kept;
 }
 
 PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_mm) {

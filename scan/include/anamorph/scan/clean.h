@@ -26,7 +26,7 @@ struct OutlierOptions {
   void Check() const;
 };
 
-// PCL StatisticalOutlierRemoval: indices of the inliers.
+// Statistical outlier removal (as PCL's StatisticalOutlierRemoval): indices of the inliers.
 std::vector<int> StatisticalInliers(const PointCloud& cloud, const OutlierOptions& options);
 
 // PCL VoxelGrid: centroid of each occupied voxel (normals/intensity dropped,
