@@ -3,7 +3,7 @@ anamorph_add_module(optics
   src/artifacts.cpp
   src/camera.cpp
   src/deform.cpp
-  src/embree_util.cpp
+  src/embree_backend.cpp
   src/folds.cpp
   src/installation.cpp
   src/installation_moves.cpp

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <unordered_map>
+#include <vector>
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
@@ -28,30 +29,45 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
   paths.reflections.assign(n, 0);
   paths.tir.assign(n, 0);
   paths.entry.assign(n, -1);
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
-    for (int v = range.begin(); v != range.end(); ++v) {
-      const Eigen::Vector3d p = target.V.row(v);
-      const Eigen::Vector3d to_p = p - eye;
-      const double length = to_p.norm();
-      if (!(length > 0)) {
-        paths.status[v] = VertexStatus::kFailed;
-        continue;
-      }
-      const TracedPath path = TracePath(scene, nullptr, Ray{eye, to_p / length}, length, options);
-      if (!path.first_hit) continue;  // seen directly
-      paths.status[v] = path.end == PathEnd::kMaxBounces ? VertexStatus::kMaxBounces
-                        : path.end == PathEnd::kFailed   ? VertexStatus::kFailed
-                                                         : VertexStatus::kMapped;
-      paths.distance[v] = (p - *path.first_hit).norm();
-      paths.last_origin.row(v) = path.last_origin.transpose();
-      paths.last_direction.row(v) = path.last_direction.transpose();
-      paths.signature[v] = path.signature;
-      paths.bounces[v] = static_cast<std::uint8_t>(path.bounces);
-      paths.reflections[v] = static_cast<std::uint8_t>(path.reflections);
-      paths.tir[v] = path.tir;
-      paths.entry[v] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
-    }
-  });
+  // Batches of neighbouring vertices (coherent rays) traced together; the
+  // simple partitioner keeps the batches the same whatever the thread count.
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, n, 256),
+      [&](const tbb::blocked_range<int>& range) {
+        std::vector<int> vertex;
+        std::vector<Ray> rays;
+        std::vector<double> lengths;
+        for (int v = range.begin(); v != range.end(); ++v) {
+          const Eigen::Vector3d to_p = target.V.row(v).transpose() - eye;
+          const double length = to_p.norm();
+          if (!(length > 0)) {
+            paths.status[v] = VertexStatus::kFailed;
+            continue;
+          }
+          vertex.push_back(v);
+          rays.push_back(Ray{eye, to_p / length});
+          lengths.push_back(length);
+        }
+        std::vector<TracedPath> traced(rays.size());
+        TracePaths(scene, nullptr, rays, lengths, options, traced);
+        for (size_t k = 0; k < traced.size(); ++k) {
+          const int v = vertex[k];
+          const TracedPath& path = traced[k];
+          if (!path.first_hit) continue;  // seen directly
+          paths.status[v] = path.end == PathEnd::kMaxBounces ? VertexStatus::kMaxBounces
+                            : path.end == PathEnd::kFailed   ? VertexStatus::kFailed
+                                                             : VertexStatus::kMapped;
+          paths.distance[v] = (target.V.row(v).transpose() - *path.first_hit).norm();
+          paths.last_origin.row(v) = path.last_origin.transpose();
+          paths.last_direction.row(v) = path.last_direction.transpose();
+          paths.signature[v] = path.signature;
+          paths.bounces[v] = static_cast<std::uint8_t>(path.bounces);
+          paths.reflections[v] = static_cast<std::uint8_t>(path.reflections);
+          paths.tir[v] = path.tir;
+          paths.entry[v] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
+        }
+      },
+      tbb::simple_partitioner());
   return paths;
 }
 

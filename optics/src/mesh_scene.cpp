@@ -1,32 +1,39 @@
 #include "anamorph/optics/mesh_scene.h"
 
-#include "embree_util.h"
+#include <vector>
+
+#include "ray_backend.h"
 
 namespace anamorph::optics {
 
 struct MeshScene::Impl {
-  RTCScene scene = nullptr;
-  ~Impl() {
-    if (scene) rtcReleaseScene(scene);
-  }
+  backend::TriangleBvh bvh{false};
 };
 
 MeshScene::MeshScene(const mesh::TriMesh& mesh) : impl_(std::make_unique<Impl>()) {
-  impl_->scene = rtcNewScene(embree::Device());
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
-  if (mesh.NumFaces() > 0) embree::AttachTriangles(impl_->scene, mesh);
-  rtcCommitScene(impl_->scene);
+  if (mesh.NumFaces() > 0) impl_->bvh.Add(mesh);
+  impl_->bvh.Commit();
 }
 
 MeshScene::~MeshScene() = default;
 
+namespace {
+
+std::optional<MeshHit> ToMeshHit(const backend::TriangleHit& h) {
+  if (h.geometry < 0) return std::nullopt;
+  return MeshHit{h.face, h.u, h.v, h.t};
+}
+
+}  // namespace
+
 std::optional<MeshHit> MeshScene::Intersect(const Ray& ray, double t_min, double t_max) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rh = embree::MakeRayHit(ray, t_min, t_max);
-  rtcIntersect1(impl_->scene, &context, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  return MeshHit{static_cast<int>(rh.hit.primID), rh.hit.u, rh.hit.v, rh.ray.tfar};
+  return ToMeshHit(impl_->bvh.Intersect(RaySegment{ray, t_min, t_max}));
+}
+
+void MeshScene::Intersect(std::span<const RaySegment> segments, std::span<std::optional<MeshHit>> hits) const {
+  std::vector<backend::TriangleHit> raw(segments.size());
+  impl_->bvh.Intersect(segments, raw);
+  for (size_t i = 0; i < raw.size(); ++i) hits[i] = ToMeshHit(raw[i]);
 }
 
 }  // namespace anamorph::optics

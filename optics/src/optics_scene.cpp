@@ -6,37 +6,26 @@
 #include <map>
 
 #include "anamorph/mesh/bounding_box.h"
-#include "embree_util.h"
+#include "ray_backend.h"
 
 namespace anamorph::optics {
 
 struct OpticsScene::Impl {
-  RTCScene meshes = nullptr;                  // every mesh element
-  std::vector<int> element_of_geometry;       // Embree geomID -> element
-  std::map<int, RTCScene> single;             // element -> scene of that element alone
+  backend::TriangleBvh meshes{true};          // every mesh element
+  std::vector<int> element_of_geometry;       // backend geometry id -> element
+  std::map<int, std::unique_ptr<backend::TriangleBvh>> single;  // element -> BVH of that element alone
   std::vector<std::pair<int, int>> patches;   // (element, patch) of analytic elements
   std::vector<Eigen::AlignedBox3d> boxes;     // element -> bounding box, grown by the resolution
   std::vector<double> box_volume;             // element -> volume of its box (innermost = smallest)
-  ~Impl() {
-    if (meshes) rtcReleaseScene(meshes);
-    for (auto& [e, s] : single) rtcReleaseScene(s);
-  }
 };
 
 namespace {
 
-RTCScene NewScene() {
-  RTCScene scene = rtcNewScene(embree::Device());
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-  return scene;
-}
-
-// Turns a float Embree hit on `face` into a double-precision surface hit.
+// Turns a float backend hit on `face` into a double-precision surface hit.
 SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, const Ray& ray, double t, double u,
                           double v, bool smoothing) {
   const mesh::TriMesh& m = element.mesh;
-  embree::RefineTriangleHit(m, face, ray, t, u, v);
+  backend::RefineTriangleHit(m, face, ray, t, u, v);
   const double surface_t = t;
   Eigen::Vector3d bary(1 - u - v, u, v);
   bary = bary.cwiseMax(0.0);
@@ -100,28 +89,49 @@ SurfaceHit PatchSurfaceHit(const OpticalElement& element, int index, int patch, 
   return hit;
 }
 
-std::optional<SurfaceHit> IntersectEmbree(RTCScene scene, const std::vector<int>* element_of_geometry, int only_element,
-                                          const std::vector<OpticalElement>& elements, const Ray& ray, double t_min,
-                                          const QueryOptions& options) {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  double t_lo = t_min;
-  for (int attempt = 0; attempt < 16; ++attempt) {
-    RTCRayHit rh = embree::MakeRayHit(ray, t_lo, options.t_max);
-    rtcIntersect1(scene, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-    const int e = element_of_geometry ? (*element_of_geometry)[rh.hit.geomID] : only_element;
-    if (e == options.skip_element && rh.ray.tfar < options.skip_below) {
-      // A self-hit next to the point the ray left (a vertex's one-ring): skip past it.
-      t_lo = std::nextafter(static_cast<float>(std::max<double>(rh.ray.tfar, t_lo)), INFINITY);
-      continue;
+// Mesh hits for a batch of rays of `bvh`, with the self-hits next to each
+// ray's origin skipped (options[i].skip_element closer than skip_below): the
+// rays that met one are cast again from just past it, together. `only_element`
+// names the element when the BVH holds one (element_of_geometry null).
+void IntersectMeshes(const backend::TriangleBvh& bvh, const std::vector<int>* element_of_geometry, int only_element,
+                     const std::vector<OpticalElement>& elements, std::span<const Ray> rays,
+                     std::span<const QueryOptions> options, std::span<std::optional<SurfaceHit>> hits) {
+  constexpr int kChunk = 64;  // on the stack: no allocation per query
+  const int n = static_cast<int>(rays.size());
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int count = std::min(kChunk, n - begin);
+    std::array<RaySegment, kChunk> query;
+    std::array<backend::TriangleHit, kChunk> raw;
+    std::array<int, kChunk> pending;  // ray index of each query
+    int pending_count = 0;
+    for (int k = 0; k < count; ++k) {
+      const int i = begin + k;
+      hits[i].reset();
+      query[pending_count] = RaySegment{rays[i], options[i].t_min, options[i].t_max};
+      pending[pending_count++] = i;
     }
-    SurfaceHit hit = MeshSurfaceHit(elements[e], e, static_cast<int>(rh.hit.primID), ray, rh.ray.tfar, rh.hit.u,
-                                    rh.hit.v, options.smoothing);
-    if (hit.t > options.t_max) return std::nullopt;
-    return hit;
+    for (int attempt = 0; attempt < 16 && pending_count > 0; ++attempt) {
+      bvh.Intersect(std::span(query.data(), pending_count), std::span(raw.data(), pending_count));
+      int again = 0;
+      for (int k = 0; k < pending_count; ++k) {
+        const int i = pending[k];
+        const backend::TriangleHit& h = raw[k];
+        if (h.geometry < 0) continue;
+        const QueryOptions& o = options[i];
+        const int e = element_of_geometry ? (*element_of_geometry)[h.geometry] : only_element;
+        if (e == o.skip_element && h.t < o.skip_below) {
+          // A self-hit next to the point the ray left (a vertex's one-ring): skip past it.
+          query[again] = query[k];
+          query[again].t_min = std::nextafter(static_cast<float>(std::max<double>(h.t, query[k].t_min)), INFINITY);
+          pending[again++] = i;
+          continue;
+        }
+        SurfaceHit hit = MeshSurfaceHit(elements[e], e, h.face, rays[i], h.t, h.u, h.v, o.smoothing);
+        if (hit.t <= o.t_max) hits[i] = hit;
+      }
+      pending_count = again;
+    }
   }
-  return std::nullopt;
 }
 
 }  // namespace
@@ -143,56 +153,81 @@ OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
     }
     impl_->box_volume.push_back(b.isEmpty() ? 0.0 : b.volume());
   }
-  impl_->meshes = NewScene();
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     const OpticalElement& e = elements_[i];
     if (e.IsAnalytic()) {
       for (int p = 0; p < static_cast<int>(e.patches.size()); ++p) impl_->patches.emplace_back(i, p);
       continue;
     }
-    const unsigned id = embree::AttachTriangles(impl_->meshes, e.mesh);
-    if (impl_->element_of_geometry.size() <= id) impl_->element_of_geometry.resize(id + 1, -1);
+    const int id = impl_->meshes.Add(e.mesh);
+    if (static_cast<int>(impl_->element_of_geometry.size()) <= id) impl_->element_of_geometry.resize(id + 1, -1);
     impl_->element_of_geometry[id] = i;
     if (e.closed || e.material == Material::kDielectric) {  // for inside tests and media
-      RTCScene alone = NewScene();
-      embree::AttachTriangles(alone, e.mesh);
-      rtcCommitScene(alone);
-      impl_->single[i] = alone;
+      auto alone = std::make_unique<backend::TriangleBvh>(true);
+      alone->Add(e.mesh);
+      alone->Commit();
+      impl_->single[i] = std::move(alone);
     }
   }
-  rtcCommitScene(impl_->meshes);
+  impl_->meshes.Commit();
 }
 
 OpticsScene::~OpticsScene() = default;
 
 std::optional<SurfaceHit> OpticsScene::Intersect(const Ray& ray, const QueryOptions& options) const {
-  std::optional<SurfaceHit> best;
-  if (!impl_->element_of_geometry.empty()) {
-    best = IntersectEmbree(impl_->meshes, &impl_->element_of_geometry, -1, elements_, ray, options.t_min, options);
+  std::optional<SurfaceHit> hit;
+  Intersect(std::span(&ray, 1), std::span(&options, 1), std::span(&hit, 1));
+  return hit;
+}
+
+void OpticsScene::Intersect(std::span<const Ray> rays, std::span<const QueryOptions> options,
+                            std::span<std::optional<SurfaceHit>> hits) const {
+  if (!impl_->meshes.empty()) {
+    IntersectMeshes(impl_->meshes, &impl_->element_of_geometry, -1, elements_, rays, options, hits);
+  } else {
+    std::fill(hits.begin(), hits.end(), std::nullopt);
   }
   for (const auto& [e, p] : impl_->patches) {
-    const double t_min = e == options.skip_element ? std::max(options.skip_below, options.t_min) : options.t_min;
-    const double t_max = best ? best->t : options.t_max;
-    if (auto t = elements_[e].patches[p].Intersect(ray.origin, ray.direction, t_min, t_max)) {
-      best = PatchSurfaceHit(elements_[e], e, p, ray, *t);
+    const QuadricPatch& patch = elements_[e].patches[p];
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const QueryOptions& o = options[i];
+      const double t_min = e == o.skip_element ? std::max(o.skip_below, o.t_min) : o.t_min;
+      const double t_max = hits[i] ? hits[i]->t : o.t_max;
+      if (auto t = patch.Intersect(rays[i].origin, rays[i].direction, t_min, t_max)) {
+        hits[i] = PatchSurfaceHit(elements_[e], e, p, rays[i], *t);
+      }
     }
   }
-  return best;
 }
 
 bool OpticsScene::Occluded(const Ray& ray, const QueryOptions& options) const {
-  const double t_min = std::max(options.t_min, options.skip_below);
-  if (!impl_->element_of_geometry.empty()) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    RTCRay r = embree::MakeRayHit(ray, t_min, options.t_max).ray;
-    rtcOccluded1(impl_->meshes, &context, &r);
-    if (r.tfar < 0) return true;  // Embree marks an occluded ray with tfar = -inf
+  std::uint8_t occluded = 0;
+  Occluded(std::span(&ray, 1), std::span(&options, 1), std::span(&occluded, 1));
+  return occluded != 0;
+}
+
+void OpticsScene::Occluded(std::span<const Ray> rays, std::span<const QueryOptions> options,
+                           std::span<std::uint8_t> occluded) const {
+  constexpr int kChunk = 64;
+  const int n = static_cast<int>(rays.size());
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int count = std::min(kChunk, n - begin);
+    std::array<RaySegment, kChunk> query;
+    for (int k = 0; k < count; ++k) {
+      const QueryOptions& o = options[begin + k];
+      query[k] = RaySegment{rays[begin + k], std::max(o.t_min, o.skip_below), o.t_max};
+    }
+    const std::span<std::uint8_t> out = occluded.subspan(begin, count);
+    impl_->meshes.Occluded(std::span(query.data(), count), out);
+    for (const auto& [e, p] : impl_->patches) {
+      const QuadricPatch& patch = elements_[e].patches[p];
+      for (int k = 0; k < count; ++k) {
+        if (!out[k] && patch.Intersect(query[k].ray.origin, query[k].ray.direction, query[k].t_min, query[k].t_max)) {
+          out[k] = 1;
+        }
+      }
+    }
   }
-  for (const auto& [e, p] : impl_->patches) {
-    if (elements_[e].patches[p].Intersect(ray.origin, ray.direction, t_min, options.t_max)) return true;
-  }
-  return false;
 }
 
 std::optional<SurfaceHit> OpticsScene::IntersectElement(int element, const Ray& ray, double t_min, double t_max,
@@ -202,9 +237,13 @@ std::optional<SurfaceHit> OpticsScene::IntersectElement(int element, const Ray& 
     const auto it = impl_->single.find(element);
     if (it == impl_->single.end()) return std::nullopt;
     QueryOptions options;
+    options.t_min = std::max(0.0, t_min);
     options.t_max = t_max;
     options.smoothing = smoothing;
-    return IntersectEmbree(it->second, nullptr, element, elements_, ray, std::max(0.0, t_min), options);
+    std::optional<SurfaceHit> hit;
+    IntersectMeshes(*it->second, nullptr, element, elements_, std::span(&ray, 1), std::span(&options, 1),
+                    std::span(&hit, 1));
+    return hit;
   }
   std::optional<SurfaceHit> best;
   for (int p = 0; p < static_cast<int>(e.patches.size()); ++p) {
@@ -235,21 +274,18 @@ const std::array<Eigen::Vector3d, 7>& ProbeDirections() {
 // when the probe is degenerate: it passes within float precision of an edge
 // or vertex (where two faces, or none, may report the crossing) or starts on
 // the surface.
-std::optional<bool> MeshProbeParity(RTCScene scene, const Ray& probe, double too_close) {
+std::optional<bool> MeshProbeParity(const backend::TriangleBvh& bvh, const Ray& probe, double too_close) {
   constexpr float kEdgeMargin = 1e-4f;  // barycentric distance from an edge that counts as on it
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
   float t_near = 0;
   int crossings = 0;
   for (int guard = 0; guard < 100000; ++guard) {
-    RTCRayHit rh = embree::MakeRayHit(probe, t_near, std::numeric_limits<double>::infinity());
-    rtcIntersect1(scene, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return crossings % 2 == 1;
-    const float u = rh.hit.u, v = rh.hit.v;
+    const backend::TriangleHit h = bvh.Intersect(RaySegment{probe, t_near, std::numeric_limits<double>::infinity()});
+    if (h.geometry < 0) return crossings % 2 == 1;
+    const float u = h.u, v = h.v;
     if (std::min({u, v, 1 - u - v}) < kEdgeMargin) return std::nullopt;
-    if (crossings == 0 && rh.ray.tfar < too_close) return std::nullopt;
+    if (crossings == 0 && h.t < too_close) return std::nullopt;
     ++crossings;
-    t_near = std::nextafter(rh.ray.tfar, INFINITY);
+    t_near = std::nextafter(h.t, INFINITY);
   }
   return std::nullopt;
 }
@@ -275,18 +311,18 @@ std::optional<bool> PatchProbeParity(const OpticalElement& element, const Ray& p
 std::optional<bool> OpticsScene::Contains(int element, const Eigen::Vector3d& point) const {
   if (!impl_->boxes[element].contains(point)) return false;
   const OpticalElement& e = elements_[element];
-  RTCScene alone = nullptr;
+  const backend::TriangleBvh* alone = nullptr;
   if (!e.IsAnalytic()) {
     const auto it = impl_->single.find(element);
     if (it == impl_->single.end()) return std::nullopt;
-    alone = it->second;
+    alone = it->second.get();
   }
   // Two non-degenerate probes that agree decide; otherwise the majority of all.
   const double too_close = 0.1 * resolution_;
   int inside = 0, outside = 0;
   for (const Eigen::Vector3d& d : ProbeDirections()) {
     const Ray probe{point, d};
-    const std::optional<bool> parity = alone ? MeshProbeParity(alone, probe, too_close) : PatchProbeParity(e, probe, too_close);
+    const std::optional<bool> parity = alone ? MeshProbeParity(*alone, probe, too_close) : PatchProbeParity(e, probe, too_close);
     if (!parity) continue;
     ++(*parity ? inside : outside);
     if (inside >= 2 && outside == 0) return true;

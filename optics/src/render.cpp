@@ -2,6 +2,10 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <limits>
+#include <vector>
+
 namespace anamorph::optics {
 namespace {
 
@@ -23,25 +27,57 @@ ViewBuffer Allocate(const Camera& camera, bool physical) {
   return b;
 }
 
-template <typename PixelFn>
-void ForEachPixel(const Camera& camera, PixelFn&& fn) {
-  tbb::parallel_for(tbb::blocked_range<int>(0, camera.height(), 4), [&](const tbb::blocked_range<int>& rows) {
-    for (int y = rows.begin(); y != rows.end(); ++y) {
-      for (int x = 0; x < camera.width(); ++x) fn(x, y, camera.PixelRay(x + 0.5, y + 0.5));
-    }
-  });
+// The image in square tiles of kTile^2 pixels, each traced as one batch:
+// small enough for its rays' state to stay in the cache, and ordered in 4 x 4
+// blocks so each packet of 16 rays is a compact bundle. The simple
+// partitioner keeps the tiles (and so the batches) the same whatever the
+// thread count. `fn(pixels, rays)` gets the pixel indices and their rays.
+constexpr int kTile = 16;
+
+template <typename TileFn>
+void ForEachTile(const Camera& camera, TileFn&& fn) {
+  const int w = camera.width(), h = camera.height();
+  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
+      [&](const tbb::blocked_range<int>& range) {
+        std::vector<int> pixels;
+        std::vector<Ray> rays;
+        for (int tile = range.begin(); tile != range.end(); ++tile) {
+          const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+          pixels.clear();
+          rays.clear();
+          for (int by = y0; by < std::min(y0 + kTile, h); by += 4) {
+            for (int bx = x0; bx < std::min(x0 + kTile, w); bx += 4) {
+              for (int y = by; y < std::min(by + 4, h); ++y) {
+                for (int x = bx; x < std::min(bx + 4, w); ++x) {
+                  pixels.push_back(y * w + x);
+                  rays.push_back(camera.PixelRay(x + 0.5, y + 0.5));
+                }
+              }
+            }
+          }
+          fn(pixels, rays);
+        }
+      },
+      tbb::simple_partitioner());
 }
 
 }  // namespace
 
 ViewBuffer RenderIntended(const MeshScene& target, const Camera& camera) {
   ViewBuffer b = Allocate(camera, false);
-  ForEachPixel(camera, [&](int x, int y, const Ray& ray) {
-    if (auto hit = target.Intersect(ray, 0.0, std::numeric_limits<double>::infinity())) {
-      const int i = b.Index(x, y);
-      b.face[i] = hit->face;
-      b.u[i] = static_cast<float>(hit->u);
-      b.v[i] = static_cast<float>(hit->v);
+  ForEachTile(camera, [&](const std::vector<int>& pixels, const std::vector<Ray>& rays) {
+    std::vector<RaySegment> segments(rays.size());
+    for (size_t k = 0; k < rays.size(); ++k) segments[k] = RaySegment{rays[k]};
+    std::vector<std::optional<MeshHit>> hits(rays.size());
+    target.Intersect(segments, hits);
+    for (size_t k = 0; k < rays.size(); ++k) {
+      if (!hits[k]) continue;
+      const int i = pixels[k];
+      b.face[i] = hits[k]->face;
+      b.u[i] = static_cast<float>(hits[k]->u);
+      b.v[i] = static_cast<float>(hits[k]->v);
     }
   });
   return b;
@@ -50,18 +86,23 @@ ViewBuffer RenderIntended(const MeshScene& target, const Camera& camera) {
 ViewBuffer RenderPhysical(const OpticsScene& optics, const MeshScene& deformed, const Camera& camera,
                           const TraceOptions& options) {
   ViewBuffer b = Allocate(camera, true);
-  ForEachPixel(camera, [&](int x, int y, const Ray& ray) {
-    const TracedPath path = TracePath(optics, &deformed, ray, std::numeric_limits<double>::infinity(), options);
-    const int i = b.Index(x, y);
-    b.via_optics[i] = path.bounces > 0;
-    b.signature[i] = path.signature;
-    b.entry[i] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
-    b.tir[i] = path.tir;
-    b.max_bounces[i] = path.end == PathEnd::kMaxBounces;
-    if (path.end == PathEnd::kOccluder) {
-      b.face[i] = path.occluder_hit.face;
-      b.u[i] = static_cast<float>(path.occluder_hit.u);
-      b.v[i] = static_cast<float>(path.occluder_hit.v);
+  ForEachTile(camera, [&](const std::vector<int>& pixels, const std::vector<Ray>& rays) {
+    const std::vector<double> unlimited(rays.size(), std::numeric_limits<double>::infinity());
+    std::vector<TracedPath> paths(rays.size());
+    TracePaths(optics, &deformed, rays, unlimited, options, paths);
+    for (size_t k = 0; k < rays.size(); ++k) {
+      const TracedPath& path = paths[k];
+      const int i = pixels[k];
+      b.via_optics[i] = path.bounces > 0;
+      b.signature[i] = path.signature;
+      b.entry[i] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
+      b.tir[i] = path.tir;
+      b.max_bounces[i] = path.end == PathEnd::kMaxBounces;
+      if (path.end == PathEnd::kOccluder) {
+        b.face[i] = path.occluder_hit.face;
+        b.u[i] = static_cast<float>(path.occluder_hit.u);
+        b.v[i] = static_cast<float>(path.occluder_hit.v);
+      }
     }
   });
   return b;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/optics/snell.h"
@@ -114,17 +115,29 @@ Interaction Interact(const OpticsScene& scene, const Ray& ray, const SurfaceHit&
   return in;
 }
 
-// Casts the segment that starts at the ray's origin, and checks it by a
-// containment query just before the surface it meets: the medium there must
-// be the one the ray is in. Embree's single precision can miss a ray passing
-// exactly through a vertex shared by two meshes; the same line is then cast
-// again from points further back, whose rounding differs. False when the
-// segment stays inconsistent: a surface is missing, or a mesh is open.
-// `smoothed_by` is how far smoothing moved the origin off the surface it
-// left: a hit that close is that surface again, checked as an interface.
-bool CastSegment(const OpticsScene& scene, const Ray& ray, const QueryOptions& query, int medium, double smoothed_by,
-                 std::optional<SurfaceHit>& hit) {
-  for (int attempt = 0; attempt < 4; ++attempt) {
+// Whether a segment cast from the ray's origin is consistent: checked by a
+// containment query just before the surface it meets, the medium there must
+// be the one the ray is in. `smoothed_by` is how far smoothing moved the
+// origin off the surface it left: a hit that close is that surface again,
+// checked as an interface.
+bool SegmentConsistent(const OpticsScene& scene, const Ray& ray, const QueryOptions& query, int medium,
+                       double smoothed_by, const std::optional<SurfaceHit>& hit) {
+  if (!hit) return medium < 0;  // leaving the optics through air; from inside glass, try again
+  const double start = std::max(query.t_min, 4 * smoothed_by + scene.resolution());
+  const double end = std::min(hit->t, hit->surface_t);
+  if (end <= start) return true;
+  const double before = end - std::min(0.5 * (end - start), 10 * scene.resolution());
+  return scene.MediumAt(ray.origin + before * ray.direction) == medium;
+}
+
+// Casts the segment again for a ray whose first cast (attempt 0, made with
+// the rest of its batch) was inconsistent. Embree's single precision can miss
+// a ray passing exactly through a vertex shared by two meshes; the same line
+// is then cast again from points further back, whose rounding differs. False
+// when the segment stays inconsistent: a surface is missing, or a mesh is open.
+bool CastSegmentAgain(const OpticsScene& scene, const Ray& ray, const QueryOptions& query, int medium,
+                      double smoothed_by, std::optional<SurfaceHit>& hit) {
+  for (int attempt = 1; attempt < 4; ++attempt) {
     const double shift = attempt * 1e-3 * scene.scale();
     QueryOptions shifted = query;
     shifted.t_min += shift;
@@ -135,16 +148,45 @@ bool CastSegment(const OpticsScene& scene, const Ray& ray, const QueryOptions& q
       hit->t -= shift;
       hit->surface_t -= shift;
     }
-    if (medium < 0 && !hit) return true;  // leaving the optics through air
-    if (!hit) continue;                   // leaving them from inside glass
-    const double start = std::max(query.t_min, 4 * smoothed_by + scene.resolution());
-    const double end = std::min(hit->t, hit->surface_t);
-    if (end <= start) return true;
-    const double before = end - std::min(0.5 * (end - start), 10 * scene.resolution());
-    if (scene.MediumAt(ray.origin + before * ray.direction) == medium) return true;
+    if (SegmentConsistent(scene, ray, query, medium, smoothed_by, hit)) return true;
   }
   return false;
 }
+
+// Where one path of a batch stands between two of its segments.
+struct Walker {
+  Ray ray;
+  QueryOptions query;
+  int medium = -1;
+  double smoothed_by = 0;
+};
+
+// Ends a path at the ray it is on.
+void End(TracedPath& path, const Walker& w, PathEnd end) {
+  path.last_origin = w.ray.origin;
+  path.last_direction = w.ray.direction;
+  path.end = end;
+}
+
+// The scratch space of one batch, reused from step to step.
+struct Wavefront {
+  std::vector<int> index;  // path of each entry below
+  std::vector<Ray> rays;
+  std::vector<QueryOptions> queries;
+  std::vector<std::optional<SurfaceHit>> hits;
+  std::vector<std::uint8_t> occluded;
+  std::vector<RaySegment> segments;
+  std::vector<std::optional<MeshHit>> occluder_hits;
+  void Gather(const std::vector<Walker>& walkers, const std::vector<int>& active) {
+    index = active;
+    rays.resize(active.size());
+    queries.resize(active.size());
+    for (size_t k = 0; k < active.size(); ++k) {
+      rays[k] = walkers[active[k]].ray;
+      queries[k] = walkers[active[k]].query;
+    }
+  }
+};
 
 }  // namespace
 
@@ -154,91 +196,153 @@ void TraceOptions::Check() const {
   }
 }
 
+// Wavefront style: all live paths of the batch advance one segment per step,
+// and each kind of query of a step (the escape test, the segment cast, the
+// occluder) goes to the scene as one batch. Per path this is exactly the
+// loop a single ray would run.
+void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<const Ray> rays,
+                std::span<const double> first_segment_t_max, const TraceOptions& options, std::span<TracedPath> paths) {
+  const int n = static_cast<int>(rays.size());
+  std::vector<Walker> walkers(n);
+  std::vector<int> active;
+  active.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    paths[i] = TracedPath{};
+    Walker& w = walkers[i];
+    w.ray = rays[i];
+    w.query.t_max = first_segment_t_max[i];
+    w.query.smoothing = options.smoothing;
+    // The medium the ray is in is always found by asking which closed
+    // dielectrics contain a point, never by counting crossings: a crossing
+    // missed or counted twice (a ray through an edge) cannot corrupt it.
+    const std::optional<int> medium = scene.MediumAt(w.ray.origin);
+    if (!medium) {
+      End(paths[i], w, PathEnd::kFailed);
+      continue;
+    }
+    w.medium = *medium;
+    active.push_back(i);
+  }
+  Wavefront front;
+  std::vector<int> next;
+  next.reserve(n);
+  // Crossings that change nothing (a surface met again right after the
+  // interface it belongs to) are not interactions, but are bounded too.
+  for (int step = 0; step < 4 * options.max_bounces + 16 && !active.empty(); ++step) {
+    // After an interaction most rays leave the optics: an any-hit query says so cheaply.
+    if (occluder == nullptr) {
+      next.clear();
+      std::vector<int> leaving;
+      for (int i : active) {
+        (paths[i].bounces > 0 && walkers[i].medium < 0 ? leaving : next).push_back(i);
+      }
+      if (!leaving.empty()) {
+        front.Gather(walkers, leaving);
+        front.occluded.resize(leaving.size());
+        scene.Occluded(front.rays, front.queries, front.occluded);
+        for (size_t k = 0; k < leaving.size(); ++k) {
+          if (front.occluded[k]) {
+            next.push_back(leaving[k]);
+          } else {
+            End(paths[leaving[k]], walkers[leaving[k]], PathEnd::kEscaped);
+          }
+        }
+        std::sort(next.begin(), next.end());  // the batch order stays the rays' order
+      }
+      active.swap(next);
+      if (active.empty()) break;
+    }
+    front.Gather(walkers, active);
+    front.hits.resize(active.size());
+    scene.Intersect(front.rays, front.queries, front.hits);
+    for (size_t k = 0; k < active.size(); ++k) {
+      const Walker& w = walkers[active[k]];
+      if (!SegmentConsistent(scene, w.ray, w.query, w.medium, w.smoothed_by, front.hits[k]) &&
+          !CastSegmentAgain(scene, w.ray, w.query, w.medium, w.smoothed_by, front.hits[k])) {
+        End(paths[active[k]], w, PathEnd::kFailed);
+        front.index[k] = -1;
+      }
+    }
+    if (occluder != nullptr) {
+      front.segments.clear();
+      for (size_t k = 0; k < active.size(); ++k) {
+        if (front.index[k] < 0) continue;
+        const Walker& w = walkers[active[k]];
+        front.segments.push_back(RaySegment{w.ray, 0.0, front.hits[k] ? front.hits[k]->t : w.query.t_max});
+      }
+      front.occluder_hits.resize(front.segments.size());
+      occluder->Intersect(front.segments, front.occluder_hits);
+      for (size_t k = 0, j = 0; k < active.size(); ++k) {
+        if (front.index[k] < 0) continue;
+        if (const std::optional<MeshHit>& o = front.occluder_hits[j++]) {
+          End(paths[active[k]], walkers[active[k]], PathEnd::kOccluder);
+          paths[active[k]].occluder_hit = *o;
+          front.index[k] = -1;
+        }
+      }
+    }
+    next.clear();
+    for (size_t k = 0; k < active.size(); ++k) {
+      if (front.index[k] < 0) continue;
+      const int i = active[k];
+      Walker& w = walkers[i];
+      TracedPath& path = paths[i];
+      const std::optional<SurfaceHit>& hit = front.hits[k];
+      path.last_origin = w.ray.origin;
+      path.last_direction = w.ray.direction;
+      if (!hit) {
+        path.end = PathEnd::kEscaped;
+        continue;
+      }
+      if (path.bounces >= options.max_bounces) {
+        path.end = PathEnd::kMaxBounces;
+        continue;
+      }
+      const Interaction in = Interact(scene, w.ray, *hit, w.medium);
+      if (in.outcome == Interaction::kFailed) {
+        End(path, w, PathEnd::kFailed);
+        continue;
+      }
+      next.push_back(i);
+      w.medium = in.medium_after;
+      if (in.outcome == Interaction::kNothing) {
+        // Nothing changes optically here: go on along the same ray, past it.
+        w.query.t_min = in.t_past;
+        w.query.skip_element = -1;
+        w.smoothed_by = 0;
+        continue;
+      }
+      const PathEvent& event = in.event;
+      if (event.kind != EventKind::kRefract) ++path.reflections;
+      if (event.kind == EventKind::kTotalInternalReflection) path.tir = true;
+      if (!path.first_hit) path.first_hit = hit->point;
+      if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
+      path.signature = HashEvent(path.signature, in.from, in.to, event.kind);
+      ++path.bounces;
+      // The next ray starts exactly at the double-precision hit: offsetting it
+      // along the normal would shift the ray line itself (by ~1e-6 of the
+      // coordinates). Self-hits of the surface just left are skipped instead.
+      w.ray.origin = hit->point;
+      w.ray.direction = in.direction.normalized();
+      w.smoothed_by = std::abs(hit->t - hit->surface_t);
+      w.query.t_max = std::numeric_limits<double>::infinity();
+      // Surfaces this close were just crossed as one interface; the surface
+      // left is skipped a little further, past its one-ring neighbours (and
+      // past the point smoothing moved the hit to).
+      w.query.t_min = scene.resolution();
+      w.query.skip_element = hit->element;
+      w.query.skip_below = 1e-5 * scene.scale();
+    }
+    active.swap(next);
+  }
+  // Still going after the last step: the last segment recorded stays the one traced.
+  for (int i : active) paths[i].end = PathEnd::kMaxBounces;
+}
+
 TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const Ray& start, double first_segment_t_max,
                      const TraceOptions& options) {
   TracedPath path;
-  Ray ray = start;
-  QueryOptions query;
-  query.t_max = first_segment_t_max;
-  query.smoothing = options.smoothing;
-  // The medium the ray is in is always found by asking which closed
-  // dielectrics contain a point, never by counting crossings: a crossing
-  // missed or counted twice (a ray through an edge) cannot corrupt it.
-  std::optional<int> medium = scene.MediumAt(ray.origin);
-  auto fail = [&] {
-    path.last_origin = ray.origin;
-    path.last_direction = ray.direction;
-    path.end = PathEnd::kFailed;
-    return path;
-  };
-  if (!medium) return fail();
-  double smoothed_by = 0;
-  // Crossings that change nothing (a surface met again right after the
-  // interface it belongs to) are not interactions, but are bounded too.
-  for (int step = 0; step < 4 * options.max_bounces + 16; ++step) {
-    // After an interaction most rays leave the optics: an any-hit query says so cheaply.
-    if (occluder == nullptr && path.bounces > 0 && *medium < 0 && !scene.Occluded(ray, query)) {
-      path.last_origin = ray.origin;
-      path.last_direction = ray.direction;
-      path.end = PathEnd::kEscaped;
-      return path;
-    }
-    std::optional<SurfaceHit> hit;
-    if (!CastSegment(scene, ray, query, *medium, smoothed_by, hit)) return fail();
-    if (occluder != nullptr) {
-      const double t_limit = hit ? hit->t : query.t_max;
-      if (auto o = occluder->Intersect(ray, 0.0, t_limit)) {
-        path.end = PathEnd::kOccluder;
-        path.occluder_hit = *o;
-        path.last_origin = ray.origin;
-        path.last_direction = ray.direction;
-        return path;
-      }
-    }
-    path.last_origin = ray.origin;
-    path.last_direction = ray.direction;
-    if (!hit) {
-      path.end = PathEnd::kEscaped;
-      return path;
-    }
-    if (path.bounces >= options.max_bounces) {
-      path.end = PathEnd::kMaxBounces;
-      return path;
-    }
-    const Interaction in = Interact(scene, ray, *hit, *medium);
-    if (in.outcome == Interaction::kFailed) return fail();
-    medium = in.medium_after;
-    if (in.outcome == Interaction::kNothing) {
-      // Nothing changes optically here: go on along the same ray, past it.
-      query.t_min = in.t_past;
-      query.skip_element = -1;
-      smoothed_by = 0;
-      continue;
-    }
-    const Eigen::Vector3d& next = in.direction;
-    const PathEvent& event = in.event;
-    if (event.kind != EventKind::kRefract) ++path.reflections;
-    if (event.kind == EventKind::kTotalInternalReflection) path.tir = true;
-    const int from = in.from, to = in.to;  // for the signature
-    if (!path.first_hit) path.first_hit = hit->point;
-    if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
-    path.signature = HashEvent(path.signature, from, to, event.kind);
-    ++path.bounces;
-    // The next ray starts exactly at the double-precision hit: offsetting it
-    // along the normal would shift the ray line itself (by ~1e-6 of the
-    // coordinates). Self-hits of the surface just left are skipped instead.
-    ray.origin = hit->point;
-    ray.direction = next.normalized();
-    smoothed_by = std::abs(hit->t - hit->surface_t);
-    query.t_max = std::numeric_limits<double>::infinity();
-    // Surfaces this close were just crossed as one interface; the surface
-    // left is skipped a little further, past its one-ring neighbours (and
-    // past the point smoothing moved the hit to).
-    query.t_min = scene.resolution();
-    query.skip_element = hit->element;
-    query.skip_below = 1e-5 * scene.scale();
-  }
-  path.end = PathEnd::kMaxBounces;
+  TracePaths(scene, occluder, std::span(&start, 1), std::span(&first_segment_t_max, 1), options, std::span(&path, 1));
   return path;
 }
 

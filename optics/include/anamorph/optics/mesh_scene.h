@@ -3,6 +3,7 @@
 // and occlusion. Thread-safe for concurrent queries.
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/ray.h"
@@ -23,6 +24,9 @@ class MeshScene {
   MeshScene& operator=(const MeshScene&) = delete;
 
   std::optional<MeshHit> Intersect(const Ray& ray, double t_min, double t_max) const;
+  // The nearest hit of every segment of a batch (hits.size() == segments.size()),
+  // traced together (packets): the same answers as one Intersect per segment.
+  void Intersect(std::span<const RaySegment> segments, std::span<std::optional<MeshHit>> hits) const;
 
  private:
   struct Impl;

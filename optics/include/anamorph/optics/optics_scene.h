@@ -1,9 +1,12 @@
 #pragma once
 // The optical elements of an installation, ready for ray queries. Meshes go
-// through an Embree BVH and are then refined in double precision; analytic
-// shapes are intersected exactly. Thread-safe for concurrent queries.
+// through the ray backend's BVH (Embree; see docs/optics-backend.md) and are
+// then refined in double precision; analytic shapes are intersected exactly.
+// Thread-safe for concurrent queries.
+#include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "anamorph/optics/optical_element.h"
@@ -47,6 +50,13 @@ class OpticsScene {
   // Whether any element lies along the ray in (max(t_min, skip_below), t_max):
   // a cheaper any-hit query for rays that usually leave the optics.
   bool Occluded(const Ray& ray, const QueryOptions& options) const;
+  // The same two queries for a batch of rays, each with its own options
+  // (hits.size() == rays.size()): traced together (packets), with the same
+  // answers as one call per ray. This is what the wavefront tracer uses.
+  void Intersect(std::span<const Ray> rays, std::span<const QueryOptions> options,
+                 std::span<std::optional<SurfaceHit>> hits) const;
+  void Occluded(std::span<const Ray> rays, std::span<const QueryOptions> options,
+                std::span<std::uint8_t> occluded) const;
   // Nearest hit on one element with t in (t_min, t_max): finds interfaces
   // that coincide with another (glass wall against water).
   std::optional<SurfaceHit> IntersectElement(int element, const Ray& ray, double t_min, double t_max,

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 
 #include "anamorph/optics/mesh_scene.h"
 #include "anamorph/optics/optics_scene.h"
@@ -55,6 +56,15 @@ struct TracedPath {
 // must meet the optics before the vertex). `occluder` may be null.
 TracedPath TracePath(const OpticsScene& scene, const MeshScene* occluder, const Ray& ray, double first_segment_t_max,
                      const TraceOptions& options);
+
+// TracePath for a batch of rays (paths.size() == rays.size() ==
+// first_segment_t_max.size()), traced together bounce by bounce (wavefront):
+// each step's queries of the whole batch go to the scene at once, so the ray
+// backend can trace them as packets. Per ray the result is TracePath's.
+// Batches of a few hundred coherent rays (neighbouring pixels or vertices)
+// trace fastest.
+void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<const Ray> rays,
+                std::span<const double> first_segment_t_max, const TraceOptions& options, std::span<TracedPath> paths);
 
 // "mirror#0:R > glass#1:T > ..." for a report.
 std::string DescribePath(const OpticsScene& scene, const TracedPath& path);
