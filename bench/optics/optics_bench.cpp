@@ -1,14 +1,20 @@
 // Speed of the optical core on two cores: deformation of 10k..1M vertices
 // against a 1M-triangle freeform mirror (with and without the BVH build),
-// the same rays cast with bare rtcIntersect1 as the reference, and the
+// the same rays cast with bare Embree as the reference (one ray per call with
+// rtcIntersect1, and packets of 16 with rtcIntersect16), and the
 // verification render at 1024x1024, and one evaluation of the artifact
 // energy E (what `anamorph optimize` repeats) for a 100k-vertex sculpture.
-//   build/bench/optics_bench --benchmark_min_time=1
+// After the runs it prints the ratios of issue 17's table (medians when
+// repeated), so a regression shows as a number:
+//   build/bench/optics_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
 
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
@@ -88,6 +94,19 @@ void BM_DeformIncludingBvhBuild(benchmark::State& state) {
   state.counters["vertices"] = target.NumVertices();
 }
 
+// The scene of the 1M-triangle mirror alone (copy to floats, BVH build): the
+// part of BM_DeformIncludingBvhBuild that no tracing speed can remove.
+void BM_OpticsSceneBuild(benchmark::State& state) {
+  const OpticalElement& mirror = Mirror();
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::vector<OpticalElement> elements{mirror};
+    state.ResumeTiming();
+    const OpticsScene scene(std::move(elements));
+    benchmark::DoNotOptimize(scene.scale());
+  }
+}
+
 void BM_DeformTraceOnly(benchmark::State& state) {
   const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
   const OpticsScene scene({Mirror()});
@@ -102,23 +121,46 @@ void BM_DeformTraceOnly(benchmark::State& state) {
   state.counters["mapped"] = mapped;
 }
 
+// The scene of the bare references: the mirror alone, as plain as Embree
+// takes it (high build quality, no robust mode), built once.
+struct BareScene {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  // `as_traced`: the BVH settings the tracer's scene uses (medium build
+  // quality, robust mode), for the floor its trace cannot go below.
+  explicit BareScene(bool as_traced) {
+    const mesh::TriMesh& m = Mirror().mesh;
+    device = rtcNewDevice("verbose=0");
+    scene = rtcNewScene(device);
+    rtcSetSceneBuildQuality(scene, as_traced ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH);
+    if (as_traced) rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.NumVertices()));
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.NumFaces()));
+    for (int i = 0; i < m.NumVertices() * 3; ++i) vb[i] = static_cast<float>(m.V.data()[i]);
+    for (int i = 0; i < m.NumFaces() * 3; ++i) ib[i] = static_cast<unsigned>(m.F.data()[i]);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene);
+  }
+  ~BareScene() {
+    rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+};
+
+const BareScene& Bare(bool as_traced = false) {
+  static const BareScene bare(false), traced(true);
+  return as_traced ? traced : bare;
+}
+
 // The same rays with bare Embree: eye-to-vertex, then one reflected ray by
-// the flat triangle normal; no refinement, smoothing or bookkeeping.
+// the flat triangle normal; no refinement, smoothing or bookkeeping. One ray
+// per rtcIntersect1 call.
 void BM_BareEmbree(benchmark::State& state) {
   const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
-  const mesh::TriMesh& m = Mirror().mesh;
-  RTCDevice device = rtcNewDevice("verbose=0");
-  RTCScene scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.NumVertices()));
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.NumFaces()));
-  for (int i = 0; i < m.NumVertices() * 3; ++i) vb[i] = static_cast<float>(m.V.data()[i]);
-  for (int i = 0; i < m.NumFaces() * 3; ++i) ib[i] = static_cast<unsigned>(m.F.data()[i]);
-  rtcCommitGeometry(g);
-  rtcAttachGeometry(scene, g);
-  rtcReleaseGeometry(g);
-  rtcCommitScene(scene);
+  const RTCScene scene = Bare().scene;
   std::atomic<long> rays{0};
   for (auto _ : state) {
     tbb::parallel_for(tbb::blocked_range<int>(0, target.NumVertices(), 256), [&](const tbb::blocked_range<int>& r) {
@@ -149,8 +191,56 @@ void BM_BareEmbree(benchmark::State& state) {
     });
   }
   state.counters["rays_per_s"] = benchmark::Counter(double(rays.load()), benchmark::Counter::kIsRate);
-  rtcReleaseScene(scene);
-  rtcReleaseDevice(device);
+}
+
+// The same rays and scene in packets of 16 (rtcIntersect16): 16 neighbouring
+// vertices' eye rays, then the reflected rays of those that hit, packed again.
+// Arg 1: on a BVH built as the tracer builds its own (BM_BareEmbree16AsTraced).
+void BM_BareEmbree16(benchmark::State& state) {
+  const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
+  const RTCScene scene = Bare(state.range(1) == 1).scene;
+  std::atomic<long> rays{0};
+  for (auto _ : state) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, target.NumVertices(), 256), [&](const tbb::blocked_range<int>& r) {
+      long local = 0;
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      for (int begin = r.begin(); begin < r.end(); begin += 16) {
+        const int count = std::min(16, r.end() - begin);
+        alignas(64) int valid[16];
+        alignas(64) RTCRayHit16 p;
+        Eigen::Vector3f d[16];
+        for (int k = 0; k < 16; ++k) {
+          valid[k] = k < count ? -1 : 0;
+          d[k] = (target.V.row(begin + std::min(k, count - 1)).transpose() - kEye).normalized().cast<float>();
+          p.ray.org_x[k] = kEye.x(); p.ray.org_y[k] = kEye.y(); p.ray.org_z[k] = kEye.z();
+          p.ray.dir_x[k] = d[k].x(); p.ray.dir_y[k] = d[k].y(); p.ray.dir_z[k] = d[k].z();
+          p.ray.tnear[k] = 0; p.ray.tfar[k] = INFINITY; p.ray.mask[k] = 0xFFFFFFFFu; p.ray.flags[k] = 0;
+          p.ray.time[k] = 0; p.ray.id[k] = k;
+          p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID; p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, scene, &context, &p);
+        local += count;
+        for (int k = 0; k < 16; ++k) {
+          if (valid[k] == 0 || p.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+            valid[k] = 0;
+            continue;
+          }
+          const Eigen::Vector3f n = Eigen::Vector3f(p.hit.Ng_x[k], p.hit.Ng_y[k], p.hit.Ng_z[k]).normalized();
+          const Eigen::Vector3f o = kEye.cast<float>() + p.ray.tfar[k] * d[k];
+          const Eigen::Vector3f r2 = d[k] - 2 * d[k].dot(n) * n;
+          p.ray.org_x[k] = o.x(); p.ray.org_y[k] = o.y(); p.ray.org_z[k] = o.z();
+          p.ray.dir_x[k] = r2.x(); p.ray.dir_y[k] = r2.y(); p.ray.dir_z[k] = r2.z();
+          p.ray.tnear[k] = 1e-3f; p.ray.tfar[k] = INFINITY;
+          p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+          ++local;
+        }
+        rtcIntersect16(valid, scene, &context, &p);
+      }
+      rays += local;
+    });
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(double(rays.load()), benchmark::Counter::kIsRate);
 }
 
 // Intended + physical view at 1024 x 1024 of a 100k-vertex deformed sculpture, then the comparison.
@@ -203,10 +293,82 @@ void BM_ArtifactEnergy512(benchmark::State& state) {
 BENCHMARK(BM_DeformIncludingBvhBuild)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DeformTraceOnly)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbree)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareEmbree16)->Args({10000, 0})->Args({100000, 0})->Args({1000000, 0})->Args({1000000, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OpticsSceneBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VerificationRender1024)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ArtifactEnergy512)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The console output, and then issue 17's table as ratios of this run's
+// figures: medians when repeated (the aggregate rows), else the single runs.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.error_occurred || !(r.aggregate_name.empty() || r.aggregate_name == "median")) continue;
+      if (r.aggregate_name.empty() && r.repetitions > 1) continue;
+      Figure& f = figures_[r.run_name.str()];
+      f.ms = r.GetAdjustedRealTime();
+      const auto rate = r.counters.find("rays_per_s");
+      if (rate != r.counters.end()) f.rays_per_s = rate->second.value;
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const auto get = [&](const std::string& name) -> const Figure* {
+      const auto it = figures_.find(name);
+      return it == figures_.end() ? nullptr : &it->second;
+    };
+    const Figure* traced = get("BM_DeformTraceOnly/1000000/real_time");
+    const Figure* bare1 = get("BM_BareEmbree/1000000/real_time");
+    const Figure* bare16 = get("BM_BareEmbree16/1000000/0/real_time");
+    const Figure* bare16_as_traced = get("BM_BareEmbree16/1000000/1/real_time");
+    const Figure* build = get("BM_OpticsSceneBuild/real_time");
+    const Figure* deform = get("BM_DeformIncludingBvhBuild/1000000/real_time");
+    const Figure* energy = get("BM_ArtifactEnergy512/0/real_time");
+    std::printf("\nIssue 17 figures, 1M vertices against the 1M-triangle mirror (goal in brackets):\n");
+    if (traced && bare1) {
+      std::printf("  traced rays/s vs bare rtcIntersect1   %5.2f M/s vs %5.2f M/s = %.2f  (>= 1.0)\n", traced->rays_per_s / 1e6,
+                  bare1->rays_per_s / 1e6, traced->rays_per_s / bare1->rays_per_s);
+    }
+    if (traced && bare16) {
+      std::printf("  traced rays/s vs bare rtcIntersect16  %5.2f M/s vs %5.2f M/s = %.2f\n", traced->rays_per_s / 1e6,
+                  bare16->rays_per_s / 1e6, traced->rays_per_s / bare16->rays_per_s);
+    }
+    if (traced && bare16_as_traced) {
+      std::printf("  traced rays/s vs bare rtcIntersect16 on the tracer's BVH (medium, robust)  %5.2f M/s = %.2f\n",
+                  bare16_as_traced->rays_per_s / 1e6, traced->rays_per_s / bare16_as_traced->rays_per_s);
+    }
+    if (build && bare1) {
+      std::printf("  BVH build alone / bare trace          %5.0f ms / %4.0f ms = %.2f x\n", build->ms, bare1->ms,
+                  build->ms / bare1->ms);
+    }
+    if (deform && bare1) {
+      std::printf("  deform incl. BVH build / bare trace   %5.0f ms / %4.0f ms = %.2f x  (<= 2.5 x)\n", deform->ms, bare1->ms,
+                  deform->ms / bare1->ms);
+    }
+    if (energy && bare1) {
+      std::printf("  one E evaluation (100k, 512^2) / bare trace  %4.0f ms / %4.0f ms = %.2f x  (<= 0.35 x)\n", energy->ms,
+                  bare1->ms, energy->ms / bare1->ms);
+    }
+  }
+
+ private:
+  struct Figure {
+    double ms = 0;
+    double rays_per_s = 0;
+  };
+  std::map<std::string, Figure> figures_;
+};
 
 }  // namespace
 }  // namespace anamorph::optics
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  anamorph::optics::RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

@@ -93,8 +93,9 @@ struct TriangleBvh::Impl {
 
 TriangleBvh::TriangleBvh(bool robust) : impl_(std::make_unique<Impl>()) {
   impl_->scene = rtcNewScene(Device());
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
-  if (robust) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  const char* xq = std::getenv("XQ");
+  rtcSetSceneBuildQuality(impl_->scene, xq && *xq=='h' ? RTC_BUILD_QUALITY_HIGH : xq && *xq=='l' ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM);
+  if (robust && !std::getenv("XNR")) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
 }
 
 TriangleBvh::~TriangleBvh() = default;

@@ -17,6 +17,7 @@ struct OpticsScene::Impl {
   std::vector<std::pair<int, int>> patches;   // (element, patch) of analytic elements
   std::vector<Eigen::AlignedBox3d> boxes;     // element -> bounding box, grown by the resolution
   std::vector<double> box_volume;             // element -> volume of its box (innermost = smallest)
+  std::vector<int> dielectrics;               // the elements that are media, in order
 };
 
 namespace {
@@ -47,9 +48,9 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
       num += bary[k] * a * c;
       den += bary[k] * c * c;
     }
-    const double edge = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
     if (den > 1e-12) {
       const double s = -num / den;
+      const double edge = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
       if (std::abs(s - t) < edge) {  // grazing rays keep the triangle hit
         // The tangent-plane quadrics overshoot a curved surface by as much as
         // the flat triangle falls short of it (to second order in the edge
@@ -152,6 +153,9 @@ OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
       b.max().array() += resolution_;
     }
     impl_->box_volume.push_back(b.isEmpty() ? 0.0 : b.volume());
+  }
+  for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
+    if (elements_[i].material == Material::kDielectric) impl_->dielectrics.push_back(i);
   }
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     const OpticalElement& e = elements_[i];
@@ -338,8 +342,8 @@ bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
 
 std::optional<int> OpticsScene::MediumAt(const Eigen::Vector3d& point) const {
   int medium = -1;
-  for (int e = 0; e < static_cast<int>(elements_.size()); ++e) {
-    if (elements_[e].material != Material::kDielectric || !impl_->boxes[e].contains(point)) continue;
+  for (int e : impl_->dielectrics) {
+    if (!impl_->boxes[e].contains(point)) continue;
     const std::optional<bool> inside = Contains(e, point);
     if (!inside) return std::nullopt;
     if (*inside && (medium < 0 || impl_->box_volume[e] <= impl_->box_volume[medium])) medium = e;
