@@ -91,11 +91,11 @@ struct TriangleBvh::Impl {
   }
 };
 
-TriangleBvh::TriangleBvh(bool robust) : impl_(std::make_unique<Impl>()) {
+TriangleBvh::TriangleBvh(const BvhOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->scene = rtcNewScene(Device());
-  const char* xq = std::getenv("XQ");
-  rtcSetSceneBuildQuality(impl_->scene, xq && *xq=='h' ? RTC_BUILD_QUALITY_HIGH : xq && *xq=='l' ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM);
-  if (robust && !std::getenv("XNR")) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  // Low: Embree's Morton builder, several times faster to build, a little slower to trace.
+  rtcSetSceneBuildQuality(impl_->scene, options.fast_build ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM);
+  if (options.robust) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
 }
 
 TriangleBvh::~TriangleBvh() = default;

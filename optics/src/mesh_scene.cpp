@@ -7,7 +7,9 @@
 namespace anamorph::optics {
 
 struct MeshScene::Impl {
-  backend::TriangleBvh bvh{false};
+  // Rebuilt for every evaluation of a new deformation and traced by one
+  // render: the build is the larger part, so it is the quick one.
+  backend::TriangleBvh bvh{backend::BvhOptions{.robust = false, .fast_build = true}};
 };
 
 MeshScene::MeshScene(const mesh::TriMesh& mesh) : impl_(std::make_unique<Impl>()) {

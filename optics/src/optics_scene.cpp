@@ -11,7 +11,7 @@
 namespace anamorph::optics {
 
 struct OpticsScene::Impl {
-  backend::TriangleBvh meshes{true};          // every mesh element
+  backend::TriangleBvh meshes{backend::BvhOptions{}};          // every mesh element
   std::vector<int> element_of_geometry;       // backend geometry id -> element
   std::map<int, std::unique_ptr<backend::TriangleBvh>> single;  // element -> BVH of that element alone
   std::vector<std::pair<int, int>> patches;   // (element, patch) of analytic elements
@@ -167,7 +167,7 @@ OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
     if (static_cast<int>(impl_->element_of_geometry.size()) <= id) impl_->element_of_geometry.resize(id + 1, -1);
     impl_->element_of_geometry[id] = i;
     if (e.closed || e.material == Material::kDielectric) {  // for inside tests and media
-      auto alone = std::make_unique<backend::TriangleBvh>(true);
+      auto alone = std::make_unique<backend::TriangleBvh>(backend::BvhOptions{});
       alone->Add(e.mesh);
       alone->Commit();
       impl_->single[i] = std::move(alone);

@@ -34,6 +34,15 @@ struct TriangleHit {
   float u = 0, v = 0, t = 0;
 };
 
+struct BvhOptions {
+  // Watertight traversal and intersection (no ray slips between two faces
+  // sharing an edge), at some cost in speed.
+  bool robust = true;
+  // A quicker build for a BVH that lives for a few hundred thousand rays (a
+  // deformed sculpture rebuilt per evaluation), traded for slower traversal.
+  bool fast_build = false;
+};
+
 // A bounding volume hierarchy over triangle meshes. Built once (Add, then
 // Commit), then queried from any number of threads at once. Batches are
 // answered as the backend likes best (Embree: packets of 16); the answer for
@@ -41,9 +50,7 @@ struct TriangleHit {
 // two faces at exactly the same float distance (a shared edge).
 class TriangleBvh {
  public:
-  // `robust`: watertight traversal and intersection (no ray slips between two
-  // faces sharing an edge), at some cost in speed.
-  explicit TriangleBvh(bool robust);
+  explicit TriangleBvh(const BvhOptions& options);
   ~TriangleBvh();
   TriangleBvh(const TriangleBvh&) = delete;
   TriangleBvh& operator=(const TriangleBvh&) = delete;

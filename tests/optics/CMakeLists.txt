@@ -14,5 +14,6 @@ anamorph_add_test(optics_tests
     smoothing_test.cpp
     snell_test.cpp
     stretch_test.cpp
+    trace_batch_test.cpp
     spherical_mirror_test.cpp
   LIBS anamorph::optics nlohmann_json::nlohmann_json)
