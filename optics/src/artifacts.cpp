@@ -1,5 +1,7 @@
 #include "anamorph/optics/artifacts.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <unordered_map>
 
@@ -40,10 +42,12 @@ std::vector<std::uint8_t> StretchedFaces(const mesh::TriMesh& target, const mesh
                                          int& count) {
   const int n = deformed.NumFaces();
   std::vector<double> growth(n);
-  for (int f = 0; f < n; ++f) {
-    const double before = LongestEdge(target.V, deformed.F.row(f));
-    growth[f] = before > 0 ? LongestEdge(deformed.V, deformed.F.row(f)) / before : 0;
-  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int f = range.begin(); f != range.end(); ++f) {
+      const double before = LongestEdge(target.V, deformed.F.row(f));
+      growth[f] = before > 0 ? LongestEdge(deformed.V, deformed.F.row(f)) / before : 0;
+    }
+  });
   std::vector<double> sorted = growth;
   std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
   const double limit = max_stretch * (n > 0 ? sorted[n / 2] : 0);

@@ -186,16 +186,23 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
   std::vector<double> stretch(target.NumFaces(), 0.0);
   std::unordered_map<std::uint64_t, std::vector<double>> by_path;
   if (options.max_stretch > 0) {
-    for (int f = 0; f < target.NumFaces(); ++f) {
+    // Per face in parallel (each writes its own entry), then grouped in face order.
+    auto mapped_alike = [&](int f) {
       const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
-      if (paths.status[i] != VertexStatus::kMapped || paths.status[j] != VertexStatus::kMapped ||
-          paths.status[k] != VertexStatus::kMapped || paths.signature[i] != paths.signature[j] ||
-          paths.signature[j] != paths.signature[k]) {
-        continue;
+      return paths.status[i] == VertexStatus::kMapped && paths.status[j] == VertexStatus::kMapped &&
+             paths.status[k] == VertexStatus::kMapped && paths.signature[i] == paths.signature[j] &&
+             paths.signature[j] == paths.signature[k];
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, target.NumFaces(), 4096), [&](const tbb::blocked_range<int>& range) {
+      for (int f = range.begin(); f != range.end(); ++f) {
+        if (!mapped_alike(f)) continue;
+        const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
+        stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), result.mesh.V.row(i),
+                                 result.mesh.V.row(j), result.mesh.V.row(k));
       }
-      stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), result.mesh.V.row(i),
-                               result.mesh.V.row(j), result.mesh.V.row(k));
-      by_path[paths.signature[i]].push_back(stretch[f]);
+    });
+    for (int f = 0; f < target.NumFaces(); ++f) {
+      if (mapped_alike(f)) by_path[paths.signature[target.F(f, 0)]].push_back(stretch[f]);
     }
   }
   std::unordered_map<std::uint64_t, double> median;
