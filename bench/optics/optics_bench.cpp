@@ -22,6 +22,7 @@
 #include "anamorph/optics/camera.h"
 #include "anamorph/optics/deform.h"
 #include "anamorph/optics/installation.h"
+#include "anamorph/optics/mesh_scene.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/verification.h"
 
@@ -105,6 +106,17 @@ void BM_OpticsSceneBuild(benchmark::State& state) {
     const OpticsScene scene(std::move(elements));
     benchmark::DoNotOptimize(scene.scale());
   }
+}
+
+// The BVH of a sculpture (what every evaluation of E builds for the deformed
+// one): part of BM_ArtifactEnergy512 that no tracing speed can remove.
+void BM_MeshSceneBuild(benchmark::State& state) {
+  const mesh::TriMesh& sculpture = Sculpture(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const MeshScene scene(sculpture);
+    benchmark::DoNotOptimize(&scene);
+  }
+  state.counters["faces"] = sculpture.NumFaces();
 }
 
 void BM_DeformTraceOnly(benchmark::State& state) {
@@ -295,6 +307,7 @@ BENCHMARK(BM_DeformTraceOnly)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(bench
 BENCHMARK(BM_BareEmbree)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbree16)->Args({10000, 0})->Args({100000, 0})->Args({1000000, 0})->Args({1000000, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OpticsSceneBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MeshSceneBuild)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VerificationRender1024)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ArtifactEnergy512)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -94,14 +94,17 @@ struct TriangleBvh::Impl {
 TriangleBvh::TriangleBvh(const BvhOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->scene = rtcNewScene(Device());
   // Low: Embree's Morton builder, several times faster to build, a little slower to trace.
+  // (the geometries' quality too: it is what the builder of a one-mesh scene follows).
   rtcSetSceneBuildQuality(impl_->scene, options.fast_build ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM);
   if (options.robust) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  fast_build_ = options.fast_build;
 }
 
 TriangleBvh::~TriangleBvh() = default;
 
 int TriangleBvh::Add(const mesh::TriMesh& mesh) {
   RTCGeometry geometry = rtcNewGeometry(Device(), RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (fast_build_) rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_LOW);
   // rtcSetNewGeometryBuffer allocates with the padding Embree's SIMD loads need.
   auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                                3 * sizeof(float), mesh.NumVertices()));

@@ -72,6 +72,7 @@ class TriangleBvh {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int geometries_ = 0;
+  bool fast_build_ = false;
 };
 
 // Double-precision ray/triangle distance (Moller-Trumbore) for refining a
