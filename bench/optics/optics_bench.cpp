@@ -337,6 +337,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     const Figure* bare16 = get("BM_BareEmbree16/1000000/0/real_time");
     const Figure* bare16_as_traced = get("BM_BareEmbree16/1000000/1/real_time");
     const Figure* build = get("BM_OpticsSceneBuild/real_time");
+    const Figure* sculpture_build = get("BM_MeshSceneBuild/100000/real_time");
     const Figure* deform = get("BM_DeformIncludingBvhBuild/1000000/real_time");
     const Figure* energy = get("BM_ArtifactEnergy512/0/real_time");
     std::printf("\nIssue 17 figures, 1M vertices against the 1M-triangle mirror (goal in brackets):\n");
@@ -363,6 +364,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (energy && bare1) {
       std::printf("  one E evaluation (100k, 512^2) / bare trace  %4.0f ms / %4.0f ms = %.2f x  (<= 0.35 x)\n", energy->ms,
                   bare1->ms, energy->ms / bare1->ms);
+    }
+    if (sculpture_build && bare1) {
+      std::printf("  of which the sculpture's BVH build alone      %4.0f ms / %4.0f ms = %.2f x\n", sculpture_build->ms,
+                  bare1->ms, sculpture_build->ms / bare1->ms);
     }
   }
 

@@ -34,9 +34,15 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
   tbb::parallel_for(
       tbb::blocked_range<int>(0, n, 256),
       [&](const tbb::blocked_range<int>& range) {
-        std::vector<int> vertex;
-        std::vector<Ray> rays;
-        std::vector<double> lengths;
+        // Scratch kept per thread: warm memory, no allocation per batch (the
+        // body runs to its end without waiting, so no other batch interleaves).
+        thread_local std::vector<int> vertex;
+        thread_local std::vector<Ray> rays;
+        thread_local std::vector<double> lengths;
+        thread_local std::vector<TracedPath> traced;
+        vertex.clear();
+        rays.clear();
+        lengths.clear();
         for (int v = range.begin(); v != range.end(); ++v) {
           const Eigen::Vector3d to_p = target.V.row(v).transpose() - eye;
           const double length = to_p.norm();
@@ -48,7 +54,7 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
           rays.push_back(Ray{eye, to_p / length});
           lengths.push_back(length);
         }
-        std::vector<TracedPath> traced(rays.size());
+        traced.resize(rays.size());  // TracePaths resets each entry
         TracePaths(scene, nullptr, rays, lengths, options, traced);
         for (size_t k = 0; k < traced.size(); ++k) {
           const int v = vertex[k];

@@ -41,8 +41,10 @@ void ForEachTile(const Camera& camera, TileFn&& fn) {
   tbb::parallel_for(
       tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
       [&](const tbb::blocked_range<int>& range) {
-        std::vector<int> pixels;
-        std::vector<Ray> rays;
+        // Scratch kept per thread: warm memory, no allocation per tile (the
+        // body runs to its end without waiting, so no other tile interleaves).
+        thread_local std::vector<int> pixels;
+        thread_local std::vector<Ray> rays;
         for (int tile = range.begin(); tile != range.end(); ++tile) {
           const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
           pixels.clear();
@@ -68,9 +70,11 @@ void ForEachTile(const Camera& camera, TileFn&& fn) {
 ViewBuffer RenderIntended(const MeshScene& target, const Camera& camera) {
   ViewBuffer b = Allocate(camera, false);
   ForEachTile(camera, [&](const std::vector<int>& pixels, const std::vector<Ray>& rays) {
-    std::vector<RaySegment> segments(rays.size());
+    thread_local std::vector<RaySegment> segments;
+    thread_local std::vector<std::optional<MeshHit>> hits;
+    segments.resize(rays.size());
+    hits.resize(rays.size());
     for (size_t k = 0; k < rays.size(); ++k) segments[k] = RaySegment{rays[k]};
-    std::vector<std::optional<MeshHit>> hits(rays.size());
     target.Intersect(segments, hits);
     for (size_t k = 0; k < rays.size(); ++k) {
       if (!hits[k]) continue;
@@ -87,8 +91,10 @@ ViewBuffer RenderPhysical(const OpticsScene& optics, const MeshScene& deformed, 
                           const TraceOptions& options) {
   ViewBuffer b = Allocate(camera, true);
   ForEachTile(camera, [&](const std::vector<int>& pixels, const std::vector<Ray>& rays) {
-    const std::vector<double> unlimited(rays.size(), std::numeric_limits<double>::infinity());
-    std::vector<TracedPath> paths(rays.size());
+    thread_local std::vector<double> unlimited;
+    thread_local std::vector<TracedPath> paths;
+    unlimited.assign(rays.size(), std::numeric_limits<double>::infinity());
+    paths.resize(rays.size());  // TracePaths resets each entry
     TracePaths(optics, &deformed, rays, unlimited, options, paths);
     for (size_t k = 0; k < rays.size(); ++k) {
       const TracedPath& path = paths[k];

@@ -203,14 +203,20 @@ void TraceOptions::Check() const {
 void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<const Ray> rays,
                 std::span<const double> first_segment_t_max, const TraceOptions& options, std::span<TracedPath> paths) {
   const int n = static_cast<int>(rays.size());
-  std::vector<Walker> walkers(n);
-  std::vector<int> active;
-  active.reserve(n);
+  // Scratch kept per thread: warm memory, no allocation per batch (nothing
+  // below traces another batch on this thread before this one ends).
+  thread_local std::vector<Walker> walkers;
+  thread_local std::vector<int> active, next, leaving;
+  thread_local Wavefront front;
+  walkers.resize(n);
+  active.clear();
   for (int i = 0; i < n; ++i) {
     paths[i] = TracedPath{};
     Walker& w = walkers[i];
     w.ray = rays[i];
+    w.query = QueryOptions{};
     w.query.t_max = first_segment_t_max[i];
+    w.smoothed_by = 0;
     w.query.smoothing = options.smoothing;
     // The medium the ray is in is always found by asking which closed
     // dielectrics contain a point, never by counting crossings: a crossing
@@ -223,16 +229,13 @@ void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<c
     w.medium = *medium;
     active.push_back(i);
   }
-  Wavefront front;
-  std::vector<int> next;
-  next.reserve(n);
   // Crossings that change nothing (a surface met again right after the
   // interface it belongs to) are not interactions, but are bounded too.
   for (int step = 0; step < 4 * options.max_bounces + 16 && !active.empty(); ++step) {
     // After an interaction most rays leave the optics: an any-hit query says so cheaply.
     if (occluder == nullptr) {
       next.clear();
-      std::vector<int> leaving;
+      leaving.clear();
       for (int i : active) {
         (paths[i].bounces > 0 && walkers[i].medium < 0 ? leaving : next).push_back(i);
       }
