@@ -11,6 +11,7 @@
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -170,89 +171,128 @@ const BareScene& Bare(bool as_traced = false) {
 // The same rays with bare Embree: eye-to-vertex, then one reflected ray by
 // the flat triangle normal; no refinement, smoothing or bookkeeping. One ray
 // per rtcIntersect1 call.
+// One pass of those rays; returns how many were cast.
+long BareTrace1(const mesh::TriMesh& target, RTCScene scene) {
+  std::atomic<long> rays{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, target.NumVertices(), 256), [&](const tbb::blocked_range<int>& r) {
+    long local = 0;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (int v = r.begin(); v != r.end(); ++v) {
+      const Eigen::Vector3f d = (target.V.row(v).transpose() - kEye).normalized().cast<float>();
+      RTCRayHit rh;
+      rh.ray.org_x = kEye.x(); rh.ray.org_y = kEye.y(); rh.ray.org_z = kEye.z();
+      rh.ray.dir_x = d.x(); rh.ray.dir_y = d.y(); rh.ray.dir_z = d.z();
+      rh.ray.tnear = 0; rh.ray.tfar = INFINITY; rh.ray.mask = 0xFFFFFFFFu; rh.ray.flags = 0; rh.ray.time = 0;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID; rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &context, &rh);
+      ++local;
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      const Eigen::Vector3f n = Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+      const Eigen::Vector3f o = kEye.cast<float>() + rh.ray.tfar * d;
+      const Eigen::Vector3f r2 = d - 2 * d.dot(n) * n;
+      rh.ray.org_x = o.x(); rh.ray.org_y = o.y(); rh.ray.org_z = o.z();
+      rh.ray.dir_x = r2.x(); rh.ray.dir_y = r2.y(); rh.ray.dir_z = r2.z();
+      rh.ray.tnear = 1e-3f; rh.ray.tfar = INFINITY;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &context, &rh);
+      ++local;
+    }
+    rays += local;
+  });
+  return rays.load();
+}
+
 void BM_BareEmbree(benchmark::State& state) {
   const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
   const RTCScene scene = Bare().scene;
-  std::atomic<long> rays{0};
-  for (auto _ : state) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, target.NumVertices(), 256), [&](const tbb::blocked_range<int>& r) {
-      long local = 0;
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (int v = r.begin(); v != r.end(); ++v) {
-        const Eigen::Vector3f d = (target.V.row(v).transpose() - kEye).normalized().cast<float>();
-        RTCRayHit rh;
-        rh.ray.org_x = kEye.x(); rh.ray.org_y = kEye.y(); rh.ray.org_z = kEye.z();
-        rh.ray.dir_x = d.x(); rh.ray.dir_y = d.y(); rh.ray.dir_z = d.z();
-        rh.ray.tnear = 0; rh.ray.tfar = INFINITY; rh.ray.mask = 0xFFFFFFFFu; rh.ray.flags = 0; rh.ray.time = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID; rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &context, &rh);
-        ++local;
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-        const Eigen::Vector3f n = Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
-        const Eigen::Vector3f o = kEye.cast<float>() + rh.ray.tfar * d;
-        const Eigen::Vector3f r2 = d - 2 * d.dot(n) * n;
-        rh.ray.org_x = o.x(); rh.ray.org_y = o.y(); rh.ray.org_z = o.z();
-        rh.ray.dir_x = r2.x(); rh.ray.dir_y = r2.y(); rh.ray.dir_z = r2.z();
-        rh.ray.tnear = 1e-3f; rh.ray.tfar = INFINITY;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &context, &rh);
-        ++local;
-      }
-      rays += local;
-    });
-  }
-  state.counters["rays_per_s"] = benchmark::Counter(double(rays.load()), benchmark::Counter::kIsRate);
+  long rays = 0;
+  for (auto _ : state) rays += BareTrace1(target, scene);
+  state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
 }
 
 // The same rays and scene in packets of 16 (rtcIntersect16): 16 neighbouring
 // vertices' eye rays, then the reflected rays of those that hit, packed again.
-// Arg 1: on a BVH built as the tracer builds its own (BM_BareEmbree16AsTraced).
+// One pass of those rays in packets of 16; returns how many were cast.
+long BareTrace16(const mesh::TriMesh& target, RTCScene scene) {
+  std::atomic<long> rays{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, target.NumVertices(), 256), [&](const tbb::blocked_range<int>& r) {
+    long local = 0;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (int begin = r.begin(); begin < r.end(); begin += 16) {
+      const int count = std::min(16, r.end() - begin);
+      alignas(64) int valid[16];
+      alignas(64) RTCRayHit16 p;
+      Eigen::Vector3f d[16];
+      for (int k = 0; k < 16; ++k) {
+        valid[k] = k < count ? -1 : 0;
+        d[k] = (target.V.row(begin + std::min(k, count - 1)).transpose() - kEye).normalized().cast<float>();
+        p.ray.org_x[k] = kEye.x(); p.ray.org_y[k] = kEye.y(); p.ray.org_z[k] = kEye.z();
+        p.ray.dir_x[k] = d[k].x(); p.ray.dir_y[k] = d[k].y(); p.ray.dir_z[k] = d[k].z();
+        p.ray.tnear[k] = 0; p.ray.tfar[k] = INFINITY; p.ray.mask[k] = 0xFFFFFFFFu; p.ray.flags[k] = 0;
+        p.ray.time[k] = 0; p.ray.id[k] = k;
+        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID; p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, scene, &context, &p);
+      local += count;
+      for (int k = 0; k < 16; ++k) {
+        if (valid[k] == 0 || p.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+          valid[k] = 0;
+          continue;
+        }
+        const Eigen::Vector3f n = Eigen::Vector3f(p.hit.Ng_x[k], p.hit.Ng_y[k], p.hit.Ng_z[k]).normalized();
+        const Eigen::Vector3f o = kEye.cast<float>() + p.ray.tfar[k] * d[k];
+        const Eigen::Vector3f r2 = d[k] - 2 * d[k].dot(n) * n;
+        p.ray.org_x[k] = o.x(); p.ray.org_y[k] = o.y(); p.ray.org_z[k] = o.z();
+        p.ray.dir_x[k] = r2.x(); p.ray.dir_y[k] = r2.y(); p.ray.dir_z[k] = r2.z();
+        p.ray.tnear[k] = 1e-3f; p.ray.tfar[k] = INFINITY;
+        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        ++local;
+      }
+      rtcIntersect16(valid, scene, &context, &p);
+    }
+    rays += local;
+  });
+  return rays.load();
+}
+
+// Arg 1: on a BVH built as the tracer builds its own (medium quality, robust).
 void BM_BareEmbree16(benchmark::State& state) {
   const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
   const RTCScene scene = Bare(state.range(1) == 1).scene;
-  std::atomic<long> rays{0};
+  long rays = 0;
+  for (auto _ : state) rays += BareTrace16(target, scene);
+  state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+}
+
+// The traced rays and both bare references in turn within each iteration, so
+// a change in the machine's load (two cores shared) falls on all three
+// alike; the ratios of their rays/s are reported directly.
+void BM_TracedVsBareInTurn(benchmark::State& state) {
+  const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
+  const OpticsScene scene({Mirror()});
+  const RTCScene bare = Bare().scene;
+  double traced_s = 0, bare1_s = 0, bare16_s = 0;
+  long traced_rays = 0, bare1_rays = 0, bare16_rays = 0;
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   for (auto _ : state) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, target.NumVertices(), 256), [&](const tbb::blocked_range<int>& r) {
-      long local = 0;
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      for (int begin = r.begin(); begin < r.end(); begin += 16) {
-        const int count = std::min(16, r.end() - begin);
-        alignas(64) int valid[16];
-        alignas(64) RTCRayHit16 p;
-        Eigen::Vector3f d[16];
-        for (int k = 0; k < 16; ++k) {
-          valid[k] = k < count ? -1 : 0;
-          d[k] = (target.V.row(begin + std::min(k, count - 1)).transpose() - kEye).normalized().cast<float>();
-          p.ray.org_x[k] = kEye.x(); p.ray.org_y[k] = kEye.y(); p.ray.org_z[k] = kEye.z();
-          p.ray.dir_x[k] = d[k].x(); p.ray.dir_y[k] = d[k].y(); p.ray.dir_z[k] = d[k].z();
-          p.ray.tnear[k] = 0; p.ray.tfar[k] = INFINITY; p.ray.mask[k] = 0xFFFFFFFFu; p.ray.flags[k] = 0;
-          p.ray.time[k] = 0; p.ray.id[k] = k;
-          p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID; p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect16(valid, scene, &context, &p);
-        local += count;
-        for (int k = 0; k < 16; ++k) {
-          if (valid[k] == 0 || p.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-            valid[k] = 0;
-            continue;
-          }
-          const Eigen::Vector3f n = Eigen::Vector3f(p.hit.Ng_x[k], p.hit.Ng_y[k], p.hit.Ng_z[k]).normalized();
-          const Eigen::Vector3f o = kEye.cast<float>() + p.ray.tfar[k] * d[k];
-          const Eigen::Vector3f r2 = d[k] - 2 * d[k].dot(n) * n;
-          p.ray.org_x[k] = o.x(); p.ray.org_y[k] = o.y(); p.ray.org_z[k] = o.z();
-          p.ray.dir_x[k] = r2.x(); p.ray.dir_y[k] = r2.y(); p.ray.dir_z[k] = r2.z();
-          p.ray.tnear[k] = 1e-3f; p.ray.tfar[k] = INFINITY;
-          p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-          ++local;
-        }
-        rtcIntersect16(valid, scene, &context, &p);
-      }
-      rays += local;
-    });
+    const auto t0 = Clock::now();
+    const VertexPaths paths = TraceVertexPaths(scene, kEye, target, {});
+    const auto t1 = Clock::now();
+    bare1_rays += BareTrace1(target, bare);
+    const auto t2 = Clock::now();
+    bare16_rays += BareTrace16(target, bare);
+    const auto t3 = Clock::now();
+    traced_rays += target.NumVertices() + std::count(paths.status.begin(), paths.status.end(), VertexStatus::kMapped);
+    traced_s += seconds(t0, t1);
+    bare1_s += seconds(t1, t2);
+    bare16_s += seconds(t2, t3);
   }
-  state.counters["rays_per_s"] = benchmark::Counter(double(rays.load()), benchmark::Counter::kIsRate);
+  const double traced = traced_rays / traced_s;
+  state.counters["traced_vs_bare1"] = traced / (bare1_rays / bare1_s);
+  state.counters["traced_vs_bare16"] = traced / (bare16_rays / bare16_s);
 }
 
 // Intended + physical view at 1024 x 1024 of a 100k-vertex deformed sculpture, then the comparison.
@@ -306,6 +346,7 @@ BENCHMARK(BM_DeformIncludingBvhBuild)->Arg(10000)->Arg(100000)->Arg(1000000)->Un
 BENCHMARK(BM_DeformTraceOnly)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbree)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbree16)->Args({10000, 0})->Args({100000, 0})->Args({1000000, 0})->Args({1000000, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TracedVsBareInTurn)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OpticsSceneBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeshSceneBuild)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VerificationRender1024)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -324,6 +365,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       f.ms = r.GetAdjustedRealTime();
       const auto rate = r.counters.find("rays_per_s");
       if (rate != r.counters.end()) f.rays_per_s = rate->second.value;
+      if (const auto c = r.counters.find("traced_vs_bare1"); c != r.counters.end()) f.vs_bare1 = c->second.value;
+      if (const auto c = r.counters.find("traced_vs_bare16"); c != r.counters.end()) f.vs_bare16 = c->second.value;
     }
   }
   void Finalize() override {
@@ -348,6 +391,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (traced && bare16) {
       std::printf("  traced rays/s vs bare rtcIntersect16  %5.2f M/s vs %5.2f M/s = %.2f\n", traced->rays_per_s / 1e6,
                   bare16->rays_per_s / 1e6, traced->rays_per_s / bare16->rays_per_s);
+    }
+    if (const Figure* turn = get("BM_TracedVsBareInTurn/1000000/real_time")) {
+      std::printf("  the same, traced in turn within each iteration: vs rtcIntersect1 %.2f, vs rtcIntersect16 %.2f\n",
+                  turn->vs_bare1, turn->vs_bare16);
     }
     if (traced && bare16_as_traced) {
       std::printf("  traced rays/s vs bare rtcIntersect16 on the tracer's BVH (medium, robust)  %5.2f M/s = %.2f\n",
@@ -375,6 +422,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   struct Figure {
     double ms = 0;
     double rays_per_s = 0;
+    double vs_bare1 = 0, vs_bare16 = 0;  // BM_TracedVsBareInTurn
   };
   std::map<std::string, Figure> figures_;
 };
