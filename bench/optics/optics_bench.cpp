@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 
 #include "anamorph/mesh/primitives.h"
@@ -266,15 +267,25 @@ void BM_BareEmbree16(benchmark::State& state) {
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
 }
 
-// The traced rays and both bare references in turn within each iteration, so
-// a change in the machine's load (two cores shared) falls on all three
-// alike; the ratios of their rays/s are reported directly.
+// The base and one candidate of BM_ArtifactEnergy512 (defined below).
+struct EnergyCase {
+  Installation base;
+  std::unique_ptr<ArtifactEnergy> energy;
+  EnergyCase();
+};
+
+// The traced rays and both bare references in turn within each iteration,
+// and with them the deformation including its BVH build and one evaluation
+// of E, so a change in the machine's load (two cores shared) falls on all of
+// them alike; the ratios are reported directly.
 void BM_TracedVsBareInTurn(benchmark::State& state) {
   const mesh::TriMesh& target = Sculpture(static_cast<int>(state.range(0)));
   const OpticsScene scene({Mirror()});
   const RTCScene bare = Bare().scene;
-  double traced_s = 0, bare1_s = 0, bare16_s = 0;
+  EnergyCase energy;
+  double traced_s = 0, bare1_s = 0, bare16_s = 0, deform_s = 0, energy_s = 0;
   long traced_rays = 0, bare1_rays = 0, bare16_rays = 0;
+  int k = 0;
   using Clock = std::chrono::steady_clock;
   const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   for (auto _ : state) {
@@ -285,14 +296,31 @@ void BM_TracedVsBareInTurn(benchmark::State& state) {
     const auto t2 = Clock::now();
     bare16_rays += BareTrace16(target, bare);
     const auto t3 = Clock::now();
+    state.PauseTiming();  // as in BM_DeformIncludingBvhBuild: copying the input is not the work measured
+    std::vector<OpticalElement> elements{Mirror()};
+    Installation candidate = energy.base;
+    candidate.deformation.delta = *energy.base.deformation.delta * (1 + 0.01 * ++k);
+    state.ResumeTiming();
+    const auto t3b = Clock::now();
+    {
+      const OpticsScene fresh(std::move(elements));
+      benchmark::DoNotOptimize(PlaceDeformedVertices(target, TraceVertexPaths(fresh, kEye, target, {}), {}).mapped);
+    }
+    const auto t4 = Clock::now();
+    benchmark::DoNotOptimize(energy.energy->Evaluate(candidate).E);
+    const auto t5 = Clock::now();
     traced_rays += target.NumVertices() + std::count(paths.status.begin(), paths.status.end(), VertexStatus::kMapped);
     traced_s += seconds(t0, t1);
     bare1_s += seconds(t1, t2);
     bare16_s += seconds(t2, t3);
+    deform_s += seconds(t3b, t4);
+    energy_s += seconds(t4, t5);
   }
   const double traced = traced_rays / traced_s;
   state.counters["traced_vs_bare1"] = traced / (bare1_rays / bare1_s);
   state.counters["traced_vs_bare16"] = traced / (bare16_rays / bare16_s);
+  state.counters["deform_x_bare1"] = deform_s / bare1_s;
+  state.counters["E_x_bare1"] = energy_s / bare1_s;
 }
 
 // Intended + physical view at 1024 x 1024 of a 100k-vertex deformed sculpture, then the comparison.
@@ -321,13 +349,19 @@ void BM_VerificationRender1024(benchmark::State& state) {
 // mirror) with a 100k-vertex torus knot. Arg 0: a new delta (deform, physical
 // render, classification: the optimiser's common case); arg 1: a viewer move
 // (the vertex paths are traced and the intended view rendered again too).
-void BM_ArtifactEnergy512(benchmark::State& state) {
-  Installation base = LoadInstallation(std::string(ANAMORPH_SOURCE_DIR) + "/examples/dome/installation.json");
+EnergyCase::EnergyCase() {
+  base = LoadInstallation(std::string(ANAMORPH_SOURCE_DIR) + "/examples/dome/installation.json");
   base.sculpture.torus_knot->segments = 2000;
   base.sculpture.torus_knot->sides = 50;
   base.viewer.width = base.viewer.height = 512;
-  const ArtifactEnergy energy(base);
-  benchmark::DoNotOptimize(energy.Evaluate(base).E);  // the base geometry is cached, as in a search
+  energy = std::make_unique<ArtifactEnergy>(base);
+  benchmark::DoNotOptimize(energy->Evaluate(base).E);  // the base geometry is cached, as in a search
+}
+
+void BM_ArtifactEnergy512(benchmark::State& state) {
+  const EnergyCase c;
+  const Installation& base = c.base;
+  const ArtifactEnergy& energy = *c.energy;
   const bool move_viewer = state.range(0) == 1;
   int k = 0;
   double E = 0;
@@ -367,6 +401,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (rate != r.counters.end()) f.rays_per_s = rate->second.value;
       if (const auto c = r.counters.find("traced_vs_bare1"); c != r.counters.end()) f.vs_bare1 = c->second.value;
       if (const auto c = r.counters.find("traced_vs_bare16"); c != r.counters.end()) f.vs_bare16 = c->second.value;
+      if (const auto c = r.counters.find("deform_x_bare1"); c != r.counters.end()) f.deform_x = c->second.value;
+      if (const auto c = r.counters.find("E_x_bare1"); c != r.counters.end()) f.energy_x = c->second.value;
     }
   }
   void Finalize() override {
@@ -393,8 +429,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   bare16->rays_per_s / 1e6, traced->rays_per_s / bare16->rays_per_s);
     }
     if (const Figure* turn = get("BM_TracedVsBareInTurn/1000000/real_time")) {
-      std::printf("  the same, traced in turn within each iteration: vs rtcIntersect1 %.2f, vs rtcIntersect16 %.2f\n",
-                  turn->vs_bare1, turn->vs_bare16);
+      std::printf("  in turn within each iteration (load changes fall on all alike):\n"
+                  "    traced rays/s vs bare rtcIntersect1 %.2f (>= 1.0), vs bare rtcIntersect16 %.2f\n"
+                  "    deform incl. BVH build %.2f x the bare rtcIntersect1 trace (<= 2.5 x), one E evaluation %.2f x (<= 0.35 x)\n",
+                  turn->vs_bare1, turn->vs_bare16, turn->deform_x, turn->energy_x);
     }
     if (traced && bare16_as_traced) {
       std::printf("  traced rays/s vs bare rtcIntersect16 on the tracer's BVH (medium, robust)  %5.2f M/s = %.2f\n",
@@ -422,7 +460,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   struct Figure {
     double ms = 0;
     double rays_per_s = 0;
-    double vs_bare1 = 0, vs_bare16 = 0;  // BM_TracedVsBareInTurn
+    double vs_bare1 = 0, vs_bare16 = 0, deform_x = 0, energy_x = 0;  // BM_TracedVsBareInTurn
   };
   std::map<std::string, Figure> figures_;
 };
