@@ -207,8 +207,17 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
                                  result.mesh.V.row(j), result.mesh.V.row(k));
       }
     });
+    // Neighbouring faces mostly share a path: look its group up once per run of them.
+    std::vector<double>* group = nullptr;
+    std::uint64_t group_signature = 0;
     for (int f = 0; f < target.NumFaces(); ++f) {
-      if (mapped_alike(f)) by_path[paths.signature[target.F(f, 0)]].push_back(stretch[f]);
+      if (!mapped_alike(f)) continue;
+      const std::uint64_t signature = paths.signature[target.F(f, 0)];
+      if (group == nullptr || signature != group_signature) {
+        group = &by_path[signature];  // references into an unordered_map stay valid
+        group_signature = signature;
+      }
+      group->push_back(stretch[f]);
     }
   }
   std::unordered_map<std::uint64_t, double> median;
