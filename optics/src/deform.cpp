@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <unordered_map>
+#include <vector>
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
@@ -28,30 +29,51 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
   paths.reflections.assign(n, 0);
   paths.tir.assign(n, 0);
   paths.entry.assign(n, -1);
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
-    for (int v = range.begin(); v != range.end(); ++v) {
-      const Eigen::Vector3d p = target.V.row(v);
-      const Eigen::Vector3d to_p = p - eye;
-      const double length = to_p.norm();
-      if (!(length > 0)) {
-        paths.status[v] = VertexStatus::kFailed;
-        continue;
-      }
-      const TracedPath path = TracePath(scene, nullptr, Ray{eye, to_p / length}, length, options);
-      if (!path.first_hit) continue;  // seen directly
-      paths.status[v] = path.end == PathEnd::kMaxBounces ? VertexStatus::kMaxBounces
-                        : path.end == PathEnd::kFailed   ? VertexStatus::kFailed
-                                                         : VertexStatus::kMapped;
-      paths.distance[v] = (p - *path.first_hit).norm();
-      paths.last_origin.row(v) = path.last_origin.transpose();
-      paths.last_direction.row(v) = path.last_direction.transpose();
-      paths.signature[v] = path.signature;
-      paths.bounces[v] = static_cast<std::uint8_t>(path.bounces);
-      paths.reflections[v] = static_cast<std::uint8_t>(path.reflections);
-      paths.tir[v] = path.tir;
-      paths.entry[v] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
-    }
-  });
+  // Batches of neighbouring vertices (coherent rays) traced together; the
+  // simple partitioner keeps the batches the same whatever the thread count.
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, n, 256),
+      [&](const tbb::blocked_range<int>& range) {
+        // Scratch kept per thread: warm memory, no allocation per batch (the
+        // body runs to its end without waiting, so no other batch interleaves).
+        thread_local std::vector<int> vertex;
+        thread_local std::vector<Ray> rays;
+        thread_local std::vector<double> lengths;
+        thread_local std::vector<TracedPath> traced;
+        vertex.clear();
+        rays.clear();
+        lengths.clear();
+        for (int v = range.begin(); v != range.end(); ++v) {
+          const Eigen::Vector3d to_p = target.V.row(v).transpose() - eye;
+          const double length = to_p.norm();
+          if (!(length > 0)) {
+            paths.status[v] = VertexStatus::kFailed;
+            continue;
+          }
+          vertex.push_back(v);
+          rays.push_back(Ray{eye, to_p / length});
+          lengths.push_back(length);
+        }
+        traced.resize(rays.size());  // TracePaths resets each entry
+        TracePaths(scene, nullptr, rays, lengths, options, traced);
+        for (size_t k = 0; k < traced.size(); ++k) {
+          const int v = vertex[k];
+          const TracedPath& path = traced[k];
+          if (!path.first_hit) continue;  // seen directly
+          paths.status[v] = path.end == PathEnd::kMaxBounces ? VertexStatus::kMaxBounces
+                            : path.end == PathEnd::kFailed   ? VertexStatus::kFailed
+                                                             : VertexStatus::kMapped;
+          paths.distance[v] = (target.V.row(v).transpose() - *path.first_hit).norm();
+          paths.last_origin.row(v) = path.last_origin.transpose();
+          paths.last_direction.row(v) = path.last_direction.transpose();
+          paths.signature[v] = path.signature;
+          paths.bounces[v] = static_cast<std::uint8_t>(path.bounces);
+          paths.reflections[v] = static_cast<std::uint8_t>(path.reflections);
+          paths.tir[v] = path.tir;
+          paths.entry[v] = static_cast<std::int16_t>(path.bounces > 0 ? path.events[0].element : -1);
+        }
+      },
+      tbb::simple_partitioner());
   return paths;
 }
 
@@ -170,16 +192,32 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
   std::vector<double> stretch(target.NumFaces(), 0.0);
   std::unordered_map<std::uint64_t, std::vector<double>> by_path;
   if (options.max_stretch > 0) {
-    for (int f = 0; f < target.NumFaces(); ++f) {
+    // Per face in parallel (each writes its own entry), then grouped in face order.
+    auto mapped_alike = [&](int f) {
       const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
-      if (paths.status[i] != VertexStatus::kMapped || paths.status[j] != VertexStatus::kMapped ||
-          paths.status[k] != VertexStatus::kMapped || paths.signature[i] != paths.signature[j] ||
-          paths.signature[j] != paths.signature[k]) {
-        continue;
+      return paths.status[i] == VertexStatus::kMapped && paths.status[j] == VertexStatus::kMapped &&
+             paths.status[k] == VertexStatus::kMapped && paths.signature[i] == paths.signature[j] &&
+             paths.signature[j] == paths.signature[k];
+    };
+    tbb::parallel_for(tbb::blocked_range<int>(0, target.NumFaces(), 4096), [&](const tbb::blocked_range<int>& range) {
+      for (int f = range.begin(); f != range.end(); ++f) {
+        if (!mapped_alike(f)) continue;
+        const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
+        stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), result.mesh.V.row(i),
+                                 result.mesh.V.row(j), result.mesh.V.row(k));
       }
-      stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), result.mesh.V.row(i),
-                               result.mesh.V.row(j), result.mesh.V.row(k));
-      by_path[paths.signature[i]].push_back(stretch[f]);
+    });
+    // Neighbouring faces mostly share a path: look its group up once per run of them.
+    std::vector<double>* group = nullptr;
+    std::uint64_t group_signature = 0;
+    for (int f = 0; f < target.NumFaces(); ++f) {
+      if (!mapped_alike(f)) continue;
+      const std::uint64_t signature = paths.signature[target.F(f, 0)];
+      if (group == nullptr || signature != group_signature) {
+        group = &by_path[signature];  // references into an unordered_map stay valid
+        group_signature = signature;
+      }
+      group->push_back(stretch[f]);
     }
   }
   std::unordered_map<std::uint64_t, double> median;
