@@ -52,6 +52,7 @@ find_program(COLMAP_EXECUTABLE colmap)
 include(cmake/anamorph_module.cmake)
 
 add_subdirectory(mesh)
+add_subdirectory(chart)
 add_subdirectory(optics)
 add_subdirectory(scan)
 add_subdirectory(press)

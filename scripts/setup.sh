@@ -18,6 +18,7 @@ packages=(
   libassimp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libssl-dev libpng-dev
+  libplplot-dev plplot-driver-cairo
   chromium povray
 )
 # The studio's front-end is installed with npm at build time. A machine that already
