@@ -26,7 +26,7 @@ find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 # imgcodecs only as the tests' peer: the programs read and write images with libpng
 # and libjpeg (mesh/image_file.h).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco plot)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
 find_package(Ceres 2 REQUIRED)

@@ -36,5 +36,5 @@ target_include_directories(anamorph_fab SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
 target_compile_definitions(anamorph_fab PRIVATE CGAL_LINKED_WITH_TBB CGAL_EIGEN3_ENABLED)
 target_link_libraries(anamorph_fab
   PUBLIC anamorph::mesh
-  PRIVATE CGAL::CGAL OpenVDB::openvdb TBB::tbb ${LIB3MF_LIBRARY} nlohmann_json::nlohmann_json
+  PRIVATE anamorph::chart CGAL::CGAL OpenVDB::openvdb TBB::tbb ${LIB3MF_LIBRARY} nlohmann_json::nlohmann_json
           opencv_core opencv_imgproc)

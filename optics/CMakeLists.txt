@@ -26,4 +26,4 @@ anamorph_add_module(optics
   src/view_images.cpp)
 target_link_libraries(anamorph_optics
   PUBLIC anamorph::mesh
-  PRIVATE embree TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
+  PRIVATE anamorph::chart embree TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)

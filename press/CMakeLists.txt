@@ -24,5 +24,5 @@ anamorph_add_module(press
   src/swift_fit.cpp)
 target_link_libraries(anamorph_press
   PUBLIC anamorph::mesh
-  PRIVATE nlohmann_json::nlohmann_json Ceres::ceres opencv_core opencv_imgproc opencv_plot
+  PRIVATE anamorph::chart nlohmann_json::nlohmann_json Ceres::ceres
           PkgConfig::MODBUS PkgConfig::LIBSERIAL util)

@@ -58,7 +58,7 @@ Ticks FitTicks(const Axis& axis, Range data, bool pad, double length_px, LabelLe
   const double room = pad ? 0.03 * (data.hi - data.lo) : 0.0;
   if (!axis.min && data.lo != 0) data.lo -= room;
   if (!axis.max && data.hi != 0) data.hi += room;
-  for (int max_count = std::max(2, static_cast<int>(length_px / 40));; --max_count) {
+  for (int max_count = std::max(2, static_cast<int>(length_px / 30));; --max_count) {
     Ticks ticks = NiceTicks(data.lo, data.hi, max_count);
     if (axis.min || axis.max) {  // fixed limits: the ticks inside them
       const double lo = axis.min.value_or(ticks.first), hi = axis.max.value_or(ticks.last());

@@ -1,11 +1,13 @@
 #include "report.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "anamorph/chart/chart.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
@@ -178,40 +180,22 @@ void WriteViewsPng(const std::filesystem::path& path, const mesh::TriMesh& casti
 }
 
 void WriteWallHistogramPng(const std::filesystem::path& path, const WallThickness& wall, double target_mm) {
-  const int width = 640, height = 360, left = 60, bottom = 40, top = 30;
-  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int bins = static_cast<int>(wall.bin_counts.size());
-  if (bins == 0) throw Error("wall histogram: no bins");
-  const int peak = std::max(1, *std::max_element(wall.bin_counts.begin(), wall.bin_counts.end()));
-  const double lo = wall.bin_edges_mm.front(), hi = wall.bin_edges_mm.back();
-  const double plot_w = width - left - 20, plot_h = height - bottom - top;
-  auto x_of = [&](double mm) { return left + static_cast<int>((mm - lo) / std::max(hi - lo, 1e-9) * plot_w); };
-  for (int i = 0; i < bins; ++i) {
-    const int x1 = x_of(wall.bin_edges_mm[i]), x2 = x_of(wall.bin_edges_mm[i + 1]);
-    const int h = static_cast<int>(plot_h * wall.bin_counts[i] / peak);
-    cv::rectangle(image, cv::Point(x1 + 1, height - bottom - h), cv::Point(std::max(x1 + 1, x2 - 1), height - bottom),
-                  cv::Scalar(180, 120, 40), cv::FILLED);
-  }
-  cv::line(image, cv::Point(left, height - bottom), cv::Point(width - 20, height - bottom), cv::Scalar(0, 0, 0));
-  cv::line(image, cv::Point(left, height - bottom), cv::Point(left, top), cv::Scalar(0, 0, 0));
-  if (target_mm >= lo && target_mm <= hi) {
-    cv::line(image, cv::Point(x_of(target_mm), top), cv::Point(x_of(target_mm), height - bottom), cv::Scalar(0, 0, 220), 2);
-  }
-  auto label = [&](const std::string& text, cv::Point at) {
-    cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  };
-  std::ostringstream a, b, t;
-  a.precision(3);
-  b.precision(3);
-  a << lo << " mm";
-  b << hi << "+ mm";
-  t.precision(3);
-  t << "wall thickness: min " << wall.min_mm << ", median " << wall.median_mm << " mm (red: target " << target_mm
-    << "), " << wall.samples << " samples, peak " << peak;
-  label(a.str(), cv::Point(left - 20, height - bottom + 18));
-  label(b.str(), cv::Point(width - 90, height - bottom + 18));
-  label(t.str(), cv::Point(10, 18));
-  WritePng(path, image);
+  if (wall.bin_counts.empty()) throw Error("wall histogram: no bins");
+  chart::Chart c;
+  char title[160];
+  std::snprintf(title, sizeof title, "Wall thickness: min %.2f mm, median %.2f mm, %d samples", wall.min_mm,
+                wall.median_mm, wall.samples);
+  c.title = title;
+  c.x = {"wall thickness", "mm", {}, {}};
+  c.y = {"samples", "count", {}, {}};
+  c.legend = chart::LegendCorner::kTopRight;
+  std::vector<double> counts(wall.bin_counts.begin(), wall.bin_counts.end());
+  c.series.push_back({"samples per bin (the last also counts all thicker)", wall.bin_edges_mm, counts,
+                      {60, 120, 180}, chart::Style::kBars});
+  char target[64];
+  std::snprintf(target, sizeof target, "target %.2f mm", target_mm);
+  c.markers.push_back({target, target_mm, {220, 0, 0}});
+  chart::WriteChartsPng(path, {c}, {640, 360});
 }
 
 std::string ReportHtml(const json& report, const std::vector<std::string>& images) {

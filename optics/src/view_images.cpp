@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "anamorph/chart/chart.h"
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/image_file.h"
@@ -119,44 +120,27 @@ void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewe
 
 void WriteEnergyPlotPng(const std::filesystem::path& path, const std::vector<EnergyCurve>& curves, int width,
                         int height) {
-  Eigen::AlignedBox2d extent;
-  for (const EnergyCurve& c : curves) {
-    if (c.points.empty()) throw Error("energy plot '" + path.string() + "': curve \"" + c.label + "\" has no points");
-    for (const Eigen::Vector2d& p : c.points) extent.extend(p);
-  }
-  if (extent.isEmpty()) throw Error("energy plot '" + path.string() + "': no points to plot");
-  extent.extend(Eigen::Vector2d(extent.min().x(), 0));  // E from 0, so a halving looks like one
-  const double x_span = std::max(extent.sizes().x(), 1.0), y_span = std::max(extent.sizes().y(), 1e-9);
-  const int left = 70, right = 20, top = 30, bottom = 45;
-  auto pixel = [&](const Eigen::Vector2d& p) {
-    return cv::Point(left + static_cast<int>((p.x() - extent.min().x()) / x_span * (width - left - right)),
-                     height - bottom - static_cast<int>((p.y() - extent.min().y()) / y_span * (height - top - bottom)));
-  };
-  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const cv::Scalar ink(30, 30, 30);
-  cv::line(image, pixel(extent.min()), pixel({extent.max().x(), extent.min().y()}), ink, 1, cv::LINE_AA);
-  cv::line(image, pixel(extent.min()), pixel({extent.min().x(), extent.max().y()}), ink, 1, cv::LINE_AA);
-  char text[128];
-  std::snprintf(text, sizeof text, "%.0f", extent.max().y());
-  cv::putText(image, text, pixel({extent.min().x(), extent.max().y()}) + cv::Point(-60, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink);
-  cv::putText(image, "0", pixel(extent.min()) + cv::Point(-20, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink);
-  std::snprintf(text, sizeof text, "%.0f", extent.max().x());
-  cv::putText(image, text, pixel({extent.max().x(), extent.min().y()}) + cv::Point(-20, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink);
-  cv::putText(image, "iteration", cv::Point(width / 2 - 30, height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink);
-  cv::putText(image, "E (px)", cv::Point(8, top - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink);
-  const cv::Scalar colours[] = {{200, 120, 30}, {40, 40, 210}, {40, 160, 40}, {160, 40, 160}};
+  if (curves.empty()) throw Error("energy plot '" + path.string() + "': no points to plot");
+  static const chart::Rgb kColours[] = {{30, 120, 200}, {210, 40, 40}, {40, 160, 40}, {160, 40, 160}};
+  chart::Chart energy;
+  energy.x = {"search iteration", "count", {}, {}};
+  energy.y = {"artifact energy E", "px", 0.0, {}};  // from 0, so a halving looks like one
+  energy.legend = chart::LegendCorner::kTopRight;
   for (size_t c = 0; c < curves.size(); ++c) {
-    const cv::Scalar colour = colours[c % 4];
-    const std::vector<Eigen::Vector2d>& pts = curves[c].points;
-    for (size_t k = 1; k < pts.size(); ++k) cv::line(image, pixel(pts[k - 1]), pixel(pts[k]), colour, 2, cv::LINE_AA);
-    for (const Eigen::Vector2d& p : pts) cv::circle(image, pixel(p), 2, colour, cv::FILLED, cv::LINE_AA);
-    cv::putText(image, curves[c].label, cv::Point(width - 220, top + 18 * static_cast<int>(c)), cv::FONT_HERSHEY_SIMPLEX,
-                0.5, colour, 1, cv::LINE_AA);
+    if (curves[c].points.empty())
+      throw Error("energy plot '" + path.string() + "': curve \"" + curves[c].label + "\" has no points");
+    chart::Series s{curves[c].label, {}, {}, kColours[c % 4], chart::Style::kLinePoints};
+    for (const Eigen::Vector2d& p : curves[c].points) {
+      s.x.push_back(p.x());
+      s.y.push_back(p.y());
+    }
+    energy.series.push_back(s);
   }
-  const Eigen::Vector2d first = curves.front().points.front(), last = curves.back().points.back();
-  std::snprintf(text, sizeof text, "E %.0f -> %.0f", first.y(), last.y());
-  cv::putText(image, text, cv::Point(left + 10, top + 5), cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
-  WritePng(path, image);
+  char title[128];
+  std::snprintf(title, sizeof title, "Placement optimisation: E %.0f → %.0f px (best so far)", curves.front().points.front().y(),
+                curves.back().points.back().y());
+  energy.title = title;
+  chart::WriteChartsPng(path, {energy}, {width, height});
 }
 
 void WriteMaskPng(const std::filesystem::path& path, const ArtifactReport& report, ArtifactClass which) {

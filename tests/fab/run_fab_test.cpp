@@ -10,6 +10,7 @@
 
 #include "anamorph/fab/export.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/signed_volume.h"
@@ -52,6 +53,22 @@ TEST(RunFab, DamagedSculptureBecomesACastingWithTheFullReport) {
   int entries = 0;
   for (const auto& entry : std::filesystem::directory_iterator(out_dir)) entries += entry.is_regular_file() ? 1 : 100;
   EXPECT_EQ(entries, 6);
+  // The wall chart: blue bars, and the target a red line across the plot.
+  const cv::Mat chart = ReadColourImage(out_dir / "wall_histogram.png");
+  ASSERT_EQ(chart.cols, 640);
+  ASSERT_EQ(chart.rows, 360);
+  int bar_pixels = 0, longest_red_column = 0;
+  for (int x = 0; x < chart.cols; ++x) {
+    int red = 0;
+    for (int y = 0; y < chart.rows; ++y) {
+      const cv::Vec3b p = chart.at<cv::Vec3b>(y, x);
+      bar_pixels += std::abs(p[2] - 60) < 20 && std::abs(p[1] - 120) < 20 && std::abs(p[0] - 180) < 20;
+      red += p[2] > 190 && p[1] < 50 && p[0] < 50;
+    }
+    longest_red_column = std::max(longest_red_column, red);
+  }
+  EXPECT_GT(bar_pixels, 2000);
+  EXPECT_GT(longest_red_column, 200);  // the plot area is about 250 pixels high
 
   std::ifstream in(out_dir / "report.json");
   const nlohmann::json r = nlohmann::json::parse(in);

@@ -2,6 +2,7 @@ anamorph_add_test(optics_tests
   SOURCES
     artifacts_test.cpp
     deform_test.cpp
+    energy_plot_test.cpp
     folds_test.cpp
     installation_test.cpp
     medium_tracking_test.cpp

@@ -1,6 +1,6 @@
 #pragma once
-// PNG plot of a run (OpenCV plot module): pressure and height against time,
-// and pressure against height with the bulge-model loading curve.
+// PNG charts of a run (chart/): pressure and height against time, and
+// pressure against height with the bulge-model loading curves.
 #include <filesystem>
 #include <vector>
 
