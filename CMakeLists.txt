@@ -50,6 +50,7 @@ find_package(httplib QUIET)
 find_program(COLMAP_EXECUTABLE colmap)
 
 include(cmake/anamorph_module.cmake)
+include(cmake/web_packages.cmake)
 
 add_subdirectory(mesh)
 add_subdirectory(chart)

@@ -9,6 +9,7 @@ anamorph_add_module(piece
   src/predicted_dome.cpp
   src/press_step.cpp
   src/report.cpp
+  src/report_charts.cpp
   src/scan_step.cpp
   src/sculpt_step.cpp
   src/stale_warnings.cpp
@@ -18,3 +19,6 @@ target_link_libraries(anamorph_piece
   PUBLIC anamorph::mesh anamorph::optics anamorph::scan anamorph::press anamorph::fab nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto)
 target_compile_definitions(anamorph_piece PRIVATE ANAMORPH_VERSION="${PROJECT_VERSION}")
+# The report's charts: Chart.js and studio/web/charts.js inlined in the page.
+anamorph_embed_text(anamorph_piece ChartJsSource ${ANAMORPH_CHART_JS})
+anamorph_embed_text(anamorph_piece ChartsScriptSource ${PROJECT_SOURCE_DIR}/studio/web/charts.js)

@@ -19,38 +19,30 @@ target_link_libraries(anamorph_studio
   PUBLIC anamorph::piece anamorph::optics anamorph::mesh
   PRIVATE anamorph::fab anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 
-# The front-end: npm ci into the build, then the page, its scripts and
-# three.js copied into build/studio/web, which the server serves (no network).
+# The front-end: the page, its scripts, three.js and Chart.js (installed by
+# cmake/web_packages.cmake) copied into build/studio/web, which the server
+# serves (no network).
 set(STUDIO_WEB_DIR ${CMAKE_CURRENT_BINARY_DIR}/web)
-set(STUDIO_NPM_DIR ${CMAKE_CURRENT_BINARY_DIR}/npm)
-set(STUDIO_NODE_MODULES ${STUDIO_NPM_DIR}/node_modules PARENT_SCOPE)
+set(STUDIO_NODE_MODULES ${ANAMORPH_NODE_MODULES} PARENT_SCOPE)
 target_compile_definitions(anamorph_studio PRIVATE ANAMORPH_STUDIO_WEB_DIR="${STUDIO_WEB_DIR}")
-find_program(NPM_EXECUTABLE npm REQUIRED)
-add_custom_command(
-  OUTPUT ${STUDIO_NPM_DIR}/npm-ci.stamp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${STUDIO_NPM_DIR}
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/web/package.json
-          ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json ${STUDIO_NPM_DIR}/
-  COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
-  COMMAND ${CMAKE_COMMAND} -E touch ${STUDIO_NPM_DIR}/npm-ci.stamp
-  WORKING_DIRECTORY ${STUDIO_NPM_DIR}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/package.json ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json
-  COMMENT "studio: npm ci (three.js, playwright-core)"
-  VERBATIM)
 file(GLOB studio_web_sources CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/web/*.html ${CMAKE_CURRENT_SOURCE_DIR}/web/*.js ${CMAKE_CURRENT_SOURCE_DIR}/web/*.css)
-set(three ${STUDIO_NPM_DIR}/node_modules/three)
+set(three ${ANAMORPH_NODE_MODULES}/three)
 add_custom_command(
   OUTPUT ${STUDIO_WEB_DIR}/web.stamp
   COMMAND ${CMAKE_COMMAND} -E make_directory ${STUDIO_WEB_DIR}/vendor
   COMMAND ${CMAKE_COMMAND} -E copy ${studio_web_sources} ${STUDIO_WEB_DIR}/
   COMMAND ${CMAKE_COMMAND} -E copy ${three}/build/three.module.js ${three}/build/three.core.js
-          ${three}/examples/jsm/controls/OrbitControls.js ${three}/LICENSE ${STUDIO_WEB_DIR}/vendor/
+          ${three}/examples/jsm/controls/OrbitControls.js ${STUDIO_WEB_DIR}/vendor/
+  COMMAND ${CMAKE_COMMAND} -E copy ${three}/LICENSE ${STUDIO_WEB_DIR}/vendor/three.LICENSE
+  COMMAND ${CMAKE_COMMAND} -E copy ${ANAMORPH_CHART_JS} ${STUDIO_WEB_DIR}/vendor/chart.umd.min.js
+  COMMAND ${CMAKE_COMMAND} -E copy ${ANAMORPH_NODE_MODULES}/chart.js/LICENSE.md ${STUDIO_WEB_DIR}/vendor/chart.js.LICENSE.md
   COMMAND ${CMAKE_COMMAND} -E touch ${STUDIO_WEB_DIR}/web.stamp
-  DEPENDS ${studio_web_sources} ${STUDIO_NPM_DIR}/npm-ci.stamp
+  DEPENDS ${studio_web_sources} ${ANAMORPH_NPM_STAMP}
   COMMENT "studio: web files into ${STUDIO_WEB_DIR}"
   VERBATIM)
 add_custom_target(studio_web ALL DEPENDS ${STUDIO_WEB_DIR}/web.stamp)
+add_dependencies(studio_web web_packages)
 
 # `anamorph studio` (apps/cmd_studio.cpp) needs this library and the web files.
 if(TARGET anamorph)

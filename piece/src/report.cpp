@@ -8,6 +8,7 @@
 #include "anamorph/piece/status.h"
 #include "anamorph/piece/step_record.h"
 #include "base64.h"
+#include "report_charts.h"
 
 namespace anamorph::piece {
 namespace {
@@ -173,6 +174,7 @@ body{font-family:sans-serif;margin:2em;max-width:70em;color:#222}
 section{border-top:1px solid #ccc;padding:0.5em 0}
 table{border-collapse:collapse}th{text-align:left;padding-right:1.5em;font-weight:normal;color:#555}
 figure{display:inline-block;margin:0.5em}img{max-width:32em;border:1px solid #ddd}
+.chart{position:relative;height:320px;max-width:60em;margin:0.5em 0}
 .warning{color:#a00}.stale{color:#a60}.missing{color:#888}
 </style></head><body>
 )";
@@ -187,9 +189,13 @@ figure{display:inline-block;margin:0.5em}img{max-width:32em;border:1px solid #dd
             "\">" + Escape(state) + "</td><td>" + reasons + "</td></tr>";
   }
   html += "</table></section>\n";
+  // A chart PNG whose data the page has is drawn interactively in its place.
+  const json charts = internal::ReportCharts(piece, r);
   for (const auto& [id, title] : sections) {
-    html += "<section id=\"" + id + "\"><h2>" + title + "</h2>" + SectionBody(id, r);
-    for (const json& f : r["images"][id]) html += Image(piece, f.get<std::string>());
+    html += "<section id=\"" + id + "\"><h2>" + title + "</h2>" + SectionBody(id, r) + internal::ChartCanvases(charts, id);
+    for (const json& f : r["images"][id]) {
+      if (!charts.contains(id) || charts[id]["replaces"] != f) html += Image(piece, f.get<std::string>());
+    }
     html += "</section>\n";
   }
   html += "<section id=\"warnings\"><h2>Warnings</h2>";
@@ -199,6 +205,7 @@ figure{display:inline-block;margin:0.5em}img{max-width:32em;border:1px solid #dd
     html += "<li class=\"warning\">" + Escape(w["step"].get<std::string>()) + ": " + Escape(w["warning"].get<std::string>()) + "</li>";
   }
   html += "</ul></section>\n";
+  html += internal::ChartScripts(charts);
   // Lets a reader (or a headless browser) confirm every picture decoded.
   html += R"(<script>
 window.addEventListener('load', function () {

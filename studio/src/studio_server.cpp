@@ -316,7 +316,7 @@ StudioServer::StudioServer(const std::vector<std::filesystem::path>& pieces, con
   Impl& m = *impl_;
   m.options = options;
   m.web_dir = options.web_dir.empty() ? std::filesystem::path(ANAMORPH_STUDIO_WEB_DIR) : options.web_dir;
-  for (const char* file : {"editor.html", "press.html", "index.html", "vendor/three.module.js"})
+  for (const char* file : {"editor.html", "press.html", "index.html", "vendor/three.module.js", "vendor/chart.umd.min.js"})
     if (!std::filesystem::is_regular_file(m.web_dir / file))
       throw Error("the studio's web files are missing (" + (m.web_dir / file).string() +
                   "): build the studio_web target, which runs npm ci, or pass --web DIR");

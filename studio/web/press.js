@@ -1,4 +1,4 @@
-// The press dashboard: live plots from server-sent events, state, faults in
+// The press dashboard: live charts from server-sent events, state, faults in
 // red, and the stop button (also a plain form post, for a page without script).
 import { api, pieceFromPath, tokenQuery } from '/static/api.js';
 
@@ -14,43 +14,22 @@ $('stop-token').value = token;
 $('editor-link').href = `/piece/${encodeURIComponent(piece)}/${tokenQuery}`;
 $('title').textContent = `Press — ${piece}`;
 
-function plot(canvas, column, color) {
-  const ctx = canvas.getContext('2d');
-  const w = canvas.width, h = canvas.height;
-  ctx.clearRect(0, 0, w, h);
-  ctx.strokeStyle = '#333a44';
-  ctx.lineWidth = 1;
-  for (let k = 1; k < 4; ++k) {
-    ctx.beginPath();
-    ctx.moveTo(0, (h * k) / 4);
-    ctx.lineTo(w, (h * k) / 4);
-    ctx.stroke();
-  }
-  if (rows.length < 2) return;
-  const t0 = rows[0][0], t1 = rows[rows.length - 1][0];
-  let lo = Infinity, hi = -Infinity;
-  for (const r of rows) { lo = Math.min(lo, r[column]); hi = Math.max(hi, r[column]); }
-  if (hi - lo < 1e-9) { hi += 0.5; lo -= 0.5; }
-  const step = Math.max(1, Math.floor(rows.length / w));  // at most one point per pixel
-  ctx.strokeStyle = color;
-  ctx.lineWidth = 2;
-  ctx.beginPath();
-  for (let i = 0; i < rows.length; i += step) {
-    const x = ((rows[i][0] - t0) / Math.max(1e-9, t1 - t0)) * (w - 10) + 5;
-    const y = h - 8 - ((rows[i][column] - lo) / (hi - lo)) * (h - 16);
-    if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
-  }
-  ctx.stroke();
-  ctx.fillStyle = '#aab';
-  ctx.font = '12px system-ui';
-  ctx.fillText(`${hi.toFixed(2)}`, 6, 14);
-  ctx.fillText(`${lo.toFixed(2)}  (t ${t0.toFixed(1)}–${t1.toFixed(1)} s)`, 6, h - 4);
-}
+// One chart per quantity against time (charts.js, Chart.js), the series replaced as samples arrive.
+const time = { title: 'time', unit: 's' };
+const chartOf = (id, title, y, colour) => window.anamorphChart($(id), {
+  title, x: time, y, series: [{ label: 'this run', x: [], y: [], colour, style: 'line' }],
+}, 'dark');
+const charts = [
+  [chartOf('plot-pressure', 'Pressure', { title: 'pressure', unit: 'bar' }, '#5ab0ff'), 1],
+  [chartOf('plot-height', 'Dome height', { title: 'height', unit: 'mm' }, '#f08a3c'), 2],
+  [chartOf('plot-volume', 'Water pumped', { title: 'volume', unit: 'L' }, '#6fd08a'), 3],
+];
 
 function redraw() {
-  plot($('plot-pressure'), 1, '#5ab0ff');
-  plot($('plot-height'), 2, '#f08a3c');
-  plot($('plot-volume'), 3, '#6fd08a');
+  const step = Math.max(1, Math.floor(rows.length / 1500));  // enough points for the chart's width
+  const shown = rows.filter((_, i) => i % step === 0 || i === rows.length - 1);
+  const t = shown.map((r) => r[0]);
+  for (const [chart, column] of charts) window.anamorphChart.setSeries(chart, 0, t, shown.map((r) => r[column]));
   $('samples-count').textContent = rows.length;
 }
 

@@ -96,3 +96,55 @@ export async function openEditor(browser, url) {
   await previewShown(page);
   return { page, errors };
 }
+
+// Every Chart.js chart on the page, as the library laid it out: its title,
+// legend, number of points, and per axis the title, the tick labels and the
+// pairs of tick labels whose boxes overlap (measured in the tick font).
+export const chartsOnPage = (page) => page.evaluate(() => {
+  const charts = [];
+  for (const canvas of document.querySelectorAll('canvas')) {
+    const chart = window.Chart && window.Chart.getChart(canvas);
+    if (!chart) continue;
+    const axes = [];
+    for (const scale of Object.values(chart.scales)) {
+      const font = window.Chart.helpers.toFont(scale.options.ticks.font);
+      chart.ctx.save();
+      chart.ctx.font = font.string;
+      const boxes = scale.ticks.map((tick, i) => {
+        const label = Array.isArray(tick.label) ? tick.label.join(' ') : String(tick.label);
+        const w = chart.ctx.measureText(label).width, h = font.lineHeight, at = scale.getPixelForTick(i);
+        // Horizontal labels share a row; vertical ones a column (taken as one, the stricter test).
+        return scale.isHorizontal() ? { label, x0: at - w / 2, x1: at + w / 2, y0: 0, y1: h }
+                                    : { label, x0: 0, x1: w, y0: at - h / 2, y1: at + h / 2 };
+      });
+      chart.ctx.restore();
+      const overlaps = [];
+      for (let i = 0; i < boxes.length; ++i) {
+        for (let j = i + 1; j < boxes.length; ++j) {
+          const a = boxes[i], b = boxes[j];
+          if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) overlaps.push(`${a.label} | ${b.label}`);
+        }
+      }
+      axes.push({ id: scale.id, title: scale.options.title.display ? scale.options.title.text : '',
+                  ticks: boxes.map((b) => b.label), overlaps });
+    }
+    charts.push({ id: canvas.id, title: chart.options.plugins.title.display ? chart.options.plugins.title.text : '',
+                  legend: chart.legend.legendItems.map((item) => item.text),
+                  points: chart.data.datasets.reduce((n, d) => n + d.data.length, 0), axes });
+  }
+  return charts;
+});
+
+// A chart a person can read: a title, a legend, and two axes, each titled
+// with its unit in parentheses, with at least two tick labels, none overlapping.
+export function assertReadable(assert, chart) {
+  const what = `chart ${chart.id} "${chart.title}"`;
+  assert.ok(chart.title, `${what} has a title`);
+  assert.ok(chart.legend.length > 0 && chart.legend.every((t) => t), `${what} has a legend: ${chart.legend}`);
+  assert.equal(chart.axes.length, 2, `${what} has two axes`);
+  for (const axis of chart.axes) {
+    assert.match(axis.title, /^\S.* \([^()]+\)$/, `${what} axis ${axis.id} is titled with its unit`);
+    assert.ok(axis.ticks.length >= 2, `${what} axis ${axis.id} has tick labels: ${axis.ticks}`);
+    assert.deepEqual(axis.overlaps, [], `${what} axis ${axis.id}: overlapping tick labels`);
+  }
+}

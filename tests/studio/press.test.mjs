@@ -1,10 +1,11 @@
-// The press dashboard in a real browser against the simulator: the plots
-// grow, the stop button vents.
+// The press dashboard in a real browser against the simulator: the charts
+// grow and can be read (axes titled with units, tick labels apart), the stop
+// button vents.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { launch, makePiece, shot, startStudio } from './browser_helper.mjs';
+import { assertReadable, chartsOnPage, launch, makePiece, shot, startStudio } from './browser_helper.mjs';
 
 // The stock press configuration with the timing limits of the press's own
 // wire tests: this test is about the dashboard (plots, state, the stop), run
@@ -50,6 +51,15 @@ test('press dashboard: live plot, stop, vented', async () => {
       return n;
     });
     assert.ok(drawn > 100, `${drawn} pixels of the pressure line`);
+    // Three charts against time, each readable, each with this run's samples.
+    const charts = await chartsOnPage(page);
+    assert.deepEqual(charts.map((c) => c.id), ['plot-pressure', 'plot-height', 'plot-volume']);
+    for (const chart of charts) {
+      assertReadable(assert, chart);
+      assert.equal(chart.axes.find((a) => a.id === 'x').title, 'time (s)');
+      assert.ok(chart.points > 10, `${chart.id}: ${chart.points} points`);
+    }
+    assert.deepEqual(charts.map((c) => c.axes.find((a) => a.id === 'y').title), ['pressure (bar)', 'height (mm)', 'volume (L)']);
     await shot(page, 'press-running');
     // Nothing but the stop may end this run: a fault before it is a failure, with its cause.
     assert.deepEqual(await faultCodes(page), [], await page.textContent('#faults'));
