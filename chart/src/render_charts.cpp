@@ -147,13 +147,12 @@ void DrawLegend(const Chart& chart) {
     add(chart.markers[i].label, kFirstSeries + static_cast<PLINT>(chart.series.size() + i), PL_LEGEND_LINE);
   std::vector<const char*> text_ptrs, symbols(texts.size(), "•");
   for (const std::string& t : texts) text_ptrs.push_back(t.c_str());
-  const PLINT position = PL_POSITION_INSIDE | PL_POSITION_VIEWPORT |
-                         (chart.legend == LegendCorner::kTopLeft    ? PL_POSITION_TOP | PL_POSITION_LEFT
-                          : chart.legend == LegendCorner::kTopRight ? PL_POSITION_TOP | PL_POSITION_RIGHT
-                                                                    : PL_POSITION_BOTTOM | PL_POSITION_RIGHT);
+  // One row above the plot, under the title: it never hides data.
+  const PLINT position = PL_POSITION_OUTSIDE | PL_POSITION_TOP | PL_POSITION_VIEWPORT;
+  const PLINT entries = static_cast<PLINT>(texts.size());
   PLFLT width = 0, height = 0;
-  pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, 0.015, 0.03, 0.06, kBackground,
-           kGrid, 1, 0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.8, 0.85, 1.8, 0.0, text_colours.data(),
+  pllegend(&width, &height, PL_LEGEND_ROW_MAJOR, position, 0.0, 0.01, 0.05, kBackground, kGrid, 1, 1, entries, entries,
+           opts.data(), 0.6, 0.85, 1.6, 0.0, text_colours.data(),
            text_ptrs.data(), box_colours.data(), box_patterns.data(), box_scales.data(), box_widths.data(),
            line_colours.data(), line_styles.data(), line_widths.data(), symbol_colours.data(), symbol_scales.data(),
            symbol_numbers.data(), symbols.data());
@@ -169,13 +168,13 @@ PanelLayout DrawPanel(const Chart& chart, int width, int height, int panel_top, 
   }
   for (const Marker& m : chart.markers) xr.Add(m.x);
   if (bars) yr.Add(0);  // bars stand on zero
-  const double digit_px = 0.75 * char_px;  // DejaVu Sans digits, with room to spare
+  const double digit_px = 0.8 * char_px;  // DejaVu Sans digits, with room to spare
   PanelLayout layout;
-  layout.top = panel_top + 2.6 * char_px;
+  layout.top = panel_top + 4.2 * char_px;  // the title, and the legend's row under it
   layout.bottom = panel_top + panel_height - 3.8 * char_px;
   layout.y_ticks = FitTicks(chart.y, yr, true, layout.bottom - layout.top, [&](const Ticks&) { return char_px; });
   const double y_label_px = LongestLabel(layout.y_ticks) * digit_px;
-  layout.left = y_label_px + 3.2 * char_px;
+  layout.left = y_label_px + 3.4 * char_px;
   // The last x label is centred on the right edge: room for its half.
   auto x_ticks_for = [&](double right) {
     return FitTicks(chart.x, xr, false, right - layout.left, [&](const Ticks& t) { return LongestLabel(t) * digit_px; });
@@ -211,9 +210,9 @@ PanelLayout DrawPanel(const Chart& chart, int width, int height, int panel_top, 
   plwidth(1.0);
   plbox("bcnsto", layout.x_ticks.step, 0, "bcnstvo", layout.y_ticks.step, 0);
   plslabelfunc(nullptr, nullptr);
-  plmtex("t", 1.0, 0.5, 0.5, PlText(chart.title).c_str());
+  plmtex("t", 2.6, 0.5, 0.5, PlText(chart.title).c_str());
   plmtex("b", 3.0, 0.5, 0.5, PlText(chart.x.Label()).c_str());
-  plmtex("l", (y_label_px + 1.5 * char_px) / char_px, 0.5, 0.5, PlText(chart.y.Label()).c_str());
+  plmtex("l", (y_label_px + 2.0 * char_px) / char_px, 0.5, 0.5, PlText(chart.y.Label()).c_str());
   DrawLegend(chart);
   return layout;
 }

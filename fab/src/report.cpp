@@ -188,9 +188,8 @@ void WriteWallHistogramPng(const std::filesystem::path& path, const WallThicknes
   c.title = title;
   c.x = {"wall thickness", "mm", {}, {}};
   c.y = {"samples", "count", {}, {}};
-  c.legend = chart::LegendCorner::kTopRight;
   std::vector<double> counts(wall.bin_counts.begin(), wall.bin_counts.end());
-  c.series.push_back({"samples per bin (the last also counts all thicker)", wall.bin_edges_mm, counts,
+  c.series.push_back({"samples per bin (the last: all thicker)", wall.bin_edges_mm, counts,
                       {60, 120, 180}, chart::Style::kBars});
   char target[64];
   std::snprintf(target, sizeof target, "target %.2f mm", target_mm);

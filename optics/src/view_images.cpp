@@ -125,7 +125,6 @@ void WriteEnergyPlotPng(const std::filesystem::path& path, const std::vector<Ene
   chart::Chart energy;
   energy.x = {"search iteration", "count", {}, {}};
   energy.y = {"artifact energy E", "px", 0.0, {}};  // from 0, so a halving looks like one
-  energy.legend = chart::LegendCorner::kTopRight;
   for (size_t c = 0; c < curves.size(); ++c) {
     if (curves[c].points.empty())
       throw Error("energy plot '" + path.string() + "': curve \"" + curves[c].label + "\" has no points");

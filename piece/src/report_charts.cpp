@@ -107,7 +107,7 @@ json FabCharts(const json& fab) {
   json chart = {{"title", "Wall thickness"},
                 {"x", Axis("wall thickness", "mm")},
                 {"y", Axis("samples", "count")},
-                {"series", {Series("samples per bin (the last also counts all thicker)", edges, counts, "#3c78b4", "bars")}},
+                {"series", {Series("samples per bin (the last: all thicker)", edges, counts, "#3c78b4", "bars")}},
                 {"markers", json::array()}};
   if (wall.value("target", json()).is_number()) {
     char label[64];

@@ -40,15 +40,15 @@ void WriteRunPlot(const std::filesystem::path& path, const std::vector<LogRow>& 
     p = {"no samples", {0.0}, {0.0}, kRun, chart::Style::kPoints};
     h = {"no samples", {0.0}, {0.0}, kHeight, chart::Style::kPoints};
   }
-  chart::Chart pressure{"Pressure during the run", kTime, kPressure, {p}, {}, chart::LegendCorner::kTopLeft};
-  chart::Chart height{"Dome height during the run", kTime, kHeightAxis, {h}, {}, chart::LegendCorner::kTopLeft};
+  chart::Chart pressure{"Pressure during the run", kTime, kPressure, {p}, {}};
+  chart::Chart height{"Dome height during the run", kTime, kHeightAxis, {h}, {}};
   if (!rows.empty() && target > 0) {
     char label[64];
     std::snprintf(label, sizeof label, "target %.1f mm", target);
     height.series.push_back({label, {rows.front().t_s, rows.back().t_s}, {target, target}, kPrior, chart::Style::kLine});
   }
   chart::Chart model{"Pressure against height", kHeightAxis, kPressure, {ModelCurve("prior model", prior, h_max, kPrior)},
-                     {}, chart::LegendCorner::kTopLeft};
+                     {}};
   if (fitted) model.series.push_back(ModelCurve("refit", *fitted, h_max, kFitted));
   if (!rows.empty()) model.series.push_back(ph);
   chart::WriteChartsPng(path, {pressure, height, model}, {900, 300});
@@ -59,7 +59,7 @@ void WriteBulgePlot(const std::filesystem::path& path, const std::vector<double>
   double h_max = 1.0;
   for (double v : hs) h_max = std::max(h_max, v);
   const chart::Rgb colours[] = {kPrior, kFitted, kHeight};
-  chart::Chart c{"Bulge calibration: pressure against height", kHeightAxis, kPressure, {}, {}, chart::LegendCorner::kTopLeft};
+  chart::Chart c{"Bulge calibration: pressure against height", kHeightAxis, kPressure, {}, {}};
   for (size_t i = 0; i < models.size(); ++i)
     c.series.push_back(ModelCurve(i == 0 ? "prior model" : i == 1 ? "fitted" : "model " + std::to_string(i + 1), *models[i], h_max, colours[i % 3]));
   if (!hs.empty()) c.series.push_back({"logs", hs, ps, kRun, chart::Style::kPoints});

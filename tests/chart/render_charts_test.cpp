@@ -23,7 +23,6 @@ Chart LineChart() {
   c.y = {"pressure", "bar", {}, {}};
   c.series.push_back({"level", {0, 2.5, 5, 7.5, 10}, {5, 5, 5, 5, 5}, kRed, Style::kLine});
   c.series.push_back({"points", {2, 8}, {8, 2}, kBlue, Style::kPoints});
-  c.legend = LegendCorner::kBottomRight;
   return c;
 }
 
@@ -48,8 +47,8 @@ TEST(RenderCharts, TheLineIsWhereItsValueIs) {
       if (!IsColour(image.at<cv::Vec3b>(y, x), kRed)) continue;
       if (std::abs(y - row) <= 2) {
         on_row = true;
-      } else if (y < l.bottom - 0.3 * (l.bottom - l.top)) {
-        ++stray;  // the legend's sample sits low on the right
+      } else if (y > l.top) {
+        ++stray;  // red in the plot away from the line (the legend's sample is above the plot)
       }
     }
     columns += on_row;
@@ -70,7 +69,6 @@ TEST(RenderCharts, PanelsStackAndBarsStandOnZero) {
   bars.x = {"wall thickness", "mm", {}, {}};
   bars.y = {"samples", "", {}, {}};
   bars.series.push_back({"walls", {0, 1, 2, 3}, {10, 30, 20}, kGreen, Style::kBars});
-  bars.legend = LegendCorner::kTopRight;
   std::vector<PanelLayout> layouts;
   const cv::Mat image = RenderCharts({LineChart(), bars}, {700, 300}, &layouts);
   ASSERT_EQ(image.rows, 600);
@@ -79,9 +77,10 @@ TEST(RenderCharts, PanelsStackAndBarsStandOnZero) {
   EXPECT_GE(l.top, 300);
   EXPECT_EQ(l.y_min, 0);
   EXPECT_GE(l.y_max, 30);
-  // The middle bar (1..2 mm, 30 samples): green from y = 0 to y = 30 at x = 1.5, not above.
+  // The middle bar (1..2 mm, 30 samples): green up to y = 30 at x = 1.5, not above (low down the
+  // axis's tick marks are drawn over it).
   const int x = static_cast<int>(l.PixelX(1.5));
-  for (double v : {2.0, 10.0, 20.0, 28.0}) EXPECT_TRUE(IsColour(image.at<cv::Vec3b>(static_cast<int>(l.PixelY(v)), x), kGreen)) << v;
+  for (double v : {5.0, 10.0, 20.0, 28.0}) EXPECT_TRUE(IsColour(image.at<cv::Vec3b>(static_cast<int>(l.PixelY(v)), x), kGreen)) << v;
   ASSERT_GT(l.y_max, 32);  // 30 padded to the next tick
   EXPECT_FALSE(IsColour(image.at<cv::Vec3b>(static_cast<int>(l.PixelY(32)), x), kGreen));
   // The first bar's top is at 10.

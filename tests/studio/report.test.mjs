@@ -25,10 +25,12 @@ test('piece report: readable interactive charts, self-contained', async () => {
 
     const charts = await chartsOnPage(page);
     assert.deepEqual(charts.map((c) => c.id), ['chart-press-0', 'chart-press-1', 'chart-optimize-0', 'chart-fab-0']);
-    for (const chart of charts) {
+    // The press runs for seconds at 50 Hz; the optimiser logs an iteration per move; 24 wall bins.
+    const leastPoints = [100, 100, 2, 24];
+    charts.forEach((chart, i) => {
       assertReadable(assert, chart);
-      assert.ok(chart.points >= 10, `${chart.id}: ${chart.points} points`);
-    }
+      assert.ok(chart.points >= leastPoints[i], `${chart.id}: ${chart.points} points`);
+    });
     const titles = charts.map((c) => c.axes.map((a) => a.title));
     assert.deepEqual(titles, [
       ['time (s)', 'pressure (bar)'],

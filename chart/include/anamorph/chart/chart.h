@@ -46,14 +46,11 @@ struct Marker {
   Rgb colour;
 };
 
-enum class LegendCorner { kTopLeft, kTopRight, kBottomRight };
-
 struct Chart {
   std::string title;
   Axis x, y;
   std::vector<Series> series;
-  std::vector<Marker> markers;
-  LegendCorner legend = LegendCorner::kTopLeft;
+  std::vector<Marker> markers;  // the legend, one row between the title and the plot, lists series then markers
   // Names the chart (its title), the series and the rule broken: no series,
   // a series without label or points, x and y of different lengths, bar
   // edges not one more than heights, a value not finite.
