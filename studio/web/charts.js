@@ -53,6 +53,7 @@
     return {
       type: 'line', label: marker.label, borderColor: marker.colour, backgroundColor: marker.colour,
       borderWidth: 2, borderDash: [6, 4], pointRadius: 0,
+      order: -1,  // drawn over the series (Chart.js draws lower orders last)
       data: [{ x: marker.x, y: 0 }, { x: marker.x, y: yMax }],
     };
   }

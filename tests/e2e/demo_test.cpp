@@ -64,6 +64,8 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   ASSERT_TRUE(std::regex_search(browser.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\"")));
   EXPECT_EQ(m[1], m[2]);
   EXPECT_GE(std::stoi(m[2]), 9);
+  // Press (pressure, height), optimiser and wall thickness: interactive charts in place of their PNGs.
+  EXPECT_NE(browser.dom.find("data-charts=\"4\""), std::string::npos);
 }
 
 }  // namespace

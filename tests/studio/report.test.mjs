@@ -45,8 +45,10 @@ test('piece report: readable interactive charts, self-contained', async () => {
     const images = await page.evaluate(() => [...document.images].map((i) => i.alt));
     for (const png of ['press/run.png', 'optimize/optimize_plot.png', 'fab/wall_histogram.png']) assert.ok(!images.includes(png), png);
     for (const png of ['scan/deviation.png', 'optimize/view_artifacts.png', 'fab/views.png']) assert.ok(images.includes(png), png);
+    await page.locator('#press').scrollIntoViewIfNeeded();
+    await shot(page, 'report-press');
     await page.locator('#fab').scrollIntoViewIfNeeded();
-    await shot(page, 'report-charts');
+    await shot(page, 'report-fab');
     assert.deepEqual(requests, []);
     assert.deepEqual(errors, []);
   } finally {
