@@ -66,7 +66,8 @@ Ticks FitTicks(const Axis& axis, Range data, bool pad, double length_px, LabelLe
       ticks.count = static_cast<int>(std::floor((hi - first) / ticks.step + 1e-9)) + 1;
       ticks.first = first;
     }
-    const double spacing = length_px / std::max(1, ticks.count - 1);
+    const double shown = axis.max.value_or(ticks.last()) - axis.min.value_or(ticks.first);
+    const double spacing = ticks.step / shown * length_px;
     if (max_count == 2 || spacing >= label_px(ticks) + kLabelGapPx) return ticks;
   }
 }
@@ -85,9 +86,7 @@ struct LabelData {
 void LabelTick(PLINT axis, PLFLT value, char* label, PLINT length, PLPointer data) {
   const auto* d = static_cast<const LabelData*>(data);
   const Ticks& t = axis == PL_X_AXIS ? *d->x : *d->y;
-  Ticks one = t;
-  one.first = value;
-  std::snprintf(label, static_cast<size_t>(length), "%s", one.Label(0).c_str());
+  std::snprintf(label, static_cast<size_t>(length), "%s", t.Format(value).c_str());
 }
 
 void DrawSeries(const Series& s, PLINT colour, double y_floor) {

@@ -12,9 +12,9 @@ std::vector<double> Ticks::Values() const {
   return values;
 }
 
-std::string Ticks::Label(int index) const {
+std::string Ticks::Format(double value) const {
   char text[64];
-  std::snprintf(text, sizeof text, "%.*f", decimals, first + step * index);
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
   std::string label = text;
   // A value that rounds to zero reads 0, not -0.
   if (label.find_first_not_of("-0.") == std::string::npos && label[0] == '-') label.erase(0, 1);

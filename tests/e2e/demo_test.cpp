@@ -63,8 +63,8 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(browser.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\"")));
   EXPECT_EQ(m[1], m[2]);
-  EXPECT_GE(std::stoi(m[2]), 9);
-  // Press (pressure, height), optimiser and wall thickness: interactive charts in place of their PNGs.
+  EXPECT_GE(std::stoi(m[2]), 6);
+  // Press (pressure, height), optimiser and wall thickness: interactive charts in place of their three PNGs.
   EXPECT_NE(browser.dom.find("data-charts=\"4\""), std::string::npos);
 }
 

@@ -66,7 +66,8 @@ struct Ticks {
   int decimals = 0;
   double last() const { return first + step * (count - 1); }
   std::vector<double> Values() const;
-  std::string Label(int index) const;  // the tick's value written with `decimals`
+  std::string Label(int index) const { return Format(first + step * index); }
+  std::string Format(double value) const;  // written with `decimals`; never "-0"
 };
 
 // The fewest-decimals ticks that cover [lo, hi] with first <= lo, last >= hi
