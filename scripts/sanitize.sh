@@ -20,7 +20,7 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_FLAGS_R
   -DANAMORPH_BUILD_BENCHMARKS=OFF \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
-unit_tests=(mesh_tests optics_tests press_tests fab_tests scan_tests deflect_tests)
+unit_tests=(mesh_tests chart_tests optics_tests press_tests fab_tests scan_tests deflect_tests)
 cmake --build "$build_dir" -j "$(nproc)" --target "${unit_tests[@]}"
 # Leaks are reported by LeakSanitizer too; a finding fails the test that made it.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
