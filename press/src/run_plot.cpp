@@ -60,9 +60,10 @@ void WriteBulgePlot(const std::filesystem::path& path, const std::vector<double>
   for (double v : hs) h_max = std::max(h_max, v);
   const chart::Rgb colours[] = {kPrior, kFitted, kHeight};
   chart::Chart c{"Bulge calibration: pressure against height", kHeightAxis, kPressure, {}, {}};
+  // The logs first, so the model curves are drawn over their dense points.
+  if (!hs.empty()) c.series.push_back({"logs", hs, ps, kRun, chart::Style::kPoints});
   for (size_t i = 0; i < models.size(); ++i)
     c.series.push_back(ModelCurve(i == 0 ? "prior model" : i == 1 ? "fitted" : "model " + std::to_string(i + 1), *models[i], h_max, colours[i % 3]));
-  if (!hs.empty()) c.series.push_back({"logs", hs, ps, kRun, chart::Style::kPoints});
   chart::WriteChartsPng(path, {c}, {900, 450});
 }
 
