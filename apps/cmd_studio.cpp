@@ -31,6 +31,9 @@ const bool registered_studio = RegisterCommand(
       cmd.add_flag("--press-simulator", options.press_simulator,
                    "The press dashboard runs against an in-process simulator (no hardware)");
       cmd.add_option("--press-time-scale", options.press_time_scale, "Simulator seconds per second")->capture_default_str();
+      cmd.add_option("--press-watchdog-ms", options.press_watchdog_ms,
+                     "The simulated PLC's watchdog timeout [ms] (as press simulate --watchdog-ms)")
+          ->capture_default_str();
       cmd.add_option("--web", options.web_dir, "Folder of the built front-end (default: the build's)");
       AddCommonFlags(cmd, flags);
       cmd.footer("Example: anamorph studio examples/occluded --port 8080   (then open http://127.0.0.1:8080/)");

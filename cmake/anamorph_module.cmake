@@ -22,7 +22,7 @@ endfunction()
 # and CTest then starts the costliest first, so that a long test does not run
 # alone at the end while the other core waits.
 function(anamorph_add_test name)
-  cmake_parse_arguments(ARG "" "COST" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "COST;FIXTURES_SETUP" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_COST)
     set(ARG_COST 0)
   endif()
@@ -34,5 +34,11 @@ function(anamorph_add_test name)
   # Built as unity batches: each test file parses GoogleTest, Eigen and the module
   # headers again, which is most of its compile time.
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name} COST ${ARG_COST})
+  # FIXTURES_SETUP: what the program's tests leave behind is a ctest fixture
+  # that other tests (e.g. the browser tests) require, instead of redoing it.
+  set(fixture)
+  if(ARG_FIXTURES_SETUP)
+    set(fixture FIXTURES_SETUP ${ARG_FIXTURES_SETUP})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name} COST ${ARG_COST} ${fixture})
 endfunction()

@@ -18,11 +18,12 @@ namespace {
 using nlohmann::json;
 
 // The simulated press matching a configuration (the same map, die, sheet and material).
-press::SimulatorOptions SimulatorFor(const press::PressConfig& c, double time_scale) {
+press::SimulatorOptions SimulatorFor(const press::PressConfig& c, const PressDashboardOptions& dashboard) {
   press::SimulatorOptions o = press::SimulatorOptionsFor(c);
   o.tcp_url = "tcp://127.0.0.1:0";
   o.gauge_pty = true;
-  o.time_scale = time_scale;
+  o.time_scale = dashboard.time_scale;
+  o.watchdog_timeout_ms = dashboard.watchdog_ms;
   return o;
 }
 
@@ -71,7 +72,7 @@ void PressDashboard::Start(const std::string& json_body) {
     press::PressConfig c = config;
     std::unique_ptr<press::PressSimulator> sim;
     if (options.simulator) {
-      sim = std::make_unique<press::PressSimulator>(SimulatorFor(c, options.time_scale));
+      sim = std::make_unique<press::PressSimulator>(SimulatorFor(c, options));
       sim->Start();
       c.modbus.url = sim->tcp_url();
       c.gauge.source = "serial";

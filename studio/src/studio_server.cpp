@@ -93,6 +93,8 @@ void StudioOptions::Check() const {
   if (!token.empty() && token.size() < 16) throw Error("--token: use at least 16 characters");
   if (max_upload_bytes <= 0) throw Error("--max-upload-mb: must be > 0");
   if (!(press_time_scale > 0 && press_time_scale <= 100)) throw Error("--press-time-scale " + Str(press_time_scale) + ": must be in (0, 100]");
+  if (!(press_watchdog_ms >= 10 && press_watchdog_ms <= 60000))
+    throw Error("--press-watchdog-ms " + Str(press_watchdog_ms) + ": must be in [10, 60000]");
   if (threads < 4 || threads > 256) throw Error("--http-threads " + std::to_string(threads) + ": must be in 4..256");
   SessionOptions{preview_size}.Check();
 }
@@ -327,7 +329,7 @@ StudioServer::StudioServer(const std::vector<std::filesystem::path>& pieces, con
     const std::string name = piece.editor->name();
     if (m.pieces.count(name)) throw Error("two pieces are named '" + name + "': their folders need different names");
     piece.press = std::make_unique<PressDashboard>(piece.editor->layout(),
-                                                   PressDashboardOptions{options.press_simulator, options.press_time_scale});
+                                                   PressDashboardOptions{options.press_simulator, options.press_time_scale, options.press_watchdog_ms});
     m.order.push_back(name);
     m.pieces.emplace(name, std::move(piece));
   }

@@ -18,6 +18,8 @@ if(NODE_EXECUTABLE)
       COST 20
       ENVIRONMENT "ANAMORPH_PROGRAM=$<TARGET_FILE:anamorph>;ANAMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};STUDIO_NODE_MODULES=${STUDIO_NODE_MODULES};STUDIO_CHROMIUM=${STUDIO_CHROMIUM};STUDIO_ARTIFACTS=${PROJECT_BINARY_DIR}/test_out/studio/browser")
   endforeach()
-  # The report test first runs `anamorph demo`, the whole loop.
-  set_tests_properties(studio_browser_report PROPERTIES TIMEOUT 900 COST 150)
+  # The report test opens the piece the end-to-end demo test made (the whole
+  # loop), rather than running the loop a second time.
+  set_tests_properties(studio_browser_report PROPERTIES FIXTURES_REQUIRED demo_piece)
+  set_property(TEST studio_browser_report APPEND PROPERTY ENVIRONMENT "DEMO_PIECE=${PROJECT_BINARY_DIR}/test_output/e2e/demo")
 endif()

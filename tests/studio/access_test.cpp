@@ -87,5 +87,20 @@ TEST(StudioOptions, NonLoopbackBindNeedsTheFlag) {
   EXPECT_NE(RandomToken(), RandomToken());
 }
 
+TEST(StudioOptions, SimulatedPlcWatchdogMustBeInRange) {
+  StudioOptions o;
+  o.press_watchdog_ms = 2000;
+  EXPECT_NO_THROW(o.Check());
+  for (double bad : {0.0, 5.0, 1e6}) {
+    o.press_watchdog_ms = bad;
+    try {
+      o.Check();
+      FAIL() << "--press-watchdog-ms " << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("--press-watchdog-ms"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace anamorph::studio

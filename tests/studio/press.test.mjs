@@ -29,7 +29,9 @@ const samples = (page) => page.evaluate(() => Number(document.getElementById('sa
 test('press dashboard: live plot, stop, vented', async () => {
   const piece = makePiece('press');
   writePressConfig(piece);
-  const studio = await startStudio([piece, '--press-simulator']);
+  // The simulated PLC's watchdog as lenient as the limits above: a loaded
+  // machine can stall the run's loop for more than the stock 300 ms.
+  const studio = await startStudio([piece, '--press-simulator', '--press-watchdog-ms', '2000']);
   const browser = await launch();
   try {
     const page = await browser.newPage({ viewport: { width: 1300, height: 800 } });

@@ -1,4 +1,4 @@
-// The piece report of `anamorph demo` in a real browser: its press, optimiser
+// The piece report of `anamorph demo` (the end-to-end test's) in a real browser: its press, optimiser
 // and wall-thickness charts are Chart.js charts that can be read (a title, a
 // legend, axes titled with their units, tick labels apart), drawn from data
 // inlined in the page, with no request leaving it.
@@ -7,13 +7,12 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { artifacts, assertReadable, chartsOnPage, launch, run, shot } from './browser_helper.mjs';
+import { assertReadable, chartsOnPage, launch, shot } from './browser_helper.mjs';
 
 test('piece report: readable interactive charts, self-contained', async () => {
-  const piece = path.join(artifacts, 'pieces', 'report-demo');
-  fs.rmSync(piece, { recursive: true, force: true });
-  fs.mkdirSync(path.dirname(piece), { recursive: true });
-  run(['demo', '--out', piece, '--quiet']);
+  // The piece `anamorph demo` made in the end-to-end test (a ctest fixture).
+  const piece = process.env.DEMO_PIECE;
+  assert.ok(piece && fs.existsSync(path.join(piece, 'report', 'report.html')), `no demo piece at ${piece}`);
   const browser = await launch();
   try {
     const page = await browser.newPage({ viewport: { width: 1300, height: 900 } });

@@ -23,6 +23,7 @@ namespace anamorph::studio {
 struct PressDashboardOptions {
   bool simulator = false;   // start a simulator on loopback for each run
   double time_scale = 1.0;  // its simulated seconds per second
+  double watchdog_ms = 300.0;  // its PLC vents when the watchdog register is not refreshed for this long (wall time)
 };
 
 struct PressSample {

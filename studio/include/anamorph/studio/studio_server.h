@@ -21,6 +21,7 @@ struct StudioOptions {
   std::filesystem::path web_dir;    // the built front-end; empty = the build's
   bool press_simulator = false;     // the press dashboard drives an in-process simulator
   double press_time_scale = 1.0;    // simulator seconds per second
+  double press_watchdog_ms = 300.0; // the simulated PLC's watchdog timeout
   int threads = 16;                 // request threads (SSE streams hold one each)
   void Check() const;
 };
