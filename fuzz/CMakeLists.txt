@@ -15,6 +15,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(assimp 5.2 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(TBB REQUIRED)  # optics' artifact classification runs its per-face loops in parallel
 
 get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
@@ -55,7 +56,7 @@ target_include_directories(fuzz_loaders PUBLIC
   ${ROOT}/mesh/include ${ROOT}/scan/include ${ROOT}/optics/include ${ROOT}/press/include)
 target_include_directories(fuzz_loaders PRIVATE ${ROOT}/scan/src ${ROOT}/optics/src)
 target_compile_options(fuzz_loaders PRIVATE -fsanitize=fuzzer-no-link ${SANITIZE})
-target_link_libraries(fuzz_loaders PUBLIC Eigen3::Eigen assimp::assimp nlohmann_json::nlohmann_json)
+target_link_libraries(fuzz_loaders PUBLIC Eigen3::Eigen assimp::assimp nlohmann_json::nlohmann_json TBB::tbb)
 
 set(HARNESSES ply stl obj pcd xyz markers colmap_text colmap_binary installation press_config material)
 foreach(name ${HARNESSES})

@@ -117,7 +117,7 @@ std::string SectionBody(const std::string& id, const json& r) {
                   Escape(out["closed"].dump() + " / " + out["manifold"].dump() + " / " + out["self_intersecting"].dump())},
                  {"bounds a volume", Escape(out["bounds_volume"].dump())},
                  {"triangles", Number(out["triangles"], 0)},
-                 {"volume (mm&sup3;)", Number(d["volume_mm3"], 0)},
+                 {"volume (mm³)", Number(d["volume_mm3"], 0)},  // keys are escaped: the character, not an entity
                  {"mass (g)", Number(d["mass_g"], 0) + " (" + Number(d["density_g_cm3"], 1) + " g/cm&sup3;)"},
                  {"shrink allowance (%)", Number(d["shrink_percent"], 1)},
                  {"wall min / median (mm)", Number(d["wall_mm"]["min"]) + " / " + Number(d["wall_mm"]["median"])},

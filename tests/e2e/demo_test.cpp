@@ -60,6 +60,9 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
     EXPECT_NE(browser.dom.find(std::string("<section id=\"") + id + "\""), std::string::npos) << id;
   }
   EXPECT_EQ(browser.dom.find("This step has not run yet."), std::string::npos);
+  // No entity escaped twice (it would show as "&sup3;" on the page).
+  EXPECT_FALSE(std::regex_search(browser.dom, std::regex("&amp;[a-z]+[0-9]*;"))) << "an HTML entity escaped twice";
+  EXPECT_NE(browser.dom.find("volume (mm³)"), std::string::npos);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(browser.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\"")));
   EXPECT_EQ(m[1], m[2]);
