@@ -60,7 +60,6 @@ list(APPEND CMAKE_MODULE_PATH "${OPENVDB_CMAKE_MODULE_DIR}")
 find_package(OpenVDB REQUIRED)
 find_path(LIB3MF_INCLUDE_DIR NAMES Model/COM/NMR_DLLInterfaces.h PATH_SUFFIXES lib3mf REQUIRED)
 find_library(LIB3MF_LIBRARY NAMES 3MF 3mf REQUIRED)
-find_package(httplib QUIET)
 find_program(COLMAP_EXECUTABLE colmap)
 
 include(cmake/anamorph_module.cmake)
