@@ -251,6 +251,7 @@ class Controller {
   double volume_integrated_ = 0.0;
   double t_last_read_ = -1.0;
   long last_seq_ = -1;
+  GaugeSample last_sample_;  // the newest sample of the previous loop
   double h_last_distinct_ = 1e30;
   double last_echo_ = -1.0;
   std::deque<std::pair<double, double>> p_hist_, h_hist_, v_hist_;
@@ -363,13 +364,10 @@ void Controller::Estimate(const PressState& s) {
     if (g.sequence > last_seq_) fresh.push_back(g);
   if (fresh.empty() && s.height && s.height->sequence != last_seq_) fresh.push_back(*s.height);
   if (fresh.empty()) return;
-  struct Point {
-    double t, h;
-  };
-  std::vector<Point> chain;  // the sample before this batch, then the batch
-  if (m_.have_height) chain.push_back({m_.t_height_sample_s, m_.height_mm});
+  std::vector<GaugeSample> chain;  // the sample before this batch, then the batch
+  if (m_.have_height) chain.push_back(last_sample_);
   for (const GaugeSample& g : fresh) {
-    chain.push_back({g.t_s, g.height_mm});
+    chain.push_back(g);
     if (g.height_mm != h_last_distinct_) {
       h_last_distinct_ = g.height_mm;
       m_.t_height_changed_s = g.t_s;
@@ -379,6 +377,7 @@ void Controller::Estimate(const PressState& s) {
   }
   const GaugeSample& newest = fresh.back();
   last_seq_ = newest.sequence;
+  last_sample_ = newest;
   m_.height_mm = newest.height_mm;
   m_.t_height_sample_s = newest.t_s;
   m_.have_height = true;
@@ -394,12 +393,14 @@ void Controller::Estimate(const PressState& s) {
   m_.step_dt_s = -1.0;
   double worst = -1e30;
   for (size_t i = 1; i < chain.size(); ++i) {
-    const double dt = std::max(0.0, chain[i].t - chain[i - 1].t);
-    const double excess = std::abs(chain[i].h - chain[i - 1].h) - std::abs(m_.height_rate_mm_s) * dt;
+    // The longest the two can be apart: a line read late after a stall of
+    // this process was sent before the stall, not just before the next one.
+    const double dt = std::max(0.0, chain[i].t_s - chain[i - 1].t_earliest_s);
+    const double excess = std::abs(chain[i].height_mm - chain[i - 1].height_mm) - std::abs(m_.height_rate_mm_s) * dt;
     if (excess > worst) {
       worst = excess;
-      m_.step_from_mm = chain[i - 1].h;
-      m_.step_to_mm = chain[i].h;
+      m_.step_from_mm = chain[i - 1].height_mm;
+      m_.step_to_mm = chain[i].height_mm;
       m_.step_dt_s = dt;
     }
   }

@@ -149,11 +149,17 @@ void GaugeReader::Fail(const std::string& message) {
 // USB adapter's latency timer): they were sent since the previous chunk, so
 // they are spread evenly over that time, the last one at the chunk's time,
 // rather than given one time between them (a burst of heights at one instant
-// is an infinite rise to a rate estimate).
+// is an infinite rise to a rate estimate). Each line also keeps the earliest
+// it can have been sent: the read before the one that brought its first
+// byte (after a stall of this thread, the whole stall before its stamp).
 void GaugeReader::ReadLoop() {
   std::string buffer;
   double t_previous = clock_();
-  std::vector<double> heights;
+  double partial_sent_after = t_previous;  // for the unfinished line in `buffer`
+  struct Line {
+    double height_mm, sent_after_s;
+  };
+  std::vector<Line> lines;
   while (true) {
     pollfd p[2] = {{fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}};
     const int r = ::poll(p, 2, -1);
@@ -173,25 +179,31 @@ void GaugeReader::ReadLoop() {
       return Fail("gauge " + options_.device + " unplugged: " + std::strerror(errno));
     }
     if (n == 0) return Fail("gauge " + options_.device + " unplugged (end of file)");
+    // The next line to end began in an earlier chunk only if one was unfinished.
+    double sent_after = buffer.empty() ? t_previous : partial_sent_after;
     buffer.append(chunk, static_cast<size_t>(n));
     if (buffer.size() > 8192) buffer.erase(0, buffer.size() - 4096);  // garbage without newlines
-    heights.clear();
+    lines.clear();
     size_t pos;
     while ((pos = buffer.find_first_of("\r\n")) != std::string::npos) {
       const std::string line = buffer.substr(0, pos);
       buffer.erase(0, pos + 1);
+      const double line_sent_after = sent_after;
+      sent_after = t_previous;  // every later line began in this chunk
       if (line.empty()) continue;
       const auto v = ParseGaugeLine(line, expression_, options_.scale, options_.offset_mm);
-      if (v) heights.push_back(*v);
+      if (v) lines.push_back({*v, line_sent_after});
       else ++lines_bad_;
     }
+    partial_sent_after = buffer.empty() ? t : sent_after;
     const double gap = std::max(0.0, t - t_previous);
     t_previous = t;
-    if (heights.empty()) continue;
+    if (lines.empty()) continue;
     std::lock_guard<std::mutex> lock(mutex_);
-    for (size_t i = 0; i < heights.size(); ++i) {
-      const double back = gap * static_cast<double>(heights.size() - 1 - i) / static_cast<double>(heights.size());
-      latest_ = GaugeSample{heights[i], t - back, ++sequence_};
+    const double slot = gap / static_cast<double>(lines.size());
+    for (size_t i = 0; i < lines.size(); ++i) {
+      const double back = slot * static_cast<double>(lines.size() - 1 - i);
+      latest_ = GaugeSample{lines[i].height_mm, t - back, ++sequence_, lines[i].sent_after_s};
       queued_.push_back(*latest_);
       if (queued_.size() > kMaxQueued) queued_.pop_front();
       ++lines_ok_;

@@ -76,7 +76,7 @@ PressState ModbusPressHardware::Read() {
     s.height_samples = gauge_->TakeSamples();
     s.height = gauge_->latest();
   } else if (s.plc.ok()) {
-    s.height = GaugeSample{values_["height"], s.t_s, ++plc_height_sequence_};
+    s.height = GaugeSample{values_["height"], s.t_s, ++plc_height_sequence_, s.t_s};
     s.height_samples.push_back(*s.height);
   }
   return s;

@@ -116,7 +116,7 @@ void SimulatedPress::Advance(double t_s) {
           }
           h = gauge_frozen_value_;
         }
-        gauge_ = GaugeSample{h, s.t_s, ++gauge_sequence_};
+        gauge_ = GaugeSample{h, s.t_s, ++gauge_sequence_, s.t_s};
         gauge_fresh_.push_back(*gauge_);
       }
     }

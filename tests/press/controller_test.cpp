@@ -270,6 +270,87 @@ TEST(Controller, LateLoopsOnABusyMachineDoNotChangeTheResult) {
   }
 }
 
+// A gauge reader held up on a busy machine while the gauge's lines are lost
+// (a USB adapter's buffer overflows; on one machine, the simulator's gauge
+// thread stalls too): the line that waited in the buffer is read, and stamped,
+// only after the stall, just before the first line sent after it. Between the
+// two the dome rose for the whole stall. Seeded, in simulated time.
+class StalledGaugeReader : public PressHardware {
+ public:
+  StalledGaugeReader(SimulatedPress& press, unsigned seed, double max_stall_s) : press_(press), rng_(seed), max_stall_s_(max_stall_s) {}
+  IoStatus Open() override { return press_.Open(); }
+  PressState Read() override {
+    PressState s = press_.Read();
+    if (held_) {  // the waiting line, then those sent after the reader woke
+      s.height_samples.insert(s.height_samples.begin(), *held_);
+      held_.reset();
+    }
+    if (s.height_samples.size() >= 2 && u_(rng_) < 0.05) {
+      // The newest line waits in the buffer from the previous one's read on;
+      // the reader sleeps, and the lines sent meanwhile are lost.
+      GaugeSample waiting = s.height_samples.back();
+      s.height_samples.pop_back();
+      waiting.t_earliest_s = s.height_samples.back().t_s;
+      s.height = s.height_samples.back();
+      press_.WaitUntil(press_.Now() + max_stall_s_ * (0.5 + 0.5 * u_(rng_)));
+      press_.Read();  // the lost lines (and one more PLC transaction)
+      waiting.t_s = press_.Now();  // read when the reader wakes
+      held_ = waiting;
+      ++stalls;
+    }
+    return s;
+  }
+  IoStatus Write(const PressCommand& command) override { return press_.Write(command); }
+  void Close() override { press_.Close(); }
+  double Now() const override { return press_.Now(); }
+  void WaitUntil(double t_s) override { press_.WaitUntil(t_s); }
+  bool RealTime() const override { return false; }
+  void OnFault() override { press_.OnFault(); }
+  long transactions() const override { return press_.transactions(); }
+  long failures() const override { return press_.failures(); }
+  std::string Describe() const override { return "stalled gauge reader on " + press_.Describe(); }
+  long stalls = 0;
+
+ private:
+  SimulatedPress& press_;
+  std::mt19937 rng_;
+  std::uniform_real_distribution<double> u_{0.0, 1.0};
+  double max_stall_s_;
+  std::optional<GaugeSample> held_;
+};
+
+// The height-jump check measures a step over the longest the two samples can
+// be apart, so a late-read line is no burst; a real burst still is.
+TEST(Controller, ALateReadGaugeLineIsNoHeightJump) {
+  PressConfig c = LoadPressConfig(ExampleConfigPath());
+  c.safety.gauge_max_age_ms = 1000.0;  // the stalls below are up to 0.6 s
+  for (const bool burst : {false, true}) {
+    SCOPED_TRACE(burst ? "with a burst at 60 mm" : "no fault");
+    SimulatedPressOptions so = SimulatedPressFor(c, 0.9);
+    so.seed = 2718;
+    so.watchdog_timeout_s = 2.0;  // the PLC outlasts the stalls
+    if (burst) so.faults.push_back(FaultSpec{"burst", -1.0, 60.0});
+    SimulatedPress press(so);
+    StalledGaugeReader stalled(press, 31, 0.6);
+    RunOptions ro;
+    ro.out_dir = testing::TestOutDir(burst ? "stalled_gauge_burst" : "stalled_gauge");
+    ro.quiet = true;
+    ro.write_plot = false;
+    const RunSummary s = RunPress(c, ro, stalled);
+    EXPECT_GT(stalled.stalls, 5);
+    if (burst) {
+      ASSERT_FALSE(s.faults.empty());
+      EXPECT_TRUE(s.faults[0].code == "HEIGHT_JUMP" || s.faults[0].code == "PRESSURE_DROP") << s.faults[0].code;
+      EXPECT_TRUE(press.Snapshot().vent_open);
+      continue;
+    }
+    ASSERT_EQ(s.state, "done") << (s.faults.empty() ? s.notes : s.faults[0].code + ": " + s.faults[0].message);
+    const double truth = press.Snapshot().physics.height_mm;
+    EXPECT_NEAR(truth, c.target_height_mm, 0.3);
+    EXPECT_LE(truth, c.target_height_mm + 0.1);
+  }
+}
+
 // --- the real I/O: Modbus TCP and RTU, the gauge on a pty, in wall time ---
 
 // These tests are about the I/O paths, not about precision (the simulated

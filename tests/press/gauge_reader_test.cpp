@@ -81,6 +81,9 @@ TEST(GaugeReader, StampsEachLineWhenItIsReadAtThePort) {
   EXPECT_EQ(samples[1].height_mm, 11.25);
   EXPECT_EQ(samples[1].t_s, 2.0);
   EXPECT_EQ(samples[1].sequence, samples[0].sequence + 1);
+  // Each was sent after the port's previous read (the reader's start, then 1.0).
+  EXPECT_EQ(samples[0].t_earliest_s, 1.0);
+  EXPECT_EQ(samples[1].t_earliest_s, 1.0);
   ASSERT_TRUE(reader.latest().has_value());
   EXPECT_EQ(reader.latest()->t_s, 2.0);
   EXPECT_TRUE(reader.TakeSamples().empty());  // each sample is taken once
@@ -95,6 +98,7 @@ TEST(GaugeReader, StampsEachLineWhenItIsReadAtThePort) {
   ASSERT_EQ(split.size(), 1u);
   EXPECT_EQ(split[0].height_mm, 12.0);
   EXPECT_EQ(split[0].t_s, 6.0);
+  EXPECT_EQ(split[0].t_earliest_s, 2.0);  // its first part came in the read at 5.0, so after 2.0
   // Lines that arrive together (a late port or machine) were sent since the
   // previous read at 6.0: spread evenly over that time, the last one now.
   clock = 7.0;
@@ -105,6 +109,7 @@ TEST(GaugeReader, StampsEachLineWhenItIsReadAtThePort) {
   for (size_t i = 0; i < burst.size(); ++i) {
     EXPECT_EQ(burst[i].height_mm, 13.0 + 0.5 * i);
     EXPECT_DOUBLE_EQ(burst[i].t_s, 6.25 + 0.25 * i);
+    EXPECT_EQ(burst[i].t_earliest_s, 6.0);  // any of them can have been sent right after 6.0
   }
   reader.Close();
 }

@@ -27,6 +27,10 @@ struct GaugeSample {
   double height_mm = 0.0;
   double t_s = 0.0;  // when the line was read at the port (the hardware's clock)
   long sequence = 0;
+  // The earliest the line can have been sent: the port's read before the one
+  // that brought its first byte. One gauge period before t_s in a steady
+  // stream; after the reader stalled, the whole stall before it.
+  double t_earliest_s = 0.0;
 };
 
 // Parses one line; nullopt when the expression does not match or the number is bad.
