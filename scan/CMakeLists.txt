@@ -1,5 +1,4 @@
 # scan: import, clean, register and fit scans of a polished mirror (issue 4).
-# PCL's headers only in the files that call PCL (slow to compile).
 anamorph_add_module(scan
   src/aperture.cpp
   src/clean.cpp
@@ -15,6 +14,7 @@ anamorph_add_module(scan
   src/pcd_reader.cpp
   src/photos.cpp
   src/pipeline.cpp
+  src/plane_ransac.cpp
   src/point_index.cpp
   src/point_cloud.cpp
   src/register.cpp
@@ -27,11 +27,11 @@ anamorph_add_module(scan
   src/simulate.cpp
   src/surface_model.cpp
   src/zernike.cpp)
-# The PCL files are long compiles of their own: batched, they would serialise the build.
-set_source_files_properties(src/clean.cpp src/segment.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# PCL's headers in one file of their own (slow to compile, and not in a batch).
+set_source_files_properties(src/plane_ransac.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(anamorph_scan
   PUBLIC anamorph::mesh Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} nanoflann::nanoflann Ceres::ceres opencv_core opencv_imgproc opencv_calib3d opencv_aruco
+  PRIVATE pcl_sample_consensus pcl_common nanoflann::nanoflann Ceres::ceres opencv_core opencv_imgproc opencv_calib3d opencv_aruco
           nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(anamorph_scan SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)

@@ -2,37 +2,25 @@
 #include "anamorph/scan/clean.h"
 
 #include <Eigen/Eigenvalues>
-#include <pcl/ModelCoefficients.h>
-#include <pcl/features/normal_3d_omp.h>
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <random>
+#include <tuple>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/point_index.h"
+#include "plane_ransac.h"
 #include "threads.h"
 
 namespace anamorph::scan {
 namespace {
-
-// PCL works in float: keep coordinates near the origin.
-pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const PointCloud& cloud, const Eigen::Vector3d& origin) {
-  auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  out->resize(static_cast<std::size_t>(cloud.size()));
-  for (int i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d p = cloud.P.row(i).transpose() - origin;
-    (*out)[i] = pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-  }
-  return out;
-}
 
 Eigen::Vector3d Centroid(const PointCloud& cloud) {
   return cloud.size() ? Eigen::Vector3d(cloud.P.colwise().mean().transpose()) : Eigen::Vector3d::Zero();
@@ -97,21 +85,38 @@ std::vector<int> StatisticalInliers(const PointCloud& cloud, const OutlierOption
   return kept;
 }
 
+// PCL's VoxelGrid, computed the same way (the centroid of the points in each
+// voxel of a grid aligned with the axes, in the order of the voxels' linear
+// index), in double precision and for any number of voxels (PCL returns the
+// input unchanged beyond 2^31 of them).
 PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_mm) {
   if (!(voxel_mm > 0)) throw Error("voxel_mm = " + std::to_string(voxel_mm) + ": must be > 0");
   const Eigen::Vector3d origin = Centroid(cloud);
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(ToPcl(cloud, origin));
-  const float leaf = static_cast<float>(voxel_mm);
-  grid.setLeafSize(leaf, leaf, leaf);
-  pcl::PointCloud<pcl::PointXYZ> out;
-  grid.filter(out);
+  struct Entry {
+    std::array<std::int64_t, 3> zyx;  // voxel coordinates, the slowest-varying first
+    int point;
+  };
+  std::vector<Entry> entries(static_cast<std::size_t>(cloud.size()));
+  for (int i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d v = (cloud.P.row(i).transpose() - origin) / voxel_mm;
+    entries[static_cast<std::size_t>(i)] = {{static_cast<std::int64_t>(std::floor(v.z())), static_cast<std::int64_t>(std::floor(v.y())),
+                                             static_cast<std::int64_t>(std::floor(v.x()))},
+                                            i};
+  }
+  std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) { return std::tie(x.zyx, x.point) < std::tie(y.zyx, y.point); });
+  std::vector<Eigen::Vector3d> centroids;
+  for (std::size_t first = 0; first < entries.size();) {
+    std::size_t last = first;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (; last < entries.size() && entries[last].zyx == entries[first].zyx; ++last) sum += cloud.P.row(entries[last].point).transpose();
+    centroids.push_back(sum / static_cast<double>(last - first));
+    first = last;
+  }
   PointCloud result;
   result.name = cloud.name;
   result.markers = cloud.markers;
-  result.P.resize(static_cast<Eigen::Index>(out.size()), 3);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    result.P.row(i) = Eigen::Vector3d(out[i].x, out[i].y, out[i].z).transpose() + origin.transpose();
+  result.P.resize(static_cast<Eigen::Index>(centroids.size()), 3);
+  for (std::size_t i = 0; i < centroids.size(); ++i) result.P.row(static_cast<Eigen::Index>(i)) = centroids[i].transpose();
   return result;
 }
 
@@ -127,24 +132,13 @@ bool FindDominantPlane(const PointCloud& cloud, double threshold_mm, Plane* plan
     idx.resize(sample);
     sub = Select(cloud, idx);
   }
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(threshold_mm);
-  seg.setMaxIterations(500);
-  seg.setOptimizeCoefficients(true);
-  seg.setInputCloud(ToPcl(sub, origin));
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coeff;
-  seg.segment(inliers, coeff);
-  if (coeff.values.size() != 4 || inliers.indices.size() < 3) return false;
-  Eigen::Vector3d n(coeff.values[0], coeff.values[1], coeff.values[2]);
-  const double len = n.norm();
-  if (!(len > 0)) return false;
-  n /= len;
+  Points centred = sub.P.rowwise() - origin.transpose();
+  internal::PlaneFit fit;
+  if (!internal::FitPlaneRansac(centred, threshold_mm, 500, true, &fit)) return false;
+  const Eigen::Vector3d n(fit.a, fit.b, fit.c);
   // Back to the original frame: n . (p - origin) + d = 0.
   plane->normal = n;
-  plane->offset = coeff.values[3] / len - n.dot(origin);
+  plane->offset = fit.d - n.dot(origin);
   // Least-squares refit on all inliers of the full cloud.
   std::vector<int> in;
   for (int i = 0; i < cloud.size(); ++i)
@@ -170,21 +164,38 @@ bool FindDominantPlane(const PointCloud& cloud, double threshold_mm, Plane* plan
   return true;
 }
 
+// PCL's NormalEstimation, computed the same way (the least-variance direction
+// of the k nearest points, the point itself among them, turned towards the
+// viewpoint), on PointIndex in double precision: PCL's runs each query
+// through FLANN in an OpenMP region of its own.
 Points EstimateNormals(const PointCloud& cloud, int neighbors, const Eigen::Vector3d& viewpoint, int threads) {
-  const Eigen::Vector3d origin = Centroid(cloud);
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(static_cast<unsigned>(ResolveThreads(threads)));
-  ne.setInputCloud(ToPcl(cloud, origin));
-  ne.setKSearch(neighbors);
-  const Eigen::Vector3d vp = viewpoint - origin;
-  ne.setViewPoint(static_cast<float>(vp.x()), static_cast<float>(vp.y()), static_cast<float>(vp.z()));
-  pcl::PointCloud<pcl::Normal> normals;
-  ne.compute(normals);
   Points N(cloud.size(), 3);
-  for (int i = 0; i < cloud.size(); ++i) {
-    Eigen::Vector3d n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
-    if (!n.allFinite() || n.norm() < 0.5) n = Eigen::Vector3d::UnitZ();
-    N.row(i) = n.normalized().transpose();
-  }
+  if (cloud.size() == 0) return N;
+  const PointIndex index(cloud.P);
+  tbb::task_arena arena(ResolveThreads(threads));
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, cloud.size(), 1024), [&](const tbb::blocked_range<int>& r) {
+      std::vector<int> nb;
+      for (int i = r.begin(); i < r.end(); ++i) {
+        const Eigen::Vector3d p = cloud.P.row(i).transpose();
+        index.KNearest(p, neighbors, &nb);
+        Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // too few neighbours for a plane
+        if (nb.size() >= 3) {
+          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+          for (int j : nb) mean += cloud.P.row(j).transpose();
+          mean /= static_cast<double>(nb.size());
+          Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+          for (int j : nb) {
+            const Eigen::Vector3d d = cloud.P.row(j).transpose() - mean;
+            cov += d * d.transpose();
+          }
+          const Eigen::Vector3d m = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+          if (m.allFinite() && m.norm() > 0.5) n = (viewpoint - p).dot(m) < 0 ? Eigen::Vector3d(-m.normalized()) : m.normalized();
+        }
+        N.row(i) = n.transpose();
+      }
+    });
+  });
   return N;
 }
 

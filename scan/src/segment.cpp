@@ -3,11 +3,6 @@
 #include "anamorph/scan/segment.h"
 
 #include <Eigen/Eigenvalues>
-#include <pcl/ModelCoefficients.h>
-#include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -21,11 +16,10 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/scan/point_index.h"
+#include "plane_ransac.h"
 
 namespace anamorph::scan {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string Fixed(double v, int digits = 2) {
   char buf[64];
@@ -44,7 +38,6 @@ double Quantile(std::vector<double> v, double q) {
 struct Sample {
   Points P;                 // centred coordinates
   Eigen::Vector3d origin;   // added back for the caller's frame
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;  // P in float, for PCL's plane fits
   std::unique_ptr<PointIndex> index;          // of P
 };
 
@@ -214,12 +207,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   const int n = static_cast<int>(pick.size());
   s.origin = all.colwise().mean().transpose();
   s.P.resize(n, 3);
-  s.cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  s.cloud->resize(n);
-  for (int i = 0; i < n; ++i) {
-    s.P.row(i) = all.row(pick[i]) - s.origin.transpose();
-    (*s.cloud)[i] = pcl::PointXYZ(static_cast<float>(s.P(i, 0)), static_cast<float>(s.P(i, 1)), static_cast<float>(s.P(i, 2)));
-  }
+  for (int i = 0; i < n; ++i) s.P.row(i) = all.row(pick[i]) - s.origin.transpose();
   s.index = std::make_unique<PointIndex>(s.P);
 
   // 1. Noise and spacing from k-NN patches of 2000 points.
@@ -271,24 +259,12 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
       std::shuffle(hyp.begin(), hyp.end(), rng);
       hyp.resize(40000);
     }
-    auto hc = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    for (int i : hyp) hc->push_back((*s.cloud)[i]);
-    pcl::SACSegmentation<pcl::PointXYZ> sac;
-    sac.setModelType(pcl::SACMODEL_PLANE);
-    sac.setMethodType(pcl::SAC_RANSAC);
-    sac.setDistanceThreshold(seg.plane_band_mm);
-    sac.setMaxIterations(400);
-    sac.setOptimizeCoefficients(false);
-    sac.setInputCloud(hc);
-    pcl::PointIndices inl;
-    pcl::ModelCoefficients coeff;
-    sac.segment(inl, coeff);
-    if (coeff.values.size() != 4 || inl.indices.size() < 3) break;
-    Eigen::Vector3d nrm(coeff.values[0], coeff.values[1], coeff.values[2]);
-    double off = coeff.values[3];
-    const double len = nrm.norm();
-    if (!(len > 0)) break;
-    nrm /= len, off /= len;
+    Points hc(static_cast<Eigen::Index>(hyp.size()), 3);
+    for (std::size_t m = 0; m < hyp.size(); ++m) hc.row(static_cast<Eigen::Index>(m)) = s.P.row(hyp[m]);
+    internal::PlaneFit fit;
+    if (!internal::FitPlaneRansac(hc, seg.plane_band_mm, 400, false, &fit)) break;
+    Eigen::Vector3d nrm(fit.a, fit.b, fit.c);
+    double off = fit.d;
     std::vector<char> band(n, 0);
     for (int i : pool) band[i] = std::abs(nrm.dot(s.P.row(i).transpose()) + off) < seg.plane_band_mm;
     auto parts = Components(s, band, seg.link_mm);
@@ -516,7 +492,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     std::vector<std::vector<std::pair<double, Eigen::Vector2d>>> top(bins);
     for (const auto& p : uv) {
       const Eigen::Vector2d d = p - c;
-      const int b = std::clamp(static_cast<int>((std::atan2(d.y(), d.x()) + kPi) / (2 * kPi) * bins), 0, bins - 1);
+      const int b = std::clamp(static_cast<int>((std::atan2(d.y(), d.x()) + M_PI) / (2 * M_PI) * bins), 0, bins - 1);
       auto& t = top[b];
       const double r = d.norm();
       if (t.size() == kTop && r <= t.back().first) continue;
