@@ -928,13 +928,16 @@ RunSummary Controller::Run() {
   int old_policy = 0;
   sched_param old_param{};
   pthread_getschedparam(pthread_self(), &old_policy, &old_param);
+  bool locked = false;
+  // The gauge reader's thread, started by Open() below, inherits the policy.
   if (c_.control.realtime_priority > 0 && hw_.RealTime()) {
     sched_param rt{};
     rt.sched_priority = c_.control.realtime_priority;
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &rt) != 0)
       summary_.notes += "control.realtime_priority: SCHED_FIFO not permitted, normal scheduling; ";
     // Page faults on evicted code or data stall a loop for as long as the disk takes.
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) summary_.notes += "control.realtime_priority: mlockall not permitted; ";
+    locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    if (!locked) summary_.notes += "control.realtime_priority: mlockall not permitted; ";
   }
   const IoStatus opened = hw_.Open();
   if (!opened.ok()) Fault(opened.error == IoError::kUnplugged ? "GAUGE_UNPLUGGED" : "MODBUS_CONNECTION", opened.message);
@@ -976,6 +979,7 @@ RunSummary Controller::Run() {
     hw_.WaitUntil(next);
   }
   pthread_setschedparam(pthread_self(), old_policy, &old_param);
+  if (locked) munlockall();  // what the process does next (a scan, a studio) need not stay in memory
   if (state_ == State::kFaulted && !summary_.vent_confirmed())
     summary_.vent_not_confirmed = VentNotConfirmedMessage();  // the caller says it (`press run` on stderr, whatever --quiet)
   FinishRun();

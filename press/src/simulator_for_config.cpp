@@ -10,6 +10,8 @@ SimulatorOptions SimulatorOptionsFor(const PressConfig& c, double k_scale) {
   o.physics.material.k_mpa *= k_scale;
   o.physics.sheet = c.sheet();
   o.physics.cavity_volume_l = c.cavity_volume_l;
+  // The plant never waits for the host's CPU: its threads as urgent as the host's loop.
+  o.realtime_priority = c.control.realtime_priority;
   return o;
 }
 

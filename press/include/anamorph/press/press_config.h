@@ -117,7 +117,9 @@ struct ControlOptions {
   double filter_window_s = 0.1;        // height and pressure-rate averaging window
   double vented_pressure_bar = 0.05;   // the final vent is done below this pressure ...
   double measure_s = 0.3;              // ... and the vented height is averaged this long
-  int realtime_priority = 0;           // SCHED_FIFO priority of the loop thread (1..99), 0 = normal scheduling
+  // SCHED_FIFO priority of the loop and gauge-reader threads (1..99; where the
+  // system does not permit it, normal scheduling and a note), 0 = normal scheduling.
+  int realtime_priority = 20;
   void Check() const;
 };
 
