@@ -1,7 +1,10 @@
 // The filters written on the project's own k-d tree compute what PCL's do:
 // the statistical outlier removal keeps what StatisticalOutlierRemoval keeps,
 // the voxel grid gives VoxelGrid's centroids in its order, the normals are
-// NormalEstimation's; the dominant plane is SACSegmentation's.
+// NormalEstimation's. The dominant plane (PCL's RANSAC) is the true one.
+// (PCL's SACSegmentation is not run here: under the sanitizers this program's
+// copy of the plane model's destructor, built with other Eigen allocation
+// settings, would free what Debian's libpcl_segmentation allocated.)
 #include "anamorph/scan/clean.h"
 
 #include <gtest/gtest.h>
@@ -9,7 +12,6 @@
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
 #include <cmath>
@@ -132,7 +134,7 @@ TEST(ScanClean, NormalsArePclsNormalEstimationTurnedToTheViewpoint) {
   EXPECT_GE(agree, cloud.size() - cloud.size() / 500);
 }
 
-TEST(ScanClean, DominantPlaneIsPclsSacSegmentation) {
+TEST(ScanClean, DominantPlaneIsTheBenchUnderADome) {
   // A tilted bench plane under a dome of the same number of points.
   std::mt19937 rng(10);
   std::uniform_real_distribution<double> u(-200, 200);
@@ -152,24 +154,6 @@ TEST(ScanClean, DominantPlaneIsPclsSacSegmentation) {
   EXPECT_GT(std::abs(ours.normal.dot(normal)), std::cos(0.002));
   EXPECT_NEAR(std::abs(ours.Distance(Eigen::Vector3d(0, 0, 40))), 0.0, 0.05);
   EXPECT_NEAR(static_cast<double>(ours.inliers.size()), each, 0.002 * each);  // the band is 4 sigma of the noise
-  pcl::SACSegmentation<pcl::PointXYZ> sac;
-  sac.setModelType(pcl::SACMODEL_PLANE);
-  sac.setMethodType(pcl::SAC_RANSAC);
-  sac.setDistanceThreshold(0.6);
-  sac.setMaxIterations(500);
-  sac.setOptimizeCoefficients(true);
-  PointCloud centred = cloud;
-  const Eigen::Vector3d origin = cloud.P.colwise().mean().transpose();
-  centred.P.rowwise() -= origin.transpose();
-  sac.setInputCloud(ToPcl(centred));
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coeff;
-  sac.segment(inliers, coeff);
-  ASSERT_EQ(coeff.values.size(), 4u);
-  const Eigen::Vector3d theirs = Eigen::Vector3d(coeff.values[0], coeff.values[1], coeff.values[2]).normalized();
-  // The same hypotheses and inliers; the refit over them here is in double.
-  EXPECT_GT(std::abs(ours.normal.dot(theirs)), 1 - 1e-9);
-  EXPECT_NEAR(static_cast<double>(ours.inliers.size()), static_cast<double>(inliers.indices.size()), 2);
 }
 
 }  // namespace
