@@ -26,6 +26,7 @@ add_library(fuzz_loaders STATIC
   ${ROOT}/mesh/src/bounding_box.cpp
   ${ROOT}/mesh/src/byte_reader.cpp
   ${ROOT}/mesh/src/io.cpp
+  ${ROOT}/mesh/src/json_reader.cpp
   ${ROOT}/mesh/src/obj_reader.cpp
   ${ROOT}/mesh/src/ply_reader.cpp
   ${ROOT}/mesh/src/primitives.cpp
@@ -43,7 +44,6 @@ add_library(fuzz_loaders STATIC
   ${ROOT}/optics/src/artifacts.cpp
   ${ROOT}/optics/src/camera.cpp
   ${ROOT}/optics/src/installation.cpp
-  ${ROOT}/optics/src/json_reader.cpp
   ${ROOT}/optics/src/optimize_spec.cpp
   ${ROOT}/optics/src/quadric_patch.cpp
   ${ROOT}/optics/src/shapes.cpp

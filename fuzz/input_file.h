@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace anamorph::fuzz {
 
@@ -31,6 +33,21 @@ inline std::filesystem::path WriteInput(const std::string& name, const std::uint
   std::ofstream(p, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
                                                               static_cast<std::streamsize>(size));
   return p;
+}
+
+// For loaders that read a folder of several files: the input is split at the
+// lines "####" into the files `names`, in order, in the folder FuzzFolder()/`folder`.
+inline std::filesystem::path WriteSplitInput(const std::string& folder, const std::vector<std::string>& names,
+                                             const std::uint8_t* data, std::size_t size) {
+  std::filesystem::create_directories(FuzzFolder() / folder);
+  std::string_view rest(reinterpret_cast<const char*>(data), size);
+  for (std::size_t part = 0; part < names.size(); ++part) {
+    const std::size_t split = part + 1 < names.size() ? rest.find("\n####\n") : std::string_view::npos;
+    const std::string_view bytes = rest.substr(0, split);
+    WriteInput(folder + "/" + names[part], reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+    rest = split == std::string_view::npos ? std::string_view() : rest.substr(split + 6);
+  }
+  return FuzzFolder() / folder;
 }
 
 }  // namespace anamorph::fuzz

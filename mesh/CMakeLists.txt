@@ -4,12 +4,14 @@ anamorph_add_module(mesh
   src/byte_reader.cpp
   src/image_file.cpp
   src/io.cpp
+  src/json_reader.cpp
   src/obj_reader.cpp
   src/ply_reader.cpp
   src/primitives.cpp
   src/run_program.cpp
   src/signed_volume.cpp
   src/staging_dir.cpp
+  src/statistics.cpp
   src/stl_reader.cpp
   src/transform.cpp
   src/validate.cpp

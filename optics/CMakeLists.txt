@@ -8,7 +8,6 @@ anamorph_add_module(optics
   src/installation.cpp
   src/installation_moves.cpp
   src/installation_writer.cpp
-  src/json_reader.cpp
   src/mesh_scene.cpp
   src/optics_scene.cpp
   src/optimize.cpp

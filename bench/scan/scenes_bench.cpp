@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/statistics.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/scene_check.h"
 #include "anamorph/scan/simulate.h"
@@ -73,12 +74,6 @@ Outcome Run(const std::string& name, const SimulateOptions& so, int threads) {
     out.detail = e.what();
   }
   return out;
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.5)];
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "anamorph/deflect/height_field.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/statistics.h"
 
 namespace anamorph::deflect {
 namespace {
@@ -71,13 +72,6 @@ double Bilinear(const GridMap& g, double x, double y) {
       sum += w * v, weight += w;
     }
   return weight > 0 ? sum / weight : 0.0;
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = static_cast<size_t>(q * (v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
 }
 
 }  // namespace

@@ -14,12 +14,6 @@
 namespace anamorph::deflect {
 namespace {
 
-std::string Fixed(double v, int digits) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*f", digits, v);
-  return text;
-}
-
 // A map, +y up, scaled to [lo, hi] through the turbo colour map, grey where undefined.
 cv::Mat RenderMap(const GridMap& g, const std::string& title, bool is_signed) {
   double extent = 0;

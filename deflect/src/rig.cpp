@@ -5,10 +5,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
-#include <set>
+#include <utility>
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/json_reader.h"
 
 namespace anamorph::deflect {
 namespace {
@@ -30,29 +31,13 @@ json Pose(const Eigen::Isometry3d& T) {
   return {{"rotation", rows}, {"translation_mm", {t.x(), t.y(), t.z()}}};
 }
 
-// Keys of `j` must all be in `allowed`.
-void Keys(const json& j, const std::string& where, const std::set<std::string>& allowed) {
-  if (!j.is_object()) throw Error(where + ": expected a JSON object");
-  for (const auto& [key, value] : j.items())
-    if (!allowed.count(key)) throw Error(where + "." + key + ": unknown key (a typo?); remove it or fix its name");
-}
-
-template <typename T>
-void Get(const json& j, const std::string& where, const std::string& key, T& out) {
-  if (!j.contains(key)) return;  // optional: keep the default
-  try {
-    out = j.at(key).get<T>();
-  } catch (const json::exception& e) {
-    throw Error(where + "." + key + ": " + e.what());
-  }
-}
-
-Eigen::Isometry3d ReadPose(const json& j, const std::string& where) {
-  Keys(j, where, {"rotation", "translation_mm"});
+Eigen::Isometry3d ReadPose(JsonReader r) {
   std::vector<std::vector<double>> R;
   std::vector<double> t;
-  Get(j, where, "rotation", R);
-  Get(j, where, "translation_mm", t);
+  r.Get("rotation", R);
+  r.Get("translation_mm", t);
+  r.Finish();
+  const std::string where = r.where();
   if (R.size() != 3 || t.size() != 3) throw Error(where + ": needs rotation (3 x 3) and translation_mm (3)");
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r) {
@@ -173,92 +158,89 @@ Rig LoadRig(const std::filesystem::path& path) {
   }
   const std::string f = path.string();
   try {
-    Keys(j, f, {"units", "source", "calibrated", "camera", "screen", "fringes", "reference_fringes", "reference", "charuco", "grey_levels", "calibration_rms_px"});
+    JsonReader r(j, f);
     Rig rig;
-    if (j.contains("units")) {
-      const json& u = j["units"];
-      Keys(u, f + ".units", {"length", "angle", "image"});
-      if (u.value("length", "mm") != "mm") throw Error(f + ".units.length = " + u.value("length", "") + ": only mm is supported");
+    if (r.Has("units")) {
+      JsonReader u = r.Object("units");
+      if (u.String("length", "mm") != "mm") u.Fail("length", "only mm is supported");
+      u.Allow("angle");
+      u.Allow("image");
+      u.Finish();
     }
-    Get(j, f, "source", rig.source);
-    Get(j, f, "calibrated", rig.calibrated);
-    Get(j, f, "grey_levels", rig.grey_levels);
-    Get(j, f, "calibration_rms_px", rig.calibration_rms_px);
-    if (j.contains("camera")) {
-      const json& c = j["camera"];
-      const std::string w = f + ".camera";
-      Keys(c, w, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px", "distortion", "world_from_camera"});
-      Get(c, w, "width_px", rig.camera.width);
-      Get(c, w, "height_px", rig.camera.height);
-      Get(c, w, "fx_px", rig.camera.fx);
-      Get(c, w, "fy_px", rig.camera.fy);
-      Get(c, w, "cx_px", rig.camera.cx);
-      Get(c, w, "cy_px", rig.camera.cy);
-      if (c.contains("distortion")) {
-        const json& d = c["distortion"];
-        Keys(d, w + ".distortion", {"model", "k1", "k2", "p1", "p2", "k3"});
-        if (d.value("model", "opencv") != "opencv") throw Error(w + ".distortion.model: only \"opencv\" (k1 k2 p1 p2 k3) is supported");
-        Get(d, w + ".distortion", "k1", rig.camera.k1);
-        Get(d, w + ".distortion", "k2", rig.camera.k2);
-        Get(d, w + ".distortion", "p1", rig.camera.p1);
-        Get(d, w + ".distortion", "p2", rig.camera.p2);
-        Get(d, w + ".distortion", "k3", rig.camera.k3);
+    r.Get("source", rig.source);
+    r.Get("calibrated", rig.calibrated);
+    r.Get("grey_levels", rig.grey_levels);
+    r.Get("calibration_rms_px", rig.calibration_rms_px);
+    if (r.Has("camera")) {
+      JsonReader c = r.Object("camera");
+      c.Get("width_px", rig.camera.width);
+      c.Get("height_px", rig.camera.height);
+      c.Get("fx_px", rig.camera.fx);
+      c.Get("fy_px", rig.camera.fy);
+      c.Get("cx_px", rig.camera.cx);
+      c.Get("cy_px", rig.camera.cy);
+      if (c.Has("distortion")) {
+        JsonReader d = c.Object("distortion");
+        if (d.String("model", "opencv") != "opencv") d.Fail("model", "only \"opencv\" (k1 k2 p1 p2 k3) is supported");
+        d.Get("k1", rig.camera.k1);
+        d.Get("k2", rig.camera.k2);
+        d.Get("p1", rig.camera.p1);
+        d.Get("p2", rig.camera.p2);
+        d.Get("k3", rig.camera.k3);
+        d.Finish();
       }
-      if (c.contains("world_from_camera")) rig.camera.world_from_camera = ReadPose(c["world_from_camera"], w + ".world_from_camera");
+      if (c.Has("world_from_camera")) rig.camera.world_from_camera = ReadPose(c.Object("world_from_camera"));
+      c.Finish();
     }
-    if (j.contains("screen")) {
-      const json& s = j["screen"];
-      const std::string w = f + ".screen";
-      Keys(s, w, {"width_px", "height_px", "pitch_mm", "world_from_screen"});
-      Get(s, w, "width_px", rig.screen.width_px);
-      Get(s, w, "height_px", rig.screen.height_px);
-      Get(s, w, "pitch_mm", rig.screen.pitch_mm);
-      if (s.contains("world_from_screen")) rig.screen.world_from_screen = ReadPose(s["world_from_screen"], w + ".world_from_screen");
+    if (r.Has("screen")) {
+      JsonReader s = r.Object("screen");
+      s.Get("width_px", rig.screen.width_px);
+      s.Get("height_px", rig.screen.height_px);
+      s.Get("pitch_mm", rig.screen.pitch_mm);
+      if (s.Has("world_from_screen")) rig.screen.world_from_screen = ReadPose(s.Object("world_from_screen"));
+      s.Finish();
     }
-    if (j.contains("fringes")) {
-      const json& s = j["fringes"];
-      Keys(s, f + ".fringes", {"periods_px", "shifts"});
-      Get(s, f + ".fringes", "periods_px", rig.fringes.periods_px);
-      Get(s, f + ".fringes", "shifts", rig.fringes.shifts);
+    for (auto [key, fringes] : {std::pair{"fringes", &rig.fringes}, std::pair{"reference_fringes", &rig.reference_fringes}}) {
+      if (!r.Has(key)) continue;
+      JsonReader s = r.Object(key);
+      s.Get("periods_px", fringes->periods_px);
+      s.Get("shifts", fringes->shifts);
+      s.Finish();
     }
-    if (j.contains("reference_fringes")) {
-      const json& s = j["reference_fringes"];
-      Keys(s, f + ".reference_fringes", {"periods_px", "shifts"});
-      Get(s, f + ".reference_fringes", "periods_px", rig.reference_fringes.periods_px);
-      Get(s, f + ".reference_fringes", "shifts", rig.reference_fringes.shifts);
-    }
-    if (j.contains("reference")) {
-      const json& s = j["reference"];
-      const std::string w = f + ".reference";
-      Keys(s, w, {"surface_z_mm", "dictionary", "markers"});
-      Get(s, w, "surface_z_mm", rig.reference.surface_z_mm);
-      Get(s, w, "dictionary", rig.reference.dictionary);
-      if (s.contains("markers")) {
-        for (const json& m : s["markers"]) {
-          Keys(m, w + ".markers[]", {"id", "corners_mm"});
+    if (r.Has("reference")) {
+      JsonReader s = r.Object("reference");
+      s.Get("surface_z_mm", rig.reference.surface_z_mm);
+      s.Get("dictionary", rig.reference.dictionary);
+      if (s.Has("markers")) {
+        const json& markers = s.Raw("markers");
+        if (!markers.is_array()) s.Fail("markers", "must be an array of {id, corners_mm}");
+        for (size_t i = 0; i < markers.size(); ++i) {
+          JsonReader m(markers[i], s.Where("markers") + "[" + std::to_string(i) + "]");
           Marker marker;
-          Get(m, w + ".markers[]", "id", marker.id);
+          m.Get("id", marker.id);
           std::vector<std::vector<double>> corners;
-          Get(m, w + ".markers[]", "corners_mm", corners);
+          m.Get("corners_mm", corners);
+          m.Finish();
           for (const auto& c : corners) {
-            if (c.size() != 3) throw Error(w + ".markers[id " + std::to_string(marker.id) + "].corners_mm: each corner needs x, y, z");
+            if (c.size() != 3) m.Fail("corners_mm", "each corner needs x, y, z");
             marker.corners.emplace_back(c[0], c[1], c[2]);
           }
           rig.reference.markers.push_back(marker);
         }
       }
+      s.Finish();
     }
-    if (j.contains("charuco")) {
-      const json& s = j["charuco"];
-      const std::string w = f + ".charuco";
-      Keys(s, w, {"squares_x", "squares_y", "square_mm", "marker_mm", "dictionary", "first_id"});
-      Get(s, w, "squares_x", rig.charuco.squares_x);
-      Get(s, w, "squares_y", rig.charuco.squares_y);
-      Get(s, w, "square_mm", rig.charuco.square_mm);
-      Get(s, w, "marker_mm", rig.charuco.marker_mm);
-      Get(s, w, "dictionary", rig.charuco.dictionary);
-      Get(s, w, "first_id", rig.charuco.first_id);
+    if (r.Has("charuco")) {
+      JsonReader s = r.Object("charuco");
+      s.Get("squares_x", rig.charuco.squares_x);
+      s.Get("squares_y", rig.charuco.squares_y);
+      s.Get("square_mm", rig.charuco.square_mm);
+      s.Get("marker_mm", rig.charuco.marker_mm);
+      s.Get("dictionary", rig.charuco.dictionary);
+      s.Get("first_id", rig.charuco.first_id);
+      s.Finish();
     }
+    r.Finish();
     rig.Check();
     return rig;
   } catch (const Error& e) {

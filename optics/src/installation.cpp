@@ -10,17 +10,17 @@
 #include "anamorph/mesh/transform.h"
 #include "anamorph/mesh/validate.h"
 #include "anamorph/mesh/vertex_normals.h"
-#include "json_reader.h"
+#include "anamorph/mesh/json_reader.h"
 
 namespace anamorph::optics {
 namespace {
 
 constexpr double kDegree = M_PI / 180.0;
 
-Placement ReadPlacement(ObjectReader& parent) {
+Placement ReadPlacement(JsonReader& parent) {
   Placement p;
   if (!parent.Has("transform")) return p;
-  ObjectReader r = parent.Object("transform");
+  JsonReader r = parent.Object("transform");
   p.translate = r.Vector3("translate", p.translate);
   p.rotate_deg = r.Vector3("rotate_deg", p.rotate_deg);
   p.scale = r.Number("scale", 1.0);
@@ -31,12 +31,12 @@ Placement ReadPlacement(ObjectReader& parent) {
 
 // Lexically normal: an installation written for a folder that does not
 // exist yet (optimize's output) names its meshes through "..".
-std::filesystem::path Resolved(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
+std::filesystem::path Resolved(JsonReader& r, const std::string& key, const std::filesystem::path& base) {
   std::filesystem::path path = r.String(key);
   return path.is_relative() ? (base / path).lexically_normal() : path;
 }
 
-std::filesystem::path ResolvePath(ObjectReader& r, const std::string& key, const std::filesystem::path& base) {
+std::filesystem::path ResolvePath(JsonReader& r, const std::string& key, const std::filesystem::path& base) {
   const std::filesystem::path path = Resolved(r, key, base);
   if (!std::filesystem::exists(path)) {
     throw Error(r.Where(key) + " = \"" + r.String(key) + "\": file '" + path.string() +
@@ -45,7 +45,7 @@ std::filesystem::path ResolvePath(ObjectReader& r, const std::string& key, const
   return path;
 }
 
-ShapeSpec ReadShape(ObjectReader r) {
+ShapeSpec ReadShape(JsonReader r) {
   ShapeSpec s;
   s.type = ParseShapeType(r.String("type"), r.Where("type").substr(0, r.Where("type").size() - 5));
   switch (s.type) {
@@ -77,7 +77,7 @@ ShapeSpec ReadShape(ObjectReader r) {
   return s;
 }
 
-mesh::TorusKnotOptions ReadTorusKnot(ObjectReader r) {
+mesh::TorusKnotOptions ReadTorusKnot(JsonReader r) {
   mesh::TorusKnotOptions k;
   if (r.String("type") != "torus_knot") r.Fail("type", "the only generated sculpture is \"torus_knot\"");
   k.p = r.Integer("p", k.p);
@@ -91,7 +91,7 @@ mesh::TorusKnotOptions ReadTorusKnot(ObjectReader r) {
   return k;
 }
 
-void ReadViewer(ObjectReader r, CameraSpec& viewer) {
+void ReadViewer(JsonReader r, CameraSpec& viewer) {
   viewer.eye = r.Vector3("eye");
   viewer.look_at = r.Vector3("look_at");
   viewer.up = r.Vector3("up", viewer.up);
@@ -99,7 +99,7 @@ void ReadViewer(ObjectReader r, CameraSpec& viewer) {
   r.Finish();
 }
 
-void ReadDeformation(ObjectReader r, Installation& inst) {
+void ReadDeformation(JsonReader r, Installation& inst) {
   if (r.Has("delta")) {
     const nlohmann::json& d = r.Raw("delta");
     if (d.is_string()) {
@@ -127,7 +127,7 @@ void ReadDeformation(ObjectReader r, Installation& inst) {
   r.Finish();
 }
 
-void ReadArtifacts(ObjectReader r, ArtifactOptions& a) {
+void ReadArtifacts(JsonReader r, ArtifactOptions& a) {
   a.w_reflection = r.Number("w0_reflection", a.w_reflection);
   a.w_occlusion = r.Number("w1_occlusion", a.w_occlusion);
   a.w_path = r.Number("w2_path", a.w_path);
@@ -141,7 +141,7 @@ void ReadArtifacts(ObjectReader r, ArtifactOptions& a) {
   }
 }
 
-void ReadRender(ObjectReader r, CameraSpec& viewer) {
+void ReadRender(JsonReader r, CameraSpec& viewer) {
   viewer.width = r.Integer("width", viewer.width);
   viewer.height = r.Integer("height", viewer.height);
   if (viewer.width < 8 || viewer.width > 16384) r.Fail("width", "must be in 8..16384");
@@ -150,13 +150,13 @@ void ReadRender(ObjectReader r, CameraSpec& viewer) {
 }
 
 // A per-axis limit given as one number for all axes or as [x, y, z].
-Eigen::Vector3d ReadLimits(ObjectReader& r, const std::string& key) {
+Eigen::Vector3d ReadLimits(JsonReader& r, const std::string& key) {
   if (!r.Has(key)) return Eigen::Vector3d::Zero();
   if (r.Raw(key).is_number()) return Eigen::Vector3d::Constant(r.Number(key));
   return r.Vector3(key);
 }
 
-Interval ReadInterval(ObjectReader& r, const std::string& key) {
+Interval ReadInterval(JsonReader& r, const std::string& key) {
   const nlohmann::json& j = r.Raw(key);
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number()) {
     r.Fail(key, "must be [min, max], two numbers");
@@ -164,7 +164,7 @@ Interval ReadInterval(ObjectReader& r, const std::string& key) {
   return {j[0].get<double>(), j[1].get<double>()};
 }
 
-MoveLimits ReadMoveLimits(ObjectReader r) {
+MoveLimits ReadMoveLimits(JsonReader r) {
   MoveLimits m;
   m.translate_mm = ReadLimits(r, "translate_mm");
   m.rotate_deg = ReadLimits(r, "rotate_deg");
@@ -172,23 +172,23 @@ MoveLimits ReadMoveLimits(ObjectReader r) {
   return m;
 }
 
-void ReadOptimize(ObjectReader r, OptimizeSpec& o) {
+void ReadOptimize(JsonReader r, OptimizeSpec& o) {
   o.given = true;
   if (r.Has("delta")) o.delta = ReadInterval(r, "delta");
   if (r.Has("mu")) o.mu = ReadInterval(r, "mu");
   if (r.Has("viewer")) {
-    ObjectReader v = r.Object("viewer");
+    JsonReader v = r.Object("viewer");
     o.viewer_translate_mm = ReadLimits(v, "translate_mm");
     v.Finish();
   }
   if (r.Has("sculpture")) {
-    ObjectReader sculpture = r.Object("sculpture");
+    JsonReader sculpture = r.Object("sculpture");
     o.sculpture_depth_mm = sculpture.Number("depth_mm", 0.0);
     o.sculpture = ReadMoveLimits(std::move(sculpture));
   }
   if (r.Has("optics")) o.optics = ReadMoveLimits(r.Object("optics"));
   if (r.Has("workspace")) {
-    ObjectReader w = r.Object("workspace");
+    JsonReader w = r.Object("workspace");
     o.workspace = Eigen::AlignedBox3d(w.Vector3("min"), w.Vector3("max"));
     w.Finish();
   }
@@ -203,7 +203,7 @@ void ReadOptimize(ObjectReader r, OptimizeSpec& o) {
 
 // "mesh", or while that file does not exist, its stand-in "predicted_mesh"
 // (marked as predicted, never mistaken for the real one).
-void ReadElementMesh(ObjectReader& r, const std::filesystem::path& base, ElementSpec& e) {
+void ReadElementMesh(JsonReader& r, const std::filesystem::path& base, ElementSpec& e) {
   if (!r.Has("predicted_mesh")) {
     e.mesh = ResolvePath(r, "mesh", base);
     return;
@@ -222,7 +222,7 @@ void ReadElementMesh(ObjectReader& r, const std::filesystem::path& base, Element
   }
 }
 
-ElementSpec ReadElement(ObjectReader r, const std::filesystem::path& base, int index) {
+ElementSpec ReadElement(JsonReader r, const std::filesystem::path& base, int index) {
   ElementSpec e;
   e.name = r.String("name", "element" + std::to_string(index));
   if (e.name.empty() || e.name.find_first_of("/\\") != std::string::npos || e.name[0] == '.') {
@@ -305,10 +305,10 @@ Installation ParseInstallation(const std::string& text, const std::filesystem::p
   Installation inst;
   inst.file = file;
   const std::filesystem::path base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  ObjectReader r(root, file.filename().string());
+  JsonReader r(root, file.filename().string());
   ReadViewer(r.Object("viewer"), inst.viewer);
   {
-    ObjectReader s = r.Object("sculpture");
+    JsonReader s = r.Object("sculpture");
     const bool has_mesh = s.Has("mesh"), has_shape = s.Has("shape");
     if (has_mesh == has_shape) s.Fail(has_mesh ? "shape" : "mesh", "give exactly one of \"mesh\" (a file) or \"shape\"");
     if (has_mesh) inst.sculpture.mesh = ResolvePath(s, "mesh", base);
@@ -319,7 +319,7 @@ Installation ParseInstallation(const std::string& text, const std::filesystem::p
   const nlohmann::json& optics = r.Raw("optics");
   if (!optics.is_array() || optics.empty()) r.Fail("optics", "must be a non-empty array of optical elements");
   for (size_t i = 0; i < optics.size(); ++i) {
-    inst.optics.push_back(ReadElement(ObjectReader(optics[i], r.Where("optics") + "[" + std::to_string(i) + "]"), base,
+    inst.optics.push_back(ReadElement(JsonReader(optics[i], r.Where("optics") + "[" + std::to_string(i) + "]"), base,
                                       static_cast<int>(i)));
     for (size_t j = 0; j < i; ++j) {
       if (inst.optics[j].name == inst.optics[i].name) {

@@ -85,7 +85,6 @@ std::string RunSummary::ToJson() const {
 
 namespace {
 
-constexpr double kMm3PerL = 1e6;
 
 // Dome rise per litre is smallest flat: the worst case of a volume added.
 double WorstRiseMm(const PressConfig& c, double volume_l) {
@@ -157,12 +156,6 @@ struct Average {
   double mean() const { return n ? sum / n : 0.0; }
   void Reset() { *this = Average{}; }
 };
-
-std::string Fmt(double v, int digits = 3) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.*f", digits, v);
-  return b;
-}
 
 class Controller {
  public:
@@ -296,7 +289,7 @@ void Controller::Fault(const std::string& code, const std::string& message) {
   if (state_ == State::kFaulted) return;
   summary_.faults.push_back({code, message, t_});
   row_fault_ = code;
-  if (o_.progress) o_.progress("FAULT " + code + " at t=" + Fmt(t_) + " s: " + message + " -> venting");
+  if (o_.progress) o_.progress("FAULT " + code + " at t=" + Fixed(t_, 3) + " s: " + message + " -> venting");
   Enter(State::kFaulted);
   t_fault_ = t_;
   hw_.OnFault();  // the fault path stays within one timeout per transaction
@@ -441,8 +434,8 @@ void Controller::StepChecks() {
   pump_target_ = 0.0;
   if (!m_.plc_ok) return;
   if (std::abs(m_.pressure_bar) > c_.safety.zero_pressure_bar)
-    return Fault("CHECK_PRESSURE", "pressure " + Fmt(m_.pressure_bar) + " bar at the start: must be within safety.zero_pressure_bar = " +
-                                       Fmt(c_.safety.zero_pressure_bar) + " of zero (is the press vented?)");
+    return Fault("CHECK_PRESSURE", "pressure " + Fixed(m_.pressure_bar, 3) + " bar at the start: must be within safety.zero_pressure_bar = " +
+                                       Fixed(c_.safety.zero_pressure_bar, 3) + " of zero (is the press vented?)");
   if (m_.has_vent_feedback && !m_.vent_feedback && InState() > c_.safety.vent_test_timeout_s)
     return Fault("VENT_TEST", "the vent valve did not report open within safety.vent_test_timeout_s");
   const double min_checks = m_.has_watchdog_echo ? c_.safety.watchdog_echo_timeout_s + 0.1 : 0.3;
@@ -478,14 +471,14 @@ void Controller::FinishPumpIdentification() {
   const PumpIdentification id = IdentifyPump(pump_samples_, c_.control.max_flow_l_min, c_.identify);
   pump_ = id.model;
   summary_.identification.pump = id.model;
-  Header("identified_pump_time_constant_s", Fmt(pump_.time_constant_s, 4));
-  Header("identified_pump_dead_time_s", Fmt(pump_.dead_time_s, 4));
-  Header("identified_pump_gain", Fmt(pump_.gain, 4));
-  Header("identified_pump_max_flow_l_min", Fmt(pump_.max_flow_l_min, 2));
-  Header("identified_pump_fit_rms_l_min", Fmt(pump_.rms_l_min, 3));
+  Header("identified_pump_time_constant_s", Fixed(pump_.time_constant_s, 4));
+  Header("identified_pump_dead_time_s", Fixed(pump_.dead_time_s, 4));
+  Header("identified_pump_gain", Fixed(pump_.gain, 4));
+  Header("identified_pump_max_flow_l_min", Fixed(pump_.max_flow_l_min, 2));
+  Header("identified_pump_fit_rms_l_min", Fixed(pump_.rms_l_min, 3));
   if (o_.progress)
-    o_.progress("identified pump: time constant " + Fmt(pump_.time_constant_s) + " s, dead time " + Fmt(pump_.dead_time_s) + " s, gain " +
-                Fmt(pump_.gain) + " (max flow " + Fmt(pump_.max_flow_l_min, 1) + " L/min, rms " + Fmt(pump_.rms_l_min, 2) + " L/min)");
+    o_.progress("identified pump: time constant " + Fixed(pump_.time_constant_s, 3) + " s, dead time " + Fixed(pump_.dead_time_s, 3) + " s, gain " +
+                Fixed(pump_.gain, 3) + " (max flow " + Fixed(pump_.max_flow_l_min, 1) + " L/min, rms " + Fixed(pump_.rms_l_min, 2) + " L/min)");
   if (!id.problem.empty()) return Fault("IDENTIFY", "refusing to form: " + id.problem);
   monitor_.SetPumpModel(pump_);
   vent_ = false;
@@ -510,9 +503,9 @@ void Controller::SampleCompliance() {
     const double injected_l = m_.volume_l - volume_fill_start_;
     if (injected_l > 2.0 * needed_l + c_.identify.max_compliance_l_per_bar * c_.identify.compliance_pressure_bar + 0.5) {
       compliance_done_ = true;
-      Fault("IDENTIFY", "refusing to form further: the pressure rose by only " + Fmt(m_.pressure_bar - p_vent_closed_) + " bar after " +
-                            Fmt(injected_l) + " L with the vent closed (the model needs " + Fmt(needed_l) + " L for " +
-                            Fmt(c_.identify.compliance_pressure_bar) + " bar, identify.compliance_pressure_bar): air under the sheet or a leak");
+      Fault("IDENTIFY", "refusing to form further: the pressure rose by only " + Fixed(m_.pressure_bar - p_vent_closed_, 3) + " bar after " +
+                            Fixed(injected_l, 3) + " L with the vent closed (the model needs " + Fixed(needed_l, 3) + " L for " +
+                            Fixed(c_.identify.compliance_pressure_bar, 3) + " bar, identify.compliance_pressure_bar): air under the sheet or a leak");
     }
     return;
   }
@@ -523,10 +516,10 @@ void Controller::SampleCompliance() {
   id.compliance_l_per_bar = fit.compliance_l_per_bar;
   id.compliance_rms_l = fit.rms_l;
   id.compliance_samples = fit.samples;
-  Header("identified_compliance_l_per_bar", Fmt(fit.compliance_l_per_bar, 5));
-  Header("identified_compliance_rms_l", Fmt(fit.rms_l, 4));
+  Header("identified_compliance_l_per_bar", Fixed(fit.compliance_l_per_bar, 5));
+  Header("identified_compliance_rms_l", Fixed(fit.rms_l, 4));
   if (o_.progress)
-    o_.progress("identified cavity compliance " + Fmt(fit.compliance_l_per_bar, 4) + " L/bar (rms " + Fmt(fit.rms_l, 3) + " L, " +
+    o_.progress("identified cavity compliance " + Fixed(fit.compliance_l_per_bar, 4) + " L/bar (rms " + Fixed(fit.rms_l, 3) + " L, " +
                 std::to_string(fit.samples) + " samples)");
   if (!fit.problem.empty()) return Fault("IDENTIFY", "refusing to form further: " + fit.problem);
   monitor_.SetCompliance(fit.compliance_l_per_bar);
@@ -543,7 +536,7 @@ void Controller::StepFill() {
   if (m_.pressure_bar >= c_.control.contact_pressure_bar) {
     StartStroke(model_.LoadedHeightForUnloaded(c_.control.first_stop_fraction * c_.target_height_mm), State::kForm);
   } else if (delivered > limit_l) {
-    Fault("FILL", "no pressure after " + Fmt(delivered) + " L with the vent closed (vent stuck open or leak?)");
+    Fault("FILL", "no pressure after " + Fixed(delivered, 3) + " L with the vent closed (vent stuck open or leak?)");
   }
 }
 
@@ -771,7 +764,7 @@ void Controller::Decide() {
   offset_ = h0 - mf.UnloadedHeight(loaded_max_);
   const double gap = target - h0;
   if (o_.progress)
-    o_.progress("unloaded height " + Fmt(h0) + " mm (loaded " + Fmt(loaded_max_) + " mm, gap " + Fmt(gap) + " mm)");
+    o_.progress("unloaded height " + Fixed(h0, 3) + " mm (loaded " + Fixed(loaded_max_, 3) + " mm, gap " + Fixed(gap, 3) + " mm)");
   if (gap <= k.tolerance_mm) return Enter(State::kVent);
   if (summary_.steps >= k.max_steps) {
     summary_.notes += "stopped after control.max_steps re-approach steps short of the target; ";
@@ -788,8 +781,8 @@ void Controller::FinishFit(SwiftFitSummary fit) {
   summary_.fitted = true;
   summary_.fitted_material = fit.material;
   if (o_.progress)
-    o_.progress("refit: K = " + Fmt(fit.material.k_mpa, 1) + " MPa, eps0 = " + Fmt(fit.material.eps0, 5) + ", n = " + Fmt(fit.material.n, 4) +
-                " (rms " + Fmt(fit.rms_before_bar) + " -> " + Fmt(fit.rms_after_bar) + " bar)");
+    o_.progress("refit: K = " + Fixed(fit.material.k_mpa, 1) + " MPa, eps0 = " + Fixed(fit.material.eps0, 5) + ", n = " + Fixed(fit.material.n, 4) +
+                " (rms " + Fixed(fit.rms_before_bar, 3) + " -> " + Fixed(fit.rms_after_bar, 3) + " bar)");
   Decide();
 }
 
@@ -871,25 +864,25 @@ void Controller::OpenRunLog() {
              {"target_height_mm", std::to_string(c_.target_height_mm)},
              {"rate_hz", std::to_string(c_.control.rate_hz)},
              {"pressure_limit_bar", std::to_string(p_limit_)},
-             {"plc_watchdog_timeout_s", Fmt(c_.safety.plc_watchdog_timeout_s)},
-             {"prior_pump_time_constant_s", Fmt(c_.control.pump_time_constant_s, 4)},
-             {"prior_compliance_l_per_bar", Fmt(monitor_.compliance_l_per_bar(), 5)}});
+             {"plc_watchdog_timeout_s", Fixed(c_.safety.plc_watchdog_timeout_s, 3)},
+             {"prior_pump_time_constant_s", Fixed(c_.control.pump_time_constant_s, 4)},
+             {"prior_compliance_l_per_bar", Fixed(monitor_.compliance_l_per_bar(), 5)}});
 }
 
 // What the operator must be told when a fault's vent was never confirmed.
 std::string Controller::VentNotConfirmedMessage() const {
   std::ostringstream s;
-  s << "FAULT \xe2\x80\x94 VENT NOT CONFIRMED: " << summary_.faults[0].code << " at t=" << Fmt(t_fault_) << " s ("
-    << summary_.faults[0].message << "); the vent was commanded at t=" << Fmt(summary_.vent_commanded_t_s) << " s but for "
-    << Fmt(c_.safety.vent_confirm_timeout_s) << " s (safety.vent_confirm_timeout_s) neither the vent feedback read open nor the pressure read zero";
+  s << "FAULT \xe2\x80\x94 VENT NOT CONFIRMED: " << summary_.faults[0].code << " at t=" << Fixed(t_fault_, 3) << " s ("
+    << summary_.faults[0].message << "); the vent was commanded at t=" << Fixed(summary_.vent_commanded_t_s, 3) << " s but for "
+    << Fixed(c_.safety.vent_confirm_timeout_s, 3) << " s (safety.vent_confirm_timeout_s) neither the vent feedback read open nor the pressure read zero";
   if (have_last_)
-    s << "; last good PLC read at t=" << Fmt(last_.t_s) << " s: pressure " << Fmt(last_.pressure_bar) << " bar, vent feedback "
+    s << "; last good PLC read at t=" << Fixed(last_.t_s, 3) << " s: pressure " << Fixed(last_.pressure_bar, 3) << " bar, vent feedback "
       << (last_.has_vent_feedback ? (last_.vent_feedback ? "open" : "closed") : "absent") << ", pump feedback "
-      << Fmt(last_.pump_feedback_l_min, 1) << " L/min";
+      << Fixed(last_.pump_feedback_l_min, 1) << " L/min";
   else
     s << "; the PLC never answered";
-  if (m_.have_height) s << "; last height " << Fmt(m_.height_mm) << " mm at t=" << Fmt(m_.t_height_sample_s) << " s";
-  s << ". The PLC's watchdog (safety.plc_watchdog_timeout_s = " << Fmt(c_.safety.plc_watchdog_timeout_s)
+  if (m_.have_height) s << "; last height " << Fixed(m_.height_mm, 3) << " mm at t=" << Fixed(m_.t_height_sample_s, 3) << " s";
+  s << ". The PLC's watchdog (safety.plc_watchdog_timeout_s = " << Fixed(c_.safety.plc_watchdog_timeout_s, 3)
     << " s) must have vented the press: check it before anyone goes near";
   return s.str();
 }

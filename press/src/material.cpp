@@ -7,6 +7,7 @@
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/json_reader.h"
 
 namespace anamorph::press {
 
@@ -30,27 +31,10 @@ void Material::Check() const {
 
 double Material::YieldStressMpa() const { return k_mpa * std::pow(eps0, n); }
 
-Material Stainless304() {
-  Material m;
-  m.name = "304";
-  m.youngs_modulus_mpa = 193000.0;
-  m.poisson_ratio = 0.29;
-  m.k_mpa = 1275.0;
-  m.eps0 = 0.0245;
-  m.n = 0.45;
-  return m;
-}
+// Fields in the order of Material: name, E, nu, K, eps0, n.
+Material Stainless304() { return {"304", 193000.0, 0.29, 1275.0, 0.0245, 0.45}; }
 
-Material Stainless316() {
-  Material m;
-  m.name = "316";
-  m.youngs_modulus_mpa = 193000.0;
-  m.poisson_ratio = 0.30;
-  m.k_mpa = 1160.0;
-  m.eps0 = 0.0195;
-  m.n = 0.40;
-  return m;
-}
+Material Stainless316() { return {"316", 193000.0, 0.30, 1160.0, 0.0195, 0.40}; }
 
 Material ParseMaterial(const std::string& text, const std::string& where) {
   nlohmann::json j;
@@ -59,24 +43,18 @@ Material ParseMaterial(const std::string& text, const std::string& where) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": not valid JSON (" + e.what() + ")");
   }
-  if (!j.is_object()) throw Error(where + ": a material must be a JSON object");
   Material m;
-  static const char* kKeys[] = {"name", "youngs_modulus_mpa", "poisson_ratio", "k_mpa", "eps0", "n", "comment", "fitted_from"};
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    bool known = false;
-    for (const char* k : kKeys) known = known || it.key() == k;
-    if (!known) throw Error(where + ": unknown key \"" + it.key() + "\" (known: name, youngs_modulus_mpa, poisson_ratio, k_mpa, eps0, n, comment)");
-  }
-  try {
-    m.name = j.value("name", std::string("custom"));
-    m.youngs_modulus_mpa = j.value("youngs_modulus_mpa", m.youngs_modulus_mpa);
-    m.poisson_ratio = j.value("poisson_ratio", m.poisson_ratio);
-    m.k_mpa = j.at("k_mpa").get<double>();
-    m.eps0 = j.at("eps0").get<double>();
-    m.n = j.at("n").get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(where + ": " + e.what() + " (k_mpa, eps0 and n are required numbers)");
-  }
+  m.name = "custom";
+  JsonReader r(j, where + ": material");
+  r.Allow("comment");
+  r.Allow("fitted_from");
+  r.Get("name", m.name);
+  r.Get("youngs_modulus_mpa", m.youngs_modulus_mpa);
+  r.Get("poisson_ratio", m.poisson_ratio);
+  m.k_mpa = r.Number("k_mpa");
+  m.eps0 = r.Number("eps0");
+  m.n = r.Number("n");
+  r.Finish();
   try {
     m.Check();
   } catch (const Error& e) {

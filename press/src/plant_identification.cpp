@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <string>
+
+#include "anamorph/mesh/error.h"
 
 namespace anamorph::press {
 
@@ -53,13 +55,6 @@ Fit Evaluate(const std::vector<PumpSample>& s, double tau, double dead) {
   return f;
 }
 
-std::string Fmt(double v) {
-  std::ostringstream o;
-  o.precision(3);
-  o << std::fixed << v;
-  return o.str();
-}
-
 }  // namespace
 
 PumpIdentification IdentifyPump(const std::vector<PumpSample>& samples, double max_command_l_min, const IdentifyOptions& o) {
@@ -97,19 +92,19 @@ PumpIdentification IdentifyPump(const std::vector<PumpSample>& samples, double m
   m.identified = true;
   const double span = samples.back().t_s - samples.front().t_s;
   if (std::abs(m.gain - 1.0) > o.gain_tolerance)
-    r.problem = "the pump delivers " + Fmt(m.gain) + " x its command in steady state (allowed 1 +- identify.gain_tolerance = " +
-                Fmt(o.gain_tolerance) + "): check the pump, or the scale of the pump_command / pump_feedback registers";
+    r.problem = "the pump delivers " + Fixed(m.gain, 3) + " x its command in steady state (allowed 1 +- identify.gain_tolerance = " +
+                Fixed(o.gain_tolerance, 3) + "): check the pump, or the scale of the pump_command / pump_feedback registers";
   else if (m.time_constant_s > o.max_time_constant_s)
-    r.problem = "pump time constant " + Fmt(m.time_constant_s) + " s > identify.max_time_constant_s = " + Fmt(o.max_time_constant_s) +
+    r.problem = "pump time constant " + Fixed(m.time_constant_s, 3) + " s > identify.max_time_constant_s = " + Fixed(o.max_time_constant_s, 3) +
                 " s: the pump responds too slowly to stop the dome in time";
   else if (m.dead_time_s > o.max_dead_time_s)
-    r.problem = "pump dead time " + Fmt(m.dead_time_s) + " s > identify.max_dead_time_s = " + Fmt(o.max_dead_time_s) + " s";
+    r.problem = "pump dead time " + Fixed(m.dead_time_s, 3) + " s > identify.max_dead_time_s = " + Fixed(o.max_dead_time_s, 3) + " s";
   else if (m.rms_l_min > o.max_fit_rms_fraction * step)
-    r.problem = "the pump feedback does not follow a first-order lag with dead time (rms residual " + Fmt(m.rms_l_min) +
-                " L/min > identify.max_fit_rms_fraction x the " + Fmt(step) + " L/min step): stuck or erratic pump?";
+    r.problem = "the pump feedback does not follow a first-order lag with dead time (rms residual " + Fixed(m.rms_l_min, 3) +
+                " L/min > identify.max_fit_rms_fraction x the " + Fixed(step, 3) + " L/min step): stuck or erratic pump?";
   else if (span < o.settle_time_constants * m.time_constant_s + m.dead_time_s)
-    r.problem = "the step response was recorded for " + Fmt(span) + " s, shorter than identify.settle_time_constants x the time constant " +
-                Fmt(m.time_constant_s) + " s + dead time (raise identify.max_s)";
+    r.problem = "the step response was recorded for " + Fixed(span, 3) + " s, shorter than identify.settle_time_constants x the time constant " +
+                Fixed(m.time_constant_s, 3) + " s + dead time (raise identify.max_s)";
   return r;
 }
 
@@ -169,10 +164,10 @@ ComplianceFit FitCompliance(const std::vector<ComplianceSample>& samples, const 
   for (const auto& s : samples) ss += std::pow(s.unaccounted_l - f.offset_l - f.compliance_l_per_bar * s.pressure_bar, 2);
   f.rms_l = std::sqrt(ss / n);
   if (f.compliance_l_per_bar > o.max_compliance_l_per_bar)
-    f.problem = "cavity compliance " + Fmt(f.compliance_l_per_bar) + " L/bar > identify.max_compliance_l_per_bar = " +
-                Fmt(o.max_compliance_l_per_bar) + " L/bar: air left under the sheet (raise control.purge_volume_l) or a leak";
+    f.problem = "cavity compliance " + Fixed(f.compliance_l_per_bar, 3) + " L/bar > identify.max_compliance_l_per_bar = " +
+                Fixed(o.max_compliance_l_per_bar, 3) + " L/bar: air left under the sheet (raise control.purge_volume_l) or a leak";
   else if (f.compliance_l_per_bar < -o.max_compliance_l_per_bar)
-    f.problem = "cavity compliance " + Fmt(f.compliance_l_per_bar) +
+    f.problem = "cavity compliance " + Fixed(f.compliance_l_per_bar, 3) +
                 " L/bar is negative: the height gauge and the pump totaliser disagree (check the gauge scale and the volume register)";
   return f;
 }

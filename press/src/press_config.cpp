@@ -11,73 +11,48 @@
 #include <utility>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/json_reader.h"
 
 namespace anamorph::press {
 
 using nlohmann::json;
 
-namespace {
+// The sections of press.json read field for field (ReadJsonObject); their
+// keys are the members' names.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ModbusOptions, url, unit_id, timeout_ms, retries)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GaugeOptions, source, device, baud, mode, query, regex, scale, offset_mm,
+                                                min_mm, max_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ControlOptions, rate_hz, max_flow_l_min, fill_flow_l_min, purge_volume_l,
+                                                contact_pressure_bar, first_stop_fraction, approach_band_mm, decel_time_s,
+                                                min_flow_l_min, hold_s, unload_pressure_bar, settle_s, tolerance_mm,
+                                                margin_mm, max_steps, volume_allowance, realtime_priority,
+                                                pump_time_constant_s, pump_dead_time_s, stop_ahead_s, decel_lag_factor,
+                                                filter_window_s, vented_pressure_bar, measure_s)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SafetyOptions, max_pressure_bar, instability_margin, max_pressure_rate_bar_s,
+                                                max_pressure_drop_bar_s, max_height_jump_mm, verify_tolerance_l,
+                                                verify_fraction, verify_time_s, gauge_max_age_ms, gauge_stuck_s,
+                                                max_run_time_s, pump_slew_l_min_per_s, pump_feedback_tolerance_l_min,
+                                                pump_feedback_time_s, watchdog_echo_timeout_s, zero_pressure_bar,
+                                                vent_test_timeout_s, fault_vent_hold_s, pump_feedback_fraction,
+                                                leak_limit_l_min, leak_window_s, leak_time_s, vent_confirm_timeout_s,
+                                                plc_watchdog_timeout_s, watchdog_overshoot_budget_mm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IdentifyOptions, min_s, settle_time_constants, max_s, max_time_constant_s,
+                                                max_dead_time_s, gain_tolerance, max_fit_rms_fraction,
+                                                compliance_pressure_bar, max_compliance_l_per_bar)
 
-template <typename T>
-std::string Str(const T& v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+namespace {
 
 void Rule(bool ok, const std::string& field, const std::string& value, const std::string& rule) {
   if (!ok) throw Error(field + " = " + value + ": " + rule);
 }
 void Rule(bool ok, const std::string& field, double value, const std::string& rule) { Rule(ok, field, Str(value), rule); }
 
-// Reads a JSON object field by field and rejects unknown keys.
-class Section {
- public:
-  Section(const json& j, std::string where) : j_(j), where_(std::move(where)) {
-    if (!j_.is_object()) throw Error(where_ + ": must be a JSON object");
-  }
-  template <typename T>
-  void Get(const char* key, T& out) {
-    seen_.insert(key);
-    if (!j_.contains(key)) return;
-    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
-      // Converting a fractional or out-of-range number to an integer is undefined: refuse it.
-      const json& v = j_.at(key);
-      const bool whole = v.is_number_unsigned()  ? std::cmp_less_equal(v.get<std::uint64_t>(), std::numeric_limits<T>::max())
-                         : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
-                                                 : !v.is_number();  // other types: "wrong type" below
-      if (!whole)
-        throw Error(where_ + "." + key + " = " + v.dump() + ": must be a whole number from " +
-                    std::to_string(std::numeric_limits<T>::min()) + " to " + std::to_string(std::numeric_limits<T>::max()));
-    }
-    try {
-      out = j_.at(key).get<T>();
-    } catch (const json::exception&) {
-      throw Error(where_ + "." + key + " = " + j_.at(key).dump() + ": wrong type");
-    }
-  }
-  bool Has(const char* key) const { return j_.contains(key); }
-  const json& At(const char* key) {
-    seen_.insert(key);
-    return j_.at(key);
-  }
-  void Finish(const std::string& known_hint) const {
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (seen_.count(it.key()) == 0 && it.key() != "comment")
-        throw Error(where_ + ": unknown key \"" + it.key() + "\" (known: " + known_hint + ")");
-    }
-  }
-  std::string Known() const {
-    std::string s;
-    for (const auto& k : seen_) s += (s.empty() ? "" : ", ") + k;
-    return s;
-  }
-
- private:
-  const json& j_;
-  std::string where_;
-  std::set<std::string> seen_;
-};
+// A section of press.json: strict, and any object may carry a "comment".
+JsonReader Section(const json& j, std::string where) {
+  JsonReader reader(j, std::move(where));
+  reader.Allow("comment");
+  return reader;
+}
 
 struct NameRule {
   const char* name;
@@ -365,7 +340,7 @@ void PressConfig::Check() const {
        "must be below safety.max_pressure_bar");
   const BulgeModel model(material, sheet());
   Rule(target_height_mm < 0.95 * model.InstabilityHeightMm(), "target_height_mm", target_height_mm,
-       "is beyond 95 % of the model's instability height " + Str(model.InstabilityHeightMm()) + " mm: the sheet would burst");
+       "is beyond 95 % of the model's instability height " + Fixed(model.InstabilityHeightMm(), 1) + " mm: the sheet would burst");
 }
 
 namespace {
@@ -373,7 +348,7 @@ namespace {
 RegisterSpec ParseRegister(const std::string& name, const json& j) {
   RegisterSpec s;
   s.name = name;
-  Section sec(j, "registers." + name);
+  JsonReader sec = Section(j, "registers." + name);
   std::string type = "input", format, order = "ABCD";
   sec.Get("type", type);
   sec.Get("address", s.address);
@@ -384,7 +359,7 @@ RegisterSpec ParseRegister(const std::string& name, const json& j) {
   sec.Get("valid_min", s.valid_min);
   sec.Get("valid_max", s.valid_max);
   sec.Get("unit", s.unit);
-  sec.Finish("type, address, format, word_order, scale, offset, valid_min, valid_max, unit");
+  sec.Finish();
   if (!j.contains("address")) throw Error("registers." + name + ": missing \"address\"");
   try {
     s.type = ParseRegisterType(type);
@@ -395,103 +370,6 @@ RegisterSpec ParseRegister(const std::string& name, const json& j) {
     throw Error("registers." + name + "." + e.what());
   }
   return s;
-}
-
-void ReadModbus(const json& j, ModbusOptions& o) {
-  Section s(j, "modbus");
-  s.Get("url", o.url);
-  s.Get("unit_id", o.unit_id);
-  s.Get("timeout_ms", o.timeout_ms);
-  s.Get("retries", o.retries);
-  s.Finish("url, unit_id, timeout_ms, retries");
-}
-
-void ReadGauge(const json& j, GaugeOptions& o) {
-  Section s(j, "gauge");
-  s.Get("source", o.source);
-  s.Get("device", o.device);
-  s.Get("baud", o.baud);
-  s.Get("mode", o.mode);
-  s.Get("query", o.query);
-  s.Get("regex", o.regex);
-  s.Get("scale", o.scale);
-  s.Get("offset_mm", o.offset_mm);
-  s.Get("min_mm", o.min_mm);
-  s.Get("max_mm", o.max_mm);
-  s.Finish(s.Known());
-}
-
-void ReadControl(const json& j, ControlOptions& o) {
-  Section s(j, "control");
-  s.Get("rate_hz", o.rate_hz);
-  s.Get("max_flow_l_min", o.max_flow_l_min);
-  s.Get("fill_flow_l_min", o.fill_flow_l_min);
-  s.Get("purge_volume_l", o.purge_volume_l);
-  s.Get("contact_pressure_bar", o.contact_pressure_bar);
-  s.Get("first_stop_fraction", o.first_stop_fraction);
-  s.Get("approach_band_mm", o.approach_band_mm);
-  s.Get("decel_time_s", o.decel_time_s);
-  s.Get("min_flow_l_min", o.min_flow_l_min);
-  s.Get("hold_s", o.hold_s);
-  s.Get("unload_pressure_bar", o.unload_pressure_bar);
-  s.Get("settle_s", o.settle_s);
-  s.Get("tolerance_mm", o.tolerance_mm);
-  s.Get("margin_mm", o.margin_mm);
-  s.Get("max_steps", o.max_steps);
-  s.Get("volume_allowance", o.volume_allowance);
-  s.Get("realtime_priority", o.realtime_priority);
-  s.Get("pump_time_constant_s", o.pump_time_constant_s);
-  s.Get("pump_dead_time_s", o.pump_dead_time_s);
-  s.Get("stop_ahead_s", o.stop_ahead_s);
-  s.Get("decel_lag_factor", o.decel_lag_factor);
-  s.Get("filter_window_s", o.filter_window_s);
-  s.Get("vented_pressure_bar", o.vented_pressure_bar);
-  s.Get("measure_s", o.measure_s);
-  s.Finish(s.Known());
-}
-
-void ReadSafety(const json& j, SafetyOptions& o) {
-  Section s(j, "safety");
-  s.Get("max_pressure_bar", o.max_pressure_bar);
-  s.Get("instability_margin", o.instability_margin);
-  s.Get("max_pressure_rate_bar_s", o.max_pressure_rate_bar_s);
-  s.Get("max_pressure_drop_bar_s", o.max_pressure_drop_bar_s);
-  s.Get("max_height_jump_mm", o.max_height_jump_mm);
-  s.Get("verify_tolerance_l", o.verify_tolerance_l);
-  s.Get("verify_fraction", o.verify_fraction);
-  s.Get("verify_time_s", o.verify_time_s);
-  s.Get("gauge_max_age_ms", o.gauge_max_age_ms);
-  s.Get("gauge_stuck_s", o.gauge_stuck_s);
-  s.Get("max_run_time_s", o.max_run_time_s);
-  s.Get("pump_slew_l_min_per_s", o.pump_slew_l_min_per_s);
-  s.Get("pump_feedback_tolerance_l_min", o.pump_feedback_tolerance_l_min);
-  s.Get("pump_feedback_time_s", o.pump_feedback_time_s);
-  s.Get("watchdog_echo_timeout_s", o.watchdog_echo_timeout_s);
-  s.Get("zero_pressure_bar", o.zero_pressure_bar);
-  s.Get("vent_test_timeout_s", o.vent_test_timeout_s);
-  s.Get("fault_vent_hold_s", o.fault_vent_hold_s);
-  s.Get("pump_feedback_fraction", o.pump_feedback_fraction);
-  s.Get("leak_limit_l_min", o.leak_limit_l_min);
-  s.Get("leak_window_s", o.leak_window_s);
-  s.Get("leak_time_s", o.leak_time_s);
-  s.Get("vent_confirm_timeout_s", o.vent_confirm_timeout_s);
-  s.Get("plc_watchdog_timeout_s", o.plc_watchdog_timeout_s);
-  s.Get("watchdog_overshoot_budget_mm", o.watchdog_overshoot_budget_mm);
-  s.Finish(s.Known());
-}
-
-void ReadIdentify(const json& j, IdentifyOptions& o) {
-  Section s(j, "identify");
-  s.Get("min_s", o.min_s);
-  s.Get("settle_time_constants", o.settle_time_constants);
-  s.Get("max_s", o.max_s);
-  s.Get("max_time_constant_s", o.max_time_constant_s);
-  s.Get("max_dead_time_s", o.max_dead_time_s);
-  s.Get("gain_tolerance", o.gain_tolerance);
-  s.Get("max_fit_rms_fraction", o.max_fit_rms_fraction);
-  s.Get("compliance_pressure_bar", o.compliance_pressure_bar);
-  s.Get("max_compliance_l_per_bar", o.max_compliance_l_per_bar);
-  s.Finish(s.Known());
 }
 
 }  // namespace
@@ -508,42 +386,42 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
   c.source = source;
   c.text = text;
   try {
-    Section top(j, "config");
-    if (top.Has("modbus")) ReadModbus(top.At("modbus"), c.modbus);
-    if (top.Has("gauge")) ReadGauge(top.At("gauge"), c.gauge);
+    JsonReader top = Section(j, "config");
+    if (top.Has("modbus")) ReadJsonObject(top.Raw("modbus"), "modbus", c.modbus);
+    if (top.Has("gauge")) ReadJsonObject(top.Raw("gauge"), "gauge", c.gauge);
     if (top.Has("registers")) {
-      const json& r = top.At("registers");
+      const json& r = top.Raw("registers");
       if (!r.is_object()) throw Error("registers: must be an object of name -> register");
       for (auto it = r.begin(); it != r.end(); ++it) c.map.registers[it.key()] = ParseRegister(it.key(), it.value());
     } else {
       c.map = DefaultRegisterMap();
     }
     if (top.Has("die")) {
-      Section s(top.At("die"), "die");
+      JsonReader s = Section(top.Raw("die"), "die");
       s.Get("diameter_mm", c.die_diameter_mm);
       s.Get("cavity_volume_l", c.cavity_volume_l);
       s.Get("water_bulk_modulus_mpa", c.water_bulk_modulus_mpa);
-      s.Finish(s.Known());
+      s.Finish();
     }
     if (top.Has("sheet")) {
-      Section s(top.At("sheet"), "sheet");
+      JsonReader s = Section(top.Raw("sheet"), "sheet");
       s.Get("thickness_mm", c.thickness_mm);
-      if (s.Has("material") && s.At("material").is_object()) {
+      if (s.Has("material") && s.Raw("material").is_object()) {
         c.material_name = "inline";
-        c.material = ParseMaterial(s.At("material").dump(), "sheet.material");
+        c.material = ParseMaterial(s.Raw("material").dump(), "sheet.material");
       } else {
         s.Get("material", c.material_name);
         c.material = ResolveMaterial(c.material_name, source.empty() ? std::filesystem::path() : source.parent_path());
       }
-      s.Finish("thickness_mm, material");
+      s.Finish();
     } else {
       c.material = ResolveMaterial(c.material_name);
     }
     top.Get("target_height_mm", c.target_height_mm);
-    if (top.Has("control")) ReadControl(top.At("control"), c.control);
-    if (top.Has("safety")) ReadSafety(top.At("safety"), c.safety);
-    if (top.Has("identify")) ReadIdentify(top.At("identify"), c.identify);
-    top.Finish("modbus, gauge, registers, die, sheet, target_height_mm, control, safety, identify");
+    if (top.Has("control")) ReadJsonObject(top.Raw("control"), "control", c.control);
+    if (top.Has("safety")) ReadJsonObject(top.Raw("safety"), "safety", c.safety);
+    if (top.Has("identify")) ReadJsonObject(top.Raw("identify"), "identify", c.identify);
+    top.Finish();
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
   }

@@ -9,7 +9,6 @@
 namespace anamorph::press {
 
 namespace {
-constexpr double kMm3PerL = 1e6;
 constexpr double kAtmBar = 1.01325;
 }  // namespace
 

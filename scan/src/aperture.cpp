@@ -7,15 +7,10 @@
 #include <vector>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/statistics.h"
 
 namespace anamorph::scan {
 namespace {
-
-double Quantile(std::vector<double> v, double q) {
-  const auto at = v.begin() + static_cast<std::ptrdiff_t>(q * (v.size() - 1));
-  std::nth_element(v.begin(), at, v.end());
-  return *at;
-}
 
 // 0.1 % / 99.9 % extents of the points along the axes rotated by `angle`.
 void Extents(const Eigen::MatrixX2d& xy, double angle, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {

@@ -45,7 +45,7 @@ TEST(DeflectRig, RoundTripsThroughJsonAndRejectsUnknownKeys) {
     LoadRig(dir / "bad.json");
     FAIL() << "unknown key accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("camera.focal: unknown key"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("camera: unknown key \"focal\""), std::string::npos) << e.what();
   }
   std::ofstream(dir / "bad2.json") << R"({"fringes": {"periods_px": [24, 192, 2048]}})";
   EXPECT_THROW(LoadRig(dir / "bad2.json"), Error);

@@ -91,11 +91,13 @@ TEST(PressConfig, MissingPortAndBadUrls) {
 TEST(PressConfig, IntegerFieldsRefuseFractionsAndOutOfRangeNumbers) {
   json j = Example();
   j["modbus"]["retries"] = 8.77778e108;
-  EXPECT_NE(ErrorOf(j).find("modbus.retries = 8.77778e+108: must be a whole number from"), std::string::npos) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = 8.77778e+108: must be a whole number"), std::string::npos) << ErrorOf(j);
   j["modbus"]["retries"] = 2.5;
-  EXPECT_NE(ErrorOf(j).find("modbus.retries = 2.5: must be a whole number from"), std::string::npos) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = 2.5: must be a whole number"), std::string::npos) << ErrorOf(j);
   j["modbus"]["retries"] = 4294967296LL;
-  EXPECT_NE(ErrorOf(j).find("modbus.retries = 4294967296: must be a whole number from"), std::string::npos) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = 4294967296: out of range for this field"), std::string::npos) << ErrorOf(j);
+  j["modbus"]["retries"] = "2";
+  EXPECT_NE(ErrorOf(j).find("modbus.retries = \"2\": must be a number"), std::string::npos) << ErrorOf(j);
   j["modbus"]["retries"] = 2;
   EXPECT_EQ(ErrorOf(j), "");
 }

@@ -53,13 +53,13 @@ TEST(EditorState, RefusesMalformedRequestsWithAMessage) {
   EXPECT_EQ(StatusOf(s, "{delta: 1", &why), 400);
   EXPECT_NE(why.find("not valid JSON"), std::string::npos) << why;
   EXPECT_EQ(StatusOf(s, R"({"delat": 1})", &why), 400);
-  EXPECT_NE(why.find("delat: unknown key"), std::string::npos) << why;
+  EXPECT_NE(why.find("request: unknown key \"delat\""), std::string::npos) << why;
   EXPECT_EQ(StatusOf(s, R"({"mu": "big"})", &why), 400);
-  EXPECT_NE(why.find("mu: expected a number"), std::string::npos) << why;
+  EXPECT_NE(why.find("request.mu = \"big\": must be a number"), std::string::npos) << why;
   EXPECT_EQ(StatusOf(s, R"({"viewer": {"eye": [1, 2]}})", &why), 400);
   EXPECT_NE(why.find("viewer.eye"), std::string::npos) << why;
   EXPECT_EQ(StatusOf(s, R"({"optics": [null, null]})", &why), 400);
-  EXPECT_NE(why.find("array of 1"), std::string::npos) << why;
+  EXPECT_NE(why.find("an array of 1 placements"), std::string::npos) << why;
   EXPECT_EQ(StatusOf(s, "[1, 2]", &why), 400);
   EXPECT_EQ(StatusOf(s, R"({"delta": 1e999})", &why), 400);  // parses as infinity
 }

@@ -2,6 +2,7 @@
 // The one exception type of anamorph: thrown for bad input (missing file,
 // malformed mesh, invalid option). Its message says what is wrong, where, and
 // how to fix it; apps/ prints it and exits with a non-zero code.
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -20,5 +21,15 @@ inline std::string Str(double value) {
   out << value;
   return out.str();
 }
+
+// A number with a fixed count of decimals, for reports and logs: Fixed(0.25, 1) is "0.2".
+inline std::string Fixed(double value, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+// A fraction as a percentage with one decimal: Percent(0.253) is "25.3 %".
+inline std::string Percent(double fraction) { return Fixed(100 * fraction, 1) + " %"; }
 
 }  // namespace anamorph

@@ -18,6 +18,9 @@ namespace anamorph::press {
 // simulator's physics and the controller's prior compliance share.
 inline constexpr double kWaterBulkModulusMpa = 2200.0;
 
+// Cubic millimetres in a litre: volumes are mm^3 here, flows L/min on the press.
+inline constexpr double kMm3PerL = 1e6;
+
 // Geometry of a spherical cap over a circle of radius a (one job each).
 double DomeRadius(double a_mm, double h_mm);         // R; infinite at h = 0
 double CapVolume(double a_mm, double h_mm);          // mm^3
