@@ -148,16 +148,12 @@ int KeepInShadow(const OpticsScene& scene, const Eigen::Vector3d& eye, const Ver
   return moved;
 }
 
-}  // namespace
+bool Placed(const VertexPaths& paths, int v) {
+  return paths.status[v] == VertexStatus::kMapped || paths.status[v] == VertexStatus::kMaxBounces;
+}
 
-DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
-                                   const OpticsScene* scene, const Eigen::Vector3d& eye) {
-  options.Check();
-  DeformResult result;
-  const int n = target.NumVertices();
-  result.total = n;
-  result.diagonal = mesh::BoundingBox(target.V).diagonal().norm();
-  auto placed = [&](int v) { return paths.status[v] == VertexStatus::kMapped || paths.status[v] == VertexStatus::kMaxBounces; };
+// The vertex counts per status and the range of path lengths placed.
+void CountVertices(const VertexPaths& paths, int n, DeformResult& result) {
   double d_min = std::numeric_limits<double>::infinity(), d_max = 0;
   for (int v = 0; v < n; ++v) {
     switch (paths.status[v]) {
@@ -167,72 +163,69 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
       case VertexStatus::kFailed: ++result.unmapped; ++result.failed; break;
     }
     result.tir += paths.tir[v];
-    if (placed(v)) {
+    if (Placed(paths, v)) {
       d_min = std::min(d_min, paths.distance[v]);
       d_max = std::max(d_max, paths.distance[v]);
     }
   }
   result.d_min = result.mapped > 0 ? d_min : 0;
   result.d_max = d_max;
-  const double base = options.delta ? *options.delta * result.diagonal : result.d_min;
-  result.mesh.V = target.V;  // normals of the target would be wrong for the deformed shape
-  result.mesh.C = target.C;
-  for (int v = 0; v < n; ++v) {
-    if (!placed(v)) continue;
-    const double s = base + options.mu * (paths.distance[v] - result.d_min);
-    result.mesh.V.row(v) = paths.last_origin.row(v) + s * paths.last_direction.row(v);
-  }
-  if (options.keep_in_shadow && scene != nullptr) {
-    result.shadowed_vertices = KeepInShadow(*scene, eye, paths, base, options.mu, result.d_min, result.mesh.V);
-  }
-  // An odd number of reflections mirrors the image: flip those faces so the
-  // surface stays outward (decided per face by its vertices' majority).
-  // Stretch of every face mapped through the optics, against the median of
-  // the faces that took the same path (each optic magnifies differently).
-  std::vector<double> stretch(target.NumFaces(), 0.0);
+}
+
+// Stretch of every face mapped through the optics (0 for the others), and the
+// median stretch of the faces that took each path (each optic magnifies
+// differently).
+void FaceStretches(const mesh::TriMesh& target, const VertexPaths& paths, const mesh::Vertices& deformed,
+                   std::vector<double>& stretch, std::unordered_map<std::uint64_t, double>& median) {
+  stretch.assign(target.NumFaces(), 0.0);
   std::unordered_map<std::uint64_t, std::vector<double>> by_path;
-  if (options.max_stretch > 0) {
-    // Per face in parallel (each writes its own entry), then grouped in face order.
-    auto mapped_alike = [&](int f) {
-      const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
-      return paths.status[i] == VertexStatus::kMapped && paths.status[j] == VertexStatus::kMapped &&
-             paths.status[k] == VertexStatus::kMapped && paths.signature[i] == paths.signature[j] &&
-             paths.signature[j] == paths.signature[k];
-    };
-    tbb::parallel_for(tbb::blocked_range<int>(0, target.NumFaces(), 4096), [&](const tbb::blocked_range<int>& range) {
-      for (int f = range.begin(); f != range.end(); ++f) {
-        if (!mapped_alike(f)) continue;
-        const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
-        stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), result.mesh.V.row(i),
-                                 result.mesh.V.row(j), result.mesh.V.row(k));
-      }
-    });
-    // Neighbouring faces mostly share a path: look its group up once per run of them.
-    std::vector<double>* group = nullptr;
-    std::uint64_t group_signature = 0;
-    for (int f = 0; f < target.NumFaces(); ++f) {
+  // Per face in parallel (each writes its own entry), then grouped in face order.
+  auto mapped_alike = [&](int f) {
+    const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
+    return paths.status[i] == VertexStatus::kMapped && paths.status[j] == VertexStatus::kMapped &&
+           paths.status[k] == VertexStatus::kMapped && paths.signature[i] == paths.signature[j] &&
+           paths.signature[j] == paths.signature[k];
+  };
+  tbb::parallel_for(tbb::blocked_range<int>(0, target.NumFaces(), 4096), [&](const tbb::blocked_range<int>& range) {
+    for (int f = range.begin(); f != range.end(); ++f) {
       if (!mapped_alike(f)) continue;
-      const std::uint64_t signature = paths.signature[target.F(f, 0)];
-      if (group == nullptr || signature != group_signature) {
-        group = &by_path[signature];  // references into an unordered_map stay valid
-        group_signature = signature;
-      }
-      group->push_back(stretch[f]);
+      const int i = target.F(f, 0), j = target.F(f, 1), k = target.F(f, 2);
+      stretch[f] = FaceStretch(target.V.row(i), target.V.row(j), target.V.row(k), deformed.row(i), deformed.row(j),
+                               deformed.row(k));
     }
+  });
+  // Neighbouring faces mostly share a path: look its group up once per run of them.
+  std::vector<double>* group = nullptr;
+  std::uint64_t group_signature = 0;
+  for (int f = 0; f < target.NumFaces(); ++f) {
+    if (!mapped_alike(f)) continue;
+    const std::uint64_t signature = paths.signature[target.F(f, 0)];
+    if (group == nullptr || signature != group_signature) {
+      group = &by_path[signature];  // references into an unordered_map stay valid
+      group_signature = signature;
+    }
+    group->push_back(stretch[f]);
   }
-  std::unordered_map<std::uint64_t, double> median;
   for (auto& [signature, values] : by_path) {
     std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
     median[signature] = values[values.size() / 2];
   }
+}
+
+// The faces of the deformed mesh: torn, overstretched and (by the policy)
+// unmapped faces are left out; an odd number of reflections mirrors the
+// image, so those faces are flipped to keep the surface outward (decided per
+// face by its vertices' majority).
+void KeepFaces(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
+               const std::vector<double>& stretch, std::unordered_map<std::uint64_t, double>& median, DeformResult& result) {
   result.mesh.F.resize(target.NumFaces(), 3);
   int kept = 0;
   for (int f = 0; f < target.NumFaces(); ++f) {
     Eigen::Vector3i face = target.F.row(f).transpose();
     int odd = 0, unplaced = 0;
     for (int k = 0; k < 3; ++k) {
-      odd += placed(face[k]) && (paths.reflections[face[k]] % 2 == 1);
-      unplaced += !placed(face[k]);
+      odd += Placed(paths, face[k]) && (paths.reflections[face[k]] % 2 == 1);
+      unplaced += !Placed(paths, face[k]);
     }
     // A face whose corners took different paths (one through a lens, one
     // past it) would be stretched across the gap between the two images:
@@ -258,8 +251,36 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
     result.mesh.F.row(kept++) = face.transpose();
   }
   result.mesh.F.conservativeResize(kept, 3);
+}
+
+}  // namespace
+
+DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
+                                   const OpticsScene* scene, const Eigen::Vector3d& eye) {
+  options.Check();
+  DeformResult result;
+  const int n = target.NumVertices();
+  result.total = n;
+  result.diagonal = mesh::BoundingBox(target.V).diagonal().norm();
+  CountVertices(paths, n, result);
+  const double base = options.delta ? *options.delta * result.diagonal : result.d_min;
+  result.mesh.V = target.V;  // normals of the target would be wrong for the deformed shape
+  result.mesh.C = target.C;
+  for (int v = 0; v < n; ++v) {
+    if (!Placed(paths, v)) continue;
+    const double s = base + options.mu * (paths.distance[v] - result.d_min);
+    result.mesh.V.row(v) = paths.last_origin.row(v) + s * paths.last_direction.row(v);
+  }
+  if (options.keep_in_shadow && scene != nullptr) {
+    result.shadowed_vertices = KeepInShadow(*scene, eye, paths, base, options.mu, result.d_min, result.mesh.V);
+  }
+  std::vector<double> stretch(target.NumFaces(), 0.0);
+  std::unordered_map<std::uint64_t, double> median;
+  if (options.max_stretch > 0) FaceStretches(target, paths, result.mesh.V, stretch, median);
+  KeepFaces(target, paths, options, stretch, median, result);
   // Refraction through a focus mirrors the image too (the water jar): when
   // the deformed surface is still whole, it is turned outward as a whole.
+  const int kept = result.mesh.NumFaces();
   if (kept == target.NumFaces() && mesh::SignedVolume(target.V, target.F) > 0 &&
       mesh::SignedVolume(result.mesh.V, result.mesh.F) < 0) {
     result.mesh.F.col(1).swap(result.mesh.F.col(2));

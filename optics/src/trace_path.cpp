@@ -196,18 +196,16 @@ void TraceOptions::Check() const {
   }
 }
 
-// Wavefront style: all live paths of the batch advance one segment per step,
-// and each kind of query of a step (the escape test, the segment cast, the
-// occluder) goes to the scene as one batch. Per path this is exactly the
-// loop a single ray would run.
-void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<const Ray> rays,
-                std::span<const double> first_segment_t_max, const TraceOptions& options, std::span<TracedPath> paths) {
+namespace {
+
+// Every path starts in the medium at its origin, found by asking which
+// closed dielectrics contain it, never by counting crossings: a crossing
+// missed or counted twice (a ray through an edge) cannot corrupt it. Paths
+// whose medium cannot be told end at once; the others are `active`.
+void StartWalkers(const OpticsScene& scene, std::span<const Ray> rays, std::span<const double> first_segment_t_max,
+                  const TraceOptions& options, std::span<TracedPath> paths, std::vector<Walker>& walkers,
+                  std::vector<int>& active) {
   const int n = static_cast<int>(rays.size());
-  // Scratch kept per thread: warm memory, no allocation per batch (nothing
-  // below traces another batch on this thread before this one ends).
-  thread_local std::vector<Walker> walkers;
-  thread_local std::vector<int> active, next, leaving;
-  thread_local Wavefront front;
   walkers.resize(n);
   active.clear();
   for (int i = 0; i < n; ++i) {
@@ -218,9 +216,6 @@ void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<c
     w.query.t_max = first_segment_t_max[i];
     w.smoothed_by = 0;
     w.query.smoothing = options.smoothing;
-    // The medium the ray is in is always found by asking which closed
-    // dielectrics contain a point, never by counting crossings: a crossing
-    // missed or counted twice (a ray through an edge) cannot corrupt it.
     const std::optional<int> medium = scene.MediumAt(w.ray.origin);
     if (!medium) {
       End(paths[i], w, PathEnd::kFailed);
@@ -229,113 +224,153 @@ void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<c
     w.medium = *medium;
     active.push_back(i);
   }
+}
+
+// After an interaction most rays leave the optics: an any-hit query says so
+// cheaply, and those paths end as escaped.
+void EndEscapingPaths(const OpticsScene& scene, const std::vector<Walker>& walkers, std::span<TracedPath> paths,
+                      std::vector<int>& active, Wavefront& front) {
+  thread_local std::vector<int> next, leaving;
+  next.clear();
+  leaving.clear();
+  for (int i : active) (paths[i].bounces > 0 && walkers[i].medium < 0 ? leaving : next).push_back(i);
+  if (!leaving.empty()) {
+    front.Gather(walkers, leaving);
+    front.occluded.resize(leaving.size());
+    scene.Occluded(front.rays, front.queries, front.occluded);
+    for (size_t k = 0; k < leaving.size(); ++k) {
+      if (front.occluded[k]) {
+        next.push_back(leaving[k]);
+      } else {
+        End(paths[leaving[k]], walkers[leaving[k]], PathEnd::kEscaped);
+      }
+    }
+    std::sort(next.begin(), next.end());  // the batch order stays the rays' order
+  }
+  active.swap(next);
+}
+
+// Casts the next segment of every active path as one batch; an inconsistent
+// one is cast again, and fails the path if it stays so (front.index[k] = -1).
+void CastSegments(const OpticsScene& scene, const std::vector<Walker>& walkers, std::span<TracedPath> paths,
+                  const std::vector<int>& active, Wavefront& front) {
+  front.Gather(walkers, active);
+  front.hits.resize(active.size());
+  scene.Intersect(front.rays, front.queries, front.hits);
+  for (size_t k = 0; k < active.size(); ++k) {
+    const Walker& w = walkers[active[k]];
+    if (!SegmentConsistent(scene, w.ray, w.query, w.medium, w.smoothed_by, front.hits[k]) &&
+        !CastSegmentAgain(scene, w.ray, w.query, w.medium, w.smoothed_by, front.hits[k])) {
+      End(paths[active[k]], w, PathEnd::kFailed);
+      front.index[k] = -1;
+    }
+  }
+}
+
+// Paths whose segment meets the occluder end there.
+void StopAtOccluder(const MeshScene& occluder, const std::vector<Walker>& walkers, std::span<TracedPath> paths,
+                    const std::vector<int>& active, Wavefront& front) {
+  front.segments.clear();
+  for (size_t k = 0; k < active.size(); ++k) {
+    if (front.index[k] < 0) continue;
+    const Walker& w = walkers[active[k]];
+    front.segments.push_back(RaySegment{w.ray, 0.0, front.hits[k] ? front.hits[k]->t : w.query.t_max});
+  }
+  front.occluder_hits.resize(front.segments.size());
+  occluder.Intersect(front.segments, front.occluder_hits);
+  for (size_t k = 0, j = 0; k < active.size(); ++k) {
+    if (front.index[k] < 0) continue;
+    if (const std::optional<MeshHit>& o = front.occluder_hits[j++]) {
+      End(paths[active[k]], walkers[active[k]], PathEnd::kOccluder);
+      paths[active[k]].occluder_hit = *o;
+      front.index[k] = -1;
+    }
+  }
+}
+
+// Each path still going meets its surface: it escapes, stops at the bounce
+// limit, fails, or goes on (into `next`) past the surface or bent by it.
+void MeetSurfaces(const OpticsScene& scene, const TraceOptions& options, std::vector<Walker>& walkers,
+                  std::span<TracedPath> paths, const std::vector<int>& active, const Wavefront& front,
+                  std::vector<int>& next) {
+  next.clear();
+  for (size_t k = 0; k < active.size(); ++k) {
+    if (front.index[k] < 0) continue;
+    const int i = active[k];
+    Walker& w = walkers[i];
+    TracedPath& path = paths[i];
+    const std::optional<SurfaceHit>& hit = front.hits[k];
+    path.last_origin = w.ray.origin;
+    path.last_direction = w.ray.direction;
+    if (!hit) {
+      path.end = PathEnd::kEscaped;
+      continue;
+    }
+    if (path.bounces >= options.max_bounces) {
+      path.end = PathEnd::kMaxBounces;
+      continue;
+    }
+    const Interaction in = Interact(scene, w.ray, *hit, w.medium);
+    if (in.outcome == Interaction::kFailed) {
+      End(path, w, PathEnd::kFailed);
+      continue;
+    }
+    next.push_back(i);
+    w.medium = in.medium_after;
+    if (in.outcome == Interaction::kNothing) {
+      // Nothing changes optically here: go on along the same ray, past it.
+      w.query.t_min = in.t_past;
+      w.query.skip_element = -1;
+      w.smoothed_by = 0;
+      continue;
+    }
+    const PathEvent& event = in.event;
+    if (event.kind != EventKind::kRefract) ++path.reflections;
+    if (event.kind == EventKind::kTotalInternalReflection) path.tir = true;
+    if (!path.first_hit) path.first_hit = hit->point;
+    if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
+    path.signature = HashEvent(path.signature, in.from, in.to, event.kind);
+    ++path.bounces;
+    // The next ray starts exactly at the double-precision hit: offsetting it
+    // along the normal would shift the ray line itself (by ~1e-6 of the
+    // coordinates). Self-hits of the surface just left are skipped instead.
+    w.ray.origin = hit->point;
+    w.ray.direction = in.direction.normalized();
+    w.smoothed_by = std::abs(hit->t - hit->surface_t);
+    w.query.t_max = std::numeric_limits<double>::infinity();
+    // Surfaces this close were just crossed as one interface; the surface
+    // left is skipped a little further, past its one-ring neighbours (and
+    // past the point smoothing moved the hit to).
+    w.query.t_min = scene.resolution();
+    w.query.skip_element = hit->element;
+    w.query.skip_below = 1e-5 * scene.scale();
+  }
+}
+
+}  // namespace
+
+// Wavefront style: all live paths of the batch advance one segment per step,
+// and each kind of query of a step (the escape test, the segment cast, the
+// occluder) goes to the scene as one batch. Per path this is exactly the
+// loop a single ray would run.
+void TracePaths(const OpticsScene& scene, const MeshScene* occluder, std::span<const Ray> rays,
+                std::span<const double> first_segment_t_max, const TraceOptions& options, std::span<TracedPath> paths) {
+  // Scratch kept per thread: warm memory, no allocation per batch (nothing
+  // below traces another batch on this thread before this one ends).
+  thread_local std::vector<Walker> walkers;
+  thread_local std::vector<int> active, next;
+  thread_local Wavefront front;
+  StartWalkers(scene, rays, first_segment_t_max, options, paths, walkers, active);
   // Crossings that change nothing (a surface met again right after the
   // interface it belongs to) are not interactions, but are bounded too.
   for (int step = 0; step < 4 * options.max_bounces + 16 && !active.empty(); ++step) {
-    // After an interaction most rays leave the optics: an any-hit query says so cheaply.
     if (occluder == nullptr) {
-      next.clear();
-      leaving.clear();
-      for (int i : active) {
-        (paths[i].bounces > 0 && walkers[i].medium < 0 ? leaving : next).push_back(i);
-      }
-      if (!leaving.empty()) {
-        front.Gather(walkers, leaving);
-        front.occluded.resize(leaving.size());
-        scene.Occluded(front.rays, front.queries, front.occluded);
-        for (size_t k = 0; k < leaving.size(); ++k) {
-          if (front.occluded[k]) {
-            next.push_back(leaving[k]);
-          } else {
-            End(paths[leaving[k]], walkers[leaving[k]], PathEnd::kEscaped);
-          }
-        }
-        std::sort(next.begin(), next.end());  // the batch order stays the rays' order
-      }
-      active.swap(next);
+      EndEscapingPaths(scene, walkers, paths, active, front);
       if (active.empty()) break;
     }
-    front.Gather(walkers, active);
-    front.hits.resize(active.size());
-    scene.Intersect(front.rays, front.queries, front.hits);
-    for (size_t k = 0; k < active.size(); ++k) {
-      const Walker& w = walkers[active[k]];
-      if (!SegmentConsistent(scene, w.ray, w.query, w.medium, w.smoothed_by, front.hits[k]) &&
-          !CastSegmentAgain(scene, w.ray, w.query, w.medium, w.smoothed_by, front.hits[k])) {
-        End(paths[active[k]], w, PathEnd::kFailed);
-        front.index[k] = -1;
-      }
-    }
-    if (occluder != nullptr) {
-      front.segments.clear();
-      for (size_t k = 0; k < active.size(); ++k) {
-        if (front.index[k] < 0) continue;
-        const Walker& w = walkers[active[k]];
-        front.segments.push_back(RaySegment{w.ray, 0.0, front.hits[k] ? front.hits[k]->t : w.query.t_max});
-      }
-      front.occluder_hits.resize(front.segments.size());
-      occluder->Intersect(front.segments, front.occluder_hits);
-      for (size_t k = 0, j = 0; k < active.size(); ++k) {
-        if (front.index[k] < 0) continue;
-        if (const std::optional<MeshHit>& o = front.occluder_hits[j++]) {
-          End(paths[active[k]], walkers[active[k]], PathEnd::kOccluder);
-          paths[active[k]].occluder_hit = *o;
-          front.index[k] = -1;
-        }
-      }
-    }
-    next.clear();
-    for (size_t k = 0; k < active.size(); ++k) {
-      if (front.index[k] < 0) continue;
-      const int i = active[k];
-      Walker& w = walkers[i];
-      TracedPath& path = paths[i];
-      const std::optional<SurfaceHit>& hit = front.hits[k];
-      path.last_origin = w.ray.origin;
-      path.last_direction = w.ray.direction;
-      if (!hit) {
-        path.end = PathEnd::kEscaped;
-        continue;
-      }
-      if (path.bounces >= options.max_bounces) {
-        path.end = PathEnd::kMaxBounces;
-        continue;
-      }
-      const Interaction in = Interact(scene, w.ray, *hit, w.medium);
-      if (in.outcome == Interaction::kFailed) {
-        End(path, w, PathEnd::kFailed);
-        continue;
-      }
-      next.push_back(i);
-      w.medium = in.medium_after;
-      if (in.outcome == Interaction::kNothing) {
-        // Nothing changes optically here: go on along the same ray, past it.
-        w.query.t_min = in.t_past;
-        w.query.skip_element = -1;
-        w.smoothed_by = 0;
-        continue;
-      }
-      const PathEvent& event = in.event;
-      if (event.kind != EventKind::kRefract) ++path.reflections;
-      if (event.kind == EventKind::kTotalInternalReflection) path.tir = true;
-      if (!path.first_hit) path.first_hit = hit->point;
-      if (path.bounces < TracedPath::kStoredEvents) path.events[path.bounces] = event;
-      path.signature = HashEvent(path.signature, in.from, in.to, event.kind);
-      ++path.bounces;
-      // The next ray starts exactly at the double-precision hit: offsetting it
-      // along the normal would shift the ray line itself (by ~1e-6 of the
-      // coordinates). Self-hits of the surface just left are skipped instead.
-      w.ray.origin = hit->point;
-      w.ray.direction = in.direction.normalized();
-      w.smoothed_by = std::abs(hit->t - hit->surface_t);
-      w.query.t_max = std::numeric_limits<double>::infinity();
-      // Surfaces this close were just crossed as one interface; the surface
-      // left is skipped a little further, past its one-ring neighbours (and
-      // past the point smoothing moved the hit to).
-      w.query.t_min = scene.resolution();
-      w.query.skip_element = hit->element;
-      w.query.skip_below = 1e-5 * scene.scale();
-    }
+    CastSegments(scene, walkers, paths, active, front);
+    if (occluder != nullptr) StopAtOccluder(*occluder, walkers, paths, active, front);
+    MeetSurfaces(scene, options, walkers, paths, active, front, next);
     active.swap(next);
   }
   // Still going after the last step: the last segment recorded stays the one traced.

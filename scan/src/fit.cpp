@@ -13,6 +13,7 @@
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/statistics.h"
 #include "threads.h"
 #include "anamorph/scan/aperture.h"
 #include "anamorph/scan/height_field.h"
@@ -42,21 +43,6 @@ struct ConicResidual {
   }
   double x_, y_, z_;
 };
-
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string Percent(double f) { return Fixed(100 * f, 1) + " %"; }
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 double RobustSigma(const std::vector<double>& r) {
   const double med = Median(r);
@@ -181,14 +167,11 @@ Eigen::VectorXd Residuals(const SurfaceModel& model, const Points& world_points)
   return r;
 }
 
-SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSummary* summary) {
-  o.Check();
-  if (world_points.rows() < 50)
-    throw Error("mirror fit: only " + std::to_string(world_points.rows()) +
-                " points left on the mirror (need >= 50); check the crop, the die diameter and the cleaning options");
-  FitSummary sum;
-  sum.model = o.model;
-  // Random subset, shuffled (the cross-validation folds rely on the shuffle).
+namespace {
+
+// A random subset of at most o.max_points, shuffled (the cross-validation
+// folds rely on the shuffle).
+Points ShuffledSubset(const Points& world_points, const FitOptions& o) {
   std::vector<Eigen::Index> order(world_points.rows());
   std::iota(order.begin(), order.end(), 0);
   std::mt19937 rng(o.seed);
@@ -196,11 +179,13 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   if (static_cast<int>(order.size()) > o.max_points) order.resize(o.max_points);
   Points P(order.size(), 3);
   for (std::size_t i = 0; i < order.size(); ++i) P.row(i) = world_points.row(order[i]);
+  return P;
+}
 
-  // Mirror frame: +Z along the least-variance axis facing `up`, or, when the
-  // points fold over in it, the fallback axis of height_field.h; X along the
-  // largest-variance axis.
-  const FitAxis fit_axis = ChooseFitAxis(P, o.up, o.max_folded_fraction);
+// Mirror frame: +Z along the fit axis, X along the largest-variance axis;
+// the origin at the mean, or on the aperture hint's axis. Returns the points
+// in that frame.
+Points ToMirrorFrame(const Points& P, const FitAxis& fit_axis, const FitOptions& o, SurfaceModel& model) {
   const Eigen::RowVector3d mean = P.colwise().mean();
   const Points C = P.rowwise() - mean;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C);
@@ -209,7 +194,6 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   if (std::abs(ex.dot(ez)) > 0.9) ex = eig.eigenvectors().col(1);
   ex = (ex - ex.dot(ez) * ez).normalized();
   const Eigen::Vector3d ey = ez.cross(ex);
-  SurfaceModel model;
   model.world_from_mirror.linear().col(0) = ex;
   model.world_from_mirror.linear().col(1) = ey;
   model.world_from_mirror.linear().col(2) = ez;
@@ -220,122 +204,103 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   }
   model.world_from_mirror.translation() = origin;
   const Eigen::Matrix3d Rt = model.world_from_mirror.linear().transpose();
-  Points Q = (P.rowwise() - origin.transpose()) * Rt.transpose();
-  sum.folded_fraction = fit_axis.folded_fraction;
-  sum.frame_tilt_deg = fit_axis.tilt_deg;
-  if (fit_axis.tilt_deg > 1e-9 && fit_axis.height_field)
-    sum.warnings.push_back("the mirror folds over along its least-variance axis (" +
-                           Percent(fit_axis.pca_folded_fraction) + " of the aperture cells hold several heights); " +
-                           "fitted as a height field along an axis tilted by " + Fixed(fit_axis.tilt_deg, 1) +
-                           " deg from it, in which it is single-valued");
-  if (!fit_axis.height_field) {
-    // Fallback: fit the single-valued part; the folded cells are left out.
-    std::vector<char> folded;
-    CheckHeightField(Q, &folded);
-    Points kept(Q.rows(), 3);
-    Eigen::Index at = 0;
-    for (Eigen::Index i = 0; i < Q.rows(); ++i)
-      if (!folded[i]) kept.row(at++) = Q.row(i);
-    sum.points_folded = static_cast<int>(Q.rows() - at);
-    kept.conservativeResize(at, 3);
-    Q = std::move(kept);
-    sum.height_field = false;
-    sum.warnings.push_back(
-        "the mirror is not a height field in any fit frame tried: " + Percent(fit_axis.folded_fraction) +
-        " of the aperture cells hold several surface heights (fold-over or walls steeper than about 80 deg) along "
-        "the best axis found; the " + std::to_string(sum.points_folded) +
-        " points there were left out and the model, mesh and normals are a height field over the single-valued "
-        "part only; scan and fit the mirror in parts");
-    if (Q.rows() < 50) throw Error("mirror fit: fewer than 50 points left outside the folded part of the mirror");
-  }
+  return (P.rowwise() - origin.transpose()) * Rt.transpose();
+}
+
+// When no frame makes the mirror a height field: keeps the single-valued
+// part of Q, and says so.
+void DropFoldedPoints(const FitAxis& fit_axis, Points& Q, FitSummary& sum) {
+  std::vector<char> folded;
+  CheckHeightField(Q, &folded);
+  Points kept(Q.rows(), 3);
+  Eigen::Index at = 0;
+  for (Eigen::Index i = 0; i < Q.rows(); ++i)
+    if (!folded[i]) kept.row(at++) = Q.row(i);
+  sum.points_folded = static_cast<int>(Q.rows() - at);
+  kept.conservativeResize(at, 3);
+  Q = std::move(kept);
+  sum.height_field = false;
+  sum.warnings.push_back(
+      "the mirror is not a height field in any fit frame tried: " + Percent(fit_axis.folded_fraction) +
+      " of the aperture cells hold several surface heights (fold-over or walls steeper than about 80 deg) along "
+      "the best axis found; the " + std::to_string(sum.points_folded) +
+      " points there were left out and the model, mesh and normals are a height field over the single-valued "
+      "part only; scan and fit the mirror in parts");
+  if (Q.rows() < 50) throw Error("mirror fit: fewer than 50 points left outside the folded part of the mirror");
+}
+
+// Algebraic sphere start: A |p|^2 + B x + C y + D z + E = 2 z (stable for planes).
+void AlgebraicSphereStart(const Points& Q, SurfaceModel& model) {
   const Eigen::Index N = Q.rows();
+  Eigen::MatrixXd A(N, 5);
+  Eigen::VectorXd rhs(N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    A.row(i) << Q.row(i).squaredNorm(), Q(i, 0), Q(i, 1), Q(i, 2), 1.0;
+    rhs[i] = 2 * Q(i, 2);
+  }
+  const Eigen::VectorXd s = A.colPivHouseholderQr().solve(rhs);
+  const double a = s[0];
+  if (std::abs(a) > 1e-9) {
+    const Eigen::Vector3d center = -Eigen::Vector3d(s[1], s[2], s[3] - 2) / (2 * a);
+    const double r2 = center.squaredNorm() - s[4] / a;
+    const double R = std::sqrt(std::max(r2, 1e-6));
+    const double mean_z = Q.col(2).mean();
+    model.curvature = (center.z() > mean_z ? 1.0 : -1.0) / R;
+    model.x0 = center.x(), model.y0 = center.y(), model.z0 = center.z() - 1.0 / model.curvature;
+  } else {
+    model.curvature = 0, model.x0 = 0, model.y0 = 0, model.z0 = Q.col(2).mean();
+  }
+}
 
-  // Algebraic start: A |p|^2 + B x + C y + D z + E = 2 z (stable for planes).
-  {
-    Eigen::MatrixXd A(N, 5);
-    Eigen::VectorXd rhs(N);
-    for (Eigen::Index i = 0; i < N; ++i) {
-      A.row(i) << Q.row(i).squaredNorm(), Q(i, 0), Q(i, 1), Q(i, 2), 1.0;
-      rhs[i] = 2 * Q(i, 2);
-    }
-    const Eigen::VectorXd s = A.colPivHouseholderQr().solve(rhs);
-    const double a = s[0];
-    if (std::abs(a) > 1e-9) {
-      const Eigen::Vector3d center = -Eigen::Vector3d(s[1], s[2], s[3] - 2) / (2 * a);
-      const double r2 = center.squaredNorm() - s[4] / a;
-      const double R = std::sqrt(std::max(r2, 1e-6));
-      const double mean_z = Q.col(2).mean();
-      model.curvature = (center.z() > mean_z ? 1.0 : -1.0) / R;
-      model.x0 = center.x(), model.y0 = center.y(), model.z0 = center.z() - 1.0 / model.curvature;
-    } else {
-      model.curvature = 0, model.x0 = 0, model.y0 = 0, model.z0 = Q.col(2).mean();
-    }
+// Geometric refinement of the base conic with a Cauchy loss (on at most 50k points).
+void RefineBaseConic(const Points& Q, const FitOptions& o, SurfaceModel& model) {
+  const Eigen::Index n = std::min<Eigen::Index>(Q.rows(), 50000);
+  double p[5] = {model.x0, model.y0, model.z0, model.curvature, 0.0};
+  std::vector<double> r0(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    ConicResidual res(Q(i, 0), Q(i, 1), Q(i, 2));
+    res(p, &r0[i]);
   }
+  const double scale = std::max(o.robust_scale_mm, 3 * RobustSigma(r0));
+  ceres::Problem problem;
+  for (Eigen::Index i = 0; i < n; ++i)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ConicResidual, 1, 5>(new ConicResidual(Q(i, 0), Q(i, 1), Q(i, 2))),
+                             new ceres::CauchyLoss(scale), p);
+  if (o.model == "sphere") problem.SetManifold(p, new ceres::SubsetManifold(5, {4}));
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 50;
+  so.num_threads = ResolveThreads(o.threads);
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary cs;
+  ceres::Solve(so, &problem, &cs);
+  model.x0 = p[0], model.y0 = p[1], model.z0 = p[2], model.curvature = p[3], model.conic = p[4];
+}
 
-  // Geometric refinement with a Cauchy loss (on at most 50k points).
-  {
-    const Eigen::Index n = std::min<Eigen::Index>(N, 50000);
-    double p[5] = {model.x0, model.y0, model.z0, model.curvature, 0.0};
-    std::vector<double> r0(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      ConicResidual res(Q(i, 0), Q(i, 1), Q(i, 2));
-      res(p, &r0[i]);
-    }
-    const double scale = std::max(o.robust_scale_mm, 3 * RobustSigma(r0));
-    ceres::Problem problem;
-    for (Eigen::Index i = 0; i < n; ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ConicResidual, 1, 5>(
-                                   new ConicResidual(Q(i, 0), Q(i, 1), Q(i, 2))),
-                               new ceres::CauchyLoss(scale), p);
-    if (o.model == "sphere") problem.SetManifold(p, new ceres::SubsetManifold(5, {4}));
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = 50;
-    so.num_threads = ResolveThreads(o.threads);
-    so.logging_type = ceres::SILENT;
-    ceres::Solver::Summary cs;
-    ceres::Solve(so, &problem, &cs);
-    model.x0 = p[0], model.y0 = p[1], model.z0 = p[2], model.curvature = p[3], model.conic = p[4];
+void FitModelAperture(const Eigen::MatrixX2d& xy, const FitOptions& o, SurfaceModel& model, FitSummary& sum) {
+  ApertureOptions ao;
+  ao.shape = o.aperture;
+  ao.radius_mm = o.aperture_radius_mm;
+  if (o.aperture_center.allFinite()) ao.center = Eigen::Vector2d::Zero();  // the origin is on the hint's axis
+  const Aperture ap = FitAperture(xy, ao);
+  model.aperture = ap.shape;
+  model.xc = ap.center.x(), model.yc = ap.center.y();
+  if (ap.shape == "rectangle") {
+    model.half_x = ap.half_x_mm, model.half_y = ap.half_y_mm, model.aperture_angle = ap.angle;
+    model.aperture_radius = std::hypot(ap.half_x_mm, ap.half_y_mm);
+  } else {
+    model.aperture_radius = ap.radius_mm;
   }
+  sum.disk_coverage = ap.disk_coverage, sum.rect_coverage = ap.rect_coverage;
+}
 
-  // Residual height field over the aperture, two passes of outlier rejection.
-  Eigen::MatrixX2d xy = Q.leftCols(2);
-  Eigen::VectorXd base;
-  {
-    SurfaceModel b = model;
-    b.residual_order = -1;
-    b.Evaluate(xy, &base, nullptr);
-  }
-  const Eigen::VectorXd d = Q.col(2) - base;
-  {
-    std::vector<double> dv(d.data(), d.data() + N);
-    sum.base_rms_mm = std::sqrt(d.squaredNorm() / N);
-  }
-  {
-    ApertureOptions ao;
-    ao.shape = o.aperture;
-    ao.radius_mm = o.aperture_radius_mm;
-    if (o.aperture_center.allFinite()) ao.center = Eigen::Vector2d::Zero();  // the origin is on the hint's axis
-    const Aperture ap = FitAperture(xy, ao);
-    model.aperture = ap.shape;
-    model.xc = ap.center.x(), model.yc = ap.center.y();
-    if (ap.shape == "rectangle") {
-      model.half_x = ap.half_x_mm, model.half_y = ap.half_y_mm, model.aperture_angle = ap.angle;
-      model.aperture_radius = std::hypot(ap.half_x_mm, ap.half_y_mm);
-    } else {
-      model.aperture_radius = ap.radius_mm;
-    }
-    sum.disk_coverage = ap.disk_coverage, sum.rect_coverage = ap.rect_coverage;
-  }
-  std::vector<char> inside(N);
-  for (Eigen::Index i = 0; i < N; ++i) inside[i] = model.InAperture(xy(i, 0), xy(i, 1));
-  std::vector<char> inlier(N, 1);
-  {
-    std::vector<double> dv(d.data(), d.data() + N);
-    const double med = Median(dv), sigma = RobustSigma(dv);
-    for (Eigen::Index i = 0; i < N; ++i)
-      inlier[i] = inside[i] && std::abs(d[i] - med) <= 3 * o.outlier_sigmas * sigma;
-  }
+// The residual height field over the aperture, d = Q.z - base conic, with
+// two passes of outlier rejection on the full model's residuals. `inlier`
+// comes in with the first rejection and leaves with the last.
+ResidualFit FitResidualRejectingOutliers(const Points& Q, const Eigen::MatrixX2d& xy, const Eigen::VectorXd& d,
+                                         const std::vector<char>& inside, const FitOptions& o, SurfaceModel& model,
+                                         std::vector<char>& inlier) {
+  const Eigen::Index N = Q.rows();
   ResidualFit zf;
   for (int pass = 0; pass < 2 && o.max_order >= 0; ++pass) {
     std::vector<Eigen::Index> rows;
@@ -350,7 +315,6 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
     zf = FitResidual(model.Round(), uv, dd, o);
     model.residual_order = zf.order;
     model.residual = zf.coeff;
-    // Reject with the full model's residuals.
     Eigen::VectorXd h;
     model.Evaluate(xy, &h, nullptr);
     std::vector<double> res;
@@ -360,12 +324,18 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
     for (Eigen::Index i = 0; i < N; ++i)
       inlier[i] = inside[i] && std::abs(Q(i, 2) - h[i] - med) <= o.outlier_sigmas * sigma;
   }
-  // Final statistics.
+  return zf;
+}
+
+// The fit's figures: rms over the inliers inside the aperture, the model's
+// shape and size.
+void SummariseFit(const Points& Q, const Eigen::MatrixX2d& xy, const std::vector<char>& inside, const std::vector<char>& inlier,
+                  const SurfaceModel& model, const ResidualFit& zf, FitSummary& sum) {
   Eigen::VectorXd h;
   model.Evaluate(xy, &h, nullptr);
   double sse = 0;
   int used = 0, rejected = 0;
-  for (Eigen::Index i = 0; i < N; ++i) {
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
     if (!inside[i]) continue;
     if (inlier[i]) {
       sse += (Q(i, 2) - h[i]) * (Q(i, 2) - h[i]);
@@ -390,48 +360,102 @@ SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSumm
   sum.aperture_size_mm = model.Round() ? Eigen::Vector2d::Constant(2 * model.aperture_radius)
                                        : Eigen::Vector2d(2 * model.half_x, 2 * model.half_y);
   sum.aperture_angle_deg = model.Round() ? 0.0 : model.aperture_angle * 180 / M_PI;
+}
 
-  // Slope standard error from the coefficient covariance sigma^2 G^-1, and
-  // the steepest slope, on a grid over the aperture.
-  {
-    const int m = model.residual_order >= 0 ? ResidualCount(model.residual_order) : 0;
-    Eigen::MatrixXd cov;
-    if (m > 0) cov = sum.rms_mm * sum.rms_mm * zf.gram.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
-    const ResidualBasis basis(model.Round(), std::max(model.residual_order, 0));
-    const Eigen::Matrix2d J = model.UnitJacobian();
-    std::vector<double> z(basis.count()), zu(basis.count()), zv(basis.count());
-    double var_sum = 0, max_slope = 0, angle_sum = 0;
-    int samples = 0, central = 0;
-    // The central share by area: the disk of radius sqrt(share), or the
-    // rectangle of half sides sqrt(share) in unit coordinates.
-    const double inner = std::sqrt(o.figure_area_share);
-    for (int iy = -30; iy <= 30; ++iy)
-      for (int ix = -30; ix <= 30; ++ix) {
-        const double u = ix / 30.0, v = iy / 30.0;
-        if (model.Round() && u * u + v * v > 1) continue;
-        const Eigen::Vector2d p = model.FromUnit(u, v);
-        max_slope = std::max(max_slope, model.Gradient(p.x(), p.y()).norm());
-        if (m > 0) {
-          basis.Evaluate(u, v, z.data(), zu.data(), zv.data());
-          const Eigen::Map<const Eigen::VectorXd> gu(zu.data(), m), gv(zv.data(), m);
-          // Slope components d/dx, d/dy of the residual as linear forms of the coefficients.
-          const Eigen::VectorXd sx = J(0, 0) * gu + J(1, 0) * gv, sy = J(0, 1) * gu + J(1, 1) * gv;
-          const double var = sx.dot(cov * sx) + sy.dot(cov * sy);
-          var_sum += var;
-          const bool in_figure = model.Round() ? u * u + v * v <= inner * inner
-                                               : std::abs(u) <= inner && std::abs(v) <= inner;
-          if (in_figure) angle_sum += std::sqrt(M_PI / 4 * var), ++central;
-        }
-        ++samples;
+// Slope standard error from the coefficient covariance sigma^2 G^-1, and
+// the steepest slope, on a grid over the aperture.
+void SummariseSlopes(const SurfaceModel& model, const ResidualFit& zf, const FitOptions& o, FitSummary& sum) {
+  const int m = model.residual_order >= 0 ? ResidualCount(model.residual_order) : 0;
+  Eigen::MatrixXd cov;
+  if (m > 0) cov = sum.rms_mm * sum.rms_mm * zf.gram.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+  const ResidualBasis basis(model.Round(), std::max(model.residual_order, 0));
+  const Eigen::Matrix2d J = model.UnitJacobian();
+  std::vector<double> z(basis.count()), zu(basis.count()), zv(basis.count());
+  double var_sum = 0, max_slope = 0, angle_sum = 0;
+  int samples = 0, central = 0;
+  // The central share by area: the disk of radius sqrt(share), or the
+  // rectangle of half sides sqrt(share) in unit coordinates.
+  const double inner = std::sqrt(o.figure_area_share);
+  for (int iy = -30; iy <= 30; ++iy)
+    for (int ix = -30; ix <= 30; ++ix) {
+      const double u = ix / 30.0, v = iy / 30.0;
+      if (model.Round() && u * u + v * v > 1) continue;
+      const Eigen::Vector2d p = model.FromUnit(u, v);
+      max_slope = std::max(max_slope, model.Gradient(p.x(), p.y()).norm());
+      if (m > 0) {
+        basis.Evaluate(u, v, z.data(), zu.data(), zv.data());
+        const Eigen::Map<const Eigen::VectorXd> gu(zu.data(), m), gv(zv.data(), m);
+        // Slope components d/dx, d/dy of the residual as linear forms of the coefficients.
+        const Eigen::VectorXd sx = J(0, 0) * gu + J(1, 0) * gv, sy = J(0, 1) * gu + J(1, 1) * gv;
+        const double var = sx.dot(cov * sx) + sy.dot(cov * sy);
+        var_sum += var;
+        const bool in_figure =
+            model.Round() ? u * u + v * v <= inner * inner : std::abs(u) <= inner && std::abs(v) <= inner;
+        if (in_figure) angle_sum += std::sqrt(M_PI / 4 * var), ++central;
       }
-    sum.slope_error_mrad = 1000 * std::sqrt(var_sum / std::max(samples, 1));
-    sum.normal_error_predicted_deg = angle_sum / std::max(central, 1) * 180 / M_PI;
-    sum.max_slope_deg = std::atan(max_slope) * 180 / M_PI;
-  }
+      ++samples;
+    }
+  sum.slope_error_mrad = 1000 * std::sqrt(var_sum / std::max(samples, 1));
+  sum.normal_error_predicted_deg = angle_sum / std::max(central, 1) * 180 / M_PI;
+  sum.max_slope_deg = std::atan(max_slope) * 180 / M_PI;
   if (sum.max_slope_deg > 60)
     sum.warnings.push_back("steepest model slope " + Fixed(sum.max_slope_deg, 1) +
                            " deg > 60 deg: few points per area near the rim, normals there are less certain; "
                            "a fit frame closer to the local normal (scanning and fitting in parts) helps");
+}
+
+}  // namespace
+
+SurfaceModel FitSurface(const Points& world_points, const FitOptions& o, FitSummary* summary) {
+  o.Check();
+  if (world_points.rows() < 50)
+    throw Error("mirror fit: only " + std::to_string(world_points.rows()) +
+                " points left on the mirror (need >= 50); check the crop, the die diameter and the cleaning options");
+  FitSummary sum;
+  sum.model = o.model;
+  const Points P = ShuffledSubset(world_points, o);
+
+  // The frame: the least-variance axis facing `up`, or, when the points fold
+  // over in it, the fallback axis of height_field.h.
+  const FitAxis fit_axis = ChooseFitAxis(P, o.up, o.max_folded_fraction);
+  SurfaceModel model;
+  Points Q = ToMirrorFrame(P, fit_axis, o, model);
+  sum.folded_fraction = fit_axis.folded_fraction;
+  sum.frame_tilt_deg = fit_axis.tilt_deg;
+  if (fit_axis.tilt_deg > 1e-9 && fit_axis.height_field)
+    sum.warnings.push_back("the mirror folds over along its least-variance axis (" +
+                           Percent(fit_axis.pca_folded_fraction) + " of the aperture cells hold several heights); " +
+                           "fitted as a height field along an axis tilted by " + Fixed(fit_axis.tilt_deg, 1) +
+                           " deg from it, in which it is single-valued");
+  if (!fit_axis.height_field) DropFoldedPoints(fit_axis, Q, sum);
+  const Eigen::Index N = Q.rows();
+
+  AlgebraicSphereStart(Q, model);
+  RefineBaseConic(Q, o, model);
+
+  // Residual heights over the base conic.
+  const Eigen::MatrixX2d xy = Q.leftCols(2);
+  Eigen::VectorXd base;
+  {
+    SurfaceModel b = model;
+    b.residual_order = -1;
+    b.Evaluate(xy, &base, nullptr);
+  }
+  const Eigen::VectorXd d = Q.col(2) - base;
+  sum.base_rms_mm = std::sqrt(d.squaredNorm() / N);
+
+  FitModelAperture(xy, o, model, sum);
+  std::vector<char> inside(N);
+  for (Eigen::Index i = 0; i < N; ++i) inside[i] = model.InAperture(xy(i, 0), xy(i, 1));
+  std::vector<char> inlier(N, 1);
+  {
+    std::vector<double> dv(d.data(), d.data() + N);
+    const double med = Median(dv), sigma = RobustSigma(dv);
+    for (Eigen::Index i = 0; i < N; ++i) inlier[i] = inside[i] && std::abs(d[i] - med) <= 3 * o.outlier_sigmas * sigma;
+  }
+  const ResidualFit zf = FitResidualRejectingOutliers(Q, xy, d, inside, o, model, inlier);
+  SummariseFit(Q, xy, inside, inlier, model, zf, sum);
+  SummariseSlopes(model, zf, o, sum);
   if (summary) *summary = sum;
   return model;
 }

@@ -95,12 +95,6 @@ bool FixtureFromSegmentation(const Segmentation& seg, Fixture* f) {
   return true;
 }
 
-std::string Fixed(double v, int digits) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 // The model must be the mirror seen from its reflective side: one smooth,
 // non-planar surface facing away from the clamp plane (and the bench), convex
 // as a pressed dome is, and filling the rim where one was found. A model
@@ -180,46 +174,49 @@ void ScanOptions::Check() const {
 
 namespace {
 
-ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int threads) {
-  auto say = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
-  ScanResult res;
-  res.threads = threads;
-  Timer timer;
+void Say(const ScanOptions& o, const std::string& s) {
+  if (o.progress) o.progress(s);
+}
+
+// Per-scan steps run in parallel over the scans (each scan's result does not
+// depend on the others, so neither does the outcome on the thread count).
+void ForEachScan(int n, const std::function<void(int)>& step) {
+  tbb::parallel_for(0, n, [&](int i) { step(i); });
+}
+
+// Validate, crop, remove outliers, and the optional voxel grid.
+void CleanScans(std::vector<PointCloud>& scans, const ScanOptions& o, ScanResult& res) {
   const int n = static_cast<int>(scans.size());
   for (int i = 0; i < n; ++i) ValidateCloud(scans[i], scans[i].name.empty() ? "scan " + std::to_string(i) : scans[i].name);
   res.points_in = Total(scans);
   res.counts.push_back({"import", res.points_in});
-  // Per-scan steps run in parallel over the scans (each scan's result does not
-  // depend on the others, so neither does the outcome on the thread count).
-  auto each = [&](const std::function<void(int)>& step) { tbb::parallel_for(0, n, [&](int i) { step(i); }); };
-  // Crop.
-  each([&](int i) { scans[i] = Select(scans[i], CropIndices(scans[i], o.crop)); });
+  ForEachScan(n, [&](int i) { scans[i] = Select(scans[i], CropIndices(scans[i], o.crop)); });
   res.counts.push_back({"crop", Total(scans)});
   for (int i = 0; i < n; ++i)
     if (scans[i].size() < 100)
       throw Error("scan '" + scans[i].name + "': only " + std::to_string(scans[i].size()) +
                   " points left after the crop; widen the crop box or radius");
-  // Clean: outliers, optional voxel grid.
   std::vector<long long> after_outliers(n);
-  each([&](int i) {
+  ForEachScan(n, [&](int i) {
     if (o.remove_outliers) scans[i] = Select(scans[i], StatisticalInliers(scans[i], o.outliers));
     after_outliers[i] = scans[i].size();
     if (o.voxel_mm > 0) scans[i] = VoxelDownsample(scans[i], o.voxel_mm);
   });
   res.counts.push_back({"outliers", std::accumulate(after_outliers.begin(), after_outliers.end(), 0LL)});
   res.counts.push_back({"voxel", Total(scans)});
-  res.seconds.push_back({"import_crop_clean", timer.Lap()});
-  say("cleaned " + std::to_string(n) + " scans: " + std::to_string(Total(scans)) + " points");
-  // Fixture.
-  // Of several scans, each one's own segmentation gives its clamp plane and
-  // rim (five degrees of freedom; the bolts and blocks above the plane fix
-  // the sixth in the registration); a scan where that finds no rim falls back
-  // to the bench and ring of FindFixture.
+}
+
+// Of several scans, each one's own segmentation gives its clamp plane and
+// rim (five degrees of freedom; the bolts and blocks above the plane fix the
+// sixth in the registration); a scan where that finds no rim falls back to
+// the bench and ring of FindFixture. `spacing` gets each scan's point spacing
+// (0 where it was not segmented).
+std::vector<Fixture> FindFixtures(const std::vector<PointCloud>& scans, const ScanOptions& o, int threads,
+                                  std::vector<double>& spacing, ScanResult& res) {
+  const int n = static_cast<int>(scans.size());
   std::vector<Fixture> fixtures(n);
-  std::vector<double> spacing(n, 0.0);
-  each([&](int i) {
+  spacing.assign(n, 0.0);
+  ForEachScan(n, [&](int i) {
     if (n > 1) {
       SegmentOptions so = o.segment;
       so.threads = threads;
@@ -235,8 +232,11 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   });
   for (int i = 0; i < n; ++i)
     if (!fixtures[i].note.empty()) res.warnings.push_back(scans[i].name + ": " + fixtures[i].note);
-  res.seconds.push_back({"fixture", timer.Lap()});
-  // Register.
+  return fixtures;
+}
+
+void Register(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures, const std::vector<double>& spacing,
+              const ScanOptions& o, int threads, ScanResult& res) {
   RegistrationOptions ro = o.registration;
   ro.threads = threads;
   // Height-image cells of the rotation search hold a few points each at the
@@ -244,40 +244,32 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
   const double widest = *std::max_element(spacing.begin(), spacing.end());
   if (5 * widest > ro.height_cell_mm) {
     ro.height_cell_mm = 5 * widest;
-    say("rotation search on " + std::to_string(ro.height_cell_mm) + " mm cells (5 point spacings)");
+    Say(o, "rotation search on " + std::to_string(ro.height_cell_mm) + " mm cells (5 point spacings)");
   }
   res.registration = RegisterScans(scans, fixtures, ro);
   for (const auto& w : res.registration.warnings) res.warnings.push_back(w);
-  res.seconds.push_back({"registration", timer.Lap()});
-  say("registered: rms per scan (mm):" + [&] {
-    std::string s;
-    for (double r : res.registration.rms_mm) s += " " + std::to_string(r);
-    return s;
-  }());
-  // Segmentation of the whole scene in the first scan's frame: planes,
-  // mirror, clutter and the rim, with thresholds from the measured noise.
-  Eigen::Index total = 0;
-  for (const auto& sc : scans) total += sc.size();
-  Points scene(total, 3);
-  {
-    Eigen::Index at = 0;
-    for (std::size_t i = 0; i < scans.size(); ++i) {
-      const Eigen::Isometry3d T = res.registration.first_from_scan[i];
-      scene.middleRows(at, scans[i].size()) =
-          (scans[i].P * T.linear().transpose()).rowwise() + T.translation().transpose();
-      at += scans[i].size();
-    }
+  std::string rms;
+  for (double r : res.registration.rms_mm) rms += " " + std::to_string(r);
+  Say(o, "registered: rms per scan (mm):" + rms);
+}
+
+// Every scan's points in the first scan's frame.
+Points MergeInFirstFrame(const std::vector<PointCloud>& scans, const RegistrationSummary& registration) {
+  Points scene(Total(scans), 3);
+  Eigen::Index at = 0;
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    const Eigen::Isometry3d T = registration.first_from_scan[i];
+    scene.middleRows(at, scans[i].size()) = (scans[i].P * T.linear().transpose()).rowwise() + T.translation().transpose();
+    at += scans[i].size();
   }
-  SegmentOptions sego = o.segment;
-  sego.threads = threads;
-  res.segmentation = SegmentScene(scene, sego);
-  const Segmentation& seg = res.segmentation;
-  for (const auto& d : seg.decisions) say("segment: " + d);
-  res.counts.push_back({"planes", seg.plane_points});
-  res.counts.push_back({"clutter", seg.clutter_points});
+  return scene;
+}
+
+// The mirror points to fit, within the rim (less the edge margin) or the die
+// circle; sets res.fit_radius_mm and the fit's axis and aperture hints.
+Points SelectMirrorPoints(const Points& scene, const Segmentation& seg, const Fixture& f0, const ScanOptions& o,
+                          FitOptions& fo, ScanResult& res) {
   double crop_radius = 0;
-  FitOptions fo = o.fit;
-  fo.threads = threads;
   fo.up = seg.axis;
   if (seg.has_rim) fo.aperture_center = seg.rim_center;
   std::vector<int> keep;
@@ -285,7 +277,6 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
     // No rim in the scene (a sparse photo cloud, no clamp region): the die
     // circle is placed about the first scan's fixture (bench plane and ring
     // centre) and holds every point above half the ring height.
-    const Fixture& f0 = fixtures[0];
     if (!f0.has_bench)
       throw Error("--die-diameter needs the rim of the mirror or the bench and clamp ring in the first scan to place "
                   "the die circle (" + (f0.note.empty() ? std::string("neither found") : f0.note) +
@@ -311,75 +302,113 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
       keep.push_back(static_cast<int>(k));
     }
   }
-  Points all(keep.size(), 3);
-  for (std::size_t k = 0; k < keep.size(); ++k) all.row(k) = scene.row(keep[k]);
+  Points mirror(keep.size(), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) mirror.row(k) = scene.row(keep[k]);
   res.fit_radius_mm = crop_radius;
-  {
-    const Eigen::Index step = std::max<Eigen::Index>(1, scene.rows() / 200000);
-    const Eigen::Index m = (scene.rows() + step - 1) / step;
-    res.scene_preview.resize(m, 3);
-    res.scene_preview_class.resize(m);
-    for (Eigen::Index k = 0; k < m; ++k)
-      res.scene_preview.row(k) = scene.row(k * step), res.scene_preview_class[k] = seg.labels[k * step];
-  }
-  res.segmentation.labels.clear();
-  res.segmentation.plane_of.clear();
-  res.counts.push_back({"mirror", static_cast<long long>(all.rows())});
   if (o.aperture_diameter_mm > 0) fo.aperture_radius_mm = o.aperture_diameter_mm / 2;
   else if (crop_radius > 0) fo.aperture_radius_mm = crop_radius;
+  return mirror;
+}
+
+// At most 200 000 of the scene's points with their classes, for the picture.
+void KeepScenePreview(const Points& scene, const Segmentation& seg, ScanResult& res) {
+  const Eigen::Index step = std::max<Eigen::Index>(1, scene.rows() / 200000);
+  const Eigen::Index m = (scene.rows() + step - 1) / step;
+  res.scene_preview.resize(m, 3);
+  res.scene_preview_class.resize(m);
+  for (Eigen::Index k = 0; k < m; ++k)
+    res.scene_preview.row(k) = scene.row(k * step), res.scene_preview_class[k] = seg.labels[k * step];
+}
+
+// The deviation of a reference mesh from the fitted model: centre and axis
+// matched, then a rigid best fit.
+void CompareWithReference(const std::string& reference, ScanResult& res) {
+  const mesh::TriMesh ref = mesh::LoadMesh(reference);
+  const Eigen::RowVector3d mean = ref.V.colwise().mean();
+  const Points C = ref.V.rowwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C);
+  Eigen::Vector3d ez = eig.eigenvectors().col(0);
+  if (ez.z() < 0) ez = -ez;
+  Eigen::Vector3d ex = (Eigen::Vector3d::UnitX() - ez.x() * ez).normalized();
+  Eigen::Matrix3d R;
+  R.row(0) = ex.transpose(), R.row(1) = ez.cross(ex).transpose(), R.row(2) = ez.transpose();
+  Points P = C * R.transpose();
+  const double z_here = res.model.Height(res.model.xc, res.model.yc);
+  double z_ref = 0;
+  {
+    // Height of the reference near its centre.
+    double best = 1e300;
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      if (P.row(i).head<2>().norm() < best) best = P.row(i).head<2>().norm(), z_ref = P(i, 2);
+  }
+  P.col(0).array() += res.model.xc;
+  P.col(1).array() += res.model.yc;
+  P.col(2).array() += z_here - z_ref;
+  AlignToModel(res.model, &P);
+  Eigen::MatrixX2d xy = P.leftCols(2);
+  Eigen::VectorXd h;
+  res.model.Evaluate(xy, &h, nullptr);
+  res.reference_deviation = P.col(2) - h;
+  double sse = 0, lo = 1e300, hi = -1e300;
+  int n = 0;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    if (!res.model.InAperture(P(i, 0), P(i, 1))) {
+      res.reference_deviation[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    const double d = res.reference_deviation[i];
+    sse += d * d, lo = std::min(lo, d), hi = std::max(hi, d), ++n;
+  }
+  if (n == 0) throw Error("reference '" + reference + "' does not cover the mirror's aperture after alignment");
+  res.has_reference = true;
+  res.reference_rms_mm = std::sqrt(sse / n);
+  res.reference_pv_mm = hi - lo;
+  res.reference_points = std::move(P);
+}
+
+ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int threads) {
+  ScanResult res;
+  res.threads = threads;
+  Timer timer;
+  CleanScans(scans, o, res);
+  res.seconds.push_back({"import_crop_clean", timer.Lap()});
+  Say(o, "cleaned " + std::to_string(scans.size()) + " scans: " + std::to_string(Total(scans)) + " points");
+
+  std::vector<double> spacing;
+  const std::vector<Fixture> fixtures = FindFixtures(scans, o, threads, spacing, res);
+  res.seconds.push_back({"fixture", timer.Lap()});
+  Register(scans, fixtures, spacing, o, threads, res);
+  res.seconds.push_back({"registration", timer.Lap()});
+
+  // Segmentation of the whole scene in the first scan's frame: planes,
+  // mirror, clutter and the rim, with thresholds from the measured noise.
+  const Points scene = MergeInFirstFrame(scans, res.registration);
+  SegmentOptions sego = o.segment;
+  sego.threads = threads;
+  res.segmentation = SegmentScene(scene, sego);
+  for (const auto& d : res.segmentation.decisions) Say(o, "segment: " + d);
+  res.counts.push_back({"planes", res.segmentation.plane_points});
+  res.counts.push_back({"clutter", res.segmentation.clutter_points});
+  FitOptions fo = o.fit;
+  fo.threads = threads;
+  Points mirror = SelectMirrorPoints(scene, res.segmentation, fixtures[0], o, fo, res);
+  KeepScenePreview(scene, res.segmentation, res);
+  res.segmentation.labels.clear();
+  res.segmentation.plane_of.clear();
+  res.counts.push_back({"mirror", static_cast<long long>(mirror.rows())});
   res.seconds.push_back({"segmentation", timer.Lap()});
-  say("fitting " + std::to_string(all.rows()) + " mirror points");
-  res.model = FitSurface(all, fo, &res.fit);
-  CheckMirror(seg, res.fit, res.model, o);
+
+  Say(o, "fitting " + std::to_string(mirror.rows()) + " mirror points");
+  res.model = FitSurface(mirror, fo, &res.fit);
+  CheckMirror(res.segmentation, res.fit, res.model, o);
   res.warnings.insert(res.warnings.end(), res.fit.warnings.begin(), res.fit.warnings.end());
   res.points_used = res.fit.points_used;
-  res.mirror_points = std::move(all);
+  res.mirror_points = std::move(mirror);
   res.seconds.push_back({"fit", timer.Lap()});
   res.mirror = MakeMirrorMesh(res.model, o.mesh);
   res.seconds.push_back({"mesh", timer.Lap()});
   if (!o.reference.empty()) {
-    const mesh::TriMesh ref = mesh::LoadMesh(o.reference);
-    // Reference in the mirror frame: centre and axis matched, then rigid best fit.
-    const Eigen::RowVector3d mean = ref.V.colwise().mean();
-    const Points C = ref.V.rowwise() - mean;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C.transpose() * C);
-    Eigen::Vector3d ez = eig.eigenvectors().col(0);
-    if (ez.z() < 0) ez = -ez;
-    Eigen::Vector3d ex = (Eigen::Vector3d::UnitX() - ez.x() * ez).normalized();
-    Eigen::Matrix3d R;
-    R.row(0) = ex.transpose(), R.row(1) = ez.cross(ex).transpose(), R.row(2) = ez.transpose();
-    Points P = C * R.transpose();
-    const double z_here = res.model.Height(res.model.xc, res.model.yc);
-    double z_ref = 0;
-    {
-      // Height of the reference near its centre.
-      double best = 1e300;
-      for (Eigen::Index i = 0; i < P.rows(); ++i)
-        if (P.row(i).head<2>().norm() < best) best = P.row(i).head<2>().norm(), z_ref = P(i, 2);
-    }
-    P.col(0).array() += res.model.xc;
-    P.col(1).array() += res.model.yc;
-    P.col(2).array() += z_here - z_ref;
-    AlignToModel(res.model, &P);
-    Eigen::MatrixX2d xy = P.leftCols(2);
-    Eigen::VectorXd h;
-    res.model.Evaluate(xy, &h, nullptr);
-    res.reference_deviation = P.col(2) - h;
-    double sse = 0, lo = 1e300, hi = -1e300;
-    int n = 0;
-    for (Eigen::Index i = 0; i < P.rows(); ++i) {
-      if (!res.model.InAperture(P(i, 0), P(i, 1))) {
-        res.reference_deviation[i] = std::numeric_limits<double>::quiet_NaN();
-        continue;
-      }
-      const double d = res.reference_deviation[i];
-      sse += d * d, lo = std::min(lo, d), hi = std::max(hi, d), ++n;
-    }
-    if (n == 0) throw Error("reference '" + o.reference + "' does not cover the mirror's aperture after alignment");
-    res.has_reference = true;
-    res.reference_rms_mm = std::sqrt(sse / n);
-    res.reference_pv_mm = hi - lo;
-    res.reference_points = std::move(P);
+    CompareWithReference(o.reference, res);
     res.seconds.push_back({"reference", timer.Lap()});
   }
   return res;

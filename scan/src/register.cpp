@@ -73,37 +73,27 @@ struct Partial {
   int count = 0;
 };
 
-// Blocks of a fixed size, summed in a fixed order afterwards, so the result
-// does not depend on the number of threads.
-// Shared markers add three point-to-point rows each (one per axis), weighted
-// by (surface sigma / marker_sigma_mm)^2, the surface sigma being the current
-// RMS point-to-plane residual.
-// With `moving` >= 0 only that scan's points against the scans before it
-// count (the sequential fine step), without markers.
-void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<PointCloud>& scans,
-                const std::vector<Eigen::Isometry3d>& pose, const Eigen::Vector3d& origin, double max_distance,
-                double max_plane_distance, double marker_sigma_mm, Accumulator* acc, int moving = -1) {
+// A pair term of the Gauss-Newton system: scan i against scan j, with the
+// Jacobian taken for scan i's increment (scan j's is its negative).
+void AddPairTerm(int i, int j, const Eigen::Matrix<double, 6, 6>& JJ, const Eigen::Matrix<double, 6, 1>& Jr, Accumulator* acc) {
+  acc->H.block<6, 6>(6 * i, 6 * i) += JJ;
+  acc->H.block<6, 6>(6 * j, 6 * j) += JJ;
+  acc->H.block<6, 6>(6 * i, 6 * j) -= JJ;
+  acc->H.block<6, 6>(6 * j, 6 * i) -= JJ;
+  acc->g.segment<6>(6 * i) += Jr;
+  acc->g.segment<6>(6 * j) -= Jr;
+}
+
+// The point-to-plane rows: blocks of a fixed size, summed in a fixed order
+// afterwards, so the result does not depend on the number of threads. Each
+// scan's own Hessian is about its centre at the current pose, its rotation
+// scaled by its rms radius.
+void AccumulateSurfaces(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<Eigen::Isometry3d>& pose,
+                        const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& centre,
+                        const std::vector<double>& scale, double max_distance, double max_plane_distance, int moving,
+                        Accumulator* acc) {
   const int n = static_cast<int>(prep.size());
-  acc->H = Eigen::MatrixXd::Zero(6 * n, 6 * n);
-  acc->g = Eigen::VectorXd::Zero(6 * n);
-  acc->own.assign(n, Eigen::Matrix<double, 6, 6>::Zero());
-  acc->sse.assign(n, 0.0);
-  acc->count.assign(n, 0);
-  acc->pair_sse.assign(n, std::vector<double>(n, 0.0));
-  acc->pair_count.assign(n, std::vector<int>(n, 0));
-  acc->pair_markers.assign(n, std::vector<int>(n, 0));
-  acc->pair_marker_sse.assign(n, std::vector<double>(n, 0.0));
   const double max_d2 = max_distance * max_distance;
-  std::vector<Eigen::Vector3d> centre(n);
-  std::vector<double> scale(n);
-  for (int i = 0; i < n; ++i) {
-    const Prepared& a = *prep[i];
-    centre[i] = pose[i] * a.centroid;
-    double scale2 = 0;
-    for (Eigen::Index k = 0; k < a.P.rows(); ++k)
-      scale2 += (pose[i] * Eigen::Vector3d(a.P.row(k).transpose()) - centre[i]).squaredNorm();
-    scale[i] = std::max(std::sqrt(scale2 / std::max<Eigen::Index>(a.P.rows(), 1)), 1e-9);
-  }
   constexpr Eigen::Index kBlock = 4096;
   std::vector<Partial> parts;
   for (int i = 0; i < n; ++i)
@@ -146,19 +136,23 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
   });
   for (const Partial& p : parts) {
     const int i = p.i, j = p.j;
-    acc->H.block<6, 6>(6 * i, 6 * i) += p.JJ;
-    acc->H.block<6, 6>(6 * j, 6 * j) += p.JJ;
-    acc->H.block<6, 6>(6 * i, 6 * j) -= p.JJ;
-    acc->H.block<6, 6>(6 * j, 6 * i) -= p.JJ;
-    acc->g.segment<6>(6 * i) += p.Jr;
-    acc->g.segment<6>(6 * j) -= p.Jr;
+    AddPairTerm(i, j, p.JJ, p.Jr, acc);
     acc->own[i] += p.own;
     acc->sse[i] += p.sse;
     acc->count[i] += p.count;
     acc->pair_sse[i][j] += p.sse;
     acc->pair_count[i][j] += p.count;
   }
-  if (moving >= 0) return;
+}
+
+// Shared markers add three point-to-point rows each (one per axis), weighted
+// by (surface sigma / marker_sigma_mm)^2, the surface sigma being the current
+// RMS point-to-plane residual.
+void AccumulateMarkers(const std::vector<PointCloud>& scans, const std::vector<Eigen::Isometry3d>& pose,
+                       const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& centre,
+                       const std::vector<double>& scale, double max_plane_distance, double marker_sigma_mm,
+                       Accumulator* acc) {
+  const int n = static_cast<int>(scans.size());
   double sse = 0;
   long long count = 0;
   for (int i = 0; i < n; ++i) sse += acc->sse[i], count += acc->count[i];
@@ -174,13 +168,7 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
           Eigen::Matrix<double, 6, 1> J;
           J.head<3>() = (x - origin).cross(m);
           J.tail<3>() = m;
-          const Eigen::Matrix<double, 6, 6> JJ = w * J * J.transpose();
-          acc->H.block<6, 6>(6 * i, 6 * i) += JJ;
-          acc->H.block<6, 6>(6 * j, 6 * j) += JJ;
-          acc->H.block<6, 6>(6 * i, 6 * j) -= JJ;
-          acc->H.block<6, 6>(6 * j, 6 * i) -= JJ;
-          acc->g.segment<6>(6 * i) += w * J * r[axis];
-          acc->g.segment<6>(6 * j) -= w * J * r[axis];
+          AddPairTerm(i, j, w * J * J.transpose(), w * J * r[axis], acc);
           for (int k : {i, j}) {
             Eigen::Matrix<double, 6, 1> Jo;
             Jo.head<3>() = (x - centre[k]).cross(m) / scale[k];
@@ -191,6 +179,37 @@ void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::v
         ++acc->pair_markers[i][j];
         acc->pair_marker_sse[i][j] += r.squaredNorm();
       }
+}
+
+// The Gauss-Newton system of all poses about `origin`: point-to-plane rows of
+// every scan against every other, then the shared markers. With `moving` >= 0
+// only that scan's points against the scans before it count (the sequential
+// fine step), without markers.
+void Accumulate(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<PointCloud>& scans,
+                const std::vector<Eigen::Isometry3d>& pose, const Eigen::Vector3d& origin, double max_distance,
+                double max_plane_distance, double marker_sigma_mm, Accumulator* acc, int moving = -1) {
+  const int n = static_cast<int>(prep.size());
+  acc->H = Eigen::MatrixXd::Zero(6 * n, 6 * n);
+  acc->g = Eigen::VectorXd::Zero(6 * n);
+  acc->own.assign(n, Eigen::Matrix<double, 6, 6>::Zero());
+  acc->sse.assign(n, 0.0);
+  acc->count.assign(n, 0);
+  acc->pair_sse.assign(n, std::vector<double>(n, 0.0));
+  acc->pair_count.assign(n, std::vector<int>(n, 0));
+  acc->pair_markers.assign(n, std::vector<int>(n, 0));
+  acc->pair_marker_sse.assign(n, std::vector<double>(n, 0.0));
+  std::vector<Eigen::Vector3d> centre(n);
+  std::vector<double> scale(n);
+  for (int i = 0; i < n; ++i) {
+    const Prepared& a = *prep[i];
+    centre[i] = pose[i] * a.centroid;
+    double scale2 = 0;
+    for (Eigen::Index k = 0; k < a.P.rows(); ++k)
+      scale2 += (pose[i] * Eigen::Vector3d(a.P.row(k).transpose()) - centre[i]).squaredNorm();
+    scale[i] = std::max(std::sqrt(scale2 / std::max<Eigen::Index>(a.P.rows(), 1)), 1e-9);
+  }
+  AccumulateSurfaces(prep, pose, origin, centre, scale, max_distance, max_plane_distance, moving, acc);
+  if (moving < 0) AccumulateMarkers(scans, pose, origin, centre, scale, max_plane_distance, marker_sigma_mm, acc);
 }
 
 Eigen::Isometry3d Increment(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::Vector3d& origin) {
@@ -216,18 +235,6 @@ Points FixtureFeatures(const PointCloud& scan, const Eigen::Isometry3d& T, const
   Points F(static_cast<Eigen::Index>(kept.size()), 3);
   for (std::size_t r = 0; r < kept.size(); ++r) F.row(r) = kept[r].transpose();
   return F;
-}
-
-std::string Percent(double f) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f %%", 100 * f);
-  return buf;
-}
-
-std::string Number(double v, int digits) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
 }
 
 // The quality test of every registered pair. Shared surface alone proves
@@ -302,13 +309,13 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
   }
   auto evidence = [&](const PairResidual& p) {
     return "scans " + std::to_string(p.i) + "-" + std::to_string(p.j) + ": " + Percent(shared(p)) +
-                    " of the points on the other's surface (rms " + Number(p.rms_mm, 3) + " mm), fixture feature cells " +
+                    " of the points on the other's surface (rms " + Fixed(p.rms_mm, 3) + " mm), fixture feature cells " +
                     std::to_string(p.fixture_agree) + " agree / " + std::to_string(p.fixture_disagree) +
                     " disagree at the final poses, " + std::to_string(searched(p)) + " agreeing in the rotation search (" +
                     std::to_string(o.min_fixture_cells) + " agreeing needed, at most " +
                     Percent(o.max_fixture_disagreement) + " disagreeing), pose Hessian ratios " +
-                    Number(sum->constraint[p.i], 4) + " / " + Number(sum->constraint[p.j], 4) + " (" +
-                    Number(o.well_conditioned, 3) + " lets the surface alone fix the pose), " +
+                    Fixed(sum->constraint[p.i], 4) + " / " + Fixed(sum->constraint[p.j], 4) + " (" +
+                    Fixed(o.well_conditioned, 3) + " lets the surface alone fix the pose), " +
                     std::to_string(p.markers) + " shared markers";
   };
   std::string lonely;
@@ -328,8 +335,8 @@ void CheckOverlap(const std::vector<PointCloud>& scans, const std::vector<Fixtur
               "axis free, and nothing fixes that rotation";
       else
         why = "it overlaps scan " + std::to_string(other) + ", but neither is linked to scan 0";
-      why += " (" + evidence(*p) + "; coarse " + sum->coarse_method[i] + ", " + Number(sum->coarse_angle_deg[i], 1) +
-             " deg, contrast " + Number(sum->coarse_contrast[i], 2) + ")";
+      why += " (" + evidence(*p) + "; coarse " + sum->coarse_method[i] + ", " + Fixed(sum->coarse_angle_deg[i], 1) +
+             " deg, contrast " + Fixed(sum->coarse_contrast[i], 2) + ")";
     } else if (p) {
       why += " (best: " + Percent(shared(*p)) + " with scan " + std::to_string(p->i == i ? p->j : p->i) + ")";
     }
@@ -375,6 +382,169 @@ bool MarkerGuess(const std::vector<PointCloud>& scans, int k, const std::vector<
   return true;
 }
 
+// Each scan downsampled, with normals facing its bench's up and an index.
+std::vector<std::unique_ptr<Prepared>> PrepareScans(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
+                                                    const RegistrationOptions& o) {
+  std::vector<std::unique_ptr<Prepared>> prep(scans.size());
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    auto p = std::make_unique<Prepared>();
+    const PointCloud ds = VoxelDownsample(scans[i], o.voxel_mm);
+    p->P = ds.P;
+    p->centroid = ds.P.colwise().mean().transpose();
+    Eigen::Vector3d up = fixtures[i].has_bench ? fixtures[i].bench.normal : Eigen::Vector3d::UnitZ();
+    p->N = EstimateNormals(ds, o.normal_neighbors, p->centroid + 1e4 * up, o.threads);
+    p->index = std::make_unique<PointIndex>(p->P);
+    prep[i] = std::move(p);
+  }
+  return prep;
+}
+
+// Scans exported in one frame (aligned by the scanner's software) already
+// lie on each other where they overlap: then the coarse step is skipped
+// (fine, joint and the quality checks still run).
+bool ShareOneFrame(const std::vector<std::unique_ptr<Prepared>>& prep, const RegistrationOptions& o, RegistrationSummary* sum) {
+  const int n = static_cast<int>(prep.size());
+  std::vector<double> near(n, 0.0), close(n, 0.0);
+  tbb::parallel_for(1, n, [&](int k) {
+    long long within = 0, onto = 0;
+    const Eigen::Index count = prep[k]->P.rows();
+    for (Eigen::Index r = 0; r < count; ++r) {
+      const Eigen::Vector3d p = prep[k]->P.row(r).transpose();
+      double best = 1e300, normal_gap = 1e300;
+      for (int i = 0; i < n; ++i) {
+        if (i == k) continue;
+        int nb = 0;
+        double d2 = 0;
+        if (!prep[i]->index->Nearest(p, &nb, &d2) || d2 >= best) continue;
+        best = d2;
+        normal_gap = std::abs(prep[i]->N.row(nb).dot(p.transpose() - prep[i]->P.row(nb)));
+      }
+      if (best < 4 * o.voxel_mm * o.voxel_mm) {
+        ++within;
+        if (normal_gap < o.voxel_mm / 3) ++onto;
+      }
+    }
+    near[k] = static_cast<double>(within) / std::max<Eigen::Index>(count, 1);
+    close[k] = static_cast<double>(onto) / std::max<Eigen::Index>(count, 1);
+  });
+  bool aligned = true;
+  std::string shares;
+  for (int k = 1; k < n; ++k) {
+    aligned = aligned && close[k] >= std::max(o.min_overlap, 0.05) && close[k] >= 0.8 * near[k];
+    shares += (k > 1 ? ", " : "") + Percent(close[k]) + " of " + Percent(near[k]);
+  }
+  if (aligned)
+    sum->warnings.push_back("the scans already share one frame (points of each scan lying on another scan as "
+                            "they are: " + shares + " of those near one): coarse alignment skipped");
+  return aligned;
+}
+
+// Coarse pose of scan k from the rotation about the ring axis that matches
+// its fixture features to those of the scans placed before it.
+Eigen::Isometry3d FixtureGuess(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures, int k,
+                               const RegistrationOptions& o, RegistrationSummary* sum) {
+  const Fixture& f0 = fixtures[0];
+  const Fixture& fk = fixtures[k];
+  // Reference: placed scans in the first scan's fixture frame; moving: scan k
+  // in its own fixture frame.
+  std::vector<Points> placed;
+  Eigen::Index total = 0;
+  for (int i = 0; i < k; ++i) {
+    placed.push_back(FixtureFeatures(scans[i], f0.fixture_from_scan * sum->first_from_scan[i], f0));
+    total += placed.back().rows();
+  }
+  Points R(total, 3);
+  total = 0;
+  for (const auto& F : placed) R.middleRows(total, F.rows()) = F, total += F.rows();
+  const Points M = FixtureFeatures(scans[k], fk.fixture_from_scan, fk);
+  double contrast = 0;
+  int matched = 0;
+  double angle = 0;
+  try {
+    angle = SearchRingRotation(R, M, o, &contrast, &matched);
+  } catch (const Error& e) {
+    throw Error("registration: scan " + std::to_string(k) + " ('" + scans[k].name +
+                "') does not overlap the scans before it: " + e.what());
+  }
+  sum->coarse_angle_deg[k] = angle * 180 / M_PI;
+  sum->coarse_contrast[k] = contrast;
+  sum->coarse_matched[k] = matched;
+  sum->coarse_method[k] = f0.has_ring && fk.has_ring ? "fixture" : "bench";
+  if (contrast < o.min_coarse_contrast)
+    throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name +
+                "') is degenerate: the rotation about the ring axis is not determined (best and runner-up "
+                "rotations score within a factor " + std::to_string(contrast) +
+                "); include the clamp ring with its bolts (or markers) in the overlap, or pass --aligned "
+                "if the scans already share a frame");
+  return f0.fixture_from_scan.inverse() * RotZ(angle) * fk.fixture_from_scan;
+}
+
+// Point-to-plane ICP of scan k against everything placed so far: Gauss-Newton
+// on the correspondences of the joint refinement (blocks of points in
+// parallel, summed in a fixed order), at shrinking distances.
+void IcpOntoPlaced(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<PointCloud>& scans, int k,
+                   const Eigen::Vector3d& origin, const RegistrationOptions& o, RegistrationSummary* sum) {
+  for (double d : o.icp_distances_mm)
+    for (int it = 0; it < o.icp_iterations; ++it) {
+      Accumulator step;
+      Accumulate(prep, scans, sum->first_from_scan, origin, d, d, o.marker_sigma_mm, &step, k);
+      Eigen::Matrix<double, 6, 6> H = step.H.block<6, 6>(6 * k, 6 * k);
+      if (step.count[k] < 6) break;
+      H.diagonal().array() += 1e-9 * H.diagonal().maxCoeff();
+      const Eigen::Matrix<double, 6, 1> xi = H.ldlt().solve(-step.g.segment<6>(6 * k));
+      sum->first_from_scan[k] = Increment(xi, origin) * sum->first_from_scan[k];
+      // Converged: below 1 um of motion at a metre from the origin.
+      if (xi.head<3>().norm() * 1000 + xi.tail<3>().norm() < 1e-3) break;
+    }
+}
+
+// Joint refinement of all poses (scan 0 fixed); returns the accumulator at
+// the final poses.
+Accumulator RefineJointly(const std::vector<std::unique_ptr<Prepared>>& prep, const std::vector<PointCloud>& scans,
+                          const Eigen::Vector3d& origin, const RegistrationOptions& o, RegistrationSummary* sum) {
+  const int n = static_cast<int>(scans.size());
+  Accumulator acc;
+  const double max_nn = 1.5 * o.voxel_mm;
+  for (int it = 0; it < o.joint_iterations; ++it) {
+    Accumulate(prep, scans, sum->first_from_scan, origin, max_nn, o.joint_distance_mm, o.marker_sigma_mm, &acc);
+    const int m = 6 * (n - 1);
+    Eigen::MatrixXd H = acc.H.bottomRightCorner(m, m);
+    const Eigen::VectorXd g = acc.g.tail(m);
+    H.diagonal().array() += 1e-9 * H.diagonal().maxCoeff();
+    const Eigen::VectorXd xi = H.ldlt().solve(-g);
+    for (int k = 1; k < n; ++k)
+      sum->first_from_scan[k] = Increment(xi.segment<6>(6 * (k - 1)), origin) * sum->first_from_scan[k];
+    if (xi.cwiseAbs().maxCoeff() < 1e-9) break;
+  }
+  Accumulate(prep, scans, sum->first_from_scan, origin, max_nn, o.joint_distance_mm, o.marker_sigma_mm, &acc);
+  return acc;
+}
+
+// Per scan: rms at the final poses and how well the surfaces constrain its
+// pose (smallest over largest Hessian eigenvalue).
+void MeasureFinalPoses(const std::vector<PointCloud>& scans, const Accumulator& acc, RegistrationSummary* sum) {
+  const int n = static_cast<int>(scans.size());
+  sum->rms_mm.resize(n);
+  sum->constraint.resize(n);
+  for (int i = 0; i < n; ++i) {
+    sum->rms_mm[i] = acc.count[i] ? std::sqrt(acc.sse[i] / acc.count[i]) : 0.0;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(acc.own[i]);
+    const double hi = eig.eigenvalues().maxCoeff();
+    sum->constraint[i] = hi > 0 ? eig.eigenvalues().minCoeff() / hi : 0.0;
+  }
+}
+
+// A scan whose pose the surfaces leave free is refused.
+void RefuseUnconstrained(const std::vector<PointCloud>& scans, const RegistrationOptions& o, const RegistrationSummary& sum) {
+  for (std::size_t i = 0; i < scans.size(); ++i)
+    if (sum.constraint[i] < o.min_constraint)
+      throw Error("registration of scan " + std::to_string(i) + " ('" + scans[i].name +
+                  "') is degenerate: the alignment leaves a motion unconstrained (Hessian eigenvalue ratio " +
+                  std::to_string(sum.constraint[i]) + " < " + std::to_string(o.min_constraint) +
+                  "), as for a bare sphere or paraboloid, or scans that barely overlap; include the fixture (clamp ring, "
+                  "bolts, bench) in the scans, with about 30 % overlap between neighbours");
+}
+
 RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const std::vector<Fixture>& fixtures,
                                     const RegistrationOptions& o) {
   const int n = static_cast<int>(scans.size());
@@ -386,161 +556,38 @@ RegistrationSummary RegisterOnArena(const std::vector<PointCloud>& scans, const 
   sum.coarse_contrast.assign(n, 0.0);
   sum.coarse_matched.assign(n, 0);
   sum.coarse_method.assign(n, "reference");
-  std::vector<std::unique_ptr<Prepared>> prep(n);
-  for (int i = 0; i < n; ++i) {
-    auto p = std::make_unique<Prepared>();
-    const PointCloud ds = VoxelDownsample(scans[i], o.voxel_mm);
-    p->P = ds.P;
-    p->centroid = ds.P.colwise().mean().transpose();
-    Eigen::Vector3d up = fixtures[i].has_bench ? fixtures[i].bench.normal : Eigen::Vector3d::UnitZ();
-    p->N = EstimateNormals(ds, o.normal_neighbors, p->centroid + 1e4 * up, o.threads);
-    p->index = std::make_unique<PointIndex>(p->P);
-    prep[i] = std::move(p);
-  }
+  const std::vector<std::unique_ptr<Prepared>> prep = PrepareScans(scans, fixtures, o);
   const Eigen::Vector3d origin = prep[0]->centroid;
   if (n == 1) {
     sum.rms_mm.assign(1, 0.0);
     sum.constraint.assign(1, 1.0);
     return sum;
   }
-
-  // Scans exported in one frame (aligned by the scanner's software) already
-  // lie on each other where they overlap: then the coarse step is skipped
-  // (fine, joint and the quality checks still run).
-  bool aligned = o.assume_aligned;
-  if (!aligned) {
-    std::vector<double> near(n, 0.0), close(n, 0.0);
-    tbb::parallel_for(1, n, [&](int k) {
-      long long within = 0, onto = 0;
-      const Eigen::Index count = prep[k]->P.rows();
-      for (Eigen::Index r = 0; r < count; ++r) {
-        const Eigen::Vector3d p = prep[k]->P.row(r).transpose();
-        double best = 1e300, normal_gap = 1e300;
-        for (int i = 0; i < n; ++i) {
-          if (i == k) continue;
-          int nb = 0;
-          double d2 = 0;
-          if (!prep[i]->index->Nearest(p, &nb, &d2) || d2 >= best) continue;
-          best = d2;
-          normal_gap = std::abs(prep[i]->N.row(nb).dot(p.transpose() - prep[i]->P.row(nb)));
-        }
-        if (best < 4 * o.voxel_mm * o.voxel_mm) {
-          ++within;
-          if (normal_gap < o.voxel_mm / 3) ++onto;
-        }
-      }
-      near[k] = static_cast<double>(within) / std::max<Eigen::Index>(count, 1);
-      close[k] = static_cast<double>(onto) / std::max<Eigen::Index>(count, 1);
-    });
-    aligned = true;
-    std::string shares;
-    for (int k = 1; k < n; ++k) {
-      aligned = aligned && close[k] >= std::max(o.min_overlap, 0.05) && close[k] >= 0.8 * near[k];
-      shares += (k > 1 ? ", " : "") + Percent(close[k]) + " of " + Percent(near[k]);
-    }
-    if (aligned)
-      sum.warnings.push_back("the scans already share one frame (points of each scan lying on another scan as "
-                             "they are: " + shares + " of those near one): coarse alignment skipped");
-  }
+  const bool aligned = o.assume_aligned || ShareOneFrame(prep, o, &sum);
 
   // Sequential: coarse + ICP of scan k against the scans placed before it.
   std::vector<Eigen::Isometry3d> marker_pose(n, Eigen::Isometry3d::Identity());
   for (int k = 1; k < n; ++k) {
     Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
-    const Fixture& f0 = fixtures[0];
-    const Fixture& fk = fixtures[k];
     if (aligned) {
       sum.coarse_method[k] = "aligned";
     } else if (MarkerGuess(scans, k, marker_pose, o, &sum, &guess)) {
       sum.coarse_method[k] = "markers";
-    } else if (f0.has_bench && fk.has_bench) {
-      // Reference: placed scans in the first scan's fixture frame; moving: scan k
-      // in its own fixture frame.
-      std::vector<Points> placed;
-      Eigen::Index total = 0;
-      for (int i = 0; i < k; ++i) {
-        placed.push_back(FixtureFeatures(scans[i], f0.fixture_from_scan * sum.first_from_scan[i], f0));
-        total += placed.back().rows();
-      }
-      Points R(total, 3);
-      total = 0;
-      for (const auto& F : placed) R.middleRows(total, F.rows()) = F, total += F.rows();
-      const Points M = FixtureFeatures(scans[k], fk.fixture_from_scan, fk);
-      double contrast = 0;
-      int matched = 0;
-      double angle = 0;
-      try {
-        angle = SearchRingRotation(R, M, o, &contrast, &matched);
-      } catch (const Error& e) {
-        throw Error("registration: scan " + std::to_string(k) + " ('" + scans[k].name +
-                    "') does not overlap the scans before it: " + e.what());
-      }
-      sum.coarse_angle_deg[k] = angle * 180 / M_PI;
-      sum.coarse_contrast[k] = contrast;
-      sum.coarse_matched[k] = matched;
-      sum.coarse_method[k] = f0.has_ring && fk.has_ring ? "fixture" : "bench";
-      if (contrast < o.min_coarse_contrast)
-        throw Error("registration of scan " + std::to_string(k) + " ('" + scans[k].name +
-                    "') is degenerate: the rotation about the ring axis is not determined (best and runner-up "
-                    "rotations score within a factor " + std::to_string(contrast) +
-                    "); include the clamp ring with its bolts (or markers) in the overlap, or pass --aligned "
-                    "if the scans already share a frame");
-      guess = f0.fixture_from_scan.inverse() * RotZ(angle) * fk.fixture_from_scan;
+    } else if (fixtures[0].has_bench && fixtures[k].has_bench) {
+      guess = FixtureGuess(scans, fixtures, k, o, &sum);
     } else {
       sum.coarse_method[k] = "none";
       sum.warnings.push_back("scan " + std::to_string(k) +
                              ": no bench/fixture found, so no coarse alignment; ICP starts from the scan's own pose");
     }
-    // Point-to-plane ICP against everything placed so far: Gauss-Newton on
-    // the correspondences of the joint refinement (blocks of points in
-    // parallel, summed in a fixed order), at shrinking distances.
     sum.first_from_scan[k] = guess;
-    for (double d : o.icp_distances_mm)
-      for (int it = 0; it < o.icp_iterations; ++it) {
-        Accumulator step;
-        Accumulate(prep, scans, sum.first_from_scan, origin, d, d, o.marker_sigma_mm, &step, k);
-        Eigen::Matrix<double, 6, 6> H = step.H.block<6, 6>(6 * k, 6 * k);
-        if (step.count[k] < 6) break;
-        H.diagonal().array() += 1e-9 * H.diagonal().maxCoeff();
-        const Eigen::Matrix<double, 6, 1> xi = H.ldlt().solve(-step.g.segment<6>(6 * k));
-        sum.first_from_scan[k] = Increment(xi, origin) * sum.first_from_scan[k];
-        // Converged: below 1 um of motion at a metre from the origin.
-        if (xi.head<3>().norm() * 1000 + xi.tail<3>().norm() < 1e-3) break;
-      }
+    IcpOntoPlaced(prep, scans, k, origin, o, &sum);
     marker_pose[k] = sum.coarse_method[k] == "markers" ? guess : sum.first_from_scan[k];
   }
-
-  // Joint refinement of all poses (scan 0 fixed).
-  Accumulator acc;
-  const double max_nn = 1.5 * o.voxel_mm;
-  for (int it = 0; it < o.joint_iterations; ++it) {
-    Accumulate(prep, scans, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, o.marker_sigma_mm, &acc);
-    const int m = 6 * (n - 1);
-    Eigen::MatrixXd H = acc.H.bottomRightCorner(m, m);
-    const Eigen::VectorXd g = acc.g.tail(m);
-    H.diagonal().array() += 1e-9 * H.diagonal().maxCoeff();
-    const Eigen::VectorXd xi = H.ldlt().solve(-g);
-    for (int k = 1; k < n; ++k)
-      sum.first_from_scan[k] = Increment(xi.segment<6>(6 * (k - 1)), origin) * sum.first_from_scan[k];
-    if (xi.cwiseAbs().maxCoeff() < 1e-9) break;
-  }
-  Accumulate(prep, scans, sum.first_from_scan, origin, max_nn, o.joint_distance_mm, o.marker_sigma_mm, &acc);
-  sum.rms_mm.resize(n);
-  sum.constraint.resize(n);
-  for (int i = 0; i < n; ++i) {
-    sum.rms_mm[i] = acc.count[i] ? std::sqrt(acc.sse[i] / acc.count[i]) : 0.0;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(acc.own[i]);
-    const double hi = eig.eigenvalues().maxCoeff();
-    sum.constraint[i] = hi > 0 ? eig.eigenvalues().minCoeff() / hi : 0.0;
-  }
+  const Accumulator acc = RefineJointly(prep, scans, origin, o, &sum);
+  MeasureFinalPoses(scans, acc, &sum);
   CheckOverlap(scans, fixtures, prep, acc, o, &sum);
-  for (int i = 0; i < n; ++i)
-    if (sum.constraint[i] < o.min_constraint)
-      throw Error("registration of scan " + std::to_string(i) + " ('" + scans[i].name +
-                  "') is degenerate: the alignment leaves a motion unconstrained (Hessian eigenvalue ratio " +
-                  std::to_string(sum.constraint[i]) + " < " + std::to_string(o.min_constraint) +
-                  "), as for a bare sphere or paraboloid, or scans that barely overlap; include the fixture (clamp ring, "
-                  "bolts, bench) in the scans, with about 30 % overlap between neighbours");
+  RefuseUnconstrained(scans, o, sum);
   return sum;
 }
 

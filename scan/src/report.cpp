@@ -10,24 +10,132 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/io.h"
+#include "anamorph/mesh/json_eigen.h"
 #include "anamorph/scan/pipeline.h"
 
 namespace anamorph::scan {
 namespace fs = std::filesystem;
 namespace {
 
-std::string Format(double v, int digits = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 nlohmann::json Pose(const Eigen::Isometry3d& T) {
   nlohmann::json m = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) m.push_back({T.matrix()(r, 0), T.matrix()(r, 1), T.matrix()(r, 2), T.matrix()(r, 3)});
   return m;
+}
+
+// Per scan: its pose and how it was found.
+nlohmann::json RegistrationJson(const RegistrationSummary& g, const std::vector<std::string>& inputs) {
+  nlohmann::json reg = nlohmann::json::array();
+  for (std::size_t i = 0; i < g.first_from_scan.size(); ++i) {
+    nlohmann::json e;
+    e["scan"] = i < inputs.size() ? inputs[i] : std::to_string(i);
+    e["rms_mm"] = g.rms_mm[i];
+    e["constraint"] = g.constraint[i];
+    e["coarse"] = g.coarse_method[i];
+    e["coarse_angle_deg"] = g.coarse_angle_deg[i];
+    e["coarse_contrast"] = g.coarse_contrast[i];
+    e["coarse_matched_cells"] = g.coarse_matched[i];
+    e["first_from_scan"] = Pose(g.first_from_scan[i]);
+    reg.push_back(e);
+  }
+  return reg;
+}
+
+// Per registered pair: the quality test's evidence.
+nlohmann::json RegistrationPairsJson(const RegistrationSummary& g) {
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : g.pairs)
+    pairs.push_back({{"i", p.i},
+                     {"j", p.j},
+                     {"rms_mm", p.rms_mm},
+                     {"overlap", p.overlap},
+                     {"reverse_overlap", p.reverse_overlap},
+                     {"correspondences", p.correspondences},
+                     {"fixture_cells_agree", p.fixture_agree},
+                     {"fixture_cells_disagree", p.fixture_disagree},
+                     {"markers", p.markers},
+                     {"marker_rms_mm", p.marker_rms_mm},
+                     {"links", p.links},
+                     {"evidence", p.evidence}});
+  return pairs;
+}
+
+// Every segmentation decision with its evidence.
+nlohmann::json SegmentationJson(const Segmentation& g, double fit_radius_mm) {
+  nlohmann::json seg;
+  seg["noise_mm"] = g.noise_mm;
+  seg["spacing_mm"] = g.spacing_mm;
+  seg["plane_band_mm"] = g.plane_band_mm;
+  seg["link_mm"] = g.link_mm;
+  seg["surface_spacing_mm"] = g.surface_spacing_mm;
+  seg["surface_link_mm"] = g.surface_link_mm;
+  seg["points"] = {{"mirror", g.mirror_points}, {"planes", g.plane_points}, {"clutter", g.clutter_points}};
+  nlohmann::json planes = nlohmann::json::array();
+  for (const auto& p : g.planes)
+    planes.push_back({{"role", p.role},
+                      {"normal", ToJson(p.normal)},
+                      {"offset_mm", p.offset},
+                      {"points_analysed", p.points},
+                      {"bend_mm", p.bend_mm},
+                      {"extent_mm", p.extent_mm},
+                      {"mirror_contacts", p.mirror_contacts}});
+  seg["planes"] = planes;
+  seg["rim"] = {{"found", g.has_rim},
+                {"method", g.rim_method},
+                {"center_mm", ToJson(g.rim_center)},
+                {"axis", ToJson(g.axis)},
+                {"radius_mm", g.rim_radius_mm},
+                {"boundary_radius_mm", g.rim_boundary_radius_mm},
+                {"sphere_plane_radius_mm", g.rim_sphere_radius_mm},
+                {"boundary_fit_rms_mm", g.rim_fit_rms_mm}};
+  seg["fit_radius_mm"] = fit_radius_mm;
+  seg["decisions"] = g.decisions;
+  seg["map"] = "segmentation.png";
+  return seg;
+}
+
+nlohmann::json FitJson(const FitSummary& f, const SurfaceModel& model) {
+  nlohmann::json fit;
+  fit["model"] = f.model + (f.residual_order >= 0 ? "+" + f.basis : "");
+  fit["base"] = f.model;
+  fit["rms_mm"] = f.rms_mm;
+  fit["base_rms_mm"] = f.base_rms_mm;
+  fit["sphere_radius_mm"] = std::isfinite(f.sphere_radius_mm) ? nlohmann::json(f.sphere_radius_mm) : nlohmann::json(nullptr);
+  fit["sphere_center_mm"] = f.sphere_center_mm.allFinite() ? ToJson(f.sphere_center_mm) : nlohmann::json(nullptr);
+  fit["focal_length_mm"] = std::isfinite(f.focal_length_mm) ? nlohmann::json(f.focal_length_mm) : nlohmann::json(nullptr);
+  fit["conic_constant"] = f.conic_constant;
+  fit["aperture"] = f.aperture;
+  fit["aperture_size_mm"] = {f.aperture_size_mm.x(), f.aperture_size_mm.y()};
+  fit["aperture_angle_deg"] = f.aperture_angle_deg;
+  fit["aperture_coverage"] = {{"disk", f.disk_coverage}, {"rectangle", f.rect_coverage}};
+  fit["basis"] = f.basis;
+  fit["residual_order"] = f.residual_order;
+  fit["residual_ordering"] =
+      f.basis == "zernike"
+          ? "Zernike, OSA/ANSI j = (n(n+2)+m)/2, RMS-normalised on the unit disk (Noll normalisation), "
+            "u = (x - xc) / r, v = (y - yc) / r"
+          : "Legendre tensor product, k = n(n+1)/2 + j for P_i(u) P_j(v), n = i + j, RMS-normalised on the unit "
+            "square (sqrt((2i+1)(2j+1))), (u hx, v hy) = Rot(-angle) (x - xc, y - yc)";
+  fit["residual_coefficients_mm"] = model.residual;
+  nlohmann::json cv = nlohmann::json::array();
+  for (std::size_t k = 0; k < f.cv_orders.size(); ++k) cv.push_back({{"order", f.cv_orders[k]}, {"rms_mm", f.cv_rms_mm[k]}});
+  fit["cross_validation"] = cv;
+  fit["points_used"] = f.points_used;
+  fit["points_rejected"] = f.points_rejected;
+  fit["slope_error_mrad"] = f.slope_error_mrad;
+  fit["slope_error_urad"] = f.slope_error_mrad * 1e3;
+  fit["slope_error_deg"] = f.slope_error_mrad * 1e-3 * 180 / M_PI;
+  fit["normal_error_predicted_deg"] = f.normal_error_predicted_deg;
+  fit["max_slope_deg"] = f.max_slope_deg;
+  fit["height_field"] = f.height_field;
+  fit["folded_fraction"] = f.folded_fraction;
+  fit["frame_tilt_deg"] = f.frame_tilt_deg;
+  fit["points_folded"] = f.points_folded;
+  const Eigen::Isometry3d& W = model.world_from_mirror;
+  fit["world_from_mirror"] = Pose(W);
+  fit["vertex_mm"] = {model.x0, model.y0, model.z0};
+  fit["aperture_center_mm"] = {model.xc, model.yc};
+  return fit;
 }
 
 }  // namespace
@@ -83,9 +191,9 @@ void WriteDeviationMap(const fs::path& path, const SurfaceModel& model, const Po
   if (model.Round()) cv::circle(roi, cv::Point(size / 2, size / 2), size / 2, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   else cv::polylines(roi, outline, true, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(canvas, title, cv::Point(margin, 26), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  const std::string aperture = model.Round() ? "aperture " + Format(2 * ra, 1) + " mm"
-                                             : "aperture " + Format(2 * model.half_x, 1) + " x " +
-                                                   Format(2 * model.half_y, 1) + " mm";
+  const std::string aperture = model.Round() ? "aperture " + Fixed(2 * ra, 1) + " mm"
+                                             : "aperture " + Fixed(2 * model.half_x, 1) + " x " +
+                                                   Fixed(2 * model.half_y, 1) + " mm";
   cv::putText(canvas, aperture, cv::Point(margin, size + margin + 28),
               cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   // Colour bar in mm.
@@ -98,7 +206,7 @@ void WriteDeviationMap(const fs::path& path, const SurfaceModel& model, const Po
   for (int k = 0; k <= 4; ++k) {
     const double v = scale * (1 - k / 2.0);
     const int y = margin + k * (size - 1) / 4;
-    cv::putText(canvas, Format(v, 4), cv::Point(bx + bw + 4, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+    cv::putText(canvas, Fixed(v, 4), cv::Point(bx + bw + 4, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::putText(canvas, "mm", cv::Point(bx, margin - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
@@ -113,111 +221,11 @@ std::string SummaryJson(const ScanResult& r, const std::vector<std::string>& inp
   nlohmann::json counts = nlohmann::json::array();
   for (const auto& c : r.counts) counts.push_back({{"step", c.step}, {"points", c.points}});
   j["points_per_step"] = counts;
-  nlohmann::json reg = nlohmann::json::array();
-  for (std::size_t i = 0; i < r.registration.first_from_scan.size(); ++i) {
-    nlohmann::json e;
-    e["scan"] = i < inputs.size() ? inputs[i] : std::to_string(i);
-    e["rms_mm"] = r.registration.rms_mm[i];
-    e["constraint"] = r.registration.constraint[i];
-    e["coarse"] = r.registration.coarse_method[i];
-    e["coarse_angle_deg"] = r.registration.coarse_angle_deg[i];
-    e["coarse_contrast"] = r.registration.coarse_contrast[i];
-    e["coarse_matched_cells"] = r.registration.coarse_matched[i];
-    e["first_from_scan"] = Pose(r.registration.first_from_scan[i]);
-    reg.push_back(e);
-  }
-  j["registration"] = reg;
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& p : r.registration.pairs)
-    pairs.push_back({{"i", p.i},
-                     {"j", p.j},
-                     {"rms_mm", p.rms_mm},
-                     {"overlap", p.overlap},
-                     {"reverse_overlap", p.reverse_overlap},
-                     {"correspondences", p.correspondences},
-                     {"fixture_cells_agree", p.fixture_agree},
-                     {"fixture_cells_disagree", p.fixture_disagree},
-                     {"markers", p.markers},
-                     {"marker_rms_mm", p.marker_rms_mm},
-                     {"links", p.links},
-                     {"evidence", p.evidence}});
-  j["registration_pairs"] = pairs;
-  {
-    const Segmentation& g = r.segmentation;
-    nlohmann::json seg;
-    seg["noise_mm"] = g.noise_mm;
-    seg["spacing_mm"] = g.spacing_mm;
-    seg["plane_band_mm"] = g.plane_band_mm;
-    seg["link_mm"] = g.link_mm;
-    seg["surface_spacing_mm"] = g.surface_spacing_mm;
-    seg["surface_link_mm"] = g.surface_link_mm;
-    seg["points"] = {{"mirror", g.mirror_points}, {"planes", g.plane_points}, {"clutter", g.clutter_points}};
-    nlohmann::json planes = nlohmann::json::array();
-    for (const auto& p : g.planes)
-      planes.push_back({{"role", p.role},
-                        {"normal", Vec(p.normal)},
-                        {"offset_mm", p.offset},
-                        {"points_analysed", p.points},
-                        {"bend_mm", p.bend_mm},
-                        {"extent_mm", p.extent_mm},
-                        {"mirror_contacts", p.mirror_contacts}});
-    seg["planes"] = planes;
-    seg["rim"] = {{"found", g.has_rim},
-                  {"method", g.rim_method},
-                  {"center_mm", Vec(g.rim_center)},
-                  {"axis", Vec(g.axis)},
-                  {"radius_mm", g.rim_radius_mm},
-                  {"boundary_radius_mm", g.rim_boundary_radius_mm},
-                  {"sphere_plane_radius_mm", g.rim_sphere_radius_mm},
-                  {"boundary_fit_rms_mm", g.rim_fit_rms_mm}};
-    seg["fit_radius_mm"] = r.fit_radius_mm;
-    seg["decisions"] = g.decisions;
-    seg["map"] = "segmentation.png";
-    j["segmentation"] = seg;
-  }
-  const FitSummary& f = r.fit;
-  nlohmann::json fit;
-  fit["model"] = f.model + (f.residual_order >= 0 ? "+" + f.basis : "");
-  fit["base"] = f.model;
-  fit["rms_mm"] = f.rms_mm;
-  fit["base_rms_mm"] = f.base_rms_mm;
-  fit["sphere_radius_mm"] = std::isfinite(f.sphere_radius_mm) ? nlohmann::json(f.sphere_radius_mm) : nlohmann::json(nullptr);
-  fit["sphere_center_mm"] = f.sphere_center_mm.allFinite() ? Vec(f.sphere_center_mm) : nlohmann::json(nullptr);
-  fit["focal_length_mm"] = std::isfinite(f.focal_length_mm) ? nlohmann::json(f.focal_length_mm) : nlohmann::json(nullptr);
-  fit["conic_constant"] = f.conic_constant;
-  fit["aperture"] = f.aperture;
-  fit["aperture_size_mm"] = {f.aperture_size_mm.x(), f.aperture_size_mm.y()};
-  fit["aperture_angle_deg"] = f.aperture_angle_deg;
-  fit["aperture_coverage"] = {{"disk", f.disk_coverage}, {"rectangle", f.rect_coverage}};
-  fit["basis"] = f.basis;
-  fit["residual_order"] = f.residual_order;
-  fit["residual_ordering"] =
-      f.basis == "zernike"
-          ? "Zernike, OSA/ANSI j = (n(n+2)+m)/2, RMS-normalised on the unit disk (Noll normalisation), "
-            "u = (x - xc) / r, v = (y - yc) / r"
-          : "Legendre tensor product, k = n(n+1)/2 + j for P_i(u) P_j(v), n = i + j, RMS-normalised on the unit "
-            "square (sqrt((2i+1)(2j+1))), (u hx, v hy) = Rot(-angle) (x - xc, y - yc)";
-  fit["residual_coefficients_mm"] = r.model.residual;
-  nlohmann::json cv = nlohmann::json::array();
-  for (std::size_t k = 0; k < f.cv_orders.size(); ++k) cv.push_back({{"order", f.cv_orders[k]}, {"rms_mm", f.cv_rms_mm[k]}});
-  fit["cross_validation"] = cv;
-  fit["points_used"] = f.points_used;
-  fit["points_rejected"] = f.points_rejected;
-  fit["slope_error_mrad"] = f.slope_error_mrad;
-  fit["slope_error_urad"] = f.slope_error_mrad * 1e3;
-  fit["slope_error_deg"] = f.slope_error_mrad * 1e-3 * 180 / M_PI;
-  fit["normal_error_predicted_deg"] = f.normal_error_predicted_deg;
-  fit["max_slope_deg"] = f.max_slope_deg;
-  fit["height_field"] = f.height_field;
-  fit["folded_fraction"] = f.folded_fraction;
-  fit["frame_tilt_deg"] = f.frame_tilt_deg;
-  fit["points_folded"] = f.points_folded;
-  const Eigen::Isometry3d& W = r.model.world_from_mirror;
-  fit["world_from_mirror"] = Pose(W);
-  fit["vertex_mm"] = {r.model.x0, r.model.y0, r.model.z0};
-  fit["aperture_center_mm"] = {r.model.xc, r.model.yc};
-  j["fit"] = fit;
-  j["aperture_diameter_mm"] = f.aperture_diameter_mm;
+  j["registration"] = RegistrationJson(r.registration, inputs);
+  j["registration_pairs"] = RegistrationPairsJson(r.registration);
+  j["segmentation"] = SegmentationJson(r.segmentation, r.fit_radius_mm);
+  j["fit"] = FitJson(r.fit, r.model);
+  j["aperture_diameter_mm"] = r.fit.aperture_diameter_mm;
   j["mesh"] = {{"file", "mirror.ply"},
                {"vertices", r.mirror.NumVertices()},
                {"faces", r.mirror.NumFaces()},
@@ -247,13 +255,13 @@ void WriteScanOutputs(const fs::path& dir, const ScanResult& r, const std::vecto
     const Eigen::Vector3d q = mirror_from_world * Eigen::Vector3d(r.mirror_points.row(i).transpose());
     xyd.row(i) << q.x(), q.y(), dev[i];
   }
-  WriteDeviationMap(dir / "deviation.png", r.model, xyd, "scan - fit (rms " + Format(r.fit.rms_mm, 4) + " mm)");
+  WriteDeviationMap(dir / "deviation.png", r.model, xyd, "scan - fit (rms " + Fixed(r.fit.rms_mm, 4) + " mm)");
   if (r.has_reference) {
     Points rd(r.reference_points.rows(), 3);
     rd.leftCols(2) = r.reference_points.leftCols(2);
     rd.col(2) = -r.reference_deviation;  // fit minus reference
     WriteDeviationMap(dir / "reference_deviation.png", r.model, rd,
-                      "fit - reference (rms " + Format(r.reference_rms_mm, 4) + " mm)");
+                      "fit - reference (rms " + Fixed(r.reference_rms_mm, 4) + " mm)");
   }
   WriteSegmentationMap(dir / "segmentation.png", r);
   WriteTextAtomically(dir / "summary.json", SummaryJson(r, inputs, o));

@@ -15,24 +15,12 @@
 #include <random>
 
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/statistics.h"
 #include "anamorph/scan/point_index.h"
 #include "plane_ransac.h"
 
 namespace anamorph::scan {
 namespace {
-
-std::string Fixed(double v, int digits = 2) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const auto at = v.begin() + static_cast<std::ptrdiff_t>(q * (v.size() - 1));
-  std::nth_element(v.begin(), at, v.end());
-  return *at;
-}
 
 // The analysed subset, centred (PCL works in float).
 struct Sample {
@@ -174,43 +162,61 @@ bool RobustSphere(const Points& P, const std::vector<int>& idx, Sphere* out) {
   return true;
 }
 
-}  // namespace
+// What the steps of SegmentScene share: the analysed subset and what each
+// step found, in the subset's indices.
+struct Analysis {
+  explicit Analysis(const SegmentOptions& options) : o(options), rng(options.seed) {}
+  void Note(const std::string& decision) { seg.decisions.push_back(decision); }
 
-void SegmentOptions::Check() const {
-  auto fail = [](const std::string& f, double v, const std::string& rule) {
-    throw Error("segment." + f + " = " + std::to_string(v) + ": " + rule);
-  };
-  if (sample < 1000) fail("sample", sample, "must be >= 1000");
-  if (!(plane_sigmas >= 1)) fail("plane_sigmas", plane_sigmas, "must be >= 1");
-  if (max_planes < 0) fail("max_planes", max_planes, "must be >= 0");
-  if (!(min_plane_share > 0 && min_plane_share < 1)) fail("min_plane_share", min_plane_share, "must be in (0, 1)");
-  if (!(link_spacings >= 1)) fail("link_spacings", link_spacings, "must be >= 1");
-  if (threads < 0) fail("threads", threads, "must be >= 0 (0: all cores)");
-}
-
-Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
-  o.Check();
-  const Eigen::Index N = all.rows();
-  if (N < 1000) throw Error("segmentation: only " + std::to_string(N) + " points in the scene (need >= 1000)");
+  const SegmentOptions& o;
+  std::mt19937 rng;  // the subset's shuffle, then the plane hypotheses'
+  Sample s;
+  int n = 0;           // analysed points
+  Eigen::Index N = 0;  // all points
   Segmentation seg;
-  auto note = [&](const std::string& s) { seg.decisions.push_back(s); };
-  // Deterministic subset.
+  std::vector<int> plane_of;  // plane id, -1 off the planes
+  std::vector<PointClass> label;
+  std::vector<char> off_plane;
+  double surface_link = 0;              // link radius of the surfaces off the planes
+  std::vector<std::vector<int>> parts;  // surfaces off the planes, largest first
+  int mirror_part = -1;
+  std::vector<int> mirror;  // the mirror's smooth surface
+  Sphere dome;
+  bool dome_fitted = false;
+  double limit = 0;  // of the points kept on the dome's sphere
+  Eigen::Vector3d plane_point = Eigen::Vector3d::Zero();  // the mirror's centroid on the clamp plane
+  double r_boundary = 0;  // rim from the outermost points
+  double depth = 0;       // their expected depth inside the edge
+};
+
+// A deterministic subset of at most o.sample points, centred.
+void DrawSample(const Points& all, Analysis& a) {
+  const Eigen::Index N = all.rows();
   std::vector<int> pick(static_cast<std::size_t>(N));
   std::iota(pick.begin(), pick.end(), 0);
-  std::mt19937 rng(o.seed);
-  if (N > o.sample) {
-    std::shuffle(pick.begin(), pick.end(), rng);
-    pick.resize(o.sample);
+  if (N > a.o.sample) {
+    std::shuffle(pick.begin(), pick.end(), a.rng);
+    pick.resize(a.o.sample);
     std::sort(pick.begin(), pick.end());
   }
-  Sample s;
+  Sample& s = a.s;
   const int n = static_cast<int>(pick.size());
   s.origin = all.colwise().mean().transpose();
   s.P.resize(n, 3);
   for (int i = 0; i < n; ++i) s.P.row(i) = all.row(pick[i]) - s.origin.transpose();
   s.index = std::make_unique<PointIndex>(s.P);
+  a.n = n;
+  a.N = N;
+}
 
-  // 1. Noise and spacing from k-NN patches of 2000 points.
+// 1. Noise and spacing from k-NN patches of 2000 points; the plane band and
+// link radius from them.
+void MeasureNoise(Analysis& a) {
+  const Sample& s = a.s;
+  const int n = a.n;
+  Segmentation& seg = a.seg;
+  const SegmentOptions& o = a.o;
+  const Eigen::Index N = a.N;
   {
     const int probes = std::min(n, 2000), k = 24;
     std::vector<double> sigma(probes), gap(probes);
@@ -240,13 +246,22 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   const double sigma = std::max({seg.noise_mm, 1e-3, 0.02 * seg.spacing_mm});
   seg.plane_band_mm = o.plane_sigmas * sigma;
   seg.link_mm = o.link_spacings * seg.spacing_mm;
-  note("noise " + Fixed(seg.noise_mm, 3) + " mm (median out-of-plane sigma of 24-point patches), point spacing " +
-       Fixed(seg.spacing_mm, 2) + " mm over the " + std::to_string(n) + " analysed points: plane band +-" +
-       Fixed(seg.plane_band_mm, 3) + " mm (" + Fixed(o.plane_sigmas, 1) + " sigma), link radius " +
-       Fixed(seg.link_mm, 2) + " mm (" + Fixed(o.link_spacings, 1) + " spacings)");
+  a.Note("noise " + Fixed(seg.noise_mm, 3) + " mm (median out-of-plane sigma of 24-point patches), point spacing " +
+         Fixed(seg.spacing_mm, 2) + " mm over the " + std::to_string(n) + " analysed points: plane band +-" +
+         Fixed(seg.plane_band_mm, 3) + " mm (" + Fixed(o.plane_sigmas, 1) + " sigma), link radius " +
+         Fixed(seg.link_mm, 2) + " mm (" + Fixed(o.link_spacings, 1) + " spacings)");
+}
 
-  // 2. Planes.
-  std::vector<int> plane_of(n, -1);
+// 2. Planes: RANSAC on the pool, the largest connected part of the band,
+// refitted; a curved candidate is left to the surfaces.
+void FindPlanes(Analysis& a) {
+  const Sample& s = a.s;
+  const int n = a.n;
+  Segmentation& seg = a.seg;
+  const SegmentOptions& o = a.o;
+  std::mt19937& rng = a.rng;
+  std::vector<int>& plane_of = a.plane_of;
+  plane_of.assign(n, -1);
   std::vector<char> in_pool(n, 1);  // still offered to RANSAC
   for (int round = 0; round < o.max_planes; ++round) {
     std::vector<int> pool;
@@ -279,8 +294,8 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     const std::string what = std::to_string(part.size()) + " points, " + Fixed(extent, 0) + " mm across, bend " +
                              Fixed(bend, 3) + " mm";
     if (bend > 0.5 * seg.plane_band_mm) {
-      note("RANSAC candidate " + std::to_string(round) + " (" + what + ") is curved (bend > half the band, " +
-           Fixed(0.5 * seg.plane_band_mm, 3) + " mm): not a plane, left to the surfaces");
+      a.Note("RANSAC candidate " + std::to_string(round) + " (" + what + ") is curved (bend > half the band, " +
+             Fixed(0.5 * seg.plane_band_mm, 3) + " mm): not a plane, left to the surfaces");
       continue;
     }
     ScenePlane pl;
@@ -293,52 +308,65 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     const int id = static_cast<int>(seg.planes.size());
     for (int i : part) plane_of[i] = id;
     seg.planes.push_back(pl);
-    note("plane " + std::to_string(id) + ": " + what + " (flat: bend <= " + Fixed(0.5 * seg.plane_band_mm, 3) + " mm)");
+    a.Note("plane " + std::to_string(id) + ": " + what + " (flat: bend <= " + Fixed(0.5 * seg.plane_band_mm, 3) + " mm)");
   }
+}
 
-  // 3. Surfaces: connected parts off the planes; the mirror is the largest curved one.
-  std::vector<char> off_plane(n);
+// Median nearest-neighbour distance among the points idx (2000 probes).
+double OwnSpacing(const Sample& s, const std::vector<int>& idx) {
+  Points sub(static_cast<Eigen::Index>(idx.size()), 3);
+  for (std::size_t m = 0; m < idx.size(); ++m) sub.row(static_cast<Eigen::Index>(m)) = s.P.row(idx[m]);
+  const PointIndex rt(std::move(sub));
+  const int probes = std::min<int>(static_cast<int>(idx.size()), 2000);
+  std::vector<double> gap(probes, 0.0);
+  tbb::parallel_for(0, probes, [&](int p) {
+    const int k = static_cast<int>(static_cast<long long>(p) * static_cast<long long>(idx.size()) / probes);
+    std::vector<int> nb;
+    std::vector<double> d2;
+    rt.KNearest(rt.points().row(k).transpose(), 2, &nb, &d2);
+    if (nb.size() == 2) gap[p] = std::sqrt(d2[1]);
+  });
+  return Quantile(gap, 0.5);
+}
+
+// 3. Surfaces: connected parts off the planes; the mirror is the largest
+// curved one, linked again at its own spacing when it is sparser.
+void FindMirror(Analysis& a) {
+  const Sample& s = a.s;
+  const int n = a.n;
+  Segmentation& seg = a.seg;
+  const SegmentOptions& o = a.o;
+  const std::vector<int>& plane_of = a.plane_of;
+  std::vector<char>& off_plane = a.off_plane;
+  double& surface_link = a.surface_link;
+  off_plane.assign(n, 0);
   for (int i = 0; i < n; ++i) off_plane[i] = plane_of[i] < 0;
   // The surfaces are linked at their own spacing: where the planes are
   // sampled more densely than the rest (a photo cloud's textured bench next
   // to a sparsely matched dome), the spacing of all points would break the
   // mirror into fragments.
-  // Median nearest-neighbour distance among the points idx (2000 probes).
-  auto own_spacing = [&](const std::vector<int>& idx) {
-    Points sub(static_cast<Eigen::Index>(idx.size()), 3);
-    for (std::size_t m = 0; m < idx.size(); ++m) sub.row(static_cast<Eigen::Index>(m)) = s.P.row(idx[m]);
-    const PointIndex rt(std::move(sub));
-    const int probes = std::min<int>(static_cast<int>(idx.size()), 2000);
-    std::vector<double> gap(probes, 0.0);
-    tbb::parallel_for(0, probes, [&](int p) {
-      const int k = static_cast<int>(static_cast<long long>(p) * static_cast<long long>(idx.size()) / probes);
-      std::vector<int> nb;
-      std::vector<double> d2;
-      rt.KNearest(rt.points().row(k).transpose(), 2, &nb, &d2);
-      if (nb.size() == 2) gap[p] = std::sqrt(d2[1]);
-    });
-    return Quantile(gap, 0.5);
-  };
-  double surface_link = seg.link_mm;
+  surface_link = seg.link_mm;
   {
     std::vector<int> rest;
     for (int i = 0; i < n; ++i)
       if (off_plane[i]) rest.push_back(i);
     if (rest.size() >= 100) {
-      seg.surface_spacing_mm = own_spacing(rest);
+      seg.surface_spacing_mm = OwnSpacing(s, rest);
       if (o.link_spacings * seg.surface_spacing_mm > surface_link) {
         surface_link = o.link_spacings * seg.surface_spacing_mm;
-        note("the points off the planes are sparser than the scene (spacing " + Fixed(seg.surface_spacing_mm, 2) +
-             " mm over " + std::to_string(rest.size()) + " points): the surfaces are linked at " + Fixed(surface_link, 2) +
-             " mm (" + Fixed(o.link_spacings, 1) + " of their spacings)");
+        a.Note("the points off the planes are sparser than the scene (spacing " + Fixed(seg.surface_spacing_mm, 2) +
+               " mm over " + std::to_string(rest.size()) + " points): the surfaces are linked at " + Fixed(surface_link, 2) +
+               " mm (" + Fixed(o.link_spacings, 1) + " of their spacings)");
       }
     }
   }
-  auto parts = Components(s, off_plane, surface_link);
-  std::vector<PointClass> label(n, PointClass::kClutter);
+  std::vector<std::vector<int>>& parts = a.parts;
+  parts = Components(s, off_plane, surface_link);
+  std::vector<PointClass>& label = a.label;
+  label.assign(n, PointClass::kClutter);
   for (int i = 0; i < n; ++i)
     if (plane_of[i] >= 0) label[i] = PointClass::kPlane;
-  int mirror_part = -1;
+  int& mirror_part = a.mirror_part;
   for (std::size_t k = 0; k < parts.size() && k < 5; ++k) {
     if (parts[k].size() < 100) break;
     Eigen::Vector3d nrm;
@@ -347,9 +375,9 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     const double bend = Bend(s.P, parts[k], nrm, off, &extent);
     if (bend > 0.5 * seg.plane_band_mm) {
       mirror_part = static_cast<int>(k);
-      note("mirror: the largest curved connected surface, " + std::to_string(parts[k].size()) + " points (" +
-           Fixed(100.0 * parts[k].size() / n, 1) + " %), " + Fixed(extent, 0) + " mm across, bend " +
-           Fixed(bend, 2) + " mm" + (k ? "; " + std::to_string(k) + " larger flat part(s) passed over" : ""));
+      a.Note("mirror: the largest curved connected surface, " + std::to_string(parts[k].size()) + " points (" +
+             Fixed(100.0 * parts[k].size() / n, 1) + " %), " + Fixed(extent, 0) + " mm across, bend " +
+             Fixed(bend, 2) + " mm" + (k ? "; " + std::to_string(k) + " larger flat part(s) passed over" : ""));
       break;
     }
   }
@@ -361,7 +389,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   // a larger radius are unions of these, so the one holding the fragment
   // holds all of it.
   {
-    const double mirror_spacing = own_spacing(parts[mirror_part]);
+    const double mirror_spacing = OwnSpacing(s, parts[mirror_part]);
     if (o.link_spacings * mirror_spacing > surface_link) {
       const int seed_point = parts[mirror_part].front();
       const std::size_t before = parts[mirror_part].size();
@@ -369,47 +397,61 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
       parts = Components(s, off_plane, surface_link);
       for (std::size_t k = 0; k < parts.size(); ++k)
         if (std::find(parts[k].begin(), parts[k].end(), seed_point) != parts[k].end()) mirror_part = static_cast<int>(k);
-      note("the mirror is sampled more sparsely (spacing " + Fixed(mirror_spacing, 2) + " mm among its " +
-           std::to_string(before) + " points): linked at " + Fixed(surface_link, 2) + " mm it holds " +
-           std::to_string(parts[mirror_part].size()) + " points");
+      a.Note("the mirror is sampled more sparsely (spacing " + Fixed(mirror_spacing, 2) + " mm among its " +
+             std::to_string(before) + " points): linked at " + Fixed(surface_link, 2) + " mm it holds " +
+             std::to_string(parts[mirror_part].size()) + " points");
     }
   }
   seg.surface_link_mm = surface_link;
   for (int i : parts[mirror_part]) label[i] = PointClass::kMirror;
-  std::vector<int> mirror = parts[mirror_part];
+  a.mirror = parts[mirror_part];
+}
 
-  // Points linked to the mirror that are off its smooth surface: at sparse
-  // sampling the link radius reaches stray points of the ring top, bolts and
-  // the step wall, which would otherwise move the rim outwards by the ring's
-  // width. When a sphere describes the mirror (robust rms within the band),
-  // points farther from it than max(band, 4 robust sigmas) are clutter.
-  Sphere dome;
-  const bool dome_fitted = RobustSphere(s.P, mirror, &dome) && dome.sigma <= seg.plane_band_mm;
-  double limit = 0;  // of the points kept on the sphere
-  if (dome_fitted) {
+// Points linked to the mirror that are off its smooth surface: at sparse
+// sampling the link radius reaches stray points of the ring top, bolts and
+// the step wall, which would otherwise move the rim outwards by the ring's
+// width. When a sphere describes the mirror (robust rms within the band),
+// points farther from it than max(band, 4 robust sigmas) are clutter.
+void KeepSmoothSurface(Analysis& a) {
+  const Sample& s = a.s;
+  const int n = a.n;
+  Segmentation& seg = a.seg;
+  std::vector<int>& mirror = a.mirror;
+  Sphere& dome = a.dome;
+  double& limit = a.limit;
+  a.dome_fitted = RobustSphere(s.P, mirror, &dome) && dome.sigma <= seg.plane_band_mm;
+  if (a.dome_fitted) {
     limit = std::max(seg.plane_band_mm, 4 * dome.sigma);
     // On the sphere, and connected: a wall of the ring crosses the sphere's
     // continuation beyond the rim in a band of its own.
     std::vector<char> near(n, 0);
     for (int i : mirror) near[i] = std::abs((s.P.row(i).transpose() - dome.center).norm() - dome.radius) <= limit;
-    std::vector<int> on = Components(s, near, surface_link).front();
+    std::vector<int> on = Components(s, near, a.surface_link).front();
     std::vector<char> keep(n, 0);
     for (int i : on) keep[i] = 1;
     for (int i : mirror)
-      if (!keep[i]) label[i] = PointClass::kClutter;
+      if (!keep[i]) a.label[i] = PointClass::kClutter;
     std::sort(on.begin(), on.end());
     seg.mirror_sphere_sigma_mm = dome.sigma;
     seg.mirror_off_surface = static_cast<long long>(mirror.size() - on.size());
-    note("mirror surface: robust best-fit sphere R " + Fixed(dome.radius, 1) + " mm, rms " + Fixed(dome.sigma, 3) +
-         " mm (within the band); " + std::to_string(mirror.size() - on.size()) + " linked points farther than " +
-         Fixed(limit, 3) + " mm from it, or not connected to the largest part near it, are clutter");
+    a.Note("mirror surface: robust best-fit sphere R " + Fixed(dome.radius, 1) + " mm, rms " + Fixed(dome.sigma, 3) +
+           " mm (within the band); " + std::to_string(mirror.size() - on.size()) + " linked points farther than " +
+           Fixed(limit, 3) + " mm from it, or not connected to the largest part near it, are clutter");
     mirror = std::move(on);
   } else {
-    note("mirror surface: no sphere within the band (robust rms " + Fixed(dome.sigma, 3) +
-         " mm): every linked point is kept");
+    a.Note("mirror surface: no sphere within the band (robust rms " + Fixed(dome.sigma, 3) +
+           " mm): every linked point is kept");
   }
+}
 
-  // 4. The flat clamp region: the plane the mirror touches most.
+// 4. The flat clamp region: the plane the mirror touches most; its normal is
+// the axis, and the bench the farthest plane parallel to it.
+void FindClampRegion(Analysis& a) {
+  const Sample& s = a.s;
+  Segmentation& seg = a.seg;
+  const std::vector<int>& mirror = a.mirror;
+  const std::vector<int>& plane_of = a.plane_of;
+  const double surface_link = a.surface_link;
   auto count_contacts = [&](const std::vector<int>& from) {
     std::vector<long long> c(seg.planes.size(), 0);
     std::vector<int> touch(from.size(), -1);
@@ -431,7 +473,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   // the dome to a ring top above it.
   std::vector<long long> contacts = count_contacts(mirror);
   if (std::all_of(contacts.begin(), contacts.end(), [](long long c) { return c == 0; }))
-    contacts = count_contacts(parts[mirror_part]);
+    contacts = count_contacts(a.parts[a.mirror_part]);
   Eigen::Vector3d mc = Eigen::Vector3d::Zero();
   for (int i : mirror) mc += s.P.row(i).transpose();
   mc = mc / static_cast<double>(mirror.size()) + s.origin;
@@ -441,15 +483,16 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
       seg.clamp_plane = static_cast<int>(k);
   }
   Eigen::Vector3d axis;
-  Eigen::Vector3d plane_point = mc;
+  Eigen::Vector3d& plane_point = a.plane_point;
+  plane_point = mc;
   if (seg.clamp_plane >= 0) {
     ScenePlane& cp = seg.planes[seg.clamp_plane];
     if (cp.normal.dot(mc) + cp.offset < 0) cp.normal = -cp.normal, cp.offset = -cp.offset;
     cp.role = "clamp";
     axis = cp.normal;
     plane_point = mc - (cp.normal.dot(mc) + cp.offset) * cp.normal;
-    note("flat clamp region: plane " + std::to_string(seg.clamp_plane) + ", touched by " +
-         std::to_string(contacts[seg.clamp_plane]) + " mirror points (most of any plane); axis = its normal");
+    a.Note("flat clamp region: plane " + std::to_string(seg.clamp_plane) + ", touched by " +
+           std::to_string(contacts[seg.clamp_plane]) + " mirror points (most of any plane); axis = its normal");
     // The bench: the farthest plane parallel to it on the far side from the mirror.
     int bench = -1;
     double lowest = 0;
@@ -460,7 +503,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     }
     if (bench >= 0) {
       seg.planes[bench].role = "bench";
-      note("bench: plane " + std::to_string(bench) + ", " + Fixed(-lowest, 1) + " mm below the clamp region, parallel to it");
+      a.Note("bench: plane " + std::to_string(bench) + ", " + Fixed(-lowest, 1) + " mm below the clamp region, parallel to it");
     }
   } else {
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
@@ -470,11 +513,20 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     }
     axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
     if (axis.z() < 0) axis = -axis;
-    note("no plane touches the mirror: axis = the mirror's least-variance direction (no rim from a clamp region)");
+    a.Note("no plane touches the mirror: axis = the mirror's least-variance direction (no rim from a clamp region)");
   }
   seg.axis = axis;
+}
 
-  // 5. Rim: circle through the outermost mirror points per azimuth.
+// 5. Rim: circle through the outermost mirror points per azimuth.
+void RimFromOutermostPoints(Analysis& a) {
+  const Sample& s = a.s;
+  Segmentation& seg = a.seg;
+  const std::vector<int>& mirror = a.mirror;
+  const Eigen::Vector3d& axis = seg.axis;
+  const Eigen::Vector3d& plane_point = a.plane_point;
+  double& r_boundary = a.r_boundary;
+  double& depth = a.depth;
   const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
   std::vector<Eigen::Vector2d> uv(mirror.size());
   for (std::size_t m = 0; m < mirror.size(); ++m) {
@@ -484,7 +536,7 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (const auto& p : uv) c += p;
   c /= static_cast<double>(uv.size());
-  double r_boundary = 0, rim_rms = 0, depth = 0;
+  double rim_rms = 0;
   const int bins = 180;
   constexpr int kTop = 6;  // outermost points kept per bin
   for (int pass = 0; pass < 4; ++pass) {
@@ -544,20 +596,67 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
   seg.rim_method = r_boundary > 0 ? "boundary" : "none";
   seg.has_rim = r_boundary > 0;
   if (seg.has_rim && rim_rms > 0.02 * r_boundary) {
-    note("the outermost mirror points are no circle (fit rms " + Fixed(rim_rms, 2) + " mm > 2 % of the radius " +
-         Fixed(r_boundary, 1) + " mm): no round rim, the aperture comes from the mirror's footprint");
+    a.Note("the outermost mirror points are no circle (fit rms " + Fixed(rim_rms, 2) + " mm > 2 % of the radius " +
+           Fixed(r_boundary, 1) + " mm): no round rim, the aperture comes from the mirror's footprint");
     seg.has_rim = false;
     seg.rim_method = "none";
   }
   if (seg.has_rim)
-    note("rim from the outermost mirror points in " + std::to_string(bins) + " azimuth bins: radius " +
-         Fixed(r_boundary, 2) + " mm (the second outermost per bin; expected about " + Fixed(depth, 2) +
-         " mm inside the edge at this sampling: twice the median radial gap of the outermost points), circle-fit rms " +
-         Fixed(rim_rms, 2) + " mm");
-  // Where the mirror meets the clamp plane, the best-fit sphere cut by that
-  // plane gives the rim without the band's inward bias. A ring with a flange
-  // and a step has two flat levels parallel to it: the dome meets the one
-  // whose cut agrees with the outermost points (the clamp plane is tried first).
+    a.Note("rim from the outermost mirror points in " + std::to_string(bins) + " azimuth bins: radius " +
+           Fixed(r_boundary, 2) + " mm (the second outermost per bin; expected about " + Fixed(depth, 2) +
+           " mm inside the edge at this sampling: twice the median radial gap of the outermost points), circle-fit rms " +
+           Fixed(rim_rms, 2) + " mm");
+}
+
+// A flange too narrow for RANSAC is still a flat level: the linked points
+// off the sphere near the boundary, when they share one height. Returns its
+// plane id, or -1.
+int FindNarrowFlange(Analysis& a) {
+  const Sample& s = a.s;
+  Segmentation& seg = a.seg;
+  const Eigen::Vector3d& axis = seg.axis;
+  const Sphere& dome = a.dome;
+  const double r_boundary = a.r_boundary, surface_link = a.surface_link;
+  const ScenePlane& clamp = seg.planes[seg.clamp_plane];
+  std::vector<double> heights;
+  for (int i : a.parts[a.mirror_part]) {
+    const Eigen::Vector3d p = s.P.row(i).transpose();
+    if (std::abs((p - dome.center).norm() - dome.radius) <= 2 * seg.plane_band_mm) continue;
+    const Eigen::Vector3d d = p + s.origin - seg.rim_center;
+    const double r = (d - d.dot(axis) * axis).norm();
+    if (r > r_boundary - surface_link && r < r_boundary + surface_link)
+      heights.push_back(clamp.normal.dot(p + s.origin) + clamp.offset);
+  }
+  if (heights.size() >= 20) {
+    const double h = Quantile(heights, 0.5);
+    std::vector<double> dev;
+    for (double v : heights) dev.push_back(std::abs(v - h));
+    if (Quantile(dev, 0.5) < 0.5 * seg.plane_band_mm) {
+      ScenePlane flange = clamp;
+      flange.offset = clamp.offset - h;
+      flange.points = static_cast<long long>(heights.size());
+      flange.role = "flange";
+      seg.planes.push_back(flange);
+      a.Note("plane " + std::to_string(seg.planes.size() - 1) + " (flange): " + std::to_string(heights.size()) +
+             " points linked to the mirror off its sphere near the boundary share one height, " + Fixed(h, 2) +
+             " mm from the clamp plane (median deviation below half the band)");
+      return static_cast<int>(seg.planes.size()) - 1;
+    }
+  }
+  return -1;
+}
+
+// Where the mirror meets the clamp plane, the best-fit sphere cut by that
+// plane gives the rim without the band's inward bias. A ring with a flange
+// and a step has two flat levels parallel to it: the dome meets the one
+// whose cut agrees with the outermost points (the clamp plane is tried first).
+// Only for a rim from the outermost points and a clamp plane.
+void RimWhereTheSphereMeetsAPlane(Analysis& a) {
+  const Sample& s = a.s;
+  Segmentation& seg = a.seg;
+  const std::vector<int>& mirror = a.mirror;
+  const Eigen::Vector3d& axis = seg.axis;
+  const double r_boundary = a.r_boundary, limit = a.limit;
   if (seg.has_rim && seg.clamp_plane >= 0) {
     Eigen::MatrixXd A(mirror.size(), 4);
     Eigen::VectorXd b(mirror.size());
@@ -577,35 +676,9 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     for (int k = 0; k < static_cast<int>(seg.planes.size()); ++k)
       if (k != seg.clamp_plane && std::abs(seg.planes[k].normal.dot(axis)) > 0.99 && seg.planes[k].role != "bench")
         levels.push_back(k);
-    // A flange too narrow for RANSAC is still a flat level: the linked
-    // points off the sphere near the boundary, when they share one height.
-    if (dome_fitted) {
-      const ScenePlane& clamp = seg.planes[seg.clamp_plane];
-      std::vector<double> heights;
-      for (int i : parts[mirror_part]) {
-        const Eigen::Vector3d p = s.P.row(i).transpose();
-        if (std::abs((p - dome.center).norm() - dome.radius) <= 2 * seg.plane_band_mm) continue;
-        const Eigen::Vector3d d = p + s.origin - seg.rim_center;
-        const double r = (d - d.dot(axis) * axis).norm();
-        if (r > r_boundary - surface_link && r < r_boundary + surface_link)
-          heights.push_back(clamp.normal.dot(p + s.origin) + clamp.offset);
-      }
-      if (heights.size() >= 20) {
-        const double h = Quantile(heights, 0.5);
-        std::vector<double> dev;
-        for (double v : heights) dev.push_back(std::abs(v - h));
-        if (Quantile(dev, 0.5) < 0.5 * seg.plane_band_mm) {
-          ScenePlane flange = clamp;
-          flange.offset = clamp.offset - h;
-          flange.points = static_cast<long long>(heights.size());
-          flange.role = "flange";
-          seg.planes.push_back(flange);
-          levels.insert(levels.begin() + 1, static_cast<int>(seg.planes.size()) - 1);
-          note("plane " + std::to_string(seg.planes.size() - 1) + " (flange): " + std::to_string(heights.size()) +
-               " points linked to the mirror off its sphere near the boundary share one height, " + Fixed(h, 2) +
-               " mm from the clamp plane (median deviation below half the band)");
-        }
-      }
+    if (a.dome_fitted) {
+      const int flange = FindNarrowFlange(a);
+      if (flange >= 0) levels.insert(levels.begin() + 1, flange);
     }
     bool met = false;
     for (int k : levels) {
@@ -630,39 +703,55 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
         seg.rim_center = foot;
         seg.rim_method = "sphere-plane";
         seg.rim_plane = k;
-        note("rim where the mirror meets " + which + ": best-fit sphere (R " + Fixed(R, 1) + " mm, rms " +
-             Fixed(sphere_rms, 3) + " mm) cut by the plane, radius " + Fixed(r_sp, 2) + " mm; agrees with the " +
-             "outermost points within the band's inward bias " + Fixed(bias, 2) + " mm (centres " + Fixed(shift, 2) +
-             " mm apart)");
+        a.Note("rim where the mirror meets " + which + ": best-fit sphere (R " + Fixed(R, 1) + " mm, rms " +
+               Fixed(sphere_rms, 3) + " mm) cut by the plane, radius " + Fixed(r_sp, 2) + " mm; agrees with the " +
+               "outermost points within the band's inward bias " + Fixed(bias, 2) + " mm (centres " + Fixed(shift, 2) +
+               " mm apart)");
         met = true;
         break;
       }
-      note("the best-fit sphere (R " + Fixed(R, 1) + " mm, rms " + Fixed(sphere_rms, 3) + " mm) cuts " + which +
-           " at radius " + Fixed(r_sp, 2) + " mm, centre " + Fixed(shift, 2) + " mm off, which disagrees " +
-           "with the outermost points by more than " + Fixed(bias, 2) + " mm: the mirror does not meet it there");
+      a.Note("the best-fit sphere (R " + Fixed(R, 1) + " mm, rms " + Fixed(sphere_rms, 3) + " mm) cuts " + which +
+             " at radius " + Fixed(r_sp, 2) + " mm, centre " + Fixed(shift, 2) + " mm off, which disagrees " +
+             "with the outermost points by more than " + Fixed(bias, 2) + " mm: the mirror does not meet it there");
     }
-    if (!met) note("the mirror meets no flat level where the sphere cuts it: the rim is the outermost points");
+    if (!met) a.Note("the mirror meets no flat level where the sphere cuts it: the rim is the outermost points");
   }
+}
+
+// A rim from the outermost points moved to the edge; mirror points beyond
+// the rim (bolts or walls linked to it) are clutter.
+void FinishRim(Analysis& a) {
+  const Sample& s = a.s;
+  Segmentation& seg = a.seg;
+  const Eigen::Vector3d& axis = seg.axis;
+  const double r_boundary = a.r_boundary, depth = a.depth;
   // A rim from the outermost points lies where the points end, about `depth`
   // inside the edge: on fused scans at a twentieth of the points 2.3-9.2 mm,
   // and the rim then came out 2.3-8.9 mm small, so the fit's aperture ended
   // inside the figures' region.
   if (seg.has_rim && seg.rim_method == "boundary" && depth > 0) {
     seg.rim_radius_mm = r_boundary + depth;
-    note("rim radius " + Fixed(seg.rim_radius_mm, 2) + " mm: the outermost points' circle plus their expected depth " +
-         Fixed(depth, 2) + " mm inside the edge");
+    a.Note("rim radius " + Fixed(seg.rim_radius_mm, 2) + " mm: the outermost points' circle plus their expected depth " +
+           Fixed(depth, 2) + " mm inside the edge");
   }
   // Mirror points beyond the rim (bolts or walls linked to it) are clutter.
   if (seg.has_rim) {
     long long dropped = 0;
-    for (int i : mirror) {
+    for (int i : a.mirror) {
       const Eigen::Vector3d d = s.P.row(i).transpose() + s.origin - seg.rim_center;
-      if ((d - d.dot(axis) * axis).norm() > seg.rim_radius_mm + surface_link) label[i] = PointClass::kClutter, ++dropped;
+      if ((d - d.dot(axis) * axis).norm() > seg.rim_radius_mm + a.surface_link) a.label[i] = PointClass::kClutter, ++dropped;
     }
-    if (dropped) note(std::to_string(dropped) + " analysed points linked to the mirror beyond the rim are clutter");
+    if (dropped) a.Note(std::to_string(dropped) + " analysed points linked to the mirror beyond the rim are clutter");
   }
+}
 
-  // Every input point takes the class of its nearest analysed point.
+// Every input point takes the class of its nearest analysed point.
+void LabelAllPoints(const Points& all, Analysis& a) {
+  const Sample& s = a.s;
+  Segmentation& seg = a.seg;
+  const Eigen::Index N = a.N;
+  const std::vector<PointClass>& label = a.label;
+  const std::vector<int>& plane_of = a.plane_of;
   seg.labels.assign(static_cast<std::size_t>(N), PointClass::kClutter);
   seg.plane_of.assign(static_cast<std::size_t>(N), -1);
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, N, 4096), [&](const tbb::blocked_range<Eigen::Index>& r) {
@@ -682,9 +771,40 @@ Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
     else if (seg.labels[i] == PointClass::kPlane) ++seg.plane_points;
     else ++seg.clutter_points;
   }
-  note("classes of all " + std::to_string(N) + " points: mirror " + std::to_string(seg.mirror_points) + ", planes " +
-       std::to_string(seg.plane_points) + ", clutter " + std::to_string(seg.clutter_points));
-  return seg;
+  a.Note("classes of all " + std::to_string(N) + " points: mirror " + std::to_string(seg.mirror_points) + ", planes " +
+         std::to_string(seg.plane_points) + ", clutter " + std::to_string(seg.clutter_points));
+}
+
+}  // namespace
+
+void SegmentOptions::Check() const {
+  auto fail = [](const std::string& f, double v, const std::string& rule) {
+    throw Error("segment." + f + " = " + std::to_string(v) + ": " + rule);
+  };
+  if (sample < 1000) fail("sample", sample, "must be >= 1000");
+  if (!(plane_sigmas >= 1)) fail("plane_sigmas", plane_sigmas, "must be >= 1");
+  if (max_planes < 0) fail("max_planes", max_planes, "must be >= 0");
+  if (!(min_plane_share > 0 && min_plane_share < 1)) fail("min_plane_share", min_plane_share, "must be in (0, 1)");
+  if (!(link_spacings >= 1)) fail("link_spacings", link_spacings, "must be >= 1");
+  if (threads < 0) fail("threads", threads, "must be >= 0 (0: all cores)");
+}
+
+Segmentation SegmentScene(const Points& all, const SegmentOptions& o) {
+  o.Check();
+  const Eigen::Index N = all.rows();
+  if (N < 1000) throw Error("segmentation: only " + std::to_string(N) + " points in the scene (need >= 1000)");
+  Analysis a(o);
+  DrawSample(all, a);
+  MeasureNoise(a);
+  FindPlanes(a);
+  FindMirror(a);
+  KeepSmoothSurface(a);
+  FindClampRegion(a);
+  RimFromOutermostPoints(a);
+  RimWhereTheSphereMeetsAPlane(a);
+  FinishRim(a);
+  LabelAllPoints(all, a);
+  return std::move(a.seg);
 }
 
 }  // namespace anamorph::scan
