@@ -13,7 +13,7 @@ function(anamorph_add_module name)
   target_link_libraries(anamorph_${name} PRIVATE anamorph_warnings)
   # Unity batches: most of a small file's compile time is parsing the same
   # headers. Modules whose files each instantiate CGAL or PCL turn it off.
-  set_target_properties(anamorph_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  set_target_properties(anamorph_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
 endfunction()
 
 # anamorph_add_test(NAME SOURCES... LIBS libs... [COST seconds]) defines a
@@ -33,7 +33,7 @@ function(anamorph_add_test name)
   # Labelled by program, so a subset (e.g. the sanitizer build's) can be selected with `ctest -L`.
   # Built as unity batches: each test file parses GoogleTest, Eigen and the module
   # headers again, which is most of its compile time.
-  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
   # FIXTURES_SETUP: what the program's tests leave behind is a ctest fixture
   # that other tests (e.g. the browser tests) require, instead of redoing it.
   set(fixture)

@@ -22,12 +22,18 @@ anamorph_add_module(fab
   src/solids.cpp
   src/validate_solid.cpp
   src/wall_thickness.cpp)
-# Each CGAL, OpenVDB or lib3mf file is a long compile of its own: batched, they
-# would serialise the build on one core.
-set_source_files_properties(
-  src/alpha_wrap.cpp src/boolean.cpp src/bounds_volume.cpp src/cgal_mesh.cpp src/distance.cpp
-  src/export_3mf.cpp src/hollow.cpp src/repair_solid.cpp src/self_intersections.cpp src/validate_solid.cpp
-  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Batched by hand: the CGAL files in two batches of their own (each instantiates
+# the same Surface_mesh, kernel and AABB machinery, so two batches compile in
+# two thirds of the time of eight files), OpenVDB and lib3mf each alone, and the
+# light files together. Two long batches keep both cores busy.
+set_target_properties(anamorph_fab PROPERTIES UNITY_BUILD_MODE GROUP)
+set_source_files_properties(src/alpha_wrap.cpp src/boolean.cpp src/bounds_volume.cpp src/distance.cpp
+  PROPERTIES UNITY_GROUP cgal_constructions)
+set_source_files_properties(src/cgal_mesh.cpp src/repair_solid.cpp src/self_intersections.cpp src/validate_solid.cpp
+  PROPERTIES UNITY_GROUP cgal_repair)
+set_source_files_properties(src/base_cut.cpp src/drain_holes.cpp src/edge_topology.cpp src/export_stl.cpp src/fab.cpp
+  src/measure.cpp src/report.cpp src/run_fab.cpp src/shrink.cpp src/solids.cpp src/wall_thickness.cpp
+  PROPERTIES UNITY_GROUP light)
 target_include_directories(anamorph_fab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(anamorph_fab SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
 # The self-intersection test (its slabs in parallel; CGAL's own on
