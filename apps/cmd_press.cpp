@@ -9,16 +9,11 @@
 #include <sstream>
 #include <thread>
 
-#include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
-#include "anamorph/mesh/io.h"
-#include "anamorph/press/bulge_model.h"
 #include "anamorph/press/calibrate.h"
 #include "anamorph/press/controller.h"
-#include "anamorph/press/dome_mesh.h"
+#include "anamorph/press/dome_prediction.h"
 #include "anamorph/press/press_config.h"
-#include "anamorph/press/run_log.h"
-#include "anamorph/press/run_plot.h"
 #include "anamorph/press/simulator.h"
 #include "anamorph/press/simulator_for_config.h"
 #include "anamorph/piece/steps.h"
@@ -85,12 +80,7 @@ int RunCommand(const RunArgs& a, const CommonFlags& flags) {
   if (piece::PieceLayout::IsPiece(a.config) && a.out.empty()) return RunPieceCommand(a, flags);
   if (a.out.empty()) throw Error("--out is required unless CONFIG is a piece folder");
   press::PressConfig c = press::LoadPressConfig(a.config);
-  if (!a.modbus.empty()) c.modbus.url = a.modbus;
-  if (!a.gauge.empty()) {
-    c.gauge.source = a.gauge == "modbus" ? "modbus" : "serial";
-    if (a.gauge != "modbus") c.gauge.device = a.gauge;
-  }
-  if (a.target > 0.0) c.target_height_mm = a.target;
+  c.Override(a.modbus, a.gauge, a.target);
   c.Check();
   const std::filesystem::path out(a.out);
   InstallSignalHandlers();
@@ -183,34 +173,12 @@ int CalibrateCommand(const CalArgs& a, const CommonFlags& flags) {
   std::optional<press::Material> prior;
   if (!a.material.empty()) prior = press::ResolveMaterial(a.material);
   const press::CalibrateSummary s = press::CalibrateFromLogs(logs, prior);
-  const std::filesystem::path out(a.out);
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  press::SaveMaterial(out, s.fit.material);
-  nlohmann::json j = {{"material_file", out.string()},
-                      {"k_mpa", s.fit.material.k_mpa},
-                      {"eps0", s.fit.material.eps0},
-                      {"n", s.fit.material.n},
-                      {"prior", {{"k_mpa", s.prior.k_mpa}, {"eps0", s.prior.eps0}, {"n", s.prior.n}}},
-                      {"samples", s.fit.samples},
-                      {"rms_before_bar", s.fit.rms_before_bar},
-                      {"rms_after_bar", s.fit.rms_after_bar},
-                      {"converged", s.fit.converged},
-                      {"logs", s.logs},
-                      {"ceres", s.fit.report}};
-  std::filesystem::path summary = out;
-  summary.replace_extension(".summary.json");
-  WriteTextAtomically(summary, j.dump(2) + "\n");
-  std::vector<double> hs, ps;
-  for (const auto& x : s.samples) { hs.push_back(x.height_mm); ps.push_back(x.pressure_bar); }
-  const press::BulgeModel prior_model(s.prior, s.sheet), fitted(s.fit.material, s.sheet);
-  std::filesystem::path png = out;
-  png.replace_extension(".png");
-  press::WriteBulgePlot(png, hs, ps, {&prior_model, &fitted});
-  if (flags.json) std::cout << j.dump(2) << "\n";
+  const std::string summary = press::WriteCalibration(a.out, s);
+  if (flags.json) std::cout << summary;
   else
     std::cout << "K = " << s.fit.material.k_mpa << " MPa, eps0 = " << s.fit.material.eps0 << ", n = " << s.fit.material.n
               << " (rms " << s.fit.rms_before_bar << " -> " << s.fit.rms_after_bar << " bar, " << s.fit.samples
-              << " samples)\nmaterial: " << out.string() << "\n";
+              << " samples)\nmaterial: " << a.out << "\n";
   return kOk;
 }
 
@@ -221,38 +189,17 @@ struct DomeArgs {
 };
 
 int DomeCommand(const DomeArgs& a, const CommonFlags& flags) {
-  const press::PressConfig c = LoadConfigOrDefault(a.config);
-  const press::BulgeModel model(c.material, c.sheet());
-  double h = a.height > 0.0 ? a.height : c.target_height_mm;
-  if (a.loaded > 0.0) h = model.UnloadedHeight(a.loaded);
-  press::DomeMeshOptions mo;
-  mo.rings = a.rings;
-  mo.segments = a.segments;
-  const mesh::TriMesh m = press::MakeDomeMesh(c.sheet().die_radius_mm, h, mo);
-  const std::filesystem::path out(a.out);
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  mesh::SaveMesh(out, m);
-  const double loaded = model.LoadedHeightForUnloaded(h);
-  nlohmann::json j = {{"mesh", out.string()},
-                      {"height_mm", h},
-                      {"die_diameter_mm", c.die_diameter_mm},
-                      {"radius_of_curvature_mm", press::DomeRadius(c.sheet().die_radius_mm, h)},
-                      {"loaded_height_mm", loaded},
-                      {"springback_mm", loaded - h},
-                      {"forming_pressure_bar", 10.0 * model.LoadingPressureMpa(loaded)},
-                      {"pole_thickness_mm", model.PoleThicknessMm(loaded)},
-                      {"instability_height_mm", model.InstabilityHeightMm()},
-                      {"instability_pressure_bar", 10.0 * model.InstabilityPressureMpa()},
-                      {"volume_l", press::CapVolume(c.sheet().die_radius_mm, h) / 1e6},
-                      {"vertices", m.NumVertices()},
-                      {"faces", m.NumFaces()}};
-  std::filesystem::path summary = out;
-  summary.replace_extension(".json");
-  WriteTextAtomically(summary, j.dump(2) + "\n");
-  if (flags.json) std::cout << j.dump(2) << "\n";
+  press::DomePredictionOptions o;
+  o.height_mm = a.height;
+  o.loaded_height_mm = a.loaded;
+  o.mesh.rings = a.rings;
+  o.mesh.segments = a.segments;
+  const press::DomePrediction d = press::PredictDome(LoadConfigOrDefault(a.config), o);
+  const std::string summary = press::WriteDomePrediction(a.out, d);
+  if (flags.json) std::cout << summary;
   else
-    std::cout << "dome " << h << " mm over " << c.die_diameter_mm << " mm (R = " << j["radius_of_curvature_mm"].get<double>()
-              << " mm, forming pressure " << j["forming_pressure_bar"].get<double>() << " bar): " << out.string() << "\n";
+    std::cout << "dome " << d.height_mm << " mm over " << d.die_diameter_mm << " mm (R = " << d.radius_of_curvature_mm
+              << " mm, forming pressure " << d.forming_pressure_bar << " bar): " << a.out << "\n";
   return kOk;
 }
 

@@ -4,6 +4,7 @@ anamorph_add_module(press
   src/bulge_model.cpp
   src/controller.cpp
   src/dome_mesh.cpp
+  src/dome_prediction.cpp
   src/calibrate.cpp
   src/gauge_reader.cpp
   src/loop_stats.cpp

@@ -1,7 +1,6 @@
 #include "anamorph/piece/predicted_dome.h"
 
-#include <cstdio>
-
+#include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/piece/step_record.h"
 #include "anamorph/press/bulge_model.h"
@@ -13,11 +12,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Millimetres(double mm) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f mm", mm);
-  return text;
-}
+std::string Millimetres(double mm) { return Fixed(mm, 1) + " mm"; }
 
 }  // namespace
 

@@ -15,12 +15,7 @@ press::RunSummary RunPressStep(const PieceLayout& piece, const PressStepOptions&
     throw Error(piece.press_config().string() + " is missing; `anamorph new` writes one, or copy a press configuration there");
   }
   press::PressConfig config = press::LoadPressConfig(piece.press_config());
-  if (!options.modbus_url.empty()) config.modbus.url = options.modbus_url;
-  if (!options.gauge_device.empty()) {
-    config.gauge.source = options.gauge_device == "modbus" ? "modbus" : "serial";
-    if (options.gauge_device != "modbus") config.gauge.device = options.gauge_device;
-  }
-  if (options.target_height_mm > 0) config.target_height_mm = options.target_height_mm;
+  config.Override(options.modbus_url, options.gauge_device, options.target_height_mm);
   config.Check();
   std::vector<std::filesystem::path> inputs = {piece.press_config()};
   if (std::filesystem::exists(piece.material())) inputs.push_back(piece.material());
@@ -37,7 +32,7 @@ press::RunSummary RunPressStep(const PieceLayout& piece, const PressStepOptions&
   if (summary.state == "done" && summary.final_height_mm > 0) {
     mesh::SaveMesh(piece.press() / "dome.ply", press::MakeDomeMesh(config.die_diameter_mm / 2, summary.final_height_mm));
   }
-  record.options = {{"modbus", config.modbus.url}, {"gauge", config.gauge.source == "serial" ? config.gauge.device : "modbus"},
+  record.options = {{"modbus", config.modbus.url}, {"gauge", config.GaugeName()},
                     {"target_height_mm", config.target_height_mm}};
   record.results = {{"state", summary.state},
                     {"final_height_mm", summary.final_height_mm},

@@ -42,9 +42,7 @@ std::string Escape(const std::string& text) {
 
 std::string Number(const json& value, int decimals = 2) {
   if (!value.is_number()) return value.is_null() ? "&ndash;" : Escape(value.dump());
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*f", decimals, value.get<double>());
-  return text;
+  return Fixed(value.get<double>(), decimals);
 }
 
 // The images of each section, relative to the piece folder.

@@ -1,8 +1,12 @@
 #include "anamorph/press/calibrate.h"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
+#include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/press/bulge_model.h"
+#include "anamorph/press/run_plot.h"
 
 namespace anamorph::press {
 
@@ -55,6 +59,33 @@ CalibrateSummary CalibrateFromLogs(const std::vector<std::filesystem::path>& log
   }
   s.fit = FitSwift(s.samples, s.prior, s.sheet, options);
   return s;
+}
+
+std::string WriteCalibration(const std::filesystem::path& material_file, const CalibrateSummary& s) {
+  if (material_file.has_parent_path()) std::filesystem::create_directories(material_file.parent_path());
+  SaveMaterial(material_file, s.fit.material);
+  const nlohmann::json j = {{"material_file", material_file.string()},
+                            {"k_mpa", s.fit.material.k_mpa},
+                            {"eps0", s.fit.material.eps0},
+                            {"n", s.fit.material.n},
+                            {"prior", {{"k_mpa", s.prior.k_mpa}, {"eps0", s.prior.eps0}, {"n", s.prior.n}}},
+                            {"samples", s.fit.samples},
+                            {"rms_before_bar", s.fit.rms_before_bar},
+                            {"rms_after_bar", s.fit.rms_after_bar},
+                            {"converged", s.fit.converged},
+                            {"logs", s.logs},
+                            {"ceres", s.fit.report}};
+  std::filesystem::path summary = material_file;
+  summary.replace_extension(".summary.json");
+  const std::string text = j.dump(2) + "\n";
+  WriteTextAtomically(summary, text);
+  std::vector<double> heights, pressures;
+  for (const auto& x : s.samples) heights.push_back(x.height_mm), pressures.push_back(x.pressure_bar);
+  const BulgeModel prior_model(s.prior, s.sheet), fitted(s.fit.material, s.sheet);
+  std::filesystem::path png = material_file;
+  png.replace_extension(".png");
+  WriteBulgePlot(png, heights, pressures, {&prior_model, &fitted});
+  return text;
 }
 
 }  // namespace anamorph::press

@@ -856,7 +856,7 @@ void Controller::OpenRunLog() {
              {"config_file", c_.source.string()},
              {"config", nlohmann::json::parse(c_.text, nullptr, false).dump()},
              {"modbus", c_.modbus.url},
-             {"gauge", c_.gauge.source == "serial" ? c_.gauge.device : std::string("modbus")},
+             {"gauge", c_.GaugeName()},
              {"hardware", hw_.Describe()},
              {"material", nlohmann::json::parse(MaterialToJson(c_.material)).dump()},
              {"die_diameter_mm", std::to_string(c_.die_diameter_mm)},

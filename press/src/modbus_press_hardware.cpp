@@ -96,7 +96,7 @@ void ModbusPressHardware::Close() {
 }
 
 std::string ModbusPressHardware::Describe() const {
-  return "modbus " + config_.modbus.url + ", gauge " + (config_.gauge.source == "serial" ? config_.gauge.device : std::string("modbus"));
+  return "modbus " + config_.modbus.url + ", gauge " + config_.GaugeName();
 }
 
 }  // namespace anamorph::press

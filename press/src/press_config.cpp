@@ -433,6 +433,17 @@ PressConfig ParsePressConfig(const std::string& text, const std::filesystem::pat
   return c;
 }
 
+void PressConfig::Override(const std::string& modbus_url, const std::string& gauge_device, double target_height) {
+  if (!modbus_url.empty()) modbus.url = modbus_url;
+  if (!gauge_device.empty()) {
+    gauge.source = gauge_device == "modbus" ? "modbus" : "serial";
+    if (gauge_device != "modbus") gauge.device = gauge_device;
+  }
+  if (target_height > 0) target_height_mm = target_height;
+}
+
+std::string PressConfig::GaugeName() const { return gauge.source == "serial" ? gauge.device : std::string("modbus"); }
+
 PressConfig LoadPressConfig(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw Error("press configuration " + path.string() + ": cannot be read (check the path)");

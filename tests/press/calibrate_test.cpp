@@ -73,6 +73,14 @@ TEST(Calibrate, RecoversTheMaterialOfTheLogs) {
   const Material back = LoadMaterial(file);
   EXPECT_DOUBLE_EQ(back.k_mpa, s.fit.material.k_mpa);
   EXPECT_DOUBLE_EQ(back.n, s.fit.material.n);
+  // The command's files: the material, its summary and the plot.
+  const auto written = testing::TestOutDir("cal_out") / "cmd" / "fitted.json";
+  const nlohmann::json summary = nlohmann::json::parse(WriteCalibration(written, s));
+  EXPECT_DOUBLE_EQ(LoadMaterial(written).k_mpa, s.fit.material.k_mpa);
+  EXPECT_DOUBLE_EQ(summary["rms_after_bar"].get<double>(), s.fit.rms_after_bar);
+  EXPECT_EQ(summary["logs"].size(), 2u);
+  EXPECT_TRUE(std::filesystem::exists(written.parent_path() / "fitted.summary.json"));
+  EXPECT_GT(std::filesystem::file_size(written.parent_path() / "fitted.png"), 1000u);
 }
 
 TEST(Calibrate, RejectsLogsWithoutLoadingOrMixedSheets) {

@@ -3,11 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/validate.h"
 #include "anamorph/press/bulge_model.h"
+#include "anamorph/press/dome_prediction.h"
+#include "sim_fixture.h"
 
 namespace anamorph::press {
 namespace {
@@ -41,6 +45,32 @@ TEST(DomeMesh, SphericalCapOverTheDie) {
   EXPECT_NEAR(area, 2.0 * std::numbers::pi * R * h, 0.002 * 2.0 * std::numbers::pi * R * h);
   EXPECT_THROW(MakeDomeMesh(a, 0.0), Error);
   EXPECT_THROW(MakeDomeMesh(a, h, {0, 10}), Error);
+}
+
+TEST(DomePrediction, FiguresOfTheConfigurationsDomeAndItsFiles) {
+  const PressConfig config = DefaultPressConfig();  // 1000 mm die, 1 mm 304, 120 mm
+  const DomePrediction d = PredictDome(config);
+  EXPECT_DOUBLE_EQ(d.height_mm, 120.0);
+  EXPECT_NEAR(d.radius_of_curvature_mm, (500.0 * 500.0 + 120.0 * 120.0) / (2 * 120.0), 1e-9);
+  EXPECT_GT(d.springback_mm, 0.0);
+  EXPECT_NEAR(d.loaded_height_mm - d.springback_mm, d.height_mm, 1e-9);
+  EXPECT_GT(d.forming_pressure_bar, 0.0);
+  EXPECT_LT(d.forming_pressure_bar, d.instability_pressure_bar);
+  EXPECT_LT(d.pole_thickness_mm, 1.0);
+  EXPECT_NEAR(d.volume_l, CapVolume(500.0, 120.0) / 1e6, 1e-12);
+  // From the loaded height: the same dome.
+  DomePredictionOptions from_loaded;
+  from_loaded.loaded_height_mm = d.loaded_height_mm;
+  EXPECT_NEAR(PredictDome(config, from_loaded).height_mm, 120.0, 1e-6);
+
+  const auto file = testing::TestOutDir("dome_prediction") / "sub" / "dome.ply";
+  const std::string text = WriteDomePrediction(file, d);
+  EXPECT_TRUE(std::filesystem::exists(file));
+  std::ifstream in(file.parent_path() / "dome.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.dump(2) + "\n", text);
+  EXPECT_EQ(j["faces"].get<int>(), d.mesh.NumFaces());
+  EXPECT_DOUBLE_EQ(j["forming_pressure_bar"].get<double>(), d.forming_pressure_bar);
 }
 
 }  // namespace

@@ -102,6 +102,23 @@ TEST(PressConfig, IntegerFieldsRefuseFractionsAndOutOfRangeNumbers) {
   EXPECT_EQ(ErrorOf(j), "");
 }
 
+TEST(PressConfig, CommandLineOverridesKeepWhatIsNotGiven) {
+  PressConfig c = DefaultPressConfig();
+  c.Override("", "", -1);
+  EXPECT_EQ(c.modbus.url, "tcp://127.0.0.1:1502");
+  EXPECT_EQ(c.GaugeName(), "/dev/ttyUSB0");
+  EXPECT_DOUBLE_EQ(c.target_height_mm, 120.0);
+  c.Override("tcp://10.0.0.5:502", "/dev/pts/3", 90);
+  EXPECT_EQ(c.modbus.url, "tcp://10.0.0.5:502");
+  EXPECT_EQ(c.gauge.source, "serial");
+  EXPECT_EQ(c.GaugeName(), "/dev/pts/3");
+  EXPECT_DOUBLE_EQ(c.target_height_mm, 90.0);
+  c.Override("", "modbus", 0);
+  EXPECT_EQ(c.gauge.source, "modbus");
+  EXPECT_EQ(c.GaugeName(), "modbus");
+  EXPECT_DOUBLE_EQ(c.target_height_mm, 90.0);
+}
+
 TEST(PressConfig, OtherMistakesNameFieldValueAndRule) {
   json j = Example();
   j["registers"].erase("watchdog");

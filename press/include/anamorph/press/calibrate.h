@@ -3,6 +3,7 @@
 // loading of one or more run logs; the result is a material file for the next run.
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "anamorph/press/run_log.h"
@@ -25,5 +26,10 @@ struct CalibrateSummary {
 // given; all logs must share die and sheet. Throws anamorph::Error.
 CalibrateSummary CalibrateFromLogs(const std::vector<std::filesystem::path>& logs, const std::optional<Material>& prior,
                                    const SwiftFitOptions& options = {});
+
+// Writes the fitted material to `material_file`, the fit's summary beside it
+// (.summary.json) and the prior and fitted curves over the samples (.png);
+// returns the summary's JSON.
+std::string WriteCalibration(const std::filesystem::path& material_file, const CalibrateSummary& summary);
 
 }  // namespace anamorph::press

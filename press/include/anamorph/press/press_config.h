@@ -190,6 +190,10 @@ struct PressConfig {
 
   Sheet sheet() const { return Sheet{die_diameter_mm / 2.0, thickness_mm}; }
   void Check() const;
+  // Command-line overrides: an empty string or a height <= 0 keeps the file's.
+  // `gauge` is a serial device, or "modbus" for the height register.
+  void Override(const std::string& modbus_url, const std::string& gauge, double target_height);
+  std::string GaugeName() const;  // the serial device, or "modbus"
 };
 
 // Reads and checks a configuration; throws anamorph::Error with the file and field.
