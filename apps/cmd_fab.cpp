@@ -1,6 +1,6 @@
 // `anamorph fab MESH --out DIR`: make a deformed sculpture castable or printable.
+#include <array>
 #include <iostream>
-#include <sstream>
 
 #include "anamorph/fab/fab.h"
 #include "anamorph/mesh/error.h"
@@ -10,27 +10,6 @@
 namespace anamorph::apps {
 namespace {
 
-std::vector<std::string> Split(const std::string& text, char separator) {
-  std::vector<std::string> out;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, separator))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
-  const std::vector<std::string> parts = Split(text, ',');
-  Eigen::Vector3d p;
-  try {
-    if (parts.size() != 3) throw std::invalid_argument("count");
-    for (int k = 0; k < 3; ++k) p(k) = std::stod(parts[k]);
-  } catch (const std::exception&) {
-    throw Error(flag + " '" + text + "': give three numbers separated by commas, e.g. 10,0,-35");
-  }
-  return p;
-}
-
 const bool registered_fab = RegisterCommand(
     "fab", "Make a sculpture castable or printable: repair, hollow, drain holes, shrink, STL/3MF, report",
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
@@ -38,8 +17,10 @@ const bool registered_fab = RegisterCommand(
         std::string mesh, out;
         double wall = 4.0, voxel = 0.0, shrink = 2.0, density = 0.0, tolerance = 0.3, base = 0.0;
         double hole_diameter = 6.0, overhang = 45.0;
-        std::string alloy = "silicon-bronze", holes = "auto", formats = "stl,3mf", build_dir = "0,0,1";
-        std::vector<std::string> hole_at;
+        std::string alloy = "silicon-bronze", holes = "auto";
+        std::vector<std::string> formats = {"stl", "3mf"};
+        std::array<double, 3> build_dir = {0, 0, 1};
+        std::vector<std::array<double, 3>> hole_at;
         bool no_repair = false, no_images = false;
       };
       static Args a;
@@ -54,13 +35,14 @@ const bool registered_fab = RegisterCommand(
       cmd.add_option("--density", a.density, "Alloy density in g/cm3 (overrides --alloy)");
       cmd.add_option("--holes", a.holes, "Drain holes: auto (lowest point of each cavity) or none (default auto)")
           ->check(CLI::IsMember({"auto", "none"}));
-      cmd.add_option("--hole-at", a.hole_at, "Extra drain hole at x,y,z (mm), repeatable");
+      cmd.add_option("--hole-at", a.hole_at, "Extra drain hole at x,y,z (mm), repeatable")->delimiter(',');
       cmd.add_option("--hole-diameter", a.hole_diameter, "Drain hole diameter in mm (default 6)");
       cmd.add_option("--base", a.base, "Cut a flat base this many mm above the lowest point (default 0 = none)")
           ->check(CLI::Range(0.0, 10000.0));
       cmd.add_option("--tolerance", a.tolerance, "Detail tolerance of the repair in mm (default 0.3)");
-      cmd.add_option("--formats", a.formats, "Comma-separated: stl,3mf,ply,obj (default stl,3mf)");
-      cmd.add_option("--build-dir", a.build_dir, "Printer's up direction x,y,z for overhangs (default 0,0,1)");
+      cmd.add_option("--formats", a.formats, "Comma-separated: stl,3mf,ply,obj (default stl,3mf)")->delimiter(',');
+      cmd.add_option("--build-dir", a.build_dir, "Printer's up direction x,y,z for overhangs (default 0,0,1)")
+          ->delimiter(',');
       cmd.add_option("--overhang", a.overhang, "Overhang angle from vertical in degrees (default 45)");
       cmd.add_flag("--no-repair", a.no_repair, "Skip the repair step");
       cmd.add_flag("--no-images", a.no_images, "Skip the PNG images of the report");
@@ -78,7 +60,7 @@ const bool registered_fab = RegisterCommand(
         options.drain_holes = true;
         options.hole_options.at_lowest_points = a.holes == "auto";
         options.hole_options.diameter_mm = a.hole_diameter;
-        for (const std::string& p : a.hole_at) options.hole_options.positions.push_back(ParsePoint(p, "--hole-at"));
+        for (const auto& [x, y, z] : a.hole_at) options.hole_options.positions.emplace_back(x, y, z);
         options.base.height_mm = a.base;
         options.shrink.percent = a.shrink;
         if (a.alloy == "tin-bronze") {
@@ -89,8 +71,8 @@ const bool registered_fab = RegisterCommand(
           options.alloy = "custom";
           options.density_g_cm3 = a.density;
         }
-        options.formats = Split(a.formats, ',');
-        options.overhang.build_direction = ParsePoint(a.build_dir, "--build-dir");
+        options.formats = a.formats;
+        options.overhang.build_direction = Eigen::Vector3d(a.build_dir[0], a.build_dir[1], a.build_dir[2]);
         options.overhang.angle_deg = a.overhang;
         options.images = !a.no_images;
         options.threads = flags.threads;
