@@ -87,11 +87,11 @@ void BM_ControllerRun(benchmark::State& state) {
     s = RunPress(c, ro);
     sim.Stop();
   }
-  state.counters["rate_hz"] = s.loop_rate_hz;
-  state.counters["p50_ms"] = s.loop_period_p50_ms;
-  state.counters["p99_ms"] = s.loop_period_p99_ms;
-  state.counters["max_ms"] = s.loop_period_max_ms;
-  state.counters["loops"] = static_cast<double>(s.loops);
+  state.counters["rate_hz"] = s.loop.rate_hz;
+  state.counters["p50_ms"] = s.loop.p50_ms;
+  state.counters["p99_ms"] = s.loop.p99_ms;
+  state.counters["max_ms"] = s.loop.max_ms;
+  state.counters["loops"] = static_cast<double>(s.loop.loops);
   state.counters["final_mm"] = s.final_height_mm;
   state.SetLabel(std::string(rtu ? "RTU 115200 baud on a pty" : "TCP loopback") +
                  (priority > 0 ? ", SCHED_FIFO " + std::to_string(priority) : ", normal scheduling") + ", state " + s.state);

@@ -63,11 +63,11 @@ std::string RunSummary::ToJson() const {
                       {"vent_not_confirmed", vent_not_confirmed},
                       {"identification", ident},
                       {"hardware", hardware},
-                      {"loop_rate_hz", loop_rate_hz},
-                      {"loop_period_p50_ms", loop_period_p50_ms},
-                      {"loop_period_p99_ms", loop_period_p99_ms},
-                      {"loop_period_max_ms", loop_period_max_ms},
-                      {"loops", loops},
+                      {"loop_rate_hz", loop.rate_hz},
+                      {"loop_period_p50_ms", loop.p50_ms},
+                      {"loop_period_p99_ms", loop.p99_ms},
+                      {"loop_period_max_ms", loop.max_ms},
+                      {"loops", loop.loops},
                       {"duration_s", duration_s},
                       {"pressure_limit_bar", pressure_limit_bar},
                       {"loaded_heights_mm", loaded_heights_mm},
@@ -892,12 +892,7 @@ void Controller::FinishRun() {
   log_.Close();
   hw_.Close();
   summary_.state = state_ == State::kDone ? "done" : "faulted";
-  const LoopStatsSummary ls = stats_.Summarize();
-  summary_.loop_rate_hz = ls.rate_hz;
-  summary_.loop_period_p50_ms = ls.p50_ms;
-  summary_.loop_period_p99_ms = ls.p99_ms;
-  summary_.loop_period_max_ms = ls.max_ms;
-  summary_.loops = ls.loops;
+  summary_.loop = stats_.Summarize();
   summary_.duration_s = t_;
   summary_.modbus_transactions = hw_.transactions();
   summary_.modbus_failures = hw_.failures();

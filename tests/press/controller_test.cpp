@@ -63,7 +63,7 @@ TEST(Controller, FormsTargetInSimulatedTimeWithMaterial15PercentOff) {
   SimulatedPressOptions so = SimulatedPressFor(c, 1.15);
   const auto r = RunSimulated(c, so, "sim_form");
   ExpectFormedToTarget(r, 120.0);
-  EXPECT_NEAR(r.summary.loop_rate_hz, c.control.rate_hz, 1e-6);  // simulated time: every loop on time
+  EXPECT_NEAR(r.summary.loop.rate_hz, c.control.rate_hz, 1e-6);  // simulated time: every loop on time
   EXPECT_TRUE(r.summary.fitted);
   // The refit predicts the true forming pressure at the target much better than the prior.
   const BulgeModel truth(so.physics.material, c.sheet()), prior(c.material, c.sheet()), fitted(r.summary.fitted_material, c.sheet());
@@ -81,7 +81,7 @@ TEST(Controller, SimulatedRunsAreDeterministic) {
   const auto b = RunSimulated(c, so, "sim_det_b");
   ASSERT_EQ(a.summary.state, "done");
   EXPECT_EQ(a.summary.final_height_mm, b.summary.final_height_mm);
-  EXPECT_EQ(a.summary.loops, b.summary.loops);
+  EXPECT_EQ(a.summary.loop.loops, b.summary.loop.loops);
   EXPECT_EQ(a.sim.physics.height_mm, b.sim.physics.height_mm);
   EXPECT_EQ(a.summary.identification.pump.time_constant_s, b.summary.identification.pump.time_constant_s);
 }
@@ -261,7 +261,7 @@ TEST(Controller, LateLoopsOnABusyMachineDoNotChangeTheResult) {
     const RunSummary s = RunPress(c, ro, busy);
     ASSERT_EQ(s.state, "done") << (s.faults.empty() ? s.notes : s.faults[0].code + ": " + s.faults[0].message);
     EXPECT_GT(busy.late_loops, 100);
-    EXPECT_GT(s.loop_period_max_ms, 1000.0 / c.control.rate_hz + 40.0);  // the loop was late
+    EXPECT_GT(s.loop.max_ms, 1000.0 / c.control.rate_hz + 40.0);  // the loop was late
     const double truth = press.Snapshot().physics.height_mm;
     EXPECT_NEAR(truth, c.target_height_mm, 0.3);
     EXPECT_LE(truth, c.target_height_mm + 0.1);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "anamorph/press/loop_stats.h"
 #include "anamorph/press/material.h"
 #include "anamorph/press/plant_identification.h"
 #include "anamorph/press/press_config.h"
@@ -60,11 +61,7 @@ struct RunSummary {
   double peak_pressure_bar = 0.0;
   std::string state;              // "done" or "faulted"
   std::vector<RunFault> faults;
-  double loop_rate_hz = 0.0;
-  double loop_period_p50_ms = 0.0;
-  double loop_period_p99_ms = 0.0;
-  double loop_period_max_ms = 0.0;
-  long loops = 0;
+  LoopStatsSummary loop;  // achieved rate and period jitter of the control loop
   double duration_s = 0.0;
   double pressure_limit_bar = 0.0;
   std::vector<double> loaded_heights_mm;    // after each hold
