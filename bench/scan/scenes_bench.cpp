@@ -27,6 +27,7 @@
 namespace {
 
 using namespace anamorph::scan;
+using anamorph::Quantile;
 
 struct Outcome {
   std::string name, status, detail;
