@@ -9,6 +9,7 @@ anamorph_add_module(scan
   src/io.cpp
   src/legendre.cpp
   src/lzf.cpp
+  src/marker_corners.cpp
   src/markers.cpp
   src/mirror_mesh.cpp
   src/pcd_reader.cpp
