@@ -10,6 +10,7 @@ anamorph_add_module(scan
   src/legendre.cpp
   src/lzf.cpp
   src/marker_corners.cpp
+  src/marker_scale.cpp
   src/markers.cpp
   src/mirror_mesh.cpp
   src/pcd_reader.cpp

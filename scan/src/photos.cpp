@@ -1,12 +1,12 @@
-// COLMAP program runner and ArUco metric scale (the model import is in
-// colmap_model.cpp).
+// COLMAP program runner and the model's scale (the model import is in
+// colmap_model.cpp, the marker scale in marker_scale.cpp).
 #include "anamorph/scan/photos.h"
 
-#include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -14,11 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/run_program.h"
 #include "anamorph/scan/clean.h"
 #include "colmap_model.h"
+#include "anamorph/scan/marker_corners.h"
+#include "anamorph/scan/marker_scale.h"
 
 namespace anamorph::scan {
 namespace fs = std::filesystem;
@@ -32,75 +35,28 @@ std::string DefaultColmap() {
 #endif
 }
 
-// COLMAP without a shell (no path needs quoting) and without a display.
-void RunColmap(const std::string& exe, std::vector<std::string> args, const fs::path& log) {
+// COLMAP without a shell (no path needs quoting) and without a display;
+// returns the seconds it took.
+double RunColmap(const std::string& exe, std::vector<std::string> args, const fs::path& log) {
+  const auto start = std::chrono::steady_clock::now();
   const std::string command = args.front();
   args.insert(args.begin(), exe);
   const int rc = RunProgram(args, {{}, log, {"QT_QPA_PLATFORM=offscreen"}});
   if (rc != 0)
     throw std::runtime_error("colmap " + command + " failed (exit " + std::to_string(rc) + "); the last lines of its log:\n" +
                              LastLines(log, 8));
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-cv::aruco::PREDEFINED_DICTIONARY_NAME Dictionary(const std::string& name) {
-  if (name == "4X4_50") return cv::aruco::DICT_4X4_50;
-  if (name == "5X5_100") return cv::aruco::DICT_5X5_100;
-  if (name == "6X6_250") return cv::aruco::DICT_6X6_250;
-  throw Error("photos.dictionary = '" + name + "': must be 4X4_50, 5X5_100 or 6X6_250");
-}
-
-// Scale from ArUco markers: corners triangulated with the model's poses.
-double MarkerScale(const ColmapModel& m, const fs::path& images, const PhotoOptions& o, int* markers, double* spread) {
-  std::map<int, const ColmapCamera*> cams;
-  for (const auto& c : m.cameras) cams[c.id] = &c;
-  const auto dict = cv::aruco::getPredefinedDictionary(Dictionary(o.dictionary));
-  const auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-  // observations[marker][corner] = (image, normalised point)
-  std::map<int, std::array<std::vector<std::pair<const ColmapImage*, Eigen::Vector2d>>, 4>> obs;
-  for (const auto& im : m.images) {
-    const cv::Mat img = ReadGreyImage(images / im.name);
-    std::vector<std::vector<cv::Point2f>> corners;
-    std::vector<int> ids;
-    cv::aruco::detectMarkers(img, dict, corners, ids, params);
-    for (std::size_t k = 0; k < ids.size(); ++k)
-      for (int c = 0; c < 4; ++c)
-        obs[ids[k]][c].push_back({&im, NormalisedPoint(*cams.at(im.camera_id), Eigen::Vector2d(corners[k][c].x, corners[k][c].y))});
-  }
-  std::vector<double> sides;
-  int count = 0;
-  for (const auto& [id, corner_obs] : obs) {
-    std::array<Eigen::Vector3d, 4> X;
-    bool ok = true;
-    for (int c = 0; c < 4 && ok; ++c) {
-      const auto& v = corner_obs[c];
-      if (v.size() < 2) {
-        ok = false;
-        break;
-      }
-      Eigen::MatrixXd A(2 * v.size(), 4);
-      for (std::size_t k = 0; k < v.size(); ++k) {
-        const Eigen::Matrix<double, 3, 4> P = v[k].first->camera_from_world.matrix().topRows(3);
-        A.row(2 * k) = v[k].second.x() * P.row(2) - P.row(0);
-        A.row(2 * k + 1) = v[k].second.y() * P.row(2) - P.row(1);
-      }
-      const Eigen::Vector4d h = Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeFullV).matrixV().col(3);
-      X[c] = h.head<3>() / h[3];
-    }
-    if (!ok) continue;
-    for (int c = 0; c < 4; ++c) sides.push_back((X[c] - X[(c + 1) % 4]).norm());
-    ++count;
-  }
-  if (count == 0)
-    throw Error("photos: no ArUco marker (dictionary " + o.dictionary + ") was seen in two or more registered images of '" +
-                images.string() + "'; put markers on the clamp ring or give --die-diameter and --marker-size 0");
-  double mean = 0, var = 0;
-  for (double s : sides) mean += s;
-  mean /= sides.size();
-  for (double s : sides) var += (s - mean) * (s - mean);
-  *markers = count;
-  *spread = std::sqrt(var / sides.size()) / mean;
-  return o.marker_size_mm / mean;
+// The matcher's command line.
+std::vector<std::string> MatcherArgs(const PhotoOptions& o, const fs::path& db, const std::string& threads) {
+  std::vector<std::string> a = {o.matcher + "_matcher", "--database_path", db.string(), "--SiftMatching.use_gpu", "0",
+                                "--SiftMatching.num_threads", threads};
+  if (o.matcher == "sequential")
+    a.insert(a.end(), {"--SequentialMatching.overlap", std::to_string(o.sequential_overlap),
+                       "--SequentialMatching.quadratic_overlap", "0", "--SequentialMatching.loop_detection", "0"});
+  if (o.matcher == "vocab_tree") a.insert(a.end(), {"--VocabTreeMatching.vocab_tree_path", o.vocab_tree_file});
+  return a;
 }
 
 // Scale from the dome rim: the points off the dominant plane span the die circle.
@@ -134,7 +90,12 @@ PhotoResult Finish(ColmapModel model, const fs::path& images, const PhotoOptions
                 " points; take more overlapping photos of a textured (speckled) mirror");
   res.images_registered = static_cast<int>(model.images.size());
   if (o.marker_size_mm > 0) {
-    res.mm_per_unit = MarkerScale(model, images, o, &res.markers, &res.marker_side_spread);
+    const MarkerScale ms = ScaleFromMarkers(model, images, o);
+    res.mm_per_unit = ms.mm_per_unit;
+    res.mm_per_unit_error = ms.mm_per_unit_error;
+    res.markers = ms.used;
+    res.marker_side_spread = ms.side_spread;
+    res.marker_list = ms.markers;
     res.scale_source = "aruco";
   } else {
     res.mm_per_unit = DieScale(model, o.die_diameter_mm);
@@ -149,11 +110,47 @@ PhotoResult Finish(ColmapModel model, const fs::path& images, const PhotoOptions
 }  // namespace
 
 void PhotoOptions::Check() const {
-  if (!(marker_size_mm >= 0)) throw Error("photos.marker_size_mm = " + std::to_string(marker_size_mm) + ": must be >= 0");
+  if (!(marker_size_mm >= 0 && std::isfinite(marker_size_mm)))
+    throw Error("photos.marker_size_mm = " + Str(marker_size_mm) + ": must be a finite number >= 0 (0: scale from the die)");
+  if (!(die_diameter_mm >= 0 && std::isfinite(die_diameter_mm)))
+    throw Error("photos.die_diameter_mm = " + Str(die_diameter_mm) + ": must be a finite number >= 0 (0: not known)");
   if (marker_size_mm == 0 && !(die_diameter_mm > 0))
     throw Error("photos: give the marker size (--marker-size) or the die diameter (--die-diameter) for the scale");
-  if (ColmapParamCount(camera_model) < 0) throw Error("photos.camera_model = '" + camera_model + "': not a COLMAP camera model");
-  Dictionary(dictionary);
+  const int count = ColmapParamCount(camera_model);
+  if (count < 0) throw Error("photos.camera_model = '" + camera_model + "': not a COLMAP camera model (e.g. SIMPLE_RADIAL, PINHOLE, OPENCV)");
+  if (!camera_params.empty()) {
+    std::vector<double> v;
+    std::stringstream ss(camera_params);
+    for (std::string item; std::getline(ss, item, ',');) {
+      double x = 0;
+      if (!ParseDouble(item, &x) || !std::isfinite(x))
+        throw Error("photos.camera_params = '" + camera_params + "': '" + item + "' is not a finite number");
+      v.push_back(x);
+    }
+    if (static_cast<int>(v.size()) != count)
+      throw Error("photos.camera_params = '" + camera_params + "': camera model " + camera_model + " takes " +
+                  std::to_string(count) + " comma-separated parameters, not " + std::to_string(v.size()));
+    if (!(v[0] > 0)) throw Error("photos.camera_params = '" + camera_params + "': the focal length must be > 0");
+  }
+  if (matcher != "exhaustive" && matcher != "sequential" && matcher != "vocab_tree")
+    throw Error("photos.matcher = '" + matcher + "': must be exhaustive, sequential or vocab_tree");
+  if (matcher == "vocab_tree") {
+    std::error_code ec;
+    if (vocab_tree_file.empty() || !fs::is_regular_file(vocab_tree_file, ec))
+      throw Error("photos.vocab_tree_file = '" + vocab_tree_file +
+                  "': the vocab_tree matcher needs an existing COLMAP vocabulary tree file (--vocab-tree)");
+  }
+  if (sequential_overlap < 1 || sequential_overlap > 1000)
+    throw Error("photos.sequential_overlap = " + std::to_string(sequential_overlap) + ": must be from 1 to 1000 images");
+  if (max_image_size < 200 || max_image_size > 20000)
+    throw Error("photos.max_image_size = " + std::to_string(max_image_size) + ": must be from 200 to 20000 px");
+  if (max_features < 256 || max_features > 100000)
+    throw Error("photos.max_features = " + std::to_string(max_features) + ": must be from 256 to 100000");
+  if (threads < 0) throw Error("photos.threads = " + std::to_string(threads) + ": must be >= 0 (0: all cores)");
+  if (min_markers < 1) throw Error("photos.min_markers = " + std::to_string(min_markers) + ": must be >= 1");
+  if (!(max_scale_error > 0 && max_scale_error < 1))
+    throw Error("photos.max_scale_error = " + Str(max_scale_error) + ": must be between 0 and 1 (relative)");
+  MarkerCells(dictionary);
 }
 
 Eigen::Vector2d NormalisedPoint(const ColmapCamera& c, const Eigen::Vector2d& px) {
@@ -205,26 +202,34 @@ PhotoResult ReconstructPhotos(const fs::path& images, const fs::path& workspace,
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
+  const std::string threads = o.threads > 0 ? std::to_string(o.threads) : "-1";
   std::vector<std::string> extract = {"feature_extractor", "--database_path", db.string(), "--image_path",
                                       images.string(), "--ImageReader.single_camera", "1", "--ImageReader.camera_model",
-                                      o.camera_model, "--SiftExtraction.use_gpu", "0"};
+                                      o.camera_model, "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads",
+                                      threads, "--SiftExtraction.max_image_size", std::to_string(o.max_image_size),
+                                      "--SiftExtraction.max_num_features", std::to_string(o.max_features),
+                                      "--SiftExtraction.first_octave", o.upsample ? "-1" : "0"};
   if (!o.camera_params.empty()) extract.insert(extract.end(), {"--ImageReader.camera_params", o.camera_params});
+  std::vector<std::pair<std::string, double>> seconds;
   say("colmap feature extraction (" + std::to_string(count) + " images)");
-  RunColmap(exe, extract, workspace / "feature_extractor.log");
-  say("colmap matching");
-  RunColmap(exe, {"exhaustive_matcher", "--database_path", db.string(), "--SiftMatching.use_gpu", "0"},
-            workspace / "matcher.log");
+  seconds.push_back({"extraction", RunColmap(exe, extract, workspace / "feature_extractor.log")});
+  say("colmap " + o.matcher + " matching");
+  seconds.push_back({"matching", RunColmap(exe, MatcherArgs(o, db, threads), workspace / "matcher.log")});
   std::vector<std::string> map = {"mapper", "--database_path", db.string(), "--image_path", images.string(),
-                                  "--output_path", (workspace / "sparse").string()};
+                                  "--output_path", (workspace / "sparse").string(), "--Mapper.num_threads", threads};
   if (!o.camera_params.empty())
     map.insert(map.end(), {"--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
                            "--Mapper.ba_refine_extra_params", "0"});
   say("colmap sparse mapping");
-  RunColmap(exe, map, workspace / "mapper.log");
+  seconds.push_back({"mapping", RunColmap(exe, map, workspace / "mapper.log")});
   PhotoResult r = Finish(LoadColmapModel(workspace / "sparse" / "0"), images, o);
   r.images = count;
+  r.seconds = seconds;
   say("model: " + std::to_string(r.images_registered) + "/" + std::to_string(count) + " images, " +
-      std::to_string(r.cloud.size()) + " points, " + std::to_string(r.mm_per_unit) + " mm per unit (" + r.scale_source + ")");
+      std::to_string(r.cloud.size()) + " points, " + Str(r.mm_per_unit) + " +- " + Str(r.mm_per_unit_error) +
+      " mm per unit (" + r.scale_source + (r.scale_source == "aruco" ? ", " + std::to_string(r.markers) + " markers" : "") +
+      "); colmap " + Str(std::round(seconds[0].second)) + " + " + Str(std::round(seconds[1].second)) + " + " +
+      Str(std::round(seconds[2].second)) + " s (extraction, matching, mapping)");
   return r;
 }
 

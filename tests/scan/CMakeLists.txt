@@ -7,7 +7,7 @@ target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(scan_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)
   anamorph_add_test(scan_photos_tests
-    SOURCES marker_corners_test.cpp photos_test.cpp
+    SOURCES marker_corners_test.cpp marker_scale_test.cpp photos_test.cpp
     LIBS anamorph::scan opencv_core opencv_imgproc opencv_aruco
     COST 20)
   target_include_directories(scan_photos_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
