@@ -14,6 +14,8 @@ anamorph_add_module(scan
   src/markers.cpp
   src/mirror_mesh.cpp
   src/pcd_reader.cpp
+  src/photo_checks.cpp
+  src/photo_report.cpp
   src/photos.cpp
   src/pipeline.cpp
   src/plane_ransac.cpp

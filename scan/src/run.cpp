@@ -1,6 +1,10 @@
 // The command entry points: files in, outputs written only when every step
 // succeeded (mesh/staging_dir.h).
+#include <nlohmann/json.hpp>
+
 #include <utility>
+
+#include "anamorph/mesh/atomic_file.h"
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/staging_dir.h"
@@ -49,8 +53,13 @@ PhotoScanResult RunPhotoScan(const fs::path& images, const fs::path& model_dir, 
   ScanOptions o = so;
   o.registration.assume_aligned = true;  // one cloud
   r.scan = ProcessScans({r.photos.cloud}, o);
+  CheckPhotoScan(r.photos, r.scan, o);
   const std::vector<std::string> inputs = {model_dir.empty() ? images.string() : model_dir.string()};
   WriteScanOutputs(stage.path(), r.scan, inputs, o);
+  // summary.json with the photos' section added.
+  nlohmann::json summary = nlohmann::json::parse(SummaryJson(r.scan, inputs, o));
+  summary["photos"] = nlohmann::json::parse(PhotoSummaryJson(r.photos, po));
+  WriteTextAtomically(stage.path() / "summary.json", summary.dump(2) + "\n");
   SaveScan(stage.path() / "photo_points.ply", r.photos.cloud);
   stage.Commit();
   return r;
