@@ -61,54 +61,71 @@ void CheckPhotoScan(const PhotoResult& p, const ScanResult& r, const ScanOptions
   const Segmentation& seg = r.segmentation;
   const FitSummary& f = r.fit;
   const std::string fitted = "the fitted mirror (aperture " + Mm(f.aperture_diameter_mm) + ", R " + Mm(f.sphere_radius_mm) + ")";
-  // No ring: without the rim where the mirror meets the flat clamp region the
-  // mirror is only "the largest curved part", and a bench or ring top sampled
-  // sparsely is one.
-  if (!seg.has_rim || seg.clamp_plane < 0)
-    throw Error("photos: no clamp ring found in the photo cloud (" + std::to_string(seg.planes.size()) +
-                " planes, " + (seg.clamp_plane < 0 ? "none touched by the mirror" : "the mirror's rim not found") +
+  const bool aruco = p.scale_source == "aruco";
+  // Where the ring top is: the clamp plane the mirror's rim meets, or, with no
+  // rim in the sparse cloud, the ring the fixture found above its bench (the
+  // largest plane) when the die circle was placed about it. Without either
+  // the mirror is only "the largest curved part", and a bench or ring top
+  // sampled sparsely is one.
+  Eigen::Vector3d ring_normal = Eigen::Vector3d::UnitZ();
+  double ring_offset = 0, limit = std::max(kMarkerPlaneMinMm, 3 * seg.plane_band_mm);
+  std::string ring_name;
+  const bool rim = seg.has_rim && seg.clamp_plane >= 0;
+  if (rim) {
+    const ScenePlane& clamp = seg.planes[static_cast<std::size_t>(seg.clamp_plane)];
+    ring_normal = clamp.normal, ring_offset = clamp.offset, ring_name = "the plane taken for the clamp ring";
+    // A bench with fewer points than another plane: which plane is which is
+    // then a guess (the ring top of a sparse bench was taken for the bench). A
+    // level split into parts (a sparse annulus) counts as one, and the clamp
+    // plane is known from the mirror's contact, not from its size.
+    const auto level = [&](const ScenePlane& q, const ScenePlane& ref) {
+      return std::abs(q.normal.dot(ref.normal)) > 0.99 &&
+             std::abs(q.offset * (q.normal.dot(ref.normal) > 0 ? 1 : -1) - ref.offset) < 3 * seg.plane_band_mm;
+    };
+    const auto points_at = [&](const ScenePlane& ref) {
+      long long n = 0;
+      for (const ScenePlane& q : seg.planes) n += level(q, ref) ? q.points : 0;
+      return n;
+    };
+    for (const ScenePlane& bench : seg.planes) {
+      if (bench.role != "bench") continue;
+      const long long on_bench = points_at(bench);
+      for (const ScenePlane& q : seg.planes)
+        if (!level(q, bench) && !level(q, clamp) && points_at(q) > on_bench)
+          throw Error("photos: the plane taken for the bench holds " + std::to_string(on_bench) +
+                      " points, fewer than another plane (" + std::to_string(points_at(q)) +
+                      "), so the bench is not clearly found: " + kMoreEvidence);
+    }
+  } else if (r.die_circle_about_fixture && r.fixture.has_bench && r.fixture.has_ring && aruco) {
+    // Fixture frame: bench at z = 0, ring top at z = ring_height_mm.
+    const Eigen::Isometry3d& F = r.fixture.fixture_from_scan;
+    ring_normal = F.linear().row(2).transpose(), ring_offset = F.translation().z() - r.fixture.ring_height_mm;
+    limit = std::min(limit, 0.5 * r.fixture.ring_height_mm);
+    ring_name = "the ring top found " + Mm(r.fixture.ring_height_mm) + " above the bench (the largest plane)";
+  } else {
+    throw Error("photos: no clamp ring found in the photo cloud (" + std::to_string(seg.planes.size()) + " planes, " +
+                (seg.clamp_plane < 0 ? "none touched by the mirror" : "the mirror's rim not found") +
+                (r.die_circle_about_fixture ? std::string(", and no ring above the bench") : std::string()) +
                 "), so the mirror cannot be told from the bench or the ring: " + kMoreEvidence);
-  const ScenePlane& clamp = seg.planes[static_cast<std::size_t>(seg.clamp_plane)];
-  // A bench with fewer points than another plane: which plane is which is then
-  // a guess (the ring top of a sparse bench was taken for the bench). A
-  // level split into parts (a sparse annulus) counts as one, and the clamp
-  // plane is known from the mirror's contact, not from its size.
-  const auto level = [&](const ScenePlane& q, const ScenePlane& ref) {
-    return std::abs(q.normal.dot(ref.normal)) > 0.99 &&
-           std::abs(q.offset * (q.normal.dot(ref.normal) > 0 ? 1 : -1) - ref.offset) < 3 * seg.plane_band_mm;
-  };
-  const auto points_at = [&](const ScenePlane& ref) {
-    long long n = 0;
-    for (const ScenePlane& q : seg.planes) n += level(q, ref) ? q.points : 0;
-    return n;
-  };
-  for (const ScenePlane& bench : seg.planes) {
-    if (bench.role != "bench") continue;
-    const long long on_bench = points_at(bench);
-    for (const ScenePlane& q : seg.planes)
-      if (!level(q, bench) && !level(q, clamp) && points_at(q) > on_bench)
-        throw Error("photos: the plane taken for the bench holds " + std::to_string(on_bench) +
-                    " points, fewer than another plane (" + std::to_string(points_at(q)) +
-                    "), so the bench is not clearly found: " + kMoreEvidence);
   }
-  // The markers lie on the ring top: the clamp plane must pass through them.
-  Eigen::Vector3d centre;
-  double radius = 0;
-  const bool circle = p.scale_source == "aruco" && MarkerCircle(p.marker_list, &centre, &radius);
-  if (p.scale_source == "aruco") {
+  // The markers lie on the ring top: the plane taken for it must pass through them.
+  if (aruco) {
     std::vector<double> off;
     for (const PhotoMarker& m : p.marker_list)
-      if (m.used) off.push_back(std::abs(clamp.normal.dot(m.centre_mm) + clamp.offset));
+      if (m.used) off.push_back(std::abs(ring_normal.dot(m.centre_mm) + ring_offset));
     if (!off.empty()) {
       std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2), off.end());
-      const double median = off[off.size() / 2], limit = std::max(kMarkerPlaneMinMm, 3 * seg.plane_band_mm);
+      const double median = off[off.size() / 2];
       if (median > limit)
-        throw Error("photos: the markers lie " + Mm(median) + " (median) off the plane taken for the clamp ring (more "
-                    "than " + Mm(limit) + "): the bench or another level was probably taken for the ring. Put the markers "
-                    "flat on the clamp ring top, or " + kMoreEvidence);
+        throw Error("photos: the markers lie " + Mm(median) + " (median) off " + ring_name + " (more than " + Mm(limit) +
+                    "): the bench or another level was probably taken for the ring. Put the markers flat on the clamp "
+                    "ring top, or " + kMoreEvidence);
     }
   }
-  if (o.die_diameter_mm > 0 && std::abs(2 * seg.rim_radius_mm / o.die_diameter_mm - 1) > kDieTolerance)
+  Eigen::Vector3d centre;
+  double radius = 0;
+  const bool circle = aruco && MarkerCircle(p.marker_list, &centre, &radius);
+  if (rim && o.die_diameter_mm > 0 && std::abs(2 * seg.rim_radius_mm / o.die_diameter_mm - 1) > kDieTolerance)
     throw Error("photos: the mirror's rim found in the photos is " + Mm(2 * seg.rim_radius_mm) + " across, more than " +
                 Str(100 * kDieTolerance) + " % from the die diameter " + Mm(o.die_diameter_mm) + " (scale " +
                 p.scale_source + (p.scale_source == "aruco" ? ", " + std::to_string(p.markers) + " markers" : "") +

@@ -36,7 +36,8 @@ std::string PhotoSummaryJson(const PhotoResult& p, const PhotoOptions& o) {
                  {"camera_params", o.camera_params},
                  {"matcher", o.matcher},
                  {"max_image_size", o.max_image_size},
-                 {"max_features", o.max_features}};
+                 {"max_features", o.max_features},
+                 {"max_point_error_px", o.max_point_error_px}};
   return j.dump();
 }
 

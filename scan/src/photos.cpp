@@ -101,7 +101,13 @@ PhotoResult Finish(ColmapModel model, const fs::path& images, const PhotoOptions
     res.mm_per_unit = DieScale(model, o.die_diameter_mm);
     res.scale_source = "die diameter";
   }
-  res.cloud.P = model.points * res.mm_per_unit;
+  // Points COLMAP could only triangulate loosely are noise the segmentation
+  // would have to link through.
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < model.points.rows(); ++i)
+    if (!(model.errors.size() == model.points.rows() && model.errors[i] > o.max_point_error_px)) keep.push_back(i);
+  res.cloud.P.resize(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) res.cloud.P.row(static_cast<Eigen::Index>(k)) = model.points.row(keep[k]) * res.mm_per_unit;
   res.cloud.name = "colmap model";
   res.model = std::move(model);
   return res;
@@ -147,6 +153,8 @@ void PhotoOptions::Check() const {
   if (max_features < 256 || max_features > 100000)
     throw Error("photos.max_features = " + std::to_string(max_features) + ": must be from 256 to 100000");
   if (threads < 0) throw Error("photos.threads = " + std::to_string(threads) + ": must be >= 0 (0: all cores)");
+  if (!(max_point_error_px > 0))
+    throw Error("photos.max_point_error_px = " + Str(max_point_error_px) + ": must be > 0 (px)");
   if (min_markers < 1) throw Error("photos.min_markers = " + std::to_string(min_markers) + ": must be >= 1");
   if (!(max_scale_error > 0 && max_scale_error < 1))
     throw Error("photos.max_scale_error = " + Str(max_scale_error) + ": must be between 0 and 1 (relative)");

@@ -299,6 +299,8 @@ ScanResult Process(std::vector<PointCloud> scans, const ScanOptions& o, int thre
       if (std::hypot(q.x(), q.y()) < crop_radius && q.z() > 0.5 * f0.ring_height_mm) keep.push_back(static_cast<int>(k));
     }
     res.warnings.push_back("no rim found: the die circle is placed about the first scan's clamp ring");
+    res.die_circle_about_fixture = true;
+    res.fixture = f0;
   } else {
     if (o.die_diameter_mm > 0) crop_radius = o.die_diameter_mm / 2;
     else if (seg.has_rim) crop_radius = seg.rim_radius_mm - o.edge_margin_mm;

@@ -75,6 +75,24 @@ TEST(PhotoChecks, NoRingIsRefused) {
   EXPECT_NE(Refusal(c).find("none touched by the mirror"), std::string::npos) << Refusal(c);
 }
 
+TEST(PhotoChecks, WithoutARimTheFixturesRingMustCarryTheMarkers) {
+  Case c = GoodCase();
+  c.scan.segmentation.has_rim = false;
+  c.scan.die_circle_about_fixture = true;
+  c.scan.fixture.has_bench = c.scan.fixture.has_ring = true;
+  c.scan.fixture.ring_height_mm = 40;
+  c.scan.fixture.fixture_from_scan = Eigen::Translation3d(0, 0, 40) * Eigen::Isometry3d::Identity();  // bench at z = -40
+  EXPECT_EQ(Refusal(c), "");
+  // The sparse bench: the ring top (z = 0) taken for the bench, a
+  // "ring" found 12 mm above it; the markers lie on the "bench".
+  c.scan.fixture.fixture_from_scan = Eigen::Isometry3d::Identity();
+  c.scan.fixture.ring_height_mm = 12;
+  const std::string m = Refusal(c);
+  EXPECT_NE(m.find("the markers lie 11.9 mm (median) off the ring top found 12 mm above the bench"), std::string::npos) << m;
+  c.scan.fixture.has_ring = false;
+  EXPECT_NE(Refusal(c).find("no clamp ring found"), std::string::npos) << Refusal(c);
+}
+
 TEST(PhotoChecks, BenchWithFewerPointsThanAnotherPlaneIsRefused) {
   Case c = GoodCase();
   ScenePlane step;

@@ -69,6 +69,10 @@ struct ScanResult {
   RegistrationSummary registration;
   Segmentation segmentation;          // labels dropped (see scene_preview)
   double fit_radius_mm = 0;           // mirror points kept within this distance of the rim axis (0: all)
+  // No rim was found and the die circle was placed about the first scan's
+  // fixture (its bench plane and ring), which is kept here.
+  bool die_circle_about_fixture = false;
+  Fixture fixture;
   Points scene_preview;               // up to 200k scene points (first scan's frame) ...
   std::vector<PointClass> scene_preview_class;  // ... and their classes
   mesh::TriMesh mirror;               // output mesh with analytic normals
