@@ -37,7 +37,7 @@ std::string PhotoSummaryJson(const PhotoResult& p, const PhotoOptions& o) {
                  {"matcher", o.matcher},
                  {"max_image_size", o.max_image_size},
                  {"max_features", o.max_features},
-                 {"max_point_error_px", o.max_point_error_px}};
+                 {"max_point_error", o.max_point_error}};
   return j.dump();
 }
 

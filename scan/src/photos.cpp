@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -103,9 +104,15 @@ PhotoResult Finish(ColmapModel model, const fs::path& images, const PhotoOptions
   }
   // Points COLMAP could only triangulate loosely are noise the segmentation
   // would have to link through.
+  double limit = std::numeric_limits<double>::infinity();
+  if (model.errors.size() == model.points.rows() && model.errors.size() > 0) {
+    std::vector<double> e(model.errors.data(), model.errors.data() + model.errors.size());
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    limit = o.max_point_error * e[e.size() / 2];
+  }
   std::vector<Eigen::Index> keep;
   for (Eigen::Index i = 0; i < model.points.rows(); ++i)
-    if (!(model.errors.size() == model.points.rows() && model.errors[i] > o.max_point_error_px)) keep.push_back(i);
+    if (!(model.errors.size() == model.points.rows() && model.errors[i] > limit)) keep.push_back(i);
   res.cloud.P.resize(static_cast<Eigen::Index>(keep.size()), 3);
   for (std::size_t k = 0; k < keep.size(); ++k) res.cloud.P.row(static_cast<Eigen::Index>(k)) = model.points.row(keep[k]) * res.mm_per_unit;
   res.cloud.name = "colmap model";
@@ -153,8 +160,8 @@ void PhotoOptions::Check() const {
   if (max_features < 256 || max_features > 100000)
     throw Error("photos.max_features = " + std::to_string(max_features) + ": must be from 256 to 100000");
   if (threads < 0) throw Error("photos.threads = " + std::to_string(threads) + ": must be >= 0 (0: all cores)");
-  if (!(max_point_error_px > 0))
-    throw Error("photos.max_point_error_px = " + Str(max_point_error_px) + ": must be > 0 (px)");
+  if (!(max_point_error >= 1))
+    throw Error("photos.max_point_error = " + Str(max_point_error) + ": must be >= 1 (times the median point error)");
   if (min_markers < 1) throw Error("photos.min_markers = " + std::to_string(min_markers) + ": must be >= 1");
   if (!(max_scale_error > 0 && max_scale_error < 1))
     throw Error("photos.max_scale_error = " + Str(max_scale_error) + ": must be between 0 and 1 (relative)");

@@ -131,6 +131,7 @@ TEST(ScanPhotos, ColmapDomeRadiusWithinOnePercent) {
   po.camera_model = "SIMPLE_PINHOLE";
   po.camera_params = std::to_string(kF) + "," + std::to_string(kW / 2.0) + "," + std::to_string(kH / 2.0);
   po.marker_size_mm = kMarker;
+  po.upsample = true;  // 800 x 600 photos: the features of the doubled image too
   const PhotoResult pr = ReconstructPhotos(root / "images", root / "colmap", po);
   EXPECT_GE(pr.images_registered, 10);
   EXPECT_GE(pr.markers, 4);

@@ -35,9 +35,10 @@ struct PhotoOptions {
   double marker_size_mm = 40;         // ArUco marker side; 0: scale from die_diameter_mm
   std::string dictionary = "4X4_50";  // ArUco dictionary: 4X4_50, 5X5_100, 6X6_250
   double die_diameter_mm = 0;         // scale fallback: the dome's rim diameter
-  // Model points with a larger reprojection error are dropped: loose points
-  // fragment a sparse dome (1 px and more did on the scene of issue 20).
-  double max_point_error_px = 0.6;
+  // Model points whose reprojection error is above this times the model's
+  // median are dropped: loose points fragment a sparse dome (on the scene of
+  // issue 20, mean error 0.27 px, limits of 1 px and more did; 0.5-0.7 px not).
+  double max_point_error = 2.5;
   int min_markers = 3;                // fewer markers seen in two views: refused
   // The marker scale's relative standard error above this is refused (the
   // mirror would be that far off in size): more markers or closer photos.
