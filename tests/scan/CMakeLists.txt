@@ -7,8 +7,8 @@ target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(scan_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)
   anamorph_add_test(scan_photos_tests
-    SOURCES marker_corners_test.cpp marker_scale_test.cpp photos_test.cpp
-    LIBS anamorph::scan opencv_core opencv_imgproc opencv_aruco
+    SOURCES marker_corners_test.cpp marker_scale_test.cpp photos_test.cpp photo_scenes_test.cpp photo_scene.cpp
+    LIBS anamorph::scan opencv_core opencv_imgproc opencv_imgcodecs opencv_aruco
     COST 20)
   target_include_directories(scan_photos_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(scan_photos_tests PRIVATE ANAMORPH_TEST_COLMAP="${COLMAP_EXECUTABLE}")
