@@ -214,17 +214,53 @@ const bool registered_scan = RegisterCommand(
       static std::string images, ph_out, workspace, colmap_model;
       static scan::PhotoOptions po;
       static PipelineFlags ppf;
-      ph->add_option("IMAGES", images, "Folder of photos of the mirror with ArUco markers on the clamp ring");
-      ph->add_option("--out", ph_out, "Output folder")->required();
+      ph->add_option("IMAGES", images,
+                     "Folder of photos of the mirror with ArUco markers on the clamp ring, or a piece folder (its photos/)");
+      ph->add_option("--out", ph_out, "Output folder (required unless IMAGES is a piece folder)");
       ph->add_option("--model-dir", colmap_model, "Use an existing COLMAP model folder (text or binary) instead of running COLMAP");
       ph->add_option("--marker-size", po.marker_size_mm, "Printed ArUco marker side (mm); 0: use --die-diameter")->capture_default_str();
       ph->add_option("--colmap", po.colmap_executable, "The colmap program")->capture_default_str();
+      ph->add_option("--dictionary", po.dictionary, "ArUco dictionary: 4X4_50, 5X5_100 or 6X6_250")->capture_default_str();
+      ph->add_option("--min-markers", po.min_markers, "Fewest markers measured in two photos for the scale")
+          ->capture_default_str();
+      ph->add_option("--max-point-error", po.max_point_error,
+                     "Model points with a reprojection error above this times the median are dropped")
+          ->capture_default_str();
+      ph->add_option("--max-scale-error", po.max_scale_error,
+                     "Largest relative standard error of the marker scale accepted (0.001: 0.1 %)")
+          ->capture_default_str();
+      ph->add_option("--camera-model", po.camera_model, "COLMAP camera model (SIMPLE_RADIAL, PINHOLE, OPENCV, ...)")
+          ->capture_default_str();
+      ph->add_option("--camera-params", po.camera_params,
+                     "Known intrinsics in COLMAP's order for --camera-model, comma separated (kept fixed), "
+                     "e.g. f,cx,cy,k for SIMPLE_RADIAL");
+      ph->add_option("--matcher", po.matcher,
+                     "exhaustive (every pair), sequential (neighbours in file-name order) or vocab_tree (--vocab-tree)")
+          ->capture_default_str();
+      ph->add_option("--sequential-overlap", po.sequential_overlap, "sequential: photos matched on each side")
+          ->capture_default_str();
+      ph->add_option("--vocab-tree", po.vocab_tree_file, "COLMAP vocabulary tree file for --matcher vocab_tree");
+      ph->add_option("--max-image-size", po.max_image_size, "Longer side the photos are scaled to for features (px)")
+          ->capture_default_str();
+      ph->add_option("--max-features", po.max_features, "SIFT features kept per photo")->capture_default_str();
+      ph->add_flag("--upsample", po.upsample, "Also detect features on the photos doubled in size (slower)");
       AddPipelineFlags(*ph, ppf);
       AddCommonFlags(*ph, flags);
-      ph->footer("Example: anamorph scan photos shots/ --marker-size 40 --out out/photo-scan");
+      ph->footer("Example: anamorph scan photos shots/ --marker-size 40 --out out/photo-scan\n"
+                 "         anamorph scan photos my-piece --marker-size 40   (my-piece/photos/ -> my-piece/scan/, die from press.json)");
       ph->callback([&] {
         po.die_diameter_mm = ppf.die;
+        po.threads = flags.threads;
         if (!flags.quiet) po.progress = [](const std::string& s) { std::cerr << "photos: " << s << "\n"; };
+        if (ph_out.empty() && piece::PieceLayout::IsPiece(images)) {
+          const piece::PieceLayout p(images);
+          const scan::PhotoScanResult r =
+              piece::RunPhotoScanStep(p, po, ToOptions(ppf, flags), StepWarnings(flags), colmap_model);
+          PrintResult(r.scan, p.scan().string(), flags);
+          exit_code = kOk;
+          return;
+        }
+        if (ph_out.empty()) throw Error("scan photos: --out DIR is required (unless IMAGES is a piece folder)");
         const scan::PhotoScanResult r = scan::RunPhotoScan(images, colmap_model, ph_out, po, ToOptions(ppf, flags));
         PrintResult(r.scan, ph_out, flags);
         exit_code = kOk;

@@ -84,12 +84,24 @@ std::string SectionBody(const std::string& id, const json& r) {
                  {"faults", std::to_string(d["faults"].size())}});
   }
   if (id == "scan") {
-    return Rows({{"points in / used", Number(d["points_in"], 0) + " / " + Number(d["points_used"], 0)},
-                 {"fit model", Escape(d["fit"].value("model", "?"))},
-                 {"fit RMS (mm)", Number(d["fit"]["rms_mm"], 4)},
-                 {"best-fit sphere radius (mm)", Number(d["fit"]["sphere_radius_mm"], 1)},
-                 {"aperture (mm)", Number(d["aperture_diameter_mm"], 1)},
-                 {"slope error (mrad)", Number(d["fit"]["slope_error_mrad"], 3)}});
+    std::vector<std::pair<std::string, std::string>> rows = {
+        {"points in / used", Number(d["points_in"], 0) + " / " + Number(d["points_used"], 0)},
+        {"fit model", Escape(d["fit"].value("model", "?"))},
+        {"fit RMS (mm)", Number(d["fit"]["rms_mm"], 4)},
+        {"best-fit sphere radius (mm)", Number(d["fit"]["sphere_radius_mm"], 1)},
+        {"aperture (mm)", Number(d["aperture_diameter_mm"], 1)},
+        {"slope error (mrad)", Number(d["fit"]["slope_error_mrad"], 3)}};
+    // Scanned from photos: the size of everything rests on the marker scale.
+    if (d.contains("photos")) {
+      const json& sc = d["photos"]["scale"];
+      const json relative = sc["relative_error"].is_number() ? json(100 * sc["relative_error"].get<double>()) : json(nullptr);
+      rows.push_back({"scale (mm per model unit)", Number(sc["mm_per_unit"], 6) + " &plusmn; " + Number(sc["mm_per_unit_error"], 6) +
+                                                       " (" + Number(relative, 3) + " %, " + Escape(sc.value("source", "?")) + ")"});
+      rows.push_back({"markers used", Number(sc["markers_used"], 0) + " (sides spread " +
+                                          Number(sc["marker_side_spread"].is_number() ? json(100 * sc["marker_side_spread"].get<double>()) : json(nullptr), 3) +
+                                          " %)"});
+    }
+    return Rows(rows);
   }
   if (id == "views" || id == "installation") {
     const json& size = d["sculpture"]["bbox_mm"]["size"];

@@ -51,7 +51,12 @@ TEST(ScanCommand, BadInputExitsOneWithAMessageAndWritesNothing) {
       {"scan '" + (d / "scan.abc").string() + "'", "unknown format '.abc'"},
       {"scan '" + (d / "nan.xyz").string() + "'", "point 1 has a NaN"},
       {"scan photos '" + d.string() + "' --model-dir '" + (d / "model").string() + "' --marker-size 0 --die-diameter 300",
-       "holds no model"}};
+       "holds no model"},
+      {"scan photos '" + d.string() + "' --matcher bogus", "photos.matcher = 'bogus': must be exhaustive, sequential or vocab_tree"},
+      {"scan photos '" + d.string() + "' --camera-model PINHOLE --camera-params 1000,800,600",
+       "camera model PINHOLE takes 4 comma-separated parameters, not 3"},
+      {"scan photos '" + d.string() + "' --max-scale-error 0", "photos.max_scale_error = 0: must be between 0 and 1"},
+      {"scan photos '" + d.string() + "' --max-features 10", "photos.max_features = 10: must be from 256 to 100000"}};
   for (const auto& [args, expected] : cases) {
     const Outcome r = Anamorph(args + " --out '" + (d / "out").string() + "'", d);
     EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;

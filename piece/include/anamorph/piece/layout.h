@@ -9,6 +9,7 @@
 //   PIECE/press.json          press configuration (register map, die, sheet, target height)
 //   PIECE/material.json       sheet material (Swift law), updated by `press calibrate`
 //   PIECE/scans/              raw scans of the polished mirror (input of `scan`)
+//   PIECE/photos/             or photos of it with ArUco markers (input of `scan photos`)
 //   PIECE/press/  PIECE/scan/  PIECE/sculpt/  PIECE/optimize/  PIECE/fab/  PIECE/report/
 //                             each step's outputs, with step.json (what it was run with)
 #include <filesystem>
@@ -28,6 +29,7 @@ class PieceLayout {
   std::filesystem::path press_config() const { return root_ / "press.json"; }
   std::filesystem::path material() const { return root_ / "material.json"; }
   std::filesystem::path scans() const { return root_ / "scans"; }
+  std::filesystem::path photos() const { return root_ / "photos"; }
   std::filesystem::path press() const { return root_ / "press"; }
   std::filesystem::path scan() const { return root_ / "scan"; }
   std::filesystem::path sculpt() const { return root_ / "sculpt"; }

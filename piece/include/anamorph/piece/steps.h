@@ -12,6 +12,7 @@
 #include "anamorph/optics/sculpt.h"
 #include "anamorph/piece/layout.h"
 #include "anamorph/press/controller.h"
+#include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
 
 namespace anamorph::piece {
@@ -35,6 +36,14 @@ press::RunSummary RunPressStep(const PieceLayout& piece, const PressStepOptions&
 // frame, summary.json, deviation.png); compared with PIECE/press/dome.ply
 // when the press step has run.
 scan::ScanResult RunScanStep(const PieceLayout& piece, scan::ScanOptions options, const StepProgress& progress = {});
+
+// PIECE/photos/ -> PIECE/scan/ as RunScanStep, through scan::RunPhotoScan
+// (COLMAP, or the model in model_dir); the die diameter of PIECE/press.json is
+// the prior the mirror's rim is checked against (and the mirror's circle),
+// unless options give one.
+scan::PhotoScanResult RunPhotoScanStep(const PieceLayout& piece, scan::PhotoOptions photo_options,
+                                       scan::ScanOptions options, const StepProgress& progress = {},
+                                       const std::filesystem::path& model_dir = {});
 
 // PIECE/installation.json -> PIECE/sculpt/.
 optics::SculptSummary RunSculptStep(const PieceLayout& piece, const optics::SculptOptions& options,
