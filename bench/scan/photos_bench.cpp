@@ -61,7 +61,7 @@ void RunOne(const test::PhotoScene& scene, PhotoOptions po, const fs::path& root
     o.registration.assume_aligned = true;
     o.die_diameter_mm = 2 * scene.rim_radius_mm;  // the prior a piece folder gives
     o.fit.max_order = 4;
-    if (link_spacings > 0) o.segment.link_spacings = link_spacings;
+    o.segment.link_spacings = link_spacings > 0 ? link_spacings : po.link_spacings;
     const ScanResult r = ProcessScans({pr.cloud}, o);
     CheckPhotoScan(pr, r, o);
     std::printf("  R = %.2f mm (truth %.2f, %+.3f %%), fit rms %.3f mm\n", r.fit.sphere_radius_mm, scene.radius_mm,

@@ -37,7 +37,8 @@ std::string PhotoSummaryJson(const PhotoResult& p, const PhotoOptions& o) {
                  {"matcher", o.matcher},
                  {"max_image_size", o.max_image_size},
                  {"max_features", o.max_features},
-                 {"max_point_error", o.max_point_error}};
+                 {"max_point_error", o.max_point_error},
+                 {"link_spacings", o.link_spacings}};
   return j.dump();
 }
 

@@ -162,6 +162,8 @@ void PhotoOptions::Check() const {
   if (threads < 0) throw Error("photos.threads = " + std::to_string(threads) + ": must be >= 0 (0: all cores)");
   if (!(max_point_error >= 1))
     throw Error("photos.max_point_error = " + Str(max_point_error) + ": must be >= 1 (times the median point error)");
+  if (!(link_spacings >= 2 && link_spacings <= 20))
+    throw Error("photos.link_spacings = " + Str(link_spacings) + ": must be from 2 to 20 point spacings");
   if (min_markers < 1) throw Error("photos.min_markers = " + std::to_string(min_markers) + ": must be >= 1");
   if (!(max_scale_error > 0 && max_scale_error < 1))
     throw Error("photos.max_scale_error = " + Str(max_scale_error) + ": must be between 0 and 1 (relative)");

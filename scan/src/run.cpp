@@ -52,6 +52,7 @@ PhotoScanResult RunPhotoScan(const fs::path& images, const fs::path& model_dir, 
                                : ImportPhotoModel(model_dir, images, po);
   ScanOptions o = so;
   o.registration.assume_aligned = true;  // one cloud
+  o.segment.link_spacings = po.link_spacings;
   r.scan = ProcessScans({r.photos.cloud}, o);
   CheckPhotoScan(r.photos, r.scan, o);
   const std::vector<std::string> inputs = {model_dir.empty() ? images.string() : model_dir.string()};

@@ -39,6 +39,11 @@ struct PhotoOptions {
   // median are dropped: loose points fragment a sparse dome (on the scene of
   // issue 20, mean error 0.27 px, limits of 1 px and more did; 0.5-0.7 px not).
   double max_point_error = 2.5;
+  // The segmentation's link radius in point spacings for the photo cloud:
+  // COLMAP's points cluster on the texture, and at the scanner's 4 the dome
+  // of issue 20's scene fell into some 2100 parts in 2 of 6 COLMAP runs (5 and
+  // more held it together).
+  double link_spacings = 6;
   int min_markers = 3;                // fewer markers seen in two views: refused
   // The marker scale's relative standard error above this is refused (the
   // mirror would be that far off in size): more markers or closer photos.
