@@ -3,9 +3,11 @@
 // border is a dark bar between two white prints: the optics blur it
 // symmetrically, and any monotone tone curve keeps that symmetry, so the
 // bar's centre is the border's midline whatever the curve (an edge, by
-// contrast, moves with it: ArUco's corners sit a quarter pixel inside a
-// blurred sRGB marker and outside a linear one). The four midlines, fitted as
-// lines and intersected, give the corners of the midline square.
+// contrast, moves with it: ArUco's corners sat a quarter pixel inside the
+// blurred sRGB markers of issue 20, and outside linear ones). The four
+// midlines, fitted as lines and intersected, give the corners of the midline
+// square. Cells only a few pixels deep (markers under about 28 px, or seen
+// at a grazing angle) leave a bias of a few hundredths of a pixel.
 #include "anamorph/scan/marker_corners.h"
 
 #include <opencv2/aruco.hpp>

@@ -190,7 +190,7 @@ PhotoScene RandomPhotoScene(unsigned seed, int views, int width) {
   s.ring_width_mm = std::max(s.ring_width_mm, 2.2 * s.marker_mm);
   s.bench_drop_mm = rng() % 5 == 0 ? 0 : uni(0.03, 0.16) * s.rim_radius_mm;
   s.bench_density = rng() % 3 == 0 ? uni(0.15, 0.3) : 1.0;
-  s.speckle_mm = uni(1.6, 3.2) / px_per_mm;  // 1.6-3.2 px blobs  // 1.6-3.2 px blobs
+  s.speckle_mm = uni(1.6, 3.2) / px_per_mm;  // 1.6-3.2 px blobs
   s.speckle_contrast = uni(0.45, 0.8);
   s.min_elevation_deg = uni(30, 42);
   s.max_elevation_deg = uni(58, 72);
