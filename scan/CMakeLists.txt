@@ -9,9 +9,13 @@ anamorph_add_module(scan
   src/io.cpp
   src/legendre.cpp
   src/lzf.cpp
+  src/marker_corners.cpp
+  src/marker_scale.cpp
   src/markers.cpp
   src/mirror_mesh.cpp
   src/pcd_reader.cpp
+  src/photo_checks.cpp
+  src/photo_report.cpp
   src/photos.cpp
   src/pipeline.cpp
   src/plane_ransac.cpp
