@@ -2,6 +2,7 @@
 // model got its scale and how far to trust it, and where COLMAP's time went.
 #include <nlohmann/json.hpp>
 
+#include "anamorph/mesh/json_eigen.h"
 #include "anamorph/scan/photos.h"
 
 namespace anamorph::scan {
@@ -26,7 +27,7 @@ std::string PhotoSummaryJson(const PhotoResult& p, const PhotoOptions& o) {
                        {"side_mm", m.side_mm},
                        {"side_residual", m.side_residual},
                        {"reprojection_px", m.reprojection_px},
-                       {"centre_mm", {m.centre_mm.x(), m.centre_mm.y(), m.centre_mm.z()}},
+                       {"centre_mm", ToJson(m.centre_mm)},
                        {"used", m.used}});
   j["markers"] = markers;
   nlohmann::json secs = nlohmann::json::object();

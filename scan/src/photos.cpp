@@ -105,13 +105,13 @@ PhotoResult Finish(ColmapModel model, const fs::path& images, const PhotoOptions
   }
   // Points COLMAP could only triangulate loosely are noise the segmentation
   // would have to link through.
-  double limit = std::numeric_limits<double>::infinity();
-  if (model.errors.size() == model.points.rows() && model.errors.size() > 0) {
-    limit = o.max_point_error * Median(std::vector<double>(model.errors.data(), model.errors.data() + model.errors.size()));
-  }
+  const bool has_errors = model.errors.size() == model.points.rows() && model.errors.size() > 0;
+  const double limit =
+      has_errors ? o.max_point_error * Median(std::vector<double>(model.errors.data(), model.errors.data() + model.errors.size()))
+                 : std::numeric_limits<double>::infinity();
   std::vector<Eigen::Index> keep;
   for (Eigen::Index i = 0; i < model.points.rows(); ++i)
-    if (!(model.errors.size() == model.points.rows() && model.errors[i] > limit)) keep.push_back(i);
+    if (!has_errors || !(model.errors[i] > limit)) keep.push_back(i);
   res.cloud.P.resize(static_cast<Eigen::Index>(keep.size()), 3);
   for (std::size_t k = 0; k < keep.size(); ++k) res.cloud.P.row(static_cast<Eigen::Index>(k)) = model.points.row(keep[k]) * res.mm_per_unit;
   res.cloud.name = "colmap model";
