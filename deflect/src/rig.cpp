@@ -12,6 +12,11 @@
 #include "anamorph/mesh/json_reader.h"
 
 namespace anamorph::deflect {
+
+// The sections whose keys are their fields' names (ReadJsonObject).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FringeSpec, periods_px, shifts)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CharucoSpec, squares_x, squares_y, square_mm, marker_mm, dictionary, first_id)
+
 namespace {
 
 using nlohmann::json;
@@ -200,13 +205,8 @@ Rig LoadRig(const std::filesystem::path& path) {
       if (s.Has("world_from_screen")) rig.screen.world_from_screen = ReadPose(s.Object("world_from_screen"));
       s.Finish();
     }
-    for (auto [key, fringes] : {std::pair{"fringes", &rig.fringes}, std::pair{"reference_fringes", &rig.reference_fringes}}) {
-      if (!r.Has(key)) continue;
-      JsonReader s = r.Object(key);
-      s.Get("periods_px", fringes->periods_px);
-      s.Get("shifts", fringes->shifts);
-      s.Finish();
-    }
+    for (auto [key, fringes] : {std::pair{"fringes", &rig.fringes}, std::pair{"reference_fringes", &rig.reference_fringes}})
+      if (r.Has(key)) ReadJsonObject(r.Raw(key), r.Where(key), *fringes);
     if (r.Has("reference")) {
       JsonReader s = r.Object("reference");
       s.Get("surface_z_mm", rig.reference.surface_z_mm);
@@ -230,16 +230,7 @@ Rig LoadRig(const std::filesystem::path& path) {
       }
       s.Finish();
     }
-    if (r.Has("charuco")) {
-      JsonReader s = r.Object("charuco");
-      s.Get("squares_x", rig.charuco.squares_x);
-      s.Get("squares_y", rig.charuco.squares_y);
-      s.Get("square_mm", rig.charuco.square_mm);
-      s.Get("marker_mm", rig.charuco.marker_mm);
-      s.Get("dictionary", rig.charuco.dictionary);
-      s.Get("first_id", rig.charuco.first_id);
-      s.Finish();
-    }
+    if (r.Has("charuco")) ReadJsonObject(r.Raw("charuco"), r.Where("charuco"), rig.charuco);
     r.Finish();
     rig.Check();
     return rig;
@@ -262,8 +253,8 @@ void SaveRig(const std::filesystem::path& path, const Rig& rig) {
                  {"world_from_camera", Pose(c.world_from_camera)}};
   j["screen"] = {{"width_px", rig.screen.width_px}, {"height_px", rig.screen.height_px}, {"pitch_mm", rig.screen.pitch_mm},
                  {"world_from_screen", Pose(rig.screen.world_from_screen)}};
-  j["fringes"] = {{"periods_px", rig.fringes.periods_px}, {"shifts", rig.fringes.shifts}};
-  j["reference_fringes"] = {{"periods_px", rig.reference_fringes.periods_px}, {"shifts", rig.reference_fringes.shifts}};
+  j["fringes"] = rig.fringes;
+  j["reference_fringes"] = rig.reference_fringes;
   json markers = json::array();
   for (const auto& m : rig.reference.markers) {
     json corners = json::array();
@@ -271,8 +262,7 @@ void SaveRig(const std::filesystem::path& path, const Rig& rig) {
     markers.push_back({{"id", m.id}, {"corners_mm", corners}});
   }
   j["reference"] = {{"surface_z_mm", rig.reference.surface_z_mm}, {"dictionary", rig.reference.dictionary}, {"markers", markers}};
-  j["charuco"] = {{"squares_x", rig.charuco.squares_x}, {"squares_y", rig.charuco.squares_y}, {"square_mm", rig.charuco.square_mm},
-                  {"marker_mm", rig.charuco.marker_mm}, {"dictionary", rig.charuco.dictionary}, {"first_id", rig.charuco.first_id}};
+  j["charuco"] = rig.charuco;
   j["grey_levels"] = rig.grey_levels;
   j["calibration_rms_px"] = rig.calibration_rms_px;
   WriteTextAtomically(path, j.dump(2) + "\n");

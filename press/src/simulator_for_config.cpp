@@ -4,6 +4,12 @@ namespace anamorph::press {
 
 SimulatorOptions SimulatorOptionsFor(const PressConfig& c, double k_scale) {
   SimulatorOptions o;
+  ApplyPressConfig(c, k_scale, &o);
+  return o;
+}
+
+void ApplyPressConfig(const PressConfig& c, double k_scale, SimulatorOptions* options) {
+  SimulatorOptions& o = *options;
   o.map = c.map;
   o.unit_id = c.modbus.unit_id;
   o.physics.material = c.material;
@@ -12,7 +18,6 @@ SimulatorOptions SimulatorOptionsFor(const PressConfig& c, double k_scale) {
   o.physics.cavity_volume_l = c.cavity_volume_l;
   // The plant never waits for the host's CPU: its threads as urgent as the host's loop.
   o.realtime_priority = c.control.realtime_priority;
-  return o;
 }
 
 }  // namespace anamorph::press

@@ -27,13 +27,10 @@ struct CalibrateOptions {
   void Check() const;
 };
 
+// What each stage of the calibration used, and its reprojection RMS (px).
 struct CalibrationReport {
-  int views_used = 0;
-  double intrinsics_rms_px = 0;
-  int markers_found = 0;
-  double markers_rms_px = 0;
-  int screen_points = 0;
-  double screen_rms_px = 0;
+  int views_used = 0, markers_found = 0, screen_points = 0;
+  double intrinsics_rms_px = 0, markers_rms_px = 0, screen_rms_px = 0;
 };
 
 // Reads rig.json (its screen size, fringes, reference markers and board) and

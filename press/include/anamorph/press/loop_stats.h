@@ -7,9 +7,7 @@ namespace anamorph::press {
 struct LoopStatsSummary {
   long loops = 0;
   double rate_hz = 0.0;
-  double p50_ms = 0.0;
-  double p99_ms = 0.0;
-  double max_ms = 0.0;
+  double p50_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;  // of the loop period
 };
 
 class LoopStats {
@@ -23,8 +21,5 @@ class LoopStats {
   double first_ = -1.0, last_ = -1.0;
   long loops_ = 0;
 };
-
-// Percentile (0..100) of a sample by linear interpolation; 0 for an empty one.
-double Percentile(std::vector<double> values, double percent);
 
 }  // namespace anamorph::press

@@ -8,5 +8,7 @@
 namespace anamorph::press {
 
 SimulatorOptions SimulatorOptionsFor(const PressConfig& config, double k_scale = 1.0);
+// The same on options set otherwise (the simulator's command-line flags).
+void ApplyPressConfig(const PressConfig& config, double k_scale, SimulatorOptions* options);
 
 }  // namespace anamorph::press
