@@ -25,6 +25,7 @@ anamorph_add_module(scan
   src/register_coarse.cpp
   src/report.cpp
   src/run.cpp
+  src/save_simulated_scans.cpp
   src/scene_check.cpp
   src/scene_generator.cpp
   src/segment.cpp

@@ -73,6 +73,31 @@ void SetLane(Packet& p, int k, const RayQuery& q) {
   p.flags[k] = 0;
 }
 
+RTCRay16& RaysOf(RTCRay16& p) { return p; }
+RTCRay16& RaysOf(RTCRayHit16& p) { return p.ray; }
+
+// Calls one(i) for a lone ray, and many(begin, count, valid, packet) for each
+// run of 2..kPacket rays, `valid` marking the `count` live lanes. Every lane
+// is filled (the dead ones repeat the last ray), so none holds garbage.
+template <typename Packet, typename One, typename Many>
+void ForEachPacket(std::span<const RayQuery> rays, One one, Many many) {
+  const int n = static_cast<int>(rays.size());
+  for (int begin = 0; begin < n; begin += kPacket) {
+    const int count = std::min(kPacket, n - begin);
+    if (count == 1) {
+      one(begin);
+      continue;
+    }
+    alignas(64) int valid[kPacket];
+    alignas(64) Packet p;
+    for (int k = 0; k < kPacket; ++k) {
+      valid[k] = k < count ? -1 : 0;
+      SetLane(RaysOf(p), k, rays[begin + std::min(k, count - 1)]);
+    }
+    many(begin, count, valid, p);
+  }
+}
+
 }  // namespace
 
 std::string DeviceConfig() {
@@ -142,30 +167,14 @@ TriangleHit TriangleBvh::Intersect(const RayQuery& q) const {
 }
 
 // Packets of 16 (one AVX-512 register per field; Embree splits them on
-// narrower instruction sets). A lone ray goes through rtcIntersect1.
+// narrower instruction sets). A lone ray goes through the single-ray call.
 void TriangleBvh::Intersect(std::span<const RayQuery> rays, std::span<TriangleHit> hits) const {
-  const int n = static_cast<int>(rays.size());
-  if (geometries_ == 0) {
-    std::fill(hits.begin(), hits.end(), TriangleHit{});
-    return;
-  }
+  if (geometries_ == 0) return std::fill(hits.begin(), hits.end(), TriangleHit{});
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  for (int begin = 0; begin < n; begin += kPacket) {
-    const int count = std::min(kPacket, n - begin);
-    if (count == 1) {
-      hits[begin] = Intersect(rays[begin]);
-      continue;
-    }
-    alignas(64) int valid[kPacket];
-    alignas(64) RTCRayHit16 p;
-    for (int k = 0; k < kPacket; ++k) {
-      valid[k] = k < count ? -1 : 0;
-      SetLane(p.ray, k, rays[begin + std::min(k, count - 1)]);
-      p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      p.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-      p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-    }
+  const auto one = [&](int i) { hits[i] = Intersect(rays[i]); };
+  ForEachPacket<RTCRayHit16>(rays, one, [&](int begin, int count, const int* valid, RTCRayHit16& p) {
+    for (int k = 0; k < kPacket; ++k) p.hit.geomID[k] = p.hit.primID[k] = p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect16(valid, impl_->scene, &context, &p);
     for (int k = 0; k < count; ++k) {
       TriangleHit& h = hits[begin + k];
@@ -177,34 +186,23 @@ void TriangleBvh::Intersect(std::span<const RayQuery> rays, std::span<TriangleHi
       h.v = p.hit.v[k];
       h.t = p.ray.tfar[k];
     }
-  }
+  });
 }
 
+// Embree marks an occluded ray with tfar = -inf.
 void TriangleBvh::Occluded(std::span<const RayQuery> rays, std::span<std::uint8_t> occluded) const {
-  const int n = static_cast<int>(rays.size());
-  if (geometries_ == 0) {
-    std::fill(occluded.begin(), occluded.end(), std::uint8_t{0});
-    return;
-  }
+  if (geometries_ == 0) return std::fill(occluded.begin(), occluded.end(), std::uint8_t{0});
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  for (int begin = 0; begin < n; begin += kPacket) {
-    const int count = std::min(kPacket, n - begin);
-    if (count == 1) {
-      RTCRay r = MakeRayHit(rays[begin]).ray;
-      rtcOccluded1(impl_->scene, &context, &r);
-      occluded[begin] = r.tfar < 0;  // Embree marks an occluded ray with tfar = -inf
-      continue;
-    }
-    alignas(64) int valid[kPacket];
-    alignas(64) RTCRay16 p;
-    for (int k = 0; k < kPacket; ++k) {
-      valid[k] = k < count ? -1 : 0;
-      SetLane(p, k, rays[begin + std::min(k, count - 1)]);
-    }
+  const auto one = [&](int i) {
+    RTCRay r = MakeRayHit(rays[i]).ray;
+    rtcOccluded1(impl_->scene, &context, &r);
+    occluded[i] = r.tfar < 0;
+  };
+  ForEachPacket<RTCRay16>(rays, one, [&](int begin, int count, const int* valid, RTCRay16& p) {
     rtcOccluded16(valid, impl_->scene, &context, &p);
     for (int k = 0; k < count; ++k) occluded[begin + k] = p.tfar[k] < 0;
-  }
+  });
 }
 
 bool RefineTriangleHit(const mesh::TriMesh& mesh, int face, const Ray& ray, double& t, double& u, double& v) {

@@ -11,6 +11,7 @@
 #include "anamorph/mesh/validate.h"
 #include "anamorph/mesh/vertex_normals.h"
 #include "anamorph/mesh/json_reader.h"
+#include "torus_knot_json.h"
 
 namespace anamorph::optics {
 namespace {
@@ -77,16 +78,11 @@ ShapeSpec ReadShape(JsonReader r) {
   return s;
 }
 
-mesh::TorusKnotOptions ReadTorusKnot(JsonReader r) {
-  mesh::TorusKnotOptions k;
+mesh::TorusKnotOptions ReadTorusKnot(const nlohmann::json& shape, const std::string& where) {
+  JsonReader r(shape, where);
   if (r.String("type") != "torus_knot") r.Fail("type", "the only generated sculpture is \"torus_knot\"");
-  k.p = r.Integer("p", k.p);
-  k.q = r.Integer("q", k.q);
-  k.radius = r.Number("radius", k.radius);
-  k.tube_radius = r.Number("tube_radius", k.tube_radius);
-  k.segments = r.Integer("segments", k.segments);
-  k.sides = r.Integer("sides", k.sides);
-  r.Finish();
+  mesh::TorusKnotOptions k;
+  ReadJsonObject(shape, where, k, {"type", "comment"});
   k.Check();
   return k;
 }
@@ -312,7 +308,7 @@ Installation ParseInstallation(const std::string& text, const std::filesystem::p
     const bool has_mesh = s.Has("mesh"), has_shape = s.Has("shape");
     if (has_mesh == has_shape) s.Fail(has_mesh ? "shape" : "mesh", "give exactly one of \"mesh\" (a file) or \"shape\"");
     if (has_mesh) inst.sculpture.mesh = ResolvePath(s, "mesh", base);
-    if (has_shape) inst.sculpture.torus_knot = ReadTorusKnot(s.Object("shape"));
+    if (has_shape) inst.sculpture.torus_knot = ReadTorusKnot(s.Raw("shape"), s.Where("shape"));
     inst.sculpture.placement = ReadPlacement(s);
     s.Finish();
   }

@@ -2,6 +2,7 @@
 
 #include "anamorph/optics/installation.h"
 #include "json_util.h"
+#include "torus_knot_json.h"
 
 namespace anamorph::optics {
 namespace {
@@ -9,7 +10,7 @@ namespace {
 using nlohmann::json;
 
 json PlacementJson(const Placement& p) {
-  return {{"translate", Vec(p.translate)}, {"rotate_deg", Vec(p.rotate_deg)}, {"scale", p.scale}};
+  return {{"translate", ToJson(p.translate)}, {"rotate_deg", ToJson(p.rotate_deg)}, {"scale", p.scale}};
 }
 
 // Paths relative to the folder the document is saved in, so the folder can move.
@@ -47,17 +48,17 @@ json ShapeJson(const ShapeSpec& s) {
   return j;
 }
 
-json LimitsJson(const MoveLimits& m) { return {{"translate_mm", Vec(m.translate_mm)}, {"rotate_deg", Vec(m.rotate_deg)}}; }
+json LimitsJson(const MoveLimits& m) { return {{"translate_mm", ToJson(m.translate_mm)}, {"rotate_deg", ToJson(m.rotate_deg)}}; }
 
 json OptimizeJson(const OptimizeSpec& o) {
   json j;
   if (o.delta) j["delta"] = {o.delta->min, o.delta->max};
   j["mu"] = {o.mu.min, o.mu.max};
-  j["viewer"] = {{"translate_mm", Vec(o.viewer_translate_mm)}};
+  j["viewer"] = {{"translate_mm", ToJson(o.viewer_translate_mm)}};
   j["sculpture"] = LimitsJson(o.sculpture);
   if (o.sculpture_depth_mm > 0) j["sculpture"]["depth_mm"] = o.sculpture_depth_mm;
   j["optics"] = LimitsJson(o.optics);
-  if (o.workspace) j["workspace"] = {{"min", Vec(o.workspace->min())}, {"max", Vec(o.workspace->max())}};
+  if (o.workspace) j["workspace"] = {{"min", ToJson(o.workspace->min())}, {"max", ToJson(o.workspace->max())}};
   if (o.max_size_mm) j["max_size_mm"] = *o.max_size_mm;
   j["min_coverage"] = o.min_coverage;
   j["budget"] = o.budget;
@@ -69,13 +70,12 @@ json OptimizeJson(const OptimizeSpec& o) {
 
 std::string InstallationToJson(const Installation& inst, const std::filesystem::path& folder) {
   json root;
-  root["viewer"] = {{"eye", Vec(inst.viewer.eye)}, {"look_at", Vec(inst.viewer.look_at)}, {"up", Vec(inst.viewer.up)},
+  root["viewer"] = {{"eye", ToJson(inst.viewer.eye)}, {"look_at", ToJson(inst.viewer.look_at)}, {"up", ToJson(inst.viewer.up)},
                     {"fov_deg", inst.viewer.fov_deg}};
   json sculpture;
   if (inst.sculpture.torus_knot) {
-    const mesh::TorusKnotOptions& k = *inst.sculpture.torus_knot;
-    sculpture["shape"] = {{"type", "torus_knot"}, {"p", k.p}, {"q", k.q}, {"radius", k.radius},
-                          {"tube_radius", k.tube_radius}, {"segments", k.segments}, {"sides", k.sides}};
+    sculpture["shape"] = *inst.sculpture.torus_knot;
+    sculpture["shape"]["type"] = "torus_knot";
   } else {
     sculpture["mesh"] = PathFrom(inst.sculpture.mesh, folder);
   }

@@ -2,13 +2,10 @@
 // JSON pieces shared by the summaries of `sculpt` and `optimize`.
 #include <nlohmann/json.hpp>
 
-#include <Eigen/Core>
-
+#include "anamorph/mesh/json_eigen.h"  // ToJson of points, for the summaries
 #include "anamorph/optics/artifacts.h"
 
 namespace anamorph::optics {
-
-inline nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // {R, O, P, E, weights, tolerance_px, stretched_faces}
 inline nlohmann::json ArtifactCountsJson(const ArtifactReport& a, const ArtifactOptions& options) {

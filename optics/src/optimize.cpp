@@ -31,7 +31,7 @@ constexpr double kInfeasible = 1e12;
 
 json EvaluationJson(const Evaluation& e) {
   return {{"R", e.R}, {"O", e.O}, {"P", e.P}, {"E", e.E}, {"mapped", e.mapped},
-          {"bbox_mm", {{"min", Vec(e.box.min())}, {"max", Vec(e.box.max())}, {"size", Vec(e.box.sizes())}}}};
+          {"bbox_mm", {{"min", ToJson(e.box.min())}, {"max", ToJson(e.box.max())}, {"size", ToJson(e.box.sizes())}}}};
 }
 
 struct Phase {
@@ -191,8 +191,8 @@ json OptimizeReport(const Installation& base, const InstallationMoves& moves, co
   for (const SearchParameter& p : moves.parameters()) searched.push_back({{"name", p.name}, {"min", p.min}, {"max", p.max}});
   report["searched"] = searched;
   report["constraints"] = {{"min_mapped", constraints.min_mapped}, {"min_intended_pixels", constraints.min_intended_pixels},
-                           {"workspace", constraints.workspace ? json{{"min", Vec(constraints.workspace->min())},
-                                                                      {"max", Vec(constraints.workspace->max())}}
+                           {"workspace", constraints.workspace ? json{{"min", ToJson(constraints.workspace->min())},
+                                                                      {"max", ToJson(constraints.workspace->max())}}
                                                                : json(nullptr)},
                            {"max_size_mm", constraints.max_size_mm ? json(*constraints.max_size_mm) : json(nullptr)}};
   report["history"] = search.history;

@@ -149,8 +149,8 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
   const Eigen::AlignedBox3d box = mesh::BoundingBox(deformed.mesh.V);
   nlohmann::json summary;
   summary["installation"] = std::filesystem::absolute(inst.file).lexically_normal().string();
-  summary["viewer"] = {{"eye", Vec(inst.viewer.eye)}, {"look_at", Vec(inst.viewer.look_at)},
-                       {"up", Vec(inst.viewer.up)}, {"fov_deg", inst.viewer.fov_deg}};
+  summary["viewer"] = {{"eye", ToJson(inst.viewer.eye)}, {"look_at", ToJson(inst.viewer.look_at)},
+                       {"up", ToJson(inst.viewer.up)}, {"fov_deg", inst.viewer.fov_deg}};
   summary["optics"] = optics;
   summary["deformation"] = {{"delta", inst.deformation.delta ? nlohmann::json(*inst.deformation.delta) : nlohmann::json("auto")},
                             {"mu", inst.deformation.mu}, {"max_bounces", inst.trace.max_bounces},
@@ -176,7 +176,7 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
   summary["folds"] = {{"faces", r.folds.folded_faces.size()}, {"crossings", r.folds.crossings.size()},
                       {"first_crossings", first}};
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
-                          {"bbox_mm", {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}}}};
+                          {"bbox_mm", {{"min", ToJson(box.min())}, {"max", ToJson(box.max())}, {"size", ToJson(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
                              {"error_px_median", stats.error_px_median}, {"error_px_p95", stats.error_px_p95},
                              {"error_px_max", stats.error_px_max}, {"intended_pixels", stats.intended_pixels},

@@ -1,7 +1,9 @@
 // COLMAP sparse model import (cameras, images, points3D; .txt or .bin) with
 // every count checked against the file length and every line checked whole,
 // so a corrupt model is an error naming the file, never a crash or a model
-// with silently zeroed values.
+// with silently zeroed values. The .bin parts are read here rather than
+// through `colmap model_converter`: COLMAP 3.8 trusts the counts, and a
+// points3D.bin declaring 2^40 points keeps it reading past the end for ever.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -91,169 +93,151 @@ double Number(std::string_view text, const std::string& at, const char* field) {
   return v;
 }
 
+// Calls row(line, words, at) for every line of a text part that is not a
+// comment; `at` names the file and line for messages.
+template <typename Row>
+void ForEachLine(const fs::path& file, Row row) {
+  const std::string data = ReadModelFile(file);
+  ByteReader lines(data, Quoted(file));
+  int line_no = 0;
+  for (std::string_view line; lines.Line(&line);) {
+    ++line_no;
+    const std::vector<std::string_view> w = Words(line);
+    if (!w.empty() && w[0][0] == '#') continue;
+    row(line, w, Quoted(file) + " line " + std::to_string(line_no));
+  }
+}
+
+// Calls record(in, at) for each of the records a binary part declares, after
+// checking that the file can hold that many of at least `min_bytes` each.
+template <typename Record>
+void ForEachRecord(const fs::path& file, const std::string& plural, const std::string& singular, std::uint64_t min_bytes,
+                   Record record) {
+  const std::string data = ReadModelFile(file);
+  ByteReader in(data, Quoted(file));
+  const auto n = in.ReadLE<std::uint64_t>("the " + singular + " count");
+  in.RequireRecords(n, min_bytes, plural);
+  for (std::uint64_t i = 0; i < n; ++i) record(in, Quoted(file) + " " + singular + " " + std::to_string(i));
+}
+
+void SetPoints(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& errors, ColmapModel* m) {
+  m->points.resize(static_cast<Eigen::Index>(points.size()), 3);
+  m->errors.resize(static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) m->points.row(i) = points[i].transpose(), m->errors[i] = errors[i];
+}
+
+void CheckPoint(const Eigen::Vector3d& p, double error, const std::string& at) {
+  if (!p.allFinite()) throw Error(at + ": a coordinate is not finite");
+  if (!(error >= 0) || !std::isfinite(error)) throw Error(at + ": the reprojection error " + Str(error) + " is negative or not finite");
+}
+
 ColmapModel LoadText(const fs::path& dir) {
   ColmapModel m;
-  {
-    const fs::path file = dir / "cameras.txt";
-    const std::string data = ReadModelFile(file);
-    ByteReader lines(data, Quoted(file));
-    int line_no = 0;
-    for (std::string_view line; lines.Line(&line);) {
-      ++line_no;
-      const std::vector<std::string_view> w = Words(line);
-      if (w.empty() || w[0][0] == '#') continue;
-      const std::string at = Quoted(file) + " line " + std::to_string(line_no);
-      if (w.size() < 4) throw Error(at + ": expected 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]'");
-      ColmapCamera c;
-      c.id = Integer(w[0], 0, at, "camera id");
-      c.model = std::string(w[1].substr(0, 40));
-      const int count = ColmapParamCount(c.model);
-      if (count < 0) throw Error(at + ": unknown camera model '" + c.model + "'");
-      c.width = Integer(w[2], 0, at, "width");
-      c.height = Integer(w[3], 0, at, "height");
-      if (static_cast<int>(w.size()) - 4 != count) {
-        throw Error(at + ": camera model " + c.model + " has " + std::to_string(count) + " parameters, the line gives " +
-                    std::to_string(w.size() - 4));
-      }
-      for (std::size_t k = 4; k < w.size(); ++k) c.params.push_back(Number(w[k], at, "parameter"));
-      CheckCamera(c, at);
-      m.cameras.push_back(c);
+  ForEachLine(dir / "cameras.txt", [&](std::string_view, const std::vector<std::string_view>& w, const std::string& at) {
+    if (w.empty()) return;
+    if (w.size() < 4) throw Error(at + ": expected 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]'");
+    ColmapCamera c;
+    c.id = Integer(w[0], 0, at, "camera id");
+    c.model = std::string(w[1].substr(0, 40));
+    const int count = ColmapParamCount(c.model);
+    if (count < 0) throw Error(at + ": unknown camera model '" + c.model + "'");
+    c.width = Integer(w[2], 0, at, "width");
+    c.height = Integer(w[3], 0, at, "height");
+    if (static_cast<int>(w.size()) - 4 != count) {
+      throw Error(at + ": camera model " + c.model + " has " + std::to_string(count) + " parameters, the line gives " +
+                  std::to_string(w.size() - 4));
     }
-  }
-  {
-    // Two lines per image; the second (its 2D points) may be empty.
-    const fs::path file = dir / "images.txt";
-    const std::string data = ReadModelFile(file);
-    ByteReader lines(data, Quoted(file));
-    int line_no = 0;
-    bool expect_header = true;
-    for (std::string_view line; lines.Line(&line);) {
-      ++line_no;
-      if (!line.empty() && line[0] == '#') continue;
-      if (!expect_header) {
-        expect_header = true;
-        continue;
-      }
-      const std::vector<std::string_view> w = Words(line);
-      if (w.empty()) continue;
-      const std::string at = Quoted(file) + " line " + std::to_string(line_no);
-      if (w.size() < 10) throw Error(at + ": expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'");
-      ColmapImage im;
-      im.id = Integer(w[0], 0, at, "image id");
-      double q[4], t[3];
-      for (int k = 0; k < 4; ++k) q[k] = Number(w[1 + k], at, "quaternion component");
-      for (int k = 0; k < 3; ++k) t[k] = Number(w[5 + k], at, "translation component");
-      im.camera_from_world = Pose(q, t, at);
-      im.camera_id = Integer(w[8], 0, at, "camera id");
-      im.name = std::string(line.substr(static_cast<std::size_t>(w[9].data() - line.data())));
-      while (!im.name.empty() && (im.name.back() == ' ' || im.name.back() == '\t')) im.name.pop_back();
-      m.images.push_back(im);
-      expect_header = false;
+    for (std::size_t k = 4; k < w.size(); ++k) c.params.push_back(Number(w[k], at, "parameter"));
+    CheckCamera(c, at);
+    m.cameras.push_back(c);
+  });
+  // Two lines per image; the second (its 2D points) may be empty.
+  bool expect_header = true;
+  ForEachLine(dir / "images.txt", [&](std::string_view line, const std::vector<std::string_view>& w, const std::string& at) {
+    if (!expect_header) {
+      expect_header = true;
+      return;
     }
-  }
-  {
-    const fs::path file = dir / "points3D.txt";
-    const std::string data = ReadModelFile(file);
-    ByteReader lines(data, Quoted(file));
-    std::vector<Eigen::Vector3d> points;
-    std::vector<double> errors;
-    int line_no = 0;
-    for (std::string_view line; lines.Line(&line);) {
-      ++line_no;
-      const std::vector<std::string_view> w = Words(line);
-      if (w.empty() || w[0][0] == '#') continue;
-      const std::string at = Quoted(file) + " line " + std::to_string(line_no);
-      if (w.size() < 8) throw Error(at + ": expected 'POINT3D_ID X Y Z R G B ERROR TRACK[]'");
-      Eigen::Vector3d p;
-      for (int k = 0; k < 3; ++k) p[k] = Number(w[1 + k], at, "coordinate");
-      const double error = Number(w[7], at, "reprojection error");
-      if (error < 0) throw Error(at + ": the reprojection error " + Str(error) + " is negative");
-      points.push_back(p);
-      errors.push_back(error);
-    }
-    m.points.resize(static_cast<Eigen::Index>(points.size()), 3);
-    m.errors.resize(static_cast<Eigen::Index>(points.size()));
-    for (std::size_t i = 0; i < points.size(); ++i) m.points.row(i) = points[i].transpose(), m.errors[i] = errors[i];
-  }
+    if (w.empty()) return;
+    if (w.size() < 10) throw Error(at + ": expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'");
+    ColmapImage im;
+    im.id = Integer(w[0], 0, at, "image id");
+    double q[4], t[3];
+    for (int k = 0; k < 4; ++k) q[k] = Number(w[1 + k], at, "quaternion component");
+    for (int k = 0; k < 3; ++k) t[k] = Number(w[5 + k], at, "translation component");
+    im.camera_from_world = Pose(q, t, at);
+    im.camera_id = Integer(w[8], 0, at, "camera id");
+    im.name = std::string(line.substr(static_cast<std::size_t>(w[9].data() - line.data())));
+    while (!im.name.empty() && (im.name.back() == ' ' || im.name.back() == '\t')) im.name.pop_back();
+    m.images.push_back(im);
+    expect_header = false;
+  });
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> errors;
+  ForEachLine(dir / "points3D.txt", [&](std::string_view, const std::vector<std::string_view>& w, const std::string& at) {
+    if (w.empty()) return;
+    if (w.size() < 8) throw Error(at + ": expected 'POINT3D_ID X Y Z R G B ERROR TRACK[]'");
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p[k] = Number(w[1 + k], at, "coordinate");
+    const double error = Number(w[7], at, "reprojection error");
+    CheckPoint(p, error, at);
+    points.push_back(p);
+    errors.push_back(error);
+  });
+  SetPoints(points, errors, &m);
   return m;
 }
 
+// The binary layout of COLMAP's Reconstruction::Write*Binary, little-endian.
 ColmapModel LoadBinary(const fs::path& dir) {
   ColmapModel m;
-  {
-    const fs::path file = dir / "cameras.bin";
-    const std::string data = ReadModelFile(file);
-    ByteReader in(data, Quoted(file));
-    const auto n = in.ReadLE<std::uint64_t>("the camera count");
-    in.RequireRecords(n, 24, "cameras");
-    for (std::uint64_t i = 0; i < n; ++i) {
-      const std::string at = Quoted(file) + " camera " + std::to_string(i);
-      ColmapCamera c;
-      c.id = in.ReadLE<std::int32_t>("a camera id");
-      const auto model = in.ReadLE<std::int32_t>("a camera model");
-      if (model < 0 || model >= kModelCount) {
-        throw Error(at + ": unknown camera model id " + std::to_string(model) + " (0.." + std::to_string(kModelCount - 1) + ")");
-      }
-      c.model = kModels[model].first;
-      const auto width = in.ReadLE<std::uint64_t>("a camera width");
-      const auto height = in.ReadLE<std::uint64_t>("a camera height");
-      if (width > INT32_MAX || height > INT32_MAX) throw Error(at + ": image size " + std::to_string(width) + " x " +
-                                                               std::to_string(height) + " is out of range");
-      c.width = static_cast<int>(width), c.height = static_cast<int>(height);
-      for (int k = 0; k < kModels[model].second; ++k) c.params.push_back(in.ReadLE<double>("a camera parameter"));
-      CheckCamera(c, at);
-      m.cameras.push_back(c);
+  ForEachRecord(dir / "cameras.bin", "cameras", "camera", 24, [&](ByteReader& in, const std::string& at) {
+    ColmapCamera c;
+    c.id = in.ReadLE<std::int32_t>("a camera id");
+    const auto model = in.ReadLE<std::int32_t>("a camera model");
+    if (model < 0 || model >= kModelCount) {
+      throw Error(at + ": unknown camera model id " + std::to_string(model) + " (0.." + std::to_string(kModelCount - 1) + ")");
     }
-  }
-  {
-    const fs::path file = dir / "images.bin";
-    const std::string data = ReadModelFile(file);
-    ByteReader in(data, Quoted(file));
-    const auto n = in.ReadLE<std::uint64_t>("the image count");
-    in.RequireRecords(n, 4 + 56 + 4 + 1 + 8, "images");
-    for (std::uint64_t i = 0; i < n; ++i) {
-      const std::string at = Quoted(file) + " image " + std::to_string(i);
-      ColmapImage im;
-      im.id = in.ReadLE<std::int32_t>("an image id");
-      double q[4], t[3];
-      for (double& v : q) v = in.ReadLE<double>("a quaternion");
-      for (double& v : t) v = in.ReadLE<double>("a translation");
-      im.camera_from_world = Pose(q, t, at);
-      im.camera_id = in.ReadLE<std::int32_t>("a camera id");
-      const std::string_view rest = std::string_view(data).substr(in.offset());
-      const std::size_t end = rest.find('\0');
-      if (end == std::string_view::npos) in.Require(rest.size() + 1, "an image name (no terminating NUL)");
-      im.name = std::string(in.Bytes(end, "an image name"));
-      in.Skip(1, "the name's NUL");
-      const auto points2d = in.ReadLE<std::uint64_t>("a 2D point count");
-      in.RequireRecords(points2d, 24, "2D points");
-      in.Skip(points2d * 24, "2D points");
-      m.images.push_back(im);
-    }
-  }
-  {
-    const fs::path file = dir / "points3D.bin";
-    const std::string data = ReadModelFile(file);
-    ByteReader in(data, Quoted(file));
-    const auto n = in.ReadLE<std::uint64_t>("the point count");
-    in.RequireRecords(n, 8 + 24 + 3 + 8 + 8, "points");
-    m.points.resize(static_cast<Eigen::Index>(n), 3);
-    m.errors.resize(static_cast<Eigen::Index>(n));
-    for (std::uint64_t i = 0; i < n; ++i) {
-      const Eigen::Index r = static_cast<Eigen::Index>(i);
-      in.Skip(8, "a point id");
-      for (int k = 0; k < 3; ++k) m.points(r, k) = in.ReadLE<double>("a point");
-      in.Skip(3, "a point colour");
-      m.errors[r] = in.ReadLE<double>("a reprojection error");
-      if (!m.points.row(r).allFinite() || !(m.errors[r] >= 0) || !std::isfinite(m.errors[r])) {
-        throw Error(Quoted(file) + " point " + std::to_string(i) +
-                    ": a non-finite coordinate or a negative or non-finite reprojection error");
-      }
-      const auto track = in.ReadLE<std::uint64_t>("a track length");
-      in.RequireRecords(track, 8, "track entries");
-      in.Skip(track * 8, "track entries");
-    }
-  }
+    c.model = kModels[model].first;
+    const auto width = in.ReadLE<std::uint64_t>("a camera width");
+    const auto height = in.ReadLE<std::uint64_t>("a camera height");
+    if (width > INT32_MAX || height > INT32_MAX)
+      throw Error(at + ": image size " + std::to_string(width) + " x " + std::to_string(height) + " is out of range");
+    c.width = static_cast<int>(width), c.height = static_cast<int>(height);
+    for (int k = 0; k < kModels[model].second; ++k) c.params.push_back(in.ReadLE<double>("a camera parameter"));
+    CheckCamera(c, at);
+    m.cameras.push_back(c);
+  });
+  ForEachRecord(dir / "images.bin", "images", "image", 4 + 56 + 4 + 1 + 8, [&](ByteReader& in, const std::string& at) {
+    ColmapImage im;
+    im.id = in.ReadLE<std::int32_t>("an image id");
+    double q[4], t[3];
+    for (double& v : q) v = in.ReadLE<double>("a quaternion");
+    for (double& v : t) v = in.ReadLE<double>("a translation");
+    im.camera_from_world = Pose(q, t, at);
+    im.camera_id = in.ReadLE<std::int32_t>("a camera id");
+    for (char c; (c = in.Bytes(1, "an image name (no terminating NUL)")[0]) != '\0';) im.name += c;
+    const auto points2d = in.ReadLE<std::uint64_t>("a 2D point count");
+    in.RequireRecords(points2d, 24, "2D points");
+    in.Skip(points2d * 24, "2D points");
+    m.images.push_back(im);
+  });
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> errors;
+  ForEachRecord(dir / "points3D.bin", "points", "point", 8 + 24 + 3 + 8 + 8, [&](ByteReader& in, const std::string& at) {
+    in.Skip(8, "a point id");
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p[k] = in.ReadLE<double>("a point");
+    in.Skip(3, "a point colour");
+    const double error = in.ReadLE<double>("a reprojection error");
+    CheckPoint(p, error, at);
+    points.push_back(p);
+    errors.push_back(error);
+    const auto track = in.ReadLE<std::uint64_t>("a track length");
+    in.RequireRecords(track, 8, "track entries");
+    in.Skip(track * 8, "track entries");
+  });
+  SetPoints(points, errors, &m);
   return m;
 }
 

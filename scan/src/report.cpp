@@ -17,12 +17,6 @@ namespace anamorph::scan {
 namespace fs = std::filesystem;
 namespace {
 
-nlohmann::json Pose(const Eigen::Isometry3d& T) {
-  nlohmann::json m = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) m.push_back({T.matrix()(r, 0), T.matrix()(r, 1), T.matrix()(r, 2), T.matrix()(r, 3)});
-  return m;
-}
-
 // Per scan: its pose and how it was found.
 nlohmann::json RegistrationJson(const RegistrationSummary& g, const std::vector<std::string>& inputs) {
   nlohmann::json reg = nlohmann::json::array();
@@ -35,7 +29,7 @@ nlohmann::json RegistrationJson(const RegistrationSummary& g, const std::vector<
     e["coarse_angle_deg"] = g.coarse_angle_deg[i];
     e["coarse_contrast"] = g.coarse_contrast[i];
     e["coarse_matched_cells"] = g.coarse_matched[i];
-    e["first_from_scan"] = Pose(g.first_from_scan[i]);
+    e["first_from_scan"] = ToJson(g.first_from_scan[i]);
     reg.push_back(e);
   }
   return reg;
@@ -62,14 +56,13 @@ nlohmann::json RegistrationPairsJson(const RegistrationSummary& g) {
 
 // Every segmentation decision with its evidence.
 nlohmann::json SegmentationJson(const Segmentation& g, double fit_radius_mm) {
-  nlohmann::json seg;
-  seg["noise_mm"] = g.noise_mm;
-  seg["spacing_mm"] = g.spacing_mm;
-  seg["plane_band_mm"] = g.plane_band_mm;
-  seg["link_mm"] = g.link_mm;
-  seg["surface_spacing_mm"] = g.surface_spacing_mm;
-  seg["surface_link_mm"] = g.surface_link_mm;
-  seg["points"] = {{"mirror", g.mirror_points}, {"planes", g.plane_points}, {"clutter", g.clutter_points}};
+  nlohmann::json seg = {{"noise_mm", g.noise_mm},
+                        {"spacing_mm", g.spacing_mm},
+                        {"plane_band_mm", g.plane_band_mm},
+                        {"link_mm", g.link_mm},
+                        {"surface_spacing_mm", g.surface_spacing_mm},
+                        {"surface_link_mm", g.surface_link_mm},
+                        {"points", {{"mirror", g.mirror_points}, {"planes", g.plane_points}, {"clutter", g.clutter_points}}}};
   nlohmann::json planes = nlohmann::json::array();
   for (const auto& p : g.planes)
     planes.push_back({{"role", p.role},
@@ -132,7 +125,7 @@ nlohmann::json FitJson(const FitSummary& f, const SurfaceModel& model) {
   fit["frame_tilt_deg"] = f.frame_tilt_deg;
   fit["points_folded"] = f.points_folded;
   const Eigen::Isometry3d& W = model.world_from_mirror;
-  fit["world_from_mirror"] = Pose(W);
+  fit["world_from_mirror"] = ToJson(W);
   fit["vertex_mm"] = {model.x0, model.y0, model.z0};
   fit["aperture_center_mm"] = {model.xc, model.yc};
   return fit;

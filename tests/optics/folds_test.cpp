@@ -34,13 +34,7 @@ TEST(Folds, ATriangleStandingThroughAnotherIsAFoldOfBoth) {
 
 TEST(Folds, NeighboursAndAClosedKnotAreNoFolds) {
   // Faces that share an edge or a corner touch there; that is no fold.
-  mesh::TorusKnotOptions knot;
-  knot.p = 3;
-  knot.q = 2;
-  knot.radius = 80;
-  knot.tube_radius = 22;
-  knot.segments = 300;
-  knot.sides = 24;
+  mesh::TorusKnotOptions knot{.p = 3, .q = 2, .radius = 80, .tube_radius = 22, .segments = 300, .sides = 24};
   EXPECT_TRUE(FindFolds(mesh::MakeTorusKnot(knot)).folded_faces.empty());
   // A tube fatter than the knot's strands are apart passes through itself.
   knot.tube_radius = 60;

@@ -19,16 +19,8 @@ bool InClip(const LocalClip& c, const Eigen::Vector3d& p) {
 }
 
 ShapeSpec Spec(ShapeType type) {
-  ShapeSpec s;
-  s.type = type;
-  s.radius = 120;
-  s.width = 200;
-  s.length = 150;
-  s.height = 90;
-  s.aperture = 180;
-  s.focal_length = 75;
-  s.resolution = 64;
-  return s;
+  return {.type = type, .radius = 120, .width = 200, .length = 150, .height = 90, .aperture = 180, .focal_length = 75,
+          .resolution = 64};
 }
 
 TEST(Shapes, TessellationLiesOnTheAnalyticSurfaceWithItsNormals) {

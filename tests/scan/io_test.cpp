@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "anamorph/mesh/error.h"
@@ -96,6 +97,32 @@ TEST(ScanIo, MarkerFiles) {
   EXPECT_LT((a.fixed_from_moving.matrix() - T.matrix()).cwiseAbs().maxCoeff(), 1e-9);
   const std::vector<Marker> line = {{"a", {0, 0, 0}}, {"b", {100, 0, 0}}, {"d", {50, 0, 0}}};
   EXPECT_FALSE(AlignMarkers(line, line).ok);
+}
+
+TEST(ScanIo, SimulatedScansFolderHoldsEachScanAndItsTruePose) {
+  const fs::path d = test_support::EmptyOutputDir("scan", "simulated_folder");
+  SimulateOptions o;
+  o.points_per_scan = 4000;
+  o.markers = 6;
+  o.seed = 31;
+  const SimulatedScans s = SimulateScans(o);
+  std::vector<std::size_t> reported;
+  const std::string text = SaveSimulatedScans(d, s, [&](const fs::path&, std::size_t n) { reported.push_back(n); });
+  std::ifstream in(d / "truth.json");
+  const nlohmann::json truth = nlohmann::json::parse(in);
+  EXPECT_EQ(truth, nlohmann::json::parse(text));
+  ASSERT_EQ(truth["scans"].size(), s.scans.size());
+  ASSERT_EQ(reported.size(), s.scans.size());
+  EXPECT_EQ(truth["aperture_mm"].get<double>(), o.aperture_mm);
+  for (std::size_t i = 0; i < s.scans.size(); ++i) {
+    const nlohmann::json& f = truth["scans"][i];
+    const PointCloud back = LoadScan(d / f["file"].get<std::string>(), ImportOptions{"mm"});
+    EXPECT_EQ(back.size(), s.scans[i].size());
+    EXPECT_EQ(f["points"].get<std::size_t>(), reported[i]);
+    EXPECT_EQ(LoadMarkers(d / ("scan_" + std::to_string(i) + ".markers.csv")).size(), s.scans[i].markers.size());
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(f["scan_from_fixture"][r][c].get<double>(), s.scan_from_fixture[i].matrix()(r, c));
+  }
 }
 
 TEST(ScanIo, BadInputSaysWhatAndWritesNothing) {

@@ -22,6 +22,8 @@
 // own noise; they are drawn from a separate random stream, so adding them
 // leaves the points unchanged.
 #include <Eigen/Geometry>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -114,5 +116,13 @@ SimulateOptions RandomScene(unsigned seed, double density = 1.0);
 // outside the rim with 8 bolts, a clutter box, three 160 deg sectors.
 // export_mode "separate" (moved by 5-20 deg, +-100 mm), "aligned" or "fused".
 SimulateOptions UnseenScene(const std::string& export_mode, int points_per_view = 300000, unsigned seed = 12);
+
+// Writes `scans` into `dir` (created if needed): scan_<i>.ply, with
+// scan_<i>.markers.csv when the scene has markers, and truth.json (the
+// shape, each file's point count and scan_from_fixture as a 4 x 4 row-major
+// matrix, the radius, aperture, ripple and noise). Returns truth.json's text;
+// `wrote(file, points)` is called after each scan.
+std::string SaveSimulatedScans(const std::filesystem::path& dir, const SimulatedScans& scans,
+                               const std::function<void(const std::filesystem::path&, std::size_t)>& wrote = {});
 
 }  // namespace anamorph::scan
