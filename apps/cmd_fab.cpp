@@ -4,7 +4,7 @@
 
 #include "anamorph/fab/fab.h"
 #include "anamorph/mesh/error.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/fab_step.h"
 #include "command.h"
 
 namespace anamorph::apps {

@@ -3,7 +3,7 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/optics/optimize.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/sculpt_step.h"
 #include "command.h"
 
 namespace anamorph::apps {

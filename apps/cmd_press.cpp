@@ -3,12 +3,11 @@
 #include <csignal>
 #include <atomic>
 #include <chrono>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <thread>
 
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/press/calibrate.h"
 #include "anamorph/press/controller.h"
@@ -16,7 +15,7 @@
 #include "anamorph/press/press_config.h"
 #include "anamorph/press/simulator.h"
 #include "anamorph/press/simulator_for_config.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/press_step.h"
 #include "command.h"
 
 namespace anamorph::apps {
@@ -31,14 +30,6 @@ void InstallSignalHandlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 press::PressConfig LoadConfigOrDefault(const std::string& path) {
@@ -94,20 +85,16 @@ int RunCommand(const RunArgs& a, const CommonFlags& flags) {
 }
 
 struct SimArgs {
-  std::string config, modbus = "tcp://127.0.0.1:0", gauge = "pty", rtu, faults_file, gauge_mode = "stream";
+  std::string config, modbus = "tcp://127.0.0.1:0", gauge = "pty", rtu, faults_file;
   std::vector<std::string> faults;
-  double material_scale = 1.0, noise_mm = 0.05, pressure_noise = 0.003, time_scale = 1.0, trapped_air = 0.0;
-  double watchdog_ms = 300.0, slow_ms = 400.0, gauge_rate = 100.0, pump_lag = -1.0, dead_time = 0.0;
-  double duration = 0.0;
-  unsigned seed = 1;
+  double material_scale = 1.0, duration = 0.0;
+  press::SimulatorOptions sim;  // the flags that set a simulator option directly
 };
 
 int SimulateCommand(const SimArgs& a, const CommonFlags& flags) {
   const press::PressConfig c = LoadConfigOrDefault(a.config);
-  press::SimulatorOptions o = press::SimulatorOptionsFor(c, a.material_scale);
-  o.physics.trapped_air_l = a.trapped_air;
-  if (a.pump_lag > 0.0) o.physics.pump_time_constant_s = a.pump_lag;
-  o.physics.pump_dead_time_s = a.dead_time;
+  press::SimulatorOptions o = a.sim;
+  press::ApplyPressConfig(c, a.material_scale, &o);
   o.tcp_url = a.modbus == "none" ? "" : a.modbus;
   o.rtu_pty = !a.rtu.empty();
   if (o.rtu_pty && a.rtu != "pty") {
@@ -117,17 +104,9 @@ int SimulateCommand(const SimArgs& a, const CommonFlags& flags) {
   }
   o.gauge_pty = a.gauge == "pty";
   if (!o.gauge_pty && a.gauge != "none") throw Error("--gauge: must be \"pty\" or \"none\"");
-  o.gauge_mode = a.gauge_mode;
-  o.gauge_rate_hz = a.gauge_rate;
-  o.gauge_noise_mm = a.noise_mm;
-  o.pressure_noise_bar = a.pressure_noise;
-  o.time_scale = a.time_scale;
-  o.watchdog_timeout_ms = a.watchdog_ms;
-  o.slow_reply_ms = a.slow_ms;
-  o.seed = a.seed;
   for (const auto& f : a.faults) o.faults.push_back(press::ParseFaultSpec(f));
   if (!a.faults_file.empty()) {
-    const auto more = press::ParseFaultFile(ReadText(a.faults_file), a.faults_file);
+    const auto more = press::ParseFaultFile(ReadFileBytes(a.faults_file, "--faults " + a.faults_file), a.faults_file);
     o.faults.insert(o.faults.end(), more.begin(), more.end());
   }
   press::PressSimulator sim(o);
@@ -229,20 +208,20 @@ const bool registered_press = RegisterCommand(
       sim->add_option("--modbus", sim_args.modbus, "TCP endpoint to serve (port 0 picks a free port), or none")->capture_default_str();
       sim->add_option("--rtu", sim_args.rtu, "Also serve Modbus RTU on a pseudo-terminal: pty or rtu:pty?baud=N");
       sim->add_option("--gauge", sim_args.gauge, "pty or none")->capture_default_str();
-      sim->add_option("--gauge-mode", sim_args.gauge_mode, "stream or poll")->capture_default_str();
-      sim->add_option("--gauge-rate", sim_args.gauge_rate, "Gauge lines per second")->capture_default_str();
+      sim->add_option("--gauge-mode", sim_args.sim.gauge_mode, "stream or poll")->capture_default_str();
+      sim->add_option("--gauge-rate", sim_args.sim.gauge_rate_hz, "Gauge lines per second")->capture_default_str();
       sim->add_option("--fault", sim_args.faults, "Fault to inject: KIND[@t=S|@h=MM] (repeatable)");
       sim->add_option("--faults", sim_args.faults_file, "File with one fault per line")->check(CLI::ExistingFile);
       sim->add_option("--material-scale", sim_args.material_scale, "True K / configured K")->capture_default_str();
-      sim->add_option("--noise", sim_args.noise_mm, "Gauge noise (standard deviation) [mm]")->capture_default_str();
-      sim->add_option("--pressure-noise", sim_args.pressure_noise, "Pressure noise [bar]")->capture_default_str();
-      sim->add_option("--trapped-air", sim_args.trapped_air, "Air under the sheet at the start [L]")->capture_default_str();
-      sim->add_option("--pump-lag", sim_args.pump_lag, "Pump time constant [s] (default 0.06)");
-      sim->add_option("--dead-time", sim_args.dead_time, "Pump dead time [s]")->capture_default_str();
-      sim->add_option("--time-scale", sim_args.time_scale, "Simulated seconds per second")->capture_default_str();
-      sim->add_option("--watchdog-ms", sim_args.watchdog_ms, "PLC watchdog timeout [ms]")->capture_default_str();
-      sim->add_option("--slow-ms", sim_args.slow_ms, "Reply delay of the slow_replies fault [ms]")->capture_default_str();
-      sim->add_option("--seed", sim_args.seed, "Noise seed")->capture_default_str();
+      sim->add_option("--noise", sim_args.sim.gauge_noise_mm, "Gauge noise (standard deviation) [mm]")->capture_default_str();
+      sim->add_option("--pressure-noise", sim_args.sim.pressure_noise_bar, "Pressure noise [bar]")->capture_default_str();
+      sim->add_option("--trapped-air", sim_args.sim.physics.trapped_air_l, "Air under the sheet at the start [L]")->capture_default_str();
+      sim->add_option("--pump-lag", sim_args.sim.physics.pump_time_constant_s, "Pump time constant [s]")->capture_default_str();
+      sim->add_option("--dead-time", sim_args.sim.physics.pump_dead_time_s, "Pump dead time [s]")->capture_default_str();
+      sim->add_option("--time-scale", sim_args.sim.time_scale, "Simulated seconds per second")->capture_default_str();
+      sim->add_option("--watchdog-ms", sim_args.sim.watchdog_timeout_ms, "PLC watchdog timeout [ms]")->capture_default_str();
+      sim->add_option("--slow-ms", sim_args.sim.slow_reply_ms, "Reply delay of the slow_replies fault [ms]")->capture_default_str();
+      sim->add_option("--seed", sim_args.sim.seed, "Noise seed")->capture_default_str();
       sim->add_option("--duration", sim_args.duration, "Stop after this many seconds (0: until SIGINT/SIGTERM)");
       sim->callback([&] { exit_code = SimulateCommand(sim_args, flags); });
       sim->footer("Example: anamorph press simulate --modbus tcp://127.0.0.1:0 --gauge pty --fault burst@h=60");

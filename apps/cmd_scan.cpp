@@ -1,9 +1,8 @@
 // `anamorph scan`: raw scans of a polished mirror -> smooth mirror mesh.
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/scan/io.h"
@@ -11,18 +10,11 @@
 #include "anamorph/scan/photos.h"
 #include "anamorph/scan/pipeline.h"
 #include "anamorph/scan/simulate.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/scan_step.h"
 #include "command.h"
 
 namespace anamorph::apps {
 namespace {
-
-std::string ReadText(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Eigen::Vector3d Vec3(const std::vector<double>& v, const std::string& flag) {
   if (v.size() != 3) throw Error(flag + ": expected 3 numbers x,y,z");
@@ -96,7 +88,7 @@ scan::ScanOptions ToOptions(const PipelineFlags& f, const CommonFlags& common) {
 }
 
 void PrintResult(const scan::ScanResult& r, const std::filesystem::path& out, const CommonFlags& flags) {
-  if (flags.json) std::cout << ReadText(out / "summary.json");
+  if (flags.json) std::cout << ReadFileBytes(out / "summary.json", "the scan summary");
   if (!flags.quiet) {
     std::cerr << "scan: fit rms " << r.fit.rms_mm << " mm, best-fit sphere R = " << r.fit.sphere_radius_mm << " mm, "
               << r.fit.aperture << " aperture " << r.fit.aperture_size_mm.x() << " x " << r.fit.aperture_size_mm.y()
@@ -182,30 +174,10 @@ const bool registered_scan = RegisterCommand(
         }
         if (random_scene > 0) so = scan::RandomScene(random_scene, random_density);
         if (no_bench) so.bench = false;
-        const scan::SimulatedScans s = scan::SimulateScans(so);
-        std::filesystem::create_directories(sim_out);
-        std::ostringstream json;
-        json << "{\n  \"shape\": \"" << so.shape << "\",\n  \"export\": \"" << so.export_mode
-             << "\",\n  \"scans\": [\n";
-        for (std::size_t i = 0; i < s.scans.size(); ++i) {
-          const auto file = std::filesystem::path(sim_out) / ("scan_" + std::to_string(i) + ".ply");
-          scan::SaveScan(file, s.scans[i]);
-          if (so.markers > 0)
-            scan::SaveMarkers(std::filesystem::path(sim_out) / ("scan_" + std::to_string(i) + ".markers.csv"),
-                              s.scans[i].markers);
-          const Eigen::Matrix4d m = s.scan_from_fixture[i].matrix();
-          json << "    {\"file\": \"" << file.filename().string() << "\", \"points\": " << s.scans[i].size()
-               << ", \"scan_from_fixture\": [";
-          for (int r = 0; r < 4; ++r)
-            json << (r ? ", " : "") << "[" << m(r, 0) << ", " << m(r, 1) << ", " << m(r, 2) << ", " << m(r, 3) << "]";
-          json << "]}" << (i + 1 < s.scans.size() ? "," : "") << "\n";
-          if (!flags.quiet) std::cerr << "simulate: wrote " << file.string() << " (" << s.scans[i].size() << " points)\n";
-        }
-        json << "  ],\n  \"radius_mm\": " << so.radius_mm << ",\n  \"aperture_mm\": " << so.aperture_mm
-             << ",\n  \"ripple_amplitude_mm\": " << so.ripple_amplitude_mm << ",\n  \"noise_mm\": " << so.noise_mm
-             << "\n}\n";
-        WriteTextAtomically(std::filesystem::path(sim_out) / "truth.json", json.str());
-        if (flags.json) std::cout << json.str();
+        const std::string truth = scan::SaveSimulatedScans(sim_out, scan::SimulateScans(so), [&](const auto& file, std::size_t n) {
+          if (!flags.quiet) std::cerr << "simulate: wrote " << file.string() << " (" << n << " points)\n";
+        });
+        if (flags.json) std::cout << truth;
         exit_code = kOk;
       });
 

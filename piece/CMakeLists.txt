@@ -15,6 +15,8 @@ anamorph_add_module(piece
   src/stale_warnings.cpp
   src/status.cpp
   src/step_record.cpp)
+# PUBLIC: each step's header (press_step.h, scan_step.h, ...) takes and returns
+# its module's options and results; a consumer includes only the steps it runs.
 target_link_libraries(anamorph_piece
   PUBLIC anamorph::mesh anamorph::optics anamorph::scan anamorph::press anamorph::fab nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto)

@@ -1,6 +1,6 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/piece/step_record.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/fab_step.h"
 #include "stale_warnings.h"
 
 namespace anamorph::piece {

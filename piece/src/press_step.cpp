@@ -3,7 +3,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/piece/step_record.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/press_step.h"
 #include "anamorph/press/dome_mesh.h"
 #include "anamorph/press/press_config.h"
 #include "stale_warnings.h"

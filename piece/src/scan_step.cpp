@@ -3,7 +3,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/press/press_config.h"
 #include "anamorph/piece/step_record.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/scan_step.h"
 #include "stale_warnings.h"
 
 namespace anamorph::piece {

@@ -2,7 +2,7 @@
 #include "anamorph/optics/installation.h"
 #include "anamorph/piece/predicted_dome.h"
 #include "anamorph/piece/step_record.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/sculpt_step.h"
 #include "stale_warnings.h"
 
 namespace anamorph::piece {

@@ -8,7 +8,7 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/piece/report.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/scan_step.h"
 #include "photo_scene.h"
 #include "piece_fixture.h"
 

@@ -12,7 +12,8 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/piece/status.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/fab_step.h"
+#include "anamorph/piece/sculpt_step.h"
 #include "anamorph/press/dome_mesh.h"
 #include "piece_fixture.h"
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <regex>
 
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/sculpt_step.h"
 #include "headless_chromium.h"
 #include "piece_fixture.h"
 

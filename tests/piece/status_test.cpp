@@ -8,7 +8,8 @@
 #include <fstream>
 
 #include "anamorph/mesh/error.h"
-#include "anamorph/piece/steps.h"
+#include "anamorph/piece/fab_step.h"
+#include "anamorph/piece/sculpt_step.h"
 #include "piece_fixture.h"
 
 namespace anamorph::piece {
