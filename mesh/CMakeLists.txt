@@ -2,6 +2,7 @@ anamorph_add_module(mesh
   src/atomic_file.cpp
   src/bounding_box.cpp
   src/byte_reader.cpp
+  src/encode.cpp
   src/image_file.cpp
   src/io.cpp
   src/json_reader.cpp
