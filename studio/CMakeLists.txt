@@ -5,7 +5,6 @@ anamorph_add_module(studio
   src/background_job.cpp
   src/editor_session.cpp
   src/editor_state.cpp
-  src/mesh_buffer.cpp
   src/piece_files.cpp
   src/press_dashboard.cpp
   src/studio_server.cpp)
@@ -33,7 +32,8 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${STUDIO_WEB_DIR}/vendor
   COMMAND ${CMAKE_COMMAND} -E copy ${studio_web_sources} ${STUDIO_WEB_DIR}/
   COMMAND ${CMAKE_COMMAND} -E copy ${three}/build/three.module.js ${three}/build/three.core.js
-          ${three}/examples/jsm/controls/OrbitControls.js ${STUDIO_WEB_DIR}/vendor/
+          ${three}/examples/jsm/controls/OrbitControls.js ${three}/examples/jsm/loaders/PLYLoader.js
+          ${STUDIO_WEB_DIR}/vendor/
   COMMAND ${CMAKE_COMMAND} -E copy ${three}/LICENSE ${STUDIO_WEB_DIR}/vendor/three.LICENSE
   COMMAND ${CMAKE_COMMAND} -E copy ${ANAMORPH_CHART_JS} ${STUDIO_WEB_DIR}/vendor/chart.umd.min.js
   COMMAND ${CMAKE_COMMAND} -E copy ${ANAMORPH_NODE_MODULES}/chart.js/LICENSE.md ${STUDIO_WEB_DIR}/vendor/chart.js.LICENSE.md

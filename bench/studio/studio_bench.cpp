@@ -1,7 +1,7 @@
 // Interactive speed of the studio (issue 8: a parameter change of a
 // 100k-vertex sculpture shows the updated 256^2 preview within 150 ms on two
 // cores): one slider event as the server handles it (merge, evaluate, PNG,
-// mesh buffers), the same through HTTP with the page's three requests, and a
+// PLY meshes), the same through HTTP with the page's three requests, and a
 // viewer move, which traces every vertex again.
 //   build/bench/studio_bench --benchmark_min_time=2
 #include <benchmark/benchmark.h>
@@ -41,17 +41,19 @@ void BM_PreviewDeltaChange100k(benchmark::State& state) {
   EditorSession session(MakeBigPiece(), SessionOptions{256});
   session.Preview("{}");  // the first preview traces the vertices; slider moves reuse them
   int i = 0;
-  double evaluate = 0, png = 0, total = 0;
+  double evaluate = 0, png = 0, meshes = 0, total = 0;
   for (auto _ : state) {
     const auto summary = nlohmann::json::parse(session.Preview(DeltaBody(++i)));
     evaluate += summary["timing_s"]["evaluate"].get<double>();
     png += summary["timing_s"]["png"].get<double>();
+    meshes += summary["timing_s"]["meshes"].get<double>();
     total += summary["seconds"].get<double>();
   }
-  // Where the time goes, in ms per change: evaluation (place, render, classify), PNG, all of it.
+  // Where the time goes, in ms per change: evaluation (place, render, classify), PNG, the PLY meshes, all of it.
   const double n = static_cast<double>(state.iterations());
   state.counters["evaluate_ms"] = 1e3 * evaluate / n;
   state.counters["png_ms"] = 1e3 * png / n;
+  state.counters["meshes_ms"] = 1e3 * meshes / n;
   state.counters["compute_ms"] = 1e3 * total / n;
 }
 BENCHMARK(BM_PreviewDeltaChange100k)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -10,13 +10,13 @@
 
 #include "anamorph/fab/fab.h"
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/encode.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/json_eigen.h"
 #include "anamorph/optics/optimize.h"
 #include "anamorph/optics/sculpt.h"
 #include "anamorph/optics/view_images.h"
 #include "anamorph/piece/step_record.h"
-#include "anamorph/studio/mesh_buffer.h"
 #include "anamorph/studio/piece_files.h"
 #include "anamorph/studio/request_error.h"
 
@@ -171,17 +171,21 @@ PreviewResult EditorSession::Compute(const Request& request) {
       optics::EncodeArtifactPng(p.target.V, p.deformed.mesh.F, p.physical, optics::Camera(p.camera), p.artifacts);
   r.png.assign(png.begin(), png.end());
   const auto t_png = std::chrono::steady_clock::now();
-  r.deformed_mesh = std::make_shared<const std::string>(EncodeMeshBuffer(p.deformed.mesh));
+  // Every face may be torn off at an extreme state: then there is no deformed
+  // mesh to show (PLY needs faces), and the numbers and image still are.
+  if (p.deformed.mesh.NumFaces() > 0)
+    r.deformed_mesh = std::make_shared<const std::string>(mesh::EncodeBinaryPly(p.deformed.mesh, "the deformed sculpture"));
   // The target and the optics move only with their placements: reuse their buffers otherwise.
   const bool same_energy = last_energy_ == request.energy.get();
   if (!same_energy || !last_target_ || !(last_state_.sculpture == request.state.sculpture))
-    last_target_ = std::make_shared<const std::string>(EncodeMeshBuffer(p.target));
+    last_target_ = std::make_shared<const std::string>(mesh::EncodeBinaryPly(p.target, "the target sculpture"));
   if (!same_energy || !last_optics_ || !(last_state_.optics == request.state.optics)) {
     auto optic_meshes = std::make_shared<std::vector<std::string>>();
     for (const optics::OpticalElement& e : optics::BuildOpticalElements(candidate))
-      optic_meshes->push_back(EncodeMeshBuffer(e.mesh));
+      optic_meshes->push_back(mesh::EncodeBinaryPly(e.mesh, "optic '" + e.name + "'"));
     last_optics_ = optic_meshes;
   }
+  const auto t_meshes = std::chrono::steady_clock::now();
   last_energy_ = request.energy.get();
   last_state_ = request.state;
   r.target_mesh = last_target_;
@@ -211,7 +215,8 @@ PreviewResult EditorSession::Compute(const Request& request) {
                         {"constraints_ok", violation == 0.0},
                         {"constraint", why},
                         {"seconds", r.seconds},
-                        {"timing_s", {{"evaluate", Seconds(t0, t_evaluated)}, {"png", Seconds(t_evaluated, t_png)}}}}
+                        {"timing_s",
+                         {{"evaluate", Seconds(t0, t_evaluated)}, {"png", Seconds(t_evaluated, t_png)}, {"meshes", Seconds(t_png, t_meshes)}}}}
                        .dump();
   return r;
 }

@@ -213,17 +213,18 @@ void StudioServer::Impl::EditorRoutes() {
   server.Get(p + R"(/mesh/(target|deformed|optic-(\d+)))", Guard([this](const httplib::Request& req, httplib::Response& res) {
     const auto latest = Find(req.matches[1]).editor->LatestPreview();
     const std::string which = req.matches[2];
-    std::shared_ptr<const std::string> keep;  // the blob outlives the response copy
     const std::string* blob = nullptr;
     if (which == "target") blob = latest->target_mesh.get();
-    else if (which == "deformed") blob = latest->deformed_mesh.get();
-    else {
+    else if (which == "deformed") {
+      blob = latest->deformed_mesh.get();
+      if (!blob) throw RequestError(404, "the deformed sculpture has no faces left at this state (every face was torn off)");
+    } else {
       const size_t k = std::stoul(req.matches[3]);
       if (k >= latest->optic_meshes->size()) throw RequestError(404, "no optic " + std::to_string(k) + " in this piece");
       blob = &(*latest->optic_meshes)[k];
     }
     res.set_header("Cache-Control", "no-store");
-    res.set_content(*blob, "application/octet-stream");
+    res.set_content(*blob, "application/octet-stream");  // binary PLY
   }));
   server.Post(p + "/save", Guard([this](const httplib::Request& req, httplib::Response& res) {
     SendJson(res, Find(req.matches[1]).editor->Save());

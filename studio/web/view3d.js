@@ -2,20 +2,22 @@
 // viewer, workspace and the deformed sculpture's box. World frame: mm, +Z up.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/OrbitControls.js';
+import { PLYLoader } from 'three/addons/PLYLoader.js';
 
-// The studio's mesh block: "AMSH", uint32 #V, uint32 #F, float32 xyz, uint32 abc.
+const plyLoader = new PLYLoader();
+
+// The studio's meshes are binary PLY files (vertices and triangles).
 export function parseMesh(buffer) {
-  const view = new DataView(buffer);
-  const magic = String.fromCharCode(view.getUint8(0), view.getUint8(1), view.getUint8(2), view.getUint8(3));
-  if (magic !== 'AMSH') throw new Error('not a studio mesh block');
-  const nv = view.getUint32(4, true), nf = view.getUint32(8, true);
-  const geometry = new THREE.BufferGeometry();
-  geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(buffer, 12, nv * 3), 3));
-  geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(buffer, 12 + nv * 12, nf * 3), 1));
+  const geometry = plyLoader.parse(buffer);
+  if (!geometry.index) throw new Error('a studio mesh without triangles');
   geometry.computeVertexNormals();
   geometry.computeBoundingBox();
   return geometry;
 }
+
+// "vertices faces" of a mesh in the scene, kept on the view's element for
+// the browser tests: the meshes arrived and parsed.
+const counts = (geometry) => `${geometry.attributes.position.count} ${geometry.index.count / 3}`;
 
 export class View3D {
   constructor(container) {
@@ -67,6 +69,7 @@ export class View3D {
     const mesh = new THREE.Mesh(geometry, material);
     this.scene.add(mesh);
     this.meshes[slot] = mesh;
+    this.container.dataset[slot] = counts(geometry);
   }
 
   setOptics(geometries) {
@@ -79,6 +82,7 @@ export class View3D {
       this.scene.add(m);
       return m;
     });
+    this.container.dataset.optics = geometries.map(counts).join(',');
   }
 
   setTarget(geometry) { this.replace('target', geometry, this.materials.target); }

@@ -21,6 +21,33 @@ async function readout(page) {
   });
 }
 
+// The meshes the 3D view holds ("vertices faces", kept by view3d.js) once the
+// deformed sculpture has arrived, and the counts the studio's PLY files declare.
+async function meshesInView(page) {
+  await page.waitForFunction(() => document.getElementById('view3d').dataset.deformed, null, { timeout: 60000 })
+    .catch(async (e) => {
+      const says = await page.evaluate(() => ['overlay', 'message'].map((id) => document.getElementById(id).textContent));
+      throw new Error(`the 3D view has no deformed sculpture (${e.message}); the page says: ${says.join(' | ')}`);
+    });
+  return page.evaluate(async () => {
+    const declared = async (which) => {
+      const bytes = new Uint8Array(await (await fetch(`/api/pieces/editor/mesh/${which}`)).arrayBuffer());
+      const header = new TextDecoder('latin1').decode(bytes.subarray(0, 1024)).split('end_header')[0];
+      return `${header.match(/element vertex (\d+)/)[1]} ${header.match(/element face (\d+)/)[1]}`;
+    };
+    const view = document.getElementById('view3d').dataset;
+    return { deformed: view.deformed, target: view.target, optics: view.optics,
+             served: { deformed: await declared('deformed'), target: await declared('target') } };
+  });
+}
+
+function assertMeshesShown(meshes) {
+  assert.match(meshes.deformed, /^9600 [1-9]\d*$/, 'the deformed 400 × 24 torus knot is in the 3D view');
+  assert.equal(meshes.deformed, meshes.served.deformed, 'the 3D view holds the served deformed mesh');
+  assert.equal(meshes.target, meshes.served.target, 'the 3D view holds the served target');
+  assert.match(meshes.optics, /^\d+ [1-9]\d*$/, 'the 3D view holds the optic');
+}
+
 test('editor: δ slider, preview, box, save and reload', async () => {
   const piece = makePiece('editor');
   let studio = await startStudio([piece]);
@@ -30,6 +57,7 @@ test('editor: δ slider, preview, box, save and reload', async () => {
     const before = await readout(page);
     assert.equal(before.delta, '0.600');
     assert.match(before.size, /^\d+\.\d × \d+\.\d × \d+\.\d$/);  // to 0.1 mm
+    assertMeshesShown(await meshesInView(page));
     await shot(page, 'editor-start');
 
     // Twenty key presses on the slider: a burst of input events, 0.01 each.
@@ -61,6 +89,7 @@ test('editor: δ slider, preview, box, save and reload', async () => {
     await previewShown(page);
     assert.equal(await page.inputValue('#delta'), '0.8');
     assert.equal((await readout(page)).size, after.size);
+    assertMeshesShown(await meshesInView(page));
     await shot(page, 'editor-after-restart');
     assert.deepEqual(errors, []);
   } finally {

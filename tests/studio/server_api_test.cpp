@@ -51,8 +51,12 @@ TEST_F(StudioTest, ParameterChangeGivesANewSummary) {
   EXPECT_EQ(png->body.substr(0, 4), "\x89PNG");
   const auto mesh = client_->Get(Api("/mesh/deformed").c_str());
   ASSERT_EQ(mesh->status, 200);
-  EXPECT_EQ(mesh->body.substr(0, 4), "AMSH");
-  EXPECT_EQ(mesh->body.size(), 12u + 12u * 9600 + 12u * b["faces"].get<size_t>());
+  // Binary PLY as three.js's PLYLoader reads it: the header, then float32 xyz and (uchar 3, int32 abc).
+  const std::string header = mesh->body.substr(0, mesh->body.find("end_header\n"));
+  EXPECT_EQ(header.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u) << header;
+  EXPECT_NE(header.find("element vertex 9600\n"), std::string::npos) << header;
+  EXPECT_NE(header.find("element face " + std::to_string(b["faces"].get<size_t>()) + "\n"), std::string::npos) << header;
+  EXPECT_EQ(mesh->body.size(), header.size() + 11 + 12u * 9600 + 13u * b["faces"].get<size_t>());
   EXPECT_EQ(client_->Get(Api("/mesh/optic-0").c_str())->status, 200);
   EXPECT_EQ(client_->Get(Api("/mesh/optic-1").c_str())->status, 404);
 }

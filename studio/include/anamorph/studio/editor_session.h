@@ -30,7 +30,8 @@ struct PreviewResult {
   EditorState state;
   std::string summary_json;                // R, O, P, E, box, ... (see docs/studio.md)
   std::string png;                         // physical view, artifacts in red
-  std::shared_ptr<const std::string> target_mesh, deformed_mesh;  // EncodeMeshBuffer
+  // Binary PLY (mesh::EncodeBinaryPly); deformed_mesh is null when every face was torn off.
+  std::shared_ptr<const std::string> target_mesh, deformed_mesh;
   std::shared_ptr<const std::vector<std::string>> optic_meshes;
   double seconds = 0;
 };
