@@ -21,29 +21,6 @@ void CheckFileName(const std::string& name) {
   if (name.front() == '.') throw RequestError(400, "file name '" + name + "': must not start with '.'");
 }
 
-std::filesystem::path ResolveInside(const std::filesystem::path& root, const std::string& relative) {
-  if (relative.empty()) throw RequestError(400, "empty file path");
-  if (relative.front() == '/') throw RequestError(400, "file path '" + relative + "': must be relative (no leading '/')");
-  std::filesystem::path path = root;
-  size_t start = 0;
-  while (start <= relative.size()) {
-    const size_t end = std::min(relative.find('/', start), relative.size());
-    const std::string part = relative.substr(start, end - start);
-    if (part == "..") throw RequestError(400, "file path '" + relative + "': '..' would leave the folder");
-    CheckFileName(part);
-    path /= part;
-    start = end + 1;
-  }
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw RequestError(404, "no file '" + relative + "' here");
-  // A symbolic link inside the folder must not lead out of it.
-  const std::filesystem::path real = std::filesystem::canonical(path, ec);
-  const std::filesystem::path real_root = std::filesystem::canonical(root, ec);
-  const auto [r, p] = std::mismatch(real_root.begin(), real_root.end(), real.begin(), real.end());
-  if (ec || r != real_root.end()) throw RequestError(400, "file path '" + relative + "': leads out of the folder");
-  return path;
-}
-
 std::string PieceName(const std::filesystem::path& folder) {
   std::filesystem::path clean = folder.lexically_normal();
   if (!clean.has_filename()) clean = clean.parent_path();  // "pieces/dome/"

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
@@ -10,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/studio/access.h"
 #include "anamorph/studio/editor_session.h"
-#include "anamorph/studio/piece_files.h"
 #include "anamorph/studio/press_dashboard.h"
 #include "anamorph/studio/request_error.h"
 // Last: <resolv.h>, which httplib.h includes, defines a macro `_res` that Eigen uses as a name.
@@ -34,27 +33,6 @@ struct Piece {
   std::unique_ptr<EditorSession> editor;
   std::unique_ptr<PressDashboard> press;
 };
-
-std::string ContentType(const std::filesystem::path& file) {
-  const std::string ext = file.extension().string();
-  if (ext == ".html") return "text/html; charset=utf-8";
-  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
-  if (ext == ".css") return "text/css; charset=utf-8";
-  if (ext == ".json") return "application/json";
-  if (ext == ".png") return "image/png";
-  if (ext == ".svg") return "image/svg+xml";
-  if (ext == ".stl" || ext == ".3mf" || ext == ".ply" || ext == ".obj") return "application/octet-stream";
-  if (ext == ".csv" || ext == ".txt") return "text/plain; charset=utf-8";
-  return "application/octet-stream";
-}
-
-std::string ReadFile(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw RequestError(404, "cannot read " + file.filename().string());
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
 
 void SendJson(httplib::Response& res, const std::string& body, int status = 200) {
   res.status = status;
@@ -137,16 +115,41 @@ struct StudioServer::Impl {
     };
   }
 
-  void ServeStatic(httplib::Response& res, const std::string& relative) {
-    const std::filesystem::path file = ResolveInside(web_dir, relative);
+  // The pages have URLs of their own (editor.js reads the piece from /piece/NAME/),
+  // so their routes send them; the rest of the web folder is the /static/ mount.
+  void SendPage(httplib::Response& res, const std::string& file) {
+    std::string html;
+    try {
+      html = ReadFileBytes(web_dir / file, "the studio's page " + (web_dir / file).string());
+    } catch (const Error& e) {
+      throw RequestError(500, e.what());  // the build's web folder changed under the studio
+    }
     res.set_header("Cache-Control", "no-cache");
-    res.set_content(ReadFile(file), ContentType(file));
+    res.set_content(html, "text/html; charset=utf-8");
   }
 
+  void Mount(const std::string& at, const std::filesystem::path& dir, const std::string& cache_control) {
+    if (!server.set_mount_point(at, dir.string(), {{"Cache-Control", cache_control}}))
+      throw Error("studio: cannot serve " + dir.string() + " at " + at + ": it is not a folder");
+  }
+
+  void Mounts();
   void Routes();
   void EditorRoutes();
   void PressRoutes();
 };
+
+// Files are served by cpp-httplib: it refuses paths that climb out of the
+// folder ("..", also percent-encoded), names the content type from the
+// extension, and runs the pre-routing access check (Routes) first.
+void StudioServer::Impl::Mounts() {
+  // Extensions httplib's own table lacks (it has html, js, css, json, png, svg, csv, txt...).
+  for (const char* mesh_file : {"ply", "stl", "obj", "3mf"})
+    server.set_file_extension_and_mimetype_mapping(mesh_file, "application/octet-stream");
+  Mount("/static/", web_dir, "no-cache");  // revalidated: a rebuilt page is seen at once
+  for (const std::string& name : order)
+    Mount("/api/pieces/" + name + "/files/", pieces.at(name).editor->layout().root(), "no-store");
+}
 
 void StudioServer::Impl::Routes() {
   server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
@@ -165,7 +168,7 @@ void StudioServer::Impl::Routes() {
       SendError(res, 413, "the request body is larger than the studio accepts (" +
                               std::to_string(options.max_upload_bytes >> 20) + " MiB; see --max-upload-mb)");
     else if (res.status == 404)
-      SendError(res, 404, "no such page or API: " + req.method + " " + req.path);
+      SendError(res, 404, "no such file, page or API: " + req.method + " " + req.path);
     else
       SendError(res, res.status, "request refused (" + std::to_string(res.status) + ")");
   });
@@ -174,21 +177,18 @@ void StudioServer::Impl::Routes() {
     // The token travels on to the page, which sends it with every request.
     const std::string query = req.has_param("token") ? "?token=" + req.get_param_value("token") : "";
     if (order.size() == 1) return res.set_redirect("/piece/" + order.front() + "/" + query);
-    ServeStatic(res, "index.html");
-  }));
-  server.Get(R"(/static/(.+))", Guard([this](const httplib::Request& req, httplib::Response& res) {
-    ServeStatic(res, req.matches[1]);
+    SendPage(res, "index.html");
   }));
   server.Get(R"(/piece/([^/]+))", Guard([](const httplib::Request& req, httplib::Response& res) {
     res.set_redirect("/piece/" + std::string(req.matches[1]) + "/");
   }));
   server.Get(R"(/piece/([^/]+)/)", Guard([this](const httplib::Request& req, httplib::Response& res) {
     Find(req.matches[1]);
-    ServeStatic(res, "editor.html");
+    SendPage(res, "editor.html");
   }));
   server.Get(R"(/piece/([^/]+)/press)", Guard([this](const httplib::Request& req, httplib::Response& res) {
     Find(req.matches[1]);
-    ServeStatic(res, "press.html");
+    SendPage(res, "press.html");
   }));
   server.Get("/api/pieces", Guard([this](const httplib::Request&, httplib::Response& res) {
     SendJson(res, json{{"pieces", order}}.dump());
@@ -257,11 +257,6 @@ void StudioServer::Impl::EditorRoutes() {
     EditorSession& e = *Find(req.matches[1]).editor;
     if (static_cast<long>(req.body.size()) > options.max_upload_bytes) throw RequestError(413, "upload too large");
     SendJson(res, e.UploadSculpture(req.matches[2], req.body));
-  }));
-  server.Get(p + R"(/files/(.+))", Guard([this](const httplib::Request& req, httplib::Response& res) {
-    const std::filesystem::path file = ResolveInside(Find(req.matches[1]).editor->layout().root(), req.matches[2]);
-    res.set_header("Cache-Control", "no-store");
-    res.set_content(ReadFile(file), ContentType(file));
   }));
 }
 
@@ -337,6 +332,7 @@ StudioServer::StudioServer(const std::vector<std::filesystem::path>& pieces, con
   const int threads = options.threads;
   m.server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   m.server.set_payload_max_length(static_cast<size_t>(options.max_upload_bytes));
+  m.Mounts();
   m.Routes();
 }
 

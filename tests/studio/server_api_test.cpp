@@ -132,16 +132,55 @@ TEST_F(StudioTest, SaveWritesTheInstallationAtomically) {
   for (const auto& e : fs::directory_iterator(piece_)) EXPECT_EQ(e.path().filename(), "installation.json");
 }
 
+TEST_F(StudioTest, PieceAndWebFilesAreServedWithTheirTypes) {
+  StartStudio();
+  fs::create_directories(piece_ / "meshes");
+  std::ofstream(piece_ / "meshes/knot.ply", std::ios::binary) << "ply\n";
+  const auto installation = client_->Get(Api("/files/installation.json").c_str());
+  ASSERT_EQ(installation->status, 200) << installation->body;
+  EXPECT_EQ(installation->body, ReadAll(piece_ / "installation.json"));
+  EXPECT_EQ(installation->get_header_value("Content-Type"), "application/json");
+  EXPECT_EQ(installation->get_header_value("Cache-Control"), "no-store");
+  const auto mesh = client_->Get(Api("/files/meshes/knot.ply").c_str());
+  ASSERT_EQ(mesh->status, 200);
+  EXPECT_EQ(mesh->get_header_value("Content-Type"), "application/octet-stream");
+  const auto script = client_->Get("/static/view3d.js");
+  ASSERT_EQ(script->status, 200);
+  EXPECT_EQ(script->get_header_value("Content-Type"), "text/javascript");
+  EXPECT_EQ(script->get_header_value("Cache-Control"), "no-cache");
+  const auto page = client_->Get(("/piece/" + piece_.filename().string() + "/").c_str());
+  ASSERT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("/static/editor.js"), std::string::npos);
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  const auto missing = client_->Get(Api("/files/fab/report.json").c_str());
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_NE(Json(missing)["error"].get<std::string>().find("no such file"), std::string::npos) << missing->body;
+  EXPECT_EQ(client_->Get(Api("/files/meshes").c_str())->status, 404);  // a folder is no file
+}
+
 TEST_F(StudioTest, PathTraversalIsRefused) {
   StartStudio();
-  for (const std::string& path : std::vector<std::string>{"/files/../installation.json", "/files/..%2F..%2Fsecret", "/files/%2Fetc%2Fpasswd",
-                                 "/files/.hidden"}) {
+  // Next to the piece folder: what a path climbing out of it would reach.
+  const fs::path secret = piece_.parent_path() / "secret.txt";
+  std::ofstream(secret) << "the secret";
+  std::string encoded_absolute;  // "%2Fwork%2F...": the absolute path, percent-encoded
+  for (const char c : fs::absolute(secret).string()) encoded_absolute += c == '/' ? std::string("%2F") : std::string(1, c);
+  for (const std::string& path : std::vector<std::string>{"/files/../secret.txt", "/files/..%2Fsecret.txt", "/files/%2e%2e/secret.txt",
+                                 "/files/%2E%2E%2Fsecret.txt", "/files/meshes/../../secret.txt", "/files/" + fs::absolute(secret).string(),
+                                 "/files/" + encoded_absolute}) {
     const auto r = client_->Get(Api(path).c_str());
     ASSERT_TRUE(r) << path;
-    EXPECT_EQ(r->status, 400) << path << ": " << r->body;
+    EXPECT_EQ(r->status, 404) << path << ": " << r->body;
+    EXPECT_EQ(r->body.find("the secret"), std::string::npos) << path;
   }
-  EXPECT_EQ(client_->Get(Api("/files/installation.json").c_str())->status, 200);
-  EXPECT_EQ(client_->Get("/static/../editor.html")->status, 400);
+  // The web folder is build/studio/web: "../web/" names it again from outside.
+  ASSERT_TRUE(fs::is_regular_file(fs::path(ANAMORPH_BINARY_DIR) / "studio/web/editor.html"));
+  ASSERT_EQ(client_->Get("/static/editor.html")->status, 200);
+  for (const char* path : {"/static/../web/editor.html", "/static/%2e%2e/web/editor.html", "/static/..%2Fweb%2Feditor.html"}) {
+    const auto r = client_->Get(path);
+    EXPECT_EQ(r->status, 404) << path << ": " << r->body;
+    EXPECT_EQ(r->body.find("<html"), std::string::npos) << path;
+  }
   const auto up = client_->Put(Api("/sculpture/..%2Fevil.ply").c_str(), "ply", "application/octet-stream");
   EXPECT_EQ(up->status, 400) << up->body;
   EXPECT_FALSE(fs::exists(piece_.parent_path() / "evil.ply"));
@@ -192,6 +231,9 @@ TEST_F(StudioTest, HostAndOriginAreChecked) {
   StartStudio();
   httplib::Headers rebound = {{"Host", "evil.example:" + std::to_string(server_->port())}};
   EXPECT_EQ(client_->Get(Api("/state").c_str(), rebound)->status, 403);
+  // The check runs before httplib's file serving too.
+  EXPECT_EQ(client_->Get("/static/view3d.js", rebound)->status, 403);
+  EXPECT_EQ(client_->Get(Api("/files/installation.json").c_str(), rebound)->status, 403);
   httplib::Headers foreign = {{"Origin", "http://evil.example"}};
   EXPECT_EQ(client_->Post(Api("/save").c_str(), foreign, "{}", "application/json")->status, 403);
 }
@@ -206,6 +248,11 @@ TEST_F(StudioTest, RemoteModeNeedsTheToken) {
   EXPECT_EQ(without->status, 401);
   EXPECT_EQ(client_->Get(Api("/state?token=0123456789abcdef-test").c_str())->status, 200);
   EXPECT_EQ(client_->Get(Api("/state").c_str(), {{"X-Studio-Token", "0123456789abcdef-test"}})->status, 200);
+  // A piece's files are behind the token, though httplib's mount serves them.
+  const auto file = client_->Get(Api("/files/installation.json").c_str());
+  EXPECT_EQ(file->status, 401);
+  EXPECT_EQ(file->body.find("\"optics\""), std::string::npos) << file->body;
+  EXPECT_EQ(client_->Get(Api("/files/installation.json?token=0123456789abcdef-test").c_str())->status, 200);
   // The printed address leads to the editor with the token kept for the page.
   const auto home = client_->Get("/?token=0123456789abcdef-test");
   EXPECT_EQ(home->status, 302);
