@@ -1,6 +1,5 @@
 #pragma once
-// A mesh as the bytes of a file, in memory (e.g. an HTTP response), written by
-// assimp's exporter as SaveMesh writes its files.
+// A mesh as the bytes of a file, in memory (e.g. an HTTP response).
 #include <string>
 
 #include "anamorph/mesh/tri_mesh.h"
@@ -8,11 +7,10 @@
 namespace anamorph::mesh {
 
 // Binary little-endian PLY of the vertices (float32 x, y, z, in their order)
-// and the triangles; normals and colours are left out (assimp 5.2's binary PLY
-// exporter writes colours wrongly, see io.cpp; a reader can compute normals).
-// Throws anamorph::Error starting with `what` when ValidateMesh refuses the
-// mesh (degenerate faces are allowed; a mesh without faces is not, as assimp
-// cannot write one) or assimp fails.
+// and the triangles (uchar 3, int32 a, b, c); no normals (a reader computes
+// them). Throws anamorph::Error starting with `what` when ValidateMesh
+// refuses the mesh (degenerate faces are allowed; a mesh without faces is
+// not, since a reader would take its vertices for a triangle soup).
 std::string EncodeBinaryPly(const TriMesh& mesh, const std::string& what);
 
 }  // namespace anamorph::mesh
