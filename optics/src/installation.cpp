@@ -1,10 +1,9 @@
 #include "anamorph/optics/installation.h"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/signed_volume.h"
 #include "anamorph/mesh/transform.h"
@@ -282,11 +281,7 @@ std::string DescribeNumberOverflow(const std::string& text, const std::filesyste
 Eigen::Affine3d Placement::WorldFromLocal() const { return mesh::MakeSimilarity(translate, rotate_deg * kDegree, scale); }
 
 Installation LoadInstallation(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error("installation file '" + file.string() + "' cannot be opened; check the path");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseInstallation(text.str(), file);
+  return ParseInstallation(ReadFileBytes(file, "installation file '" + file.string() + "'"), file);
 }
 
 Installation ParseInstallation(const std::string& text, const std::filesystem::path& file) {

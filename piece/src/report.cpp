@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/piece/status.h"
 #include "anamorph/piece/step_record.h"
@@ -58,10 +59,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& SectionImag
 }
 
 std::string Image(const PieceLayout& piece, const std::string& relative) {
-  std::ifstream in(piece.root() / relative, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  return "<figure><img alt=\"" + Escape(relative) + "\" src=\"data:image/png;base64," + Base64(bytes.str()) +
+  const std::string bytes = ReadFileBytes(piece.root() / relative, "the report's image " + relative);
+  return "<figure><img alt=\"" + Escape(relative) + "\" src=\"data:image/png;base64," + Base64(bytes) +
          "\"><figcaption>" + Escape(relative) + "</figcaption></figure>";
 }
 

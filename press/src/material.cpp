@@ -1,11 +1,11 @@
 #include "anamorph/press/material.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "anamorph/mesh/atomic_file.h"
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/json_reader.h"
 
@@ -64,11 +64,7 @@ Material ParseMaterial(const std::string& text, const std::string& where) {
 }
 
 Material LoadMaterial(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("material file " + path.string() + ": cannot be read (check the path)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseMaterial(ss.str(), "material file " + path.string());
+  return ParseMaterial(ReadFileBytes(path, "material file " + path.string()), "material file " + path.string());
 }
 
 Material ResolveMaterial(const std::string& name_or_path, const std::filesystem::path& base) {

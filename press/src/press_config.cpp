@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -10,6 +9,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/json_reader.h"
 
@@ -445,11 +445,7 @@ void PressConfig::Override(const std::string& modbus_url, const std::string& gau
 std::string PressConfig::GaugeName() const { return gauge.source == "serial" ? gauge.device : std::string("modbus"); }
 
 PressConfig LoadPressConfig(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("press configuration " + path.string() + ": cannot be read (check the path)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParsePressConfig(ss.str(), path);
+  return ParsePressConfig(ReadFileBytes(path, "press configuration " + path.string()), path);
 }
 
 std::string DefaultPressConfigJson() {

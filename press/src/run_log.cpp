@@ -5,9 +5,9 @@
 #include <chrono>
 #include <cinttypes>
 #include <ctime>
-#include <fstream>
 #include <sstream>
 
+#include "anamorph/mesh/byte_reader.h"
 #include "anamorph/mesh/error.h"
 
 namespace anamorph::press {
@@ -125,11 +125,7 @@ void RunLog::Close() {
 }
 
 RunLogData ReadRunLog(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("run log " + path.string() + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = ReadFileBytes(path, "run log " + path.string());
   RunLogData data;
   size_t pos = 0;
   int line_no = 0;

@@ -54,7 +54,7 @@ TEST_F(SculptCommandTest, WritesTheOutputContract) {
 }
 
 TEST_F(SculptCommandTest, MissingInstallationFile) {
-  ExpectRefused((dir_ / "nope.json").string(), "installation file '" + (dir_ / "nope.json").string() + "' cannot be opened");
+  ExpectRefused((dir_ / "nope.json").string(), "installation file '" + (dir_ / "nope.json").string() + "' does not exist");
 }
 
 TEST_F(SculptCommandTest, UnknownKey) {
