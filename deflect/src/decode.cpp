@@ -74,6 +74,158 @@ double Bilinear(const GridMap& g, double x, double y) {
   return weight > 0 ? sum / weight : 0.0;
 }
 
+// The integration grid over the prior's footprint: dh (the height
+// correction, 0 where the prior is, NaN outside), the prior's surface at each
+// node and the node's unknown (-1 outside).
+struct IntegrationGrid {
+  GridMap dh;
+  std::vector<int> unknown;
+  std::vector<SurfacePoint> surface;
+  int count = 0;
+  size_t nodes() const { return dh.values.size(); }
+};
+
+IntegrationGrid MakeIntegrationGrid(const HeightField& field, const mesh::TriMesh& prior, double grid_mm) {
+  const Eigen::Vector2d lo = prior.V.leftCols<2>().colwise().minCoeff().transpose();
+  const Eigen::Vector2d hi = prior.V.leftCols<2>().colwise().maxCoeff().transpose();
+  IntegrationGrid g;
+  GridMap& dh = g.dh;
+  dh.x0 = lo.x(), dh.y0 = lo.y(), dh.spacing = grid_mm;
+  dh.nx = static_cast<int>(std::floor((hi.x() - lo.x()) / grid_mm)) + 1;
+  dh.ny = static_cast<int>(std::floor((hi.y() - lo.y()) / grid_mm)) + 1;
+  if (dh.nx < 2 || dh.ny < 2) throw Error("prior: its footprint is smaller than two grid cells of " + Str(grid_mm) + " mm");
+  const size_t nodes = static_cast<size_t>(dh.nx) * dh.ny;
+  dh.values.assign(nodes, std::nan(""));
+  g.unknown.assign(nodes, -1);
+  g.surface.resize(nodes);
+  for (int j = 0; j < dh.ny; ++j)
+    for (int i = 0; i < dh.nx; ++i) {
+      const auto s = field.At(dh.x0 + i * dh.spacing, dh.y0 + j * dh.spacing);
+      if (!s) continue;
+      const size_t k = static_cast<size_t>(j) * dh.nx + i;
+      g.surface[k] = *s;
+      g.unknown[k] = g.count++;
+      dh.values[k] = 0;
+    }
+  return g;
+}
+
+// The measured normal at each node's corrected surface point.
+void MeasureNodes(const IntegrationGrid& g, const NormalSampler& sampler, std::vector<std::optional<Measurement>>* node) {
+  const GridMap& dh = g.dh;
+  tbb::parallel_for(size_t{0}, g.nodes(), [&](size_t k) {
+    (*node)[k].reset();
+    if (g.unknown[k] < 0) return;
+    const double x = dh.x0 + (k % dh.nx) * dh.spacing, y = dh.y0 + (k / dh.nx) * dh.spacing;
+    (*node)[k] = sampler.At(Eigen::Vector3d(x, y, g.surface[k].z + dh.values[k]));
+  });
+}
+
+// One least-squares integration of the measured slopes: slope differences
+// along grid edges, a weak membrane where data are missing, a tiny pull to
+// zero for the free piston. Returns the largest change of dh (mm).
+double UpdateHeights(const std::vector<std::optional<Measurement>>& node, double smoothness, IntegrationGrid* grid) {
+  GridMap& dh = grid->dh;
+  const std::vector<int>& unknown = grid->unknown;
+  const std::vector<SurfacePoint>& surface = grid->surface;
+  std::vector<Eigen::Triplet<double>> triplets;
+  std::vector<double> rhs, weights;
+  auto edge = [&](size_t a, size_t b, int axis) {
+    if (unknown[a] < 0 || unknown[b] < 0) return;
+    double target = 0, weight = smoothness;
+    if (node[a] && node[b]) {
+      const double da = Slope(node[a]->normal, axis) - Slope(surface[a].normal, axis);
+      const double db = Slope(node[b]->normal, axis) - Slope(surface[b].normal, axis);
+      target = 0.5 * (da + db) * dh.spacing;
+      weight = std::max(1e-3, std::min(node[a]->confidence, node[b]->confidence));
+    }
+    const int row = static_cast<int>(rhs.size());
+    triplets.emplace_back(row, unknown[b], 1.0);
+    triplets.emplace_back(row, unknown[a], -1.0);
+    rhs.push_back(target);
+    weights.push_back(weight);
+  };
+  for (int j = 0; j < dh.ny; ++j)
+    for (int i = 0; i < dh.nx; ++i) {
+      const size_t k = static_cast<size_t>(j) * dh.nx + i;
+      if (i + 1 < dh.nx) edge(k, k + 1, 0);
+      if (j + 1 < dh.ny) edge(k, k + dh.nx, 1);
+    }
+  const int edges = static_cast<int>(rhs.size());
+  Eigen::SparseMatrix<double> A(edges, grid->count);
+  A.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::VectorXd b = Eigen::Map<Eigen::VectorXd>(rhs.data(), edges);
+  Eigen::VectorXd w = Eigen::Map<Eigen::VectorXd>(weights.data(), edges);
+  Eigen::SparseMatrix<double> normal = A.transpose() * w.asDiagonal() * A;
+  for (int u = 0; u < grid->count; ++u) normal.coeffRef(u, u) += 1e-8;
+  const Eigen::VectorXd right = A.transpose() * w.asDiagonal() * b;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(normal);
+  if (solver.info() != Eigen::Success) throw std::runtime_error("deflect: the slope integration's normal equations did not factorise");
+  const Eigen::VectorXd x = solver.solve(right);
+  double change = 0;
+  for (size_t k = 0; k < grid->nodes(); ++k) {
+    if (unknown[k] < 0) continue;
+    change = std::max(change, std::abs(x[unknown[k]] - dh.values[k]));
+    dh.values[k] = x[unknown[k]];
+  }
+  return change;
+}
+
+// The height and slope maps on the grid, where a node was measured.
+void FillGridMaps(const IntegrationGrid& g, const std::vector<std::optional<Measurement>>& node, DecodeResult* result) {
+  GridMap empty = g.dh;
+  empty.values.assign(g.nodes(), std::nan(""));
+  result->height_um = result->slope_x_urad = result->slope_y_urad = result->slope_urad = empty;
+  std::vector<double> heights;
+  for (size_t k = 0; k < g.nodes(); ++k) {
+    if (!node[k]) continue;
+    const Eigen::Vector3d n = node[k]->normal, n0 = g.surface[k].normal;
+    result->height_um.values[k] = g.dh.values[k] * 1000;
+    heights.push_back(g.dh.values[k] * 1000);
+    result->slope_x_urad.values[k] = (std::atan(Slope(n, 0)) - std::atan(Slope(n0, 0))) * 1e6;
+    result->slope_y_urad.values[k] = (std::atan(Slope(n, 1)) - std::atan(Slope(n0, 1))) * 1e6;
+    result->slope_urad.values[k] = std::atan2(n.cross(n0).norm(), n.dot(n0)) * 1e6;
+  }
+  double h2 = 0;
+  for (double h : heights) h2 += h * h;
+  result->height_rms_um = heights.empty() ? 0 : std::sqrt(h2 / heights.size());
+  result->height_pv_um = heights.empty() ? 0 : *std::max_element(heights.begin(), heights.end()) - *std::min_element(heights.begin(), heights.end());
+}
+
+// The prior corrected by dh, with the measured normals where measured, and
+// the slope error and confidence statistics over its vertices.
+void CorrectPrior(const mesh::TriMesh& prior, const HeightField& field, const IntegrationGrid& g, const NormalSampler& sampler,
+                  DecodeResult* result) {
+  result->mirror = prior;
+  if (!result->mirror.HasNormals()) result->mirror.N = field.Mesh().N;
+  const int V = prior.NumVertices();
+  result->measured.assign(V, false);
+  result->confidence.assign(V, 0);
+  std::vector<double> slope2, confidences;
+  for (int v = 0; v < V; ++v) {
+    const double x = prior.V(v, 0), y = prior.V(v, 1);
+    const double z = prior.V(v, 2) + Bilinear(g.dh, x, y);
+    result->mirror.V(v, 2) = z;
+    const auto m = sampler.At(Eigen::Vector3d(x, y, z));
+    if (!m) continue;
+    const Eigen::Vector3d n0 = result->mirror.N.row(v).transpose().normalized();
+    result->mirror.N.row(v) = m->normal.transpose();
+    result->measured[v] = true;
+    result->confidence[v] = m->confidence;
+    const double angle = std::atan2(m->normal.cross(n0).norm(), m->normal.dot(n0)) * 1e6;
+    slope2.push_back(angle * angle);
+    confidences.push_back(m->confidence);
+  }
+  result->coverage = V ? static_cast<double>(slope2.size()) / V : 0;
+  if (slope2.empty())
+    throw Error("deflect: no vertex of the prior is seen with decoded fringes; is the prior in the rig's frame (the fixture frame of reference.markers)?");
+  double sum = 0;
+  for (double s : slope2) sum += s;
+  result->slope_rms_urad = std::sqrt(sum / slope2.size());
+  result->confidence_median = Quantile(confidences, 0.5);
+  result->confidence_p10 = Quantile(confidences, 0.1);
+}
+
 }  // namespace
 
 void DecodeOptions::Check() const {
@@ -97,147 +249,22 @@ DecodeResult Decode(const std::filesystem::path& rig_folder, const mesh::TriMesh
   const ScreenMap map = DecodeScreen(rig_folder / "measure", rig, rig.fringes, response, o.phase);
   const HeightField field(prior);
   const NormalSampler sampler(rig, map);
-
-  // Integration grid over the prior's footprint.
-  const Eigen::Vector2d lo = prior.V.leftCols<2>().colwise().minCoeff().transpose();
-  const Eigen::Vector2d hi = prior.V.leftCols<2>().colwise().maxCoeff().transpose();
-  GridMap dh;
-  dh.x0 = lo.x(), dh.y0 = lo.y(), dh.spacing = o.grid_mm;
-  dh.nx = static_cast<int>(std::floor((hi.x() - lo.x()) / o.grid_mm)) + 1;
-  dh.ny = static_cast<int>(std::floor((hi.y() - lo.y()) / o.grid_mm)) + 1;
-  if (dh.nx < 2 || dh.ny < 2) throw Error("prior: its footprint is smaller than two grid cells of " + Str(o.grid_mm) + " mm");
-  const size_t nodes = static_cast<size_t>(dh.nx) * dh.ny;
-  dh.values.assign(nodes, std::nan(""));
-  std::vector<int> unknown(nodes, -1);
-  std::vector<SurfacePoint> surface(nodes);
-  int count = 0;
-  for (int j = 0; j < dh.ny; ++j)
-    for (int i = 0; i < dh.nx; ++i) {
-      const auto s = field.At(dh.x0 + i * dh.spacing, dh.y0 + j * dh.spacing);
-      if (!s) continue;
-      const size_t k = static_cast<size_t>(j) * dh.nx + i;
-      surface[k] = *s;
-      unknown[k] = count++;
-      dh.values[k] = 0;
-    }
-
-  std::vector<std::optional<Measurement>> node(nodes);
-  auto measure_nodes = [&] {
-    tbb::parallel_for(size_t{0}, nodes, [&](size_t k) {
-      node[k].reset();
-      if (unknown[k] < 0) return;
-      const double x = dh.x0 + (k % dh.nx) * dh.spacing, y = dh.y0 + (k / dh.nx) * dh.spacing;
-      node[k] = sampler.At(Eigen::Vector3d(x, y, surface[k].z + dh.values[k]));
-    });
-  };
+  IntegrationGrid grid = MakeIntegrationGrid(field, prior, o.grid_mm);
+  std::vector<std::optional<Measurement>> node(grid.nodes());
 
   DecodeResult result;
   result.valid_pixels = map.valid;
   for (int iteration = 1; iteration <= o.max_iterations; ++iteration) {
-    measure_nodes();
-    // Least squares: slope differences along grid edges, a weak membrane where
-    // data are missing, a tiny pull to zero for the free piston.
-    std::vector<Eigen::Triplet<double>> triplets;
-    std::vector<double> rhs, weights;
-    auto edge = [&](size_t a, size_t b, int axis) {
-      if (unknown[a] < 0 || unknown[b] < 0) return;
-      double target = 0, weight = o.smoothness;
-      if (node[a] && node[b]) {
-        const double da = Slope(node[a]->normal, axis) - Slope(surface[a].normal, axis);
-        const double db = Slope(node[b]->normal, axis) - Slope(surface[b].normal, axis);
-        target = 0.5 * (da + db) * dh.spacing;
-        weight = std::max(1e-3, std::min(node[a]->confidence, node[b]->confidence));
-      }
-      const int row = static_cast<int>(rhs.size());
-      triplets.emplace_back(row, unknown[b], 1.0);
-      triplets.emplace_back(row, unknown[a], -1.0);
-      rhs.push_back(target);
-      weights.push_back(weight);
-    };
-    for (int j = 0; j < dh.ny; ++j)
-      for (int i = 0; i < dh.nx; ++i) {
-        const size_t k = static_cast<size_t>(j) * dh.nx + i;
-        if (i + 1 < dh.nx) edge(k, k + 1, 0);
-        if (j + 1 < dh.ny) edge(k, k + dh.nx, 1);
-      }
-    const int edges = static_cast<int>(rhs.size());
-    Eigen::SparseMatrix<double> A(edges, count);
-    A.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::VectorXd b = Eigen::Map<Eigen::VectorXd>(rhs.data(), edges);
-    Eigen::VectorXd w = Eigen::Map<Eigen::VectorXd>(weights.data(), edges);
-    Eigen::SparseMatrix<double> normal = A.transpose() * w.asDiagonal() * A;
-    for (int u = 0; u < count; ++u) normal.coeffRef(u, u) += 1e-8;
-    const Eigen::VectorXd right = A.transpose() * w.asDiagonal() * b;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(normal);
-    if (solver.info() != Eigen::Success) throw std::runtime_error("deflect: the slope integration's normal equations did not factorise");
-    const Eigen::VectorXd x = solver.solve(right);
-    double change = 0;
-    for (size_t k = 0; k < nodes; ++k) {
-      if (unknown[k] < 0) continue;
-      change = std::max(change, std::abs(x[unknown[k]] - dh.values[k]));
-      dh.values[k] = x[unknown[k]];
-    }
+    MeasureNodes(grid, sampler, &node);
+    const double change = UpdateHeights(node, o.smoothness, &grid);
     result.iterations = iteration;
     result.last_change_um = change * 1000;
     say("iteration " + std::to_string(iteration) + ": height correction changed by " + Str(change * 1000) + " um");
     if (change * 1000 < o.tolerance_um) break;
   }
-  measure_nodes();
-
-  // Maps on the grid.
-  auto grid_like = [&] {
-    GridMap g = dh;
-    g.values.assign(nodes, std::nan(""));
-    return g;
-  };
-  result.height_um = grid_like();
-  result.slope_x_urad = grid_like();
-  result.slope_y_urad = grid_like();
-  result.slope_urad = grid_like();
-  std::vector<double> heights;
-  for (size_t k = 0; k < nodes; ++k) {
-    if (!node[k]) continue;
-    const Eigen::Vector3d n = node[k]->normal, n0 = surface[k].normal;
-    result.height_um.values[k] = dh.values[k] * 1000;
-    heights.push_back(dh.values[k] * 1000);
-    result.slope_x_urad.values[k] = (std::atan(Slope(n, 0)) - std::atan(Slope(n0, 0))) * 1e6;
-    result.slope_y_urad.values[k] = (std::atan(Slope(n, 1)) - std::atan(Slope(n0, 1))) * 1e6;
-    result.slope_urad.values[k] = std::atan2(n.cross(n0).norm(), n.dot(n0)) * 1e6;
-  }
-
-  // The corrected prior with the measured normals.
-  result.mirror = prior;
-  if (!result.mirror.HasNormals()) result.mirror.N = field.Mesh().N;
-  const int V = prior.NumVertices();
-  result.measured.assign(V, false);
-  result.confidence.assign(V, 0);
-  std::vector<double> slope2, confidences;
-  for (int v = 0; v < V; ++v) {
-    const double x = prior.V(v, 0), y = prior.V(v, 1);
-    const double z = prior.V(v, 2) + Bilinear(dh, x, y);
-    result.mirror.V(v, 2) = z;
-    const auto m = sampler.At(Eigen::Vector3d(x, y, z));
-    if (!m) continue;
-    const Eigen::Vector3d n0 = result.mirror.N.row(v).transpose().normalized();
-    result.mirror.N.row(v) = m->normal.transpose();
-    result.measured[v] = true;
-    result.confidence[v] = m->confidence;
-    const double angle = std::atan2(m->normal.cross(n0).norm(), m->normal.dot(n0)) * 1e6;
-    slope2.push_back(angle * angle);
-    confidences.push_back(m->confidence);
-  }
-  result.coverage = V ? static_cast<double>(slope2.size()) / V : 0;
-  if (slope2.empty())
-    throw Error("deflect: no vertex of the prior is seen with decoded fringes; is the prior in the rig's frame (the fixture frame of reference.markers)?");
-  double sum = 0;
-  for (double s : slope2) sum += s;
-  result.slope_rms_urad = std::sqrt(sum / slope2.size());
-  double h2 = 0;
-  for (double h : heights) h2 += h * h;
-  result.height_rms_um = heights.empty() ? 0 : std::sqrt(h2 / heights.size());
-  result.height_pv_um = heights.empty() ? 0 : *std::max_element(heights.begin(), heights.end()) - *std::min_element(heights.begin(), heights.end());
-  result.confidence_median = Quantile(confidences, 0.5);
-  result.confidence_p10 = Quantile(confidences, 0.1);
+  MeasureNodes(grid, sampler, &node);
+  FillGridMaps(grid, node, &result);
+  CorrectPrior(prior, field, grid, sampler, &result);
   return result;
 }
 

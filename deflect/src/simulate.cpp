@@ -239,50 +239,12 @@ Rig SimulatedRig(const mesh::TriMesh& mirror, const SimulateOptions& o) {
   return rig;
 }
 
-void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, const SimulateOptions& o) {
-  const Rig rig = SimulatedRig(mirror, o);
-  const HeightField field(mirror);
-  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
-  StagingDir staging(folder);
-  const auto root = staging.path();
-  for (const char* sub : {"measure", "reference", "charuco"}) std::filesystem::create_directories(root / sub);
-  const CameraChain chain(o, rig.fringes);
-  unsigned stream = 0;
+namespace {
 
-  say("tracing the mirror");
-  const auto rays = CameraRays(rig.camera, o.supersample);
-  const SampleImage dome = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
-    const auto p = field.Intersect(origin, d);
-    if (!p) return Sample{};
-    return ToScreen(rig.screen, *p, Reflect(d, field.At(p->x(), p->y())->normal));
-  });
-  const auto sequence = MeasurementSequence(rig.fringes);
-  for (const Frame& f : sequence) WritePng(root / "measure" / (f.name + ".png"), chain.Photo(dome, chain.Screen(f), ++stream));
-
-  say("tracing the flat reference mirror");
-  std::vector<cv::Mat> bitmaps;
-  const auto dictionary = Dictionary(rig.reference.dictionary, "reference.dictionary");
-  for (const auto& m : rig.reference.markers) {
-    cv::Mat bits;
-    cv::aruco::drawMarker(dictionary, m.id, (dictionary->markerSize + 2) * 10, bits, 1);
-    bitmaps.push_back(bits);
-  }
-  const double z0 = rig.reference.surface_z_mm, half = o.reference_size_mm / 2;
-  const SampleImage flat = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
-    if (d.z() >= 0) return Sample{};
-    const Eigen::Vector3d p = origin + d * ((z0 - origin.z()) / d.z());
-    if (const auto albedo = MarkerAlbedo(rig.reference.markers, bitmaps, p.x(), p.y(), o.marker_mm / 4))
-      return Sample{Sample::Kind::kPrint, static_cast<float>(*albedo), 0};
-    if (std::abs(p.x()) > half || std::abs(p.y()) > half) return Sample{Sample::Kind::kPrint, 0.05f, 0};  // dark floor
-    return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
-  });
-  WritePng(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
-  const CameraChain reference_chain(o, rig.reference_fringes);
-  for (const Frame& f : MeasurementSequence(rig.reference_fringes))
-    WritePng(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
-  for (const Frame& f : GreySequence(rig)) WritePng(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
-
-  say("rendering the ChArUco views");
+// The ChArUco board photographed from o.charuco_views poses into `dir`
+// (view_00.png, ...), for the intrinsic calibration.
+void RenderCharucoViews(const Rig& rig, const SimulateOptions& o, const CameraChain& chain, const std::vector<Eigen::Vector3d>& rays,
+                        const std::filesystem::path& dir, unsigned* stream) {
   const auto board = Board(rig.charuco);
   const double ppm = 4;  // texture px per mm
   const cv::Size tex_size(static_cast<int>(rig.charuco.squares_x * rig.charuco.square_mm * ppm),
@@ -331,8 +293,58 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     });
     char name[32];
     std::snprintf(name, sizeof name, "view_%02d.png", v);
-    WritePng(root / "charuco" / name, chain.Photo(views_image, chain.Prints(), ++stream));
+    WritePng(dir / name, chain.Photo(views_image, chain.Prints(), ++*stream));
   }
+
+}
+
+}  // namespace
+
+void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, const SimulateOptions& o) {
+  const Rig rig = SimulatedRig(mirror, o);
+  const HeightField field(mirror);
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  StagingDir staging(folder);
+  const auto root = staging.path();
+  for (const char* sub : {"measure", "reference", "charuco"}) std::filesystem::create_directories(root / sub);
+  const CameraChain chain(o, rig.fringes);
+  unsigned stream = 0;
+
+  say("tracing the mirror");
+  const auto rays = CameraRays(rig.camera, o.supersample);
+  const SampleImage dome = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+    const auto p = field.Intersect(origin, d);
+    if (!p) return Sample{};
+    return ToScreen(rig.screen, *p, Reflect(d, field.At(p->x(), p->y())->normal));
+  });
+  const auto sequence = MeasurementSequence(rig.fringes);
+  for (const Frame& f : sequence) WritePng(root / "measure" / (f.name + ".png"), chain.Photo(dome, chain.Screen(f), ++stream));
+
+  say("tracing the flat reference mirror");
+  std::vector<cv::Mat> bitmaps;
+  const auto dictionary = Dictionary(rig.reference.dictionary, "reference.dictionary");
+  for (const auto& m : rig.reference.markers) {
+    cv::Mat bits;
+    cv::aruco::drawMarker(dictionary, m.id, (dictionary->markerSize + 2) * 10, bits, 1);
+    bitmaps.push_back(bits);
+  }
+  const double z0 = rig.reference.surface_z_mm, half = o.reference_size_mm / 2;
+  const SampleImage flat = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+    if (d.z() >= 0) return Sample{};
+    const Eigen::Vector3d p = origin + d * ((z0 - origin.z()) / d.z());
+    if (const auto albedo = MarkerAlbedo(rig.reference.markers, bitmaps, p.x(), p.y(), o.marker_mm / 4))
+      return Sample{Sample::Kind::kPrint, static_cast<float>(*albedo), 0};
+    if (std::abs(p.x()) > half || std::abs(p.y()) > half) return Sample{Sample::Kind::kPrint, 0.05f, 0};  // dark floor
+    return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
+  });
+  WritePng(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
+  const CameraChain reference_chain(o, rig.reference_fringes);
+  for (const Frame& f : MeasurementSequence(rig.reference_fringes))
+    WritePng(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
+  for (const Frame& f : GreySequence(rig)) WritePng(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
+
+  say("rendering the ChArUco views");
+  RenderCharucoViews(rig, o, chain, rays, root / "charuco", &stream);
 
   SaveRig(root / "true_rig.json", rig);
   SaveRig(root / "rig.json", rig);
