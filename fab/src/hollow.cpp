@@ -31,22 +31,9 @@ void InitialiseOpenVdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
-}  // namespace
-
-HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
-  options.Check();
-  const internal::EdgeTopology topology = internal::AnalyseEdges(solid.F, solid.NumVertices());
-  if (topology.border_edges > 0 || topology.non_manifold_edges > 0) {
-    throw Error("hollow: the mesh is not closed (" + std::to_string(topology.border_edges) + " border edges, " +
-                std::to_string(topology.non_manifold_edges) +
-                " non-manifold edges); repair it first (anamorph fab repairs unless told not to)");
-  }
-  InitialiseOpenVdb();
-  HollowResult out;
-  out.voxel_mm = options.Voxel();
-  const double voxel = out.voxel_mm;
-  // Work relative to the centre so float coordinates keep their precision.
-  const Eigen::RowVector3d centre = 0.5 * (solid.V.colwise().minCoeff() + solid.V.colwise().maxCoeff());
+// The signed distance to `solid` (moved by -centre, so float coordinates
+// keep their precision) on a grid of `voxel`, to just past depth wall_mm.
+openvdb::FloatGrid::Ptr SignedDistance(const mesh::TriMesh& solid, const Eigen::RowVector3d& centre, double voxel, double wall_mm) {
   std::vector<openvdb::Vec3s> points(solid.NumVertices());
   for (int v = 0; v < solid.NumVertices(); ++v) {
     const Eigen::RowVector3d p = solid.V.row(v) - centre;
@@ -62,24 +49,17 @@ HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
   // (a cell crossing it has corners within a voxel of it) and barely outside:
   // every band voxel costs closest-triangle searches. Wider bands give the
   // same cavity.
-  const float interior_band = static_cast<float>(options.wall_mm / voxel + 1.5);
-  openvdb::FloatGrid::Ptr sdf = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
+  const float interior_band = static_cast<float>(wall_mm / voxel + 1.5);
+  return openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
       *transform, points, triangles, no_quads, 1.0f, interior_band);
+}
 
-  float lowest = 0.0f;
-  for (auto it = sdf->cbeginValueOn(); it; ++it) lowest = std::min(lowest, *it);
-  out.deepest_mm = -lowest;
-  if (out.deepest_mm <= options.wall_mm) {
-    std::ostringstream message;
-    message << "hollow.wall_mm = " << options.wall_mm << ": larger than the part allows; its deepest interior point is "
-            << out.deepest_mm << " mm from the surface, so the wall must be well below that (or cast it solid with --wall 0)";
-    throw Error(message.str());
-  }
-
+// The triangulated level set at `level` of the distance field, moved back by +centre.
+mesh::TriMesh LevelSurface(const openvdb::FloatGrid& sdf, double level, const Eigen::RowVector3d& centre) {
   std::vector<openvdb::Vec3s> cavity_points;
   std::vector<openvdb::Vec3I> cavity_triangles;
   std::vector<openvdb::Vec4I> cavity_quads;
-  openvdb::tools::volumeToMesh(*sdf, cavity_points, cavity_triangles, cavity_quads, -options.wall_mm, 0.0, true);
+  openvdb::tools::volumeToMesh(sdf, cavity_points, cavity_triangles, cavity_quads, level, 0.0, true);
 
   mesh::TriMesh cavity;
   cavity.V.resize(static_cast<Eigen::Index>(cavity_points.size()), 3);
@@ -102,22 +82,25 @@ HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
       cavity.F.row(f++) << q[1], q[2], q[3];
     }
   }
+  return cavity;
+}
 
-  // Keep the cavity components large enough, each wound towards its void
-  // (negative signed volume as part of the shell).
+// The cavity's components of at least min_cavity mm^3, each wound towards
+// its void (negative signed volume as part of the shell) and with its own
+// vertices only, into out->cavity.
+void KeepLargeCavities(const mesh::TriMesh& cavity, double min_cavity, double wall_mm, HollowResult* out) {
   const internal::EdgeTopology parts = internal::AnalyseEdges(cavity.F, cavity.NumVertices());
   std::vector<double> volume(parts.components, 0.0);
   for (Eigen::Index i = 0; i < cavity.F.rows(); ++i) {
     const Eigen::Vector3d a = cavity.V.row(cavity.F(i, 0)), b = cavity.V.row(cavity.F(i, 1)), c = cavity.V.row(cavity.F(i, 2));
     volume[parts.face_component[i]] += a.dot(b.cross(c)) / 6.0;
   }
-  const double min_cavity = options.min_cavity_mm3 > 0.0 ? options.min_cavity_mm3 : std::pow(2.0 * options.wall_mm, 3);
   mesh::Faces kept(cavity.F.rows(), 3);
   Eigen::Index n = 0;
   std::vector<char> keep(parts.components, 0);
   for (int c = 0; c < parts.components; ++c) {
     keep[c] = std::abs(volume[c]) >= min_cavity;
-    if (keep[c]) ++out.cavities; else ++out.dropped_cavities;
+    if (keep[c]) ++out->cavities; else ++out->dropped_cavities;
   }
   for (Eigen::Index i = 0; i < cavity.F.rows(); ++i) {
     const int c = parts.face_component[i];
@@ -127,12 +110,12 @@ HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
     ++n;
   }
   kept.conservativeResize(n, 3);
-  if (out.dropped_cavities > 0) {
-    out.warnings.push_back(std::to_string(out.dropped_cavities) + " cavities smaller than " + Str(min_cavity) +
-                           " mm^3 left solid");
+  if (out->dropped_cavities > 0) {
+    out->warnings.push_back(std::to_string(out->dropped_cavities) + " cavities smaller than " + Str(min_cavity) +
+                            " mm^3 left solid");
   }
-  if (out.cavities == 0) {
-    throw Error("hollow.wall_mm = " + Str(options.wall_mm) +
+  if (out->cavities == 0) {
+    throw Error("hollow.wall_mm = " + Str(wall_mm) +
                 ": leaves no cavity larger than " + Str(min_cavity) +
                 " mm^3; use a thinner wall or cast the part solid (--wall 0)");
   }
@@ -142,13 +125,41 @@ HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
   for (Eigen::Index i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k)
       if (index[kept(i, k)] < 0) index[kept(i, k)] = next++;
-  out.cavity.V.resize(next, 3);
+  out->cavity.V.resize(next, 3);
   for (int v = 0; v < cavity.NumVertices(); ++v)
-    if (index[v] >= 0) out.cavity.V.row(index[v]) = cavity.V.row(v);
-  out.cavity.F = kept;
+    if (index[v] >= 0) out->cavity.V.row(index[v]) = cavity.V.row(v);
+  out->cavity.F = kept;
   for (Eigen::Index i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) out.cavity.F(i, k) = index[kept(i, k)];
+    for (int k = 0; k < 3; ++k) out->cavity.F(i, k) = index[kept(i, k)];
+}
 
+}  // namespace
+
+HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
+  options.Check();
+  const internal::EdgeTopology topology = internal::AnalyseEdges(solid.F, solid.NumVertices());
+  if (topology.border_edges > 0 || topology.non_manifold_edges > 0) {
+    throw Error("hollow: the mesh is not closed (" + std::to_string(topology.border_edges) + " border edges, " +
+                std::to_string(topology.non_manifold_edges) +
+                " non-manifold edges); repair it first (anamorph fab repairs unless told not to)");
+  }
+  InitialiseOpenVdb();
+  HollowResult out;
+  out.voxel_mm = options.Voxel();
+  const Eigen::RowVector3d centre = 0.5 * (solid.V.colwise().minCoeff() + solid.V.colwise().maxCoeff());
+  const openvdb::FloatGrid::Ptr sdf = SignedDistance(solid, centre, out.voxel_mm, options.wall_mm);
+  float lowest = 0.0f;
+  for (auto it = sdf->cbeginValueOn(); it; ++it) lowest = std::min(lowest, *it);
+  out.deepest_mm = -lowest;
+  if (out.deepest_mm <= options.wall_mm) {
+    std::ostringstream message;
+    message << "hollow.wall_mm = " << options.wall_mm << ": larger than the part allows; its deepest interior point is "
+            << out.deepest_mm << " mm from the surface, so the wall must be well below that (or cast it solid with --wall 0)";
+    throw Error(message.str());
+  }
+
+  const double min_cavity = options.min_cavity_mm3 > 0.0 ? options.min_cavity_mm3 : std::pow(2.0 * options.wall_mm, 3);
+  KeepLargeCavities(LevelSurface(*sdf, -options.wall_mm, centre), min_cavity, options.wall_mm, &out);
   out.outer.V = solid.V;
   out.outer.F = solid.F;
   out.shell.V.resize(out.outer.NumVertices() + out.cavity.NumVertices(), 3);

@@ -104,6 +104,74 @@ std::size_t RemoveDegenerateFaces(SurfaceMesh& sm) {
 
 }  // namespace internal
 
+namespace {
+
+// Step 5: the holes whose border fits in a box of diagonal max_hole,
+// triangulated, refined to the surrounding density and faired (biharmonic)
+// so the patch continues the surface's curvature.
+void FillSmallHoles(double max_hole, SurfaceMesh& sm, RepairSummary* out) {
+  const auto start = Clock::now();
+  std::vector<SurfaceMesh::Halfedge_index> borders;
+  PMP::extract_boundary_cycles(sm, std::back_inserter(borders));
+  int filled = 0, left = 0, flat = 0;
+  for (SurfaceMesh::Halfedge_index h : borders) {
+    CGAL::Bbox_3 box;
+    for (SurfaceMesh::Halfedge_index e : CGAL::halfedges_around_face(h, sm)) box += sm.point(sm.target(e)).bbox();
+    const double size = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                  CGAL::square(box.zmax() - box.zmin()));
+    if (size > max_hole) {
+      ++left;
+      continue;
+    }
+    std::vector<SurfaceMesh::Face_index> new_faces;
+    std::vector<SurfaceMesh::Vertex_index> new_vertices;
+    const bool faired = std::get<0>(PMP::triangulate_refine_and_fair_hole(
+        sm, h, std::back_inserter(new_faces), std::back_inserter(new_vertices)));
+    if (new_faces.empty()) ++left; else ++filled;
+    if (!new_faces.empty() && !faired) ++flat;
+  }
+  std::string detail = std::to_string(filled) + " holes filled";
+  if (flat > 0) detail += " (" + std::to_string(flat) + " without fairing)";
+  if (left > 0) {
+    detail += ", " + std::to_string(left) + " left open";
+    out->warnings.push_back(std::to_string(left) + " holes larger than " + Str(max_hole) +
+                            " mm (repair.max_hole_mm) were not filled");
+  }
+  out->steps.push_back({"holes", detail, Since(start)});
+}
+
+// The alpha-wrap fallback: wraps tried, halving alpha and offset, until
+// one keeps within the tolerance of the input (the last one otherwise).
+mesh::TriMesh AlphaWrapFallback(const mesh::TriMesh& input, const mesh::TriMesh& current, const RepairOptions& options,
+                                const SamplingOptions& sampling, RepairSummary* out) {
+  // Wrap the best mesh so far: its holes are filled, so the wrap does not
+  // slip inside through them.
+  AlphaWrapOptions wrap;
+  wrap.alpha_mm = 4.0 * options.tolerance_mm;
+  wrap.offset_mm = options.tolerance_mm / 3.0;
+  for (int attempt = 0; attempt < options.alpha_wrap_attempts; ++attempt) {
+    const auto start = Clock::now();
+    mesh::TriMesh wrapped = AlphaWrap(current.NumFaces() > 0 ? current : input, wrap);
+    const double seconds = Since(start);
+    const double hausdorff = std::max(OneSided(input, wrapped, sampling), OneSided(wrapped, current, sampling));
+    std::ostringstream detail;
+    detail << "alpha " << wrap.alpha_mm << " mm, offset " << wrap.offset_mm << " mm: " << wrapped.NumFaces()
+           << " triangles, Hausdorff " << hausdorff << " mm";
+    out->steps.push_back({"alpha_wrap", detail.str(), seconds});
+    out->alpha_wrapped = true;
+    out->alpha_mm = wrap.alpha_mm;
+    out->offset_mm = wrap.offset_mm;
+    out->alpha_wrap_seconds += seconds;
+    out->hausdorff_mm = hausdorff;
+    if (hausdorff <= options.tolerance_mm || attempt + 1 == options.alpha_wrap_attempts) return wrapped;
+    wrap.alpha_mm *= 0.5;
+    wrap.offset_mm *= 0.5;
+  }
+  return current;
+}
+
+}  // namespace
+
 mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& options, RepairSummary* summary) {
   options.Check();
   RepairSummary local;
@@ -142,39 +210,8 @@ mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& optio
   const std::size_t degenerate = internal::RemoveDegenerateFaces(sm);
   out.steps.push_back({"degenerate", std::to_string(degenerate) + " faces removed", Since(start)});
 
-  // 5. Small holes: triangulated, refined to the surrounding density and
-  // faired (biharmonic) so the patch continues the surface's curvature.
-  start = Clock::now();
-  {
-    const double max_hole = options.max_hole_mm > 0.0 ? options.max_hole_mm : 0.1 * diagonal;
-    std::vector<SurfaceMesh::Halfedge_index> borders;
-    PMP::extract_boundary_cycles(sm, std::back_inserter(borders));
-    int filled = 0, left = 0, flat = 0;
-    for (SurfaceMesh::Halfedge_index h : borders) {
-      CGAL::Bbox_3 box;
-      for (SurfaceMesh::Halfedge_index e : CGAL::halfedges_around_face(h, sm)) box += sm.point(sm.target(e)).bbox();
-      const double size = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
-                                    CGAL::square(box.zmax() - box.zmin()));
-      if (size > max_hole) {
-        ++left;
-        continue;
-      }
-      std::vector<SurfaceMesh::Face_index> new_faces;
-      std::vector<SurfaceMesh::Vertex_index> new_vertices;
-      const bool faired = std::get<0>(PMP::triangulate_refine_and_fair_hole(
-          sm, h, std::back_inserter(new_faces), std::back_inserter(new_vertices)));
-      if (new_faces.empty()) ++left; else ++filled;
-      if (!new_faces.empty() && !faired) ++flat;
-    }
-    std::string detail = std::to_string(filled) + " holes filled";
-    if (flat > 0) detail += " (" + std::to_string(flat) + " without fairing)";
-    if (left > 0) {
-      detail += ", " + std::to_string(left) + " left open";
-      out.warnings.push_back(std::to_string(left) + " holes larger than " + Str(max_hole) +
-                             " mm (repair.max_hole_mm) were not filled");
-    }
-    out.steps.push_back({"holes", detail, Since(start)});
-  }
+  // 5. Small holes.
+  FillSmallHoles(options.max_hole_mm > 0.0 ? options.max_hole_mm : 0.1 * diagonal, sm, &out);
 
   // 6. Loose debris.
   start = Clock::now();
@@ -205,32 +242,7 @@ mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& optio
       throw Error("repair: the cheap repairs leave no valid solid" + problems +
                   "; allow the alpha-wrap fallback or repair the mesh in a modelling tool");
     }
-    // Wrap the best mesh so far: its holes are filled, so the wrap does not
-    // slip inside through them.
-    AlphaWrapOptions wrap;
-    wrap.alpha_mm = 4.0 * options.tolerance_mm;
-    wrap.offset_mm = options.tolerance_mm / 3.0;
-    for (int attempt = 0; attempt < options.alpha_wrap_attempts; ++attempt) {
-      start = Clock::now();
-      mesh::TriMesh wrapped = AlphaWrap(current.NumFaces() > 0 ? current : input, wrap);
-      const double seconds = Since(start);
-      const double hausdorff = std::max(OneSided(input, wrapped, sampling), OneSided(wrapped, current, sampling));
-      std::ostringstream detail;
-      detail << "alpha " << wrap.alpha_mm << " mm, offset " << wrap.offset_mm << " mm: " << wrapped.NumFaces()
-             << " triangles, Hausdorff " << hausdorff << " mm";
-      out.steps.push_back({"alpha_wrap", detail.str(), seconds});
-      out.alpha_wrapped = true;
-      out.alpha_mm = wrap.alpha_mm;
-      out.offset_mm = wrap.offset_mm;
-      out.alpha_wrap_seconds += seconds;
-      out.hausdorff_mm = hausdorff;
-      if (hausdorff <= options.tolerance_mm || attempt + 1 == options.alpha_wrap_attempts) {
-        current = std::move(wrapped);
-        break;
-      }
-      wrap.alpha_mm *= 0.5;
-      wrap.offset_mm *= 0.5;
-    }
+    current = AlphaWrapFallback(input, current, options, sampling, &out);
     check = ValidateSolid(current, {}, "alpha-wrapped mesh");
     if (!check.IsSolid()) {
       std::string problems;
