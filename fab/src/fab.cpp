@@ -39,14 +39,6 @@ using Clock = std::chrono::steady_clock;
 using Say = Progress;
 double Since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// A number as a person writes it: 4, 0.25.
-std::string Num(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
-
 // The input, or its repair when it is no valid solid and repair is on.
 mesh::TriMesh RepairIfNeeded(const mesh::TriMesh& input, const FabOptions& options, const Say& say, FabResult* r) {
   if (r->input_check.IsSolid()) return input;
@@ -69,8 +61,8 @@ mesh::TriMesh RepairIfNeeded(const mesh::TriMesh& input, const FabOptions& optio
 // The hollow shell with its drain holes; the wall measured beside the holes.
 mesh::TriMesh HollowAndDrill(const mesh::TriMesh& solid, const FabOptions& options, const Say& say, FabResult* r) {
   const auto start = Clock::now();
-  say("hollowing to a " + Num(options.hollow_options.wall_mm) + " mm wall at " +
-      Num(options.hollow_options.Voxel()) + " mm voxels");
+  say("hollowing to a " + Str(options.hollow_options.wall_mm) + " mm wall at " +
+      Str(options.hollow_options.Voxel()) + " mm voxels");
   HollowResult hollow = Hollow(solid, options.hollow_options);
   r->seconds["hollow"] = Since(start);
   r->hollowed = true;
@@ -158,7 +150,7 @@ FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const
   mesh::TriMesh solid = RepairIfNeeded(input, options, say, &r);
   if (options.base.height_mm > 0.0) {
     start = Clock::now();
-    say("cutting a flat base " + Num(options.base.height_mm) + " mm above the lowest point");
+    say("cutting a flat base " + Str(options.base.height_mm) + " mm above the lowest point");
     solid = CutBase(solid, options.base, &r.base_plane_z);
     r.base_cut = true;
     r.seconds["base"] = Since(start);

@@ -31,7 +31,6 @@ std::vector<double> GeometryKey(const Installation& inst) {
 }
 
 // Lengths in messages to 0.1 mm: finer digits mean nothing to the person reading them.
-std::string Millimetres(double mm) { return Str(std::round(mm * 10) / 10) + " mm"; }
 
 bool SameOpticsPlacement(const Installation& a, const Installation& b) {
   for (size_t i = 0; i < a.optics.size(); ++i) {

@@ -8,13 +8,8 @@
 #include "anamorph/press/press_config.h"
 
 namespace anamorph::piece {
-namespace {
 
 namespace fs = std::filesystem;
-
-std::string Millimetres(double mm) { return Fixed(mm, 1) + " mm"; }
-
-}  // namespace
 
 std::string PredictedDome::Describe() const {
   return "predicted from press.json: a " + Millimetres(height_mm) + " dome on the " + Millimetres(die_diameter_mm) +

@@ -20,8 +20,6 @@ constexpr double kDieTolerance = 0.03;
 // Marker centres off the clamp plane: printed markers lie on the ring top.
 constexpr double kMarkerPlaneMinMm = 2;
 
-std::string Mm(double v) { return Str(std::round(v * 10) / 10) + " mm"; }
-
 // Circle through the marker centres in their plane: centre, radius and the
 // plane's normal; false with fewer than three markers or markers on a line.
 bool MarkerCircle(const std::vector<PhotoMarker>& markers, Eigen::Vector3d* centre, double* radius) {
@@ -61,7 +59,7 @@ const char* const kMoreEvidence =
 void CheckPhotoScan(const PhotoResult& p, const ScanResult& r, const ScanOptions& o) {
   const Segmentation& seg = r.segmentation;
   const FitSummary& f = r.fit;
-  const std::string fitted = "the fitted mirror (aperture " + Mm(f.aperture_diameter_mm) + ", R " + Mm(f.sphere_radius_mm) + ")";
+  const std::string fitted = "the fitted mirror (aperture " + Millimetres(f.aperture_diameter_mm) + ", R " + Millimetres(f.sphere_radius_mm) + ")";
   const bool aruco = p.scale_source == "aruco";
   // Where the ring top is: the clamp plane the mirror's rim meets, or, with no
   // rim in the sparse cloud, the ring the fixture found above its bench (the
@@ -102,7 +100,7 @@ void CheckPhotoScan(const PhotoResult& p, const ScanResult& r, const ScanOptions
     const Eigen::Isometry3d& F = r.fixture.fixture_from_scan;
     ring_normal = F.linear().row(2).transpose(), ring_offset = F.translation().z() - r.fixture.ring_height_mm;
     limit = std::min(limit, 0.5 * r.fixture.ring_height_mm);
-    ring_name = "the ring top found " + Mm(r.fixture.ring_height_mm) + " above the bench (the largest plane)";
+    ring_name = "the ring top found " + Millimetres(r.fixture.ring_height_mm) + " above the bench (the largest plane)";
   } else {
     throw Error("photos: no clamp ring found in the photo cloud (" + std::to_string(seg.planes.size()) + " planes, " +
                 (seg.clamp_plane < 0 ? "none touched by the mirror" : "the mirror's rim not found") +
@@ -117,7 +115,7 @@ void CheckPhotoScan(const PhotoResult& p, const ScanResult& r, const ScanOptions
     if (!off.empty()) {
       const double median = Median(off);
       if (median > limit)
-        throw Error("photos: the markers lie " + Mm(median) + " (median) off " + ring_name + " (more than " + Mm(limit) +
+        throw Error("photos: the markers lie " + Millimetres(median) + " (median) off " + ring_name + " (more than " + Millimetres(limit) +
                     "): the bench or another level was probably taken for the ring. Put the markers flat on the clamp "
                     "ring top, or " + kMoreEvidence);
     }
@@ -126,8 +124,8 @@ void CheckPhotoScan(const PhotoResult& p, const ScanResult& r, const ScanOptions
   double radius = 0;
   const bool circle = aruco && MarkerCircle(p.marker_list, &centre, &radius);
   if (rim && o.die_diameter_mm > 0 && std::abs(2 * seg.rim_radius_mm / o.die_diameter_mm - 1) > kDieTolerance)
-    throw Error("photos: the mirror's rim found in the photos is " + Mm(2 * seg.rim_radius_mm) + " across, more than " +
-                Str(100 * kDieTolerance) + " % from the die diameter " + Mm(o.die_diameter_mm) + " (scale " +
+    throw Error("photos: the mirror's rim found in the photos is " + Millimetres(2 * seg.rim_radius_mm) + " across, more than " +
+                Str(100 * kDieTolerance) + " % from the die diameter " + Millimetres(o.die_diameter_mm) + " (scale " +
                 p.scale_source + (p.scale_source == "aruco" ? ", " + std::to_string(p.markers) + " markers" : "") +
                 "): the wrong surface was found or the scale is wrong; check --die-diameter and --marker-size, or " +
                 kMoreEvidence);
@@ -138,7 +136,7 @@ void CheckPhotoScan(const PhotoResult& p, const ScanResult& r, const ScanOptions
     const double lateral = (d - axis * axis.dot(d)).norm();
     if (f.aperture_diameter_mm > 2 * radius || lateral > 0.25 * radius)
       throw Error("photos: " + fitted + " does not lie inside the markers on the clamp ring (circle of " +
-                  Mm(2 * radius) + ", aperture centre " + Mm(lateral) + " off its axis): the bench or the ring was "
+                  Millimetres(2 * radius) + ", aperture centre " + Millimetres(lateral) + " off its axis): the bench or the ring was "
                   "probably taken for the mirror; " + kMoreEvidence);
   }
   if (f.max_slope_deg > kMaxSlopeDeg)

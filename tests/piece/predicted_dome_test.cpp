@@ -50,7 +50,7 @@ TEST(PredictedDome, IsTheDomeOfPressJsonAndFollowsIt) {
   EXPECT_DOUBLE_EQ(dome->height_mm, 120.0);  // press.json's target, after springback
   EXPECT_DOUBLE_EQ(dome->die_diameter_mm, 1000.0);
   EXPECT_NEAR(dome->radius_of_curvature_mm, (500.0 * 500.0 + 120.0 * 120.0) / (2 * 120.0), 1e-9);
-  EXPECT_EQ(dome->Describe(), "predicted from press.json: a 120.0 mm dome on the 1000.0 mm die (R = 1101.7 mm)");
+  EXPECT_EQ(dome->Describe(), "predicted from press.json: a 120 mm dome on the 1000 mm die (R = 1101.7 mm)");
   // The same mesh as `anamorph press dome PIECE/press.json`.
   const mesh::TriMesh written = mesh::LoadMesh(piece.predicted_dome()), expected = press::MakeDomeMesh(500, 120);
   ASSERT_EQ(written.NumVertices(), expected.NumVertices());

@@ -46,7 +46,7 @@ test('a new piece opens on its predicted dome, then on the scanned mirror', asyn
     // Labelled as predicted, with what it was predicted from.
     assert.equal(await page.textContent('#optics-source'),
                  'dome: PREDICTED, not scanned: scan/mirror.ply does not exist yet; predicted from press.json: ' +
-                 'a 120.0 mm dome on the 1000.0 mm die (R = 1101.7 mm) is traced instead');
+                 'a 120 mm dome on the 1000 mm die (R = 1101.7 mm) is traced instead');
     assert.equal(await page.getAttribute('#optics-source .source', 'class'), 'source predicted');
     assert.match(await page.textContent('#optic0-legend'), /\(mirror, predicted\)/);
 

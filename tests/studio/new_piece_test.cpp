@@ -33,7 +33,7 @@ TEST_F(StudioTest, NewPiecePreviewsThePredictedDomeUntilTheMirrorIsScanned) {
   EXPECT_EQ(optic["mesh"], "scan/mirror.ply");
   EXPECT_EQ(optic["traced"], "press/predicted_dome.ply");
   EXPECT_EQ(optic["source"], "PREDICTED, not scanned: scan/mirror.ply does not exist yet; predicted from press.json: a "
-                             "120.0 mm dome on the 1000.0 mm die (R = 1101.7 mm) is traced instead");
+                             "120 mm dome on the 1000 mm die (R = 1101.7 mm) is traced instead");
 
   const auto first = Post(Api("/preview"), "{}");
   ASSERT_EQ(first->status, 200) << first->body;

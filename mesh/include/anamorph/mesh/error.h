@@ -2,6 +2,7 @@
 // The one exception type of anamorph: thrown for bad input (missing file,
 // malformed mesh, invalid option). Its message says what is wrong, where, and
 // how to fix it; apps/ prints it and exits with a non-zero code.
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -31,5 +32,9 @@ inline std::string Fixed(double value, int digits) {
 
 // A fraction as a percentage with one decimal: Percent(0.253) is "25.3 %".
 inline std::string Percent(double fraction) { return Fixed(100 * fraction, 1) + " %"; }
+
+// A length as shown to a person, to the 0.1 mm that matters: Millimetres(24.412) is
+// "24.4 mm", Millimetres(120) is "120 mm".
+inline std::string Millimetres(double mm) { return Str(std::round(mm * 10) / 10) + " mm"; }
 
 }  // namespace anamorph
