@@ -20,6 +20,7 @@ anamorph_add_module(optics
   src/sculpt.cpp
   src/shapes.cpp
   src/snell.cpp
+  src/stereo_placement.cpp
   src/trace_path.cpp
   src/verification.cpp
   src/view_images.cpp)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
@@ -10,6 +11,7 @@
 #include "anamorph/optics/deform.h"
 #include "anamorph/optics/mesh_scene.h"
 #include "anamorph/optics/render.h"
+#include "anamorph/optics/stereo_placement.h"
 
 namespace anamorph::optics {
 namespace {
@@ -27,6 +29,7 @@ std::vector<double> GeometryKey(const Installation& inst) {
                              inst.viewer.look_at.x(), inst.viewer.look_at.y(), inst.viewer.look_at.z()};
   AppendPlacement(key, inst.sculpture.placement);
   for (const ElementSpec& e : inst.optics) AppendPlacement(key, e.placement);
+  if (inst.deformation.placement == VertexPlacement::kStereo) key.push_back(inst.deformation.ipd_mm);
   return key;
 }
 
@@ -47,6 +50,7 @@ struct ArtifactEnergy::Geometry {
   CameraSpec viewer;
   mesh::TriMesh target;  // world frame
   VertexPaths paths;
+  std::optional<StereoPlacement> stereo;  // placement = stereo: both eyes' rays
   ViewBuffer intended;
   int intended_pixels = 0;
 };
@@ -108,6 +112,8 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
   g->viewer.look_at = candidate.viewer.look_at;
   g->target = mesh::Transformed(local_sculpture_, candidate.sculpture.placement.WorldFromLocal());
   g->paths = TraceVertexPaths(*g->scene, g->viewer.eye, g->target, base_.trace);
+  if (candidate.deformation.placement == VertexPlacement::kStereo)
+    g->stereo = PlaceForBothEyes(*g->scene, g->viewer, candidate.deformation.ipd_mm, g->target, g->paths, base_.trace);
   g->intended = RenderIntended(MeshScene(g->target), Camera(g->viewer));
   g->intended_pixels = static_cast<int>(std::count_if(g->intended.face.begin(), g->intended.face.end(), [](int f) { return f >= 0; }));
   std::lock_guard<std::mutex> lock(cache_mutex_);
@@ -123,7 +129,8 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
 
 void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p) const {
   p.camera = g.viewer;
-  p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation, g.scene.get(), g.viewer.eye);
+  p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation, g.scene.get(), g.viewer.eye,
+                                     g.stereo ? &*g.stereo : nullptr);
   Evaluation& e = p.evaluation;
   e.mapped = p.deformed.mapped;
   e.total = p.deformed.total;

@@ -12,6 +12,7 @@
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/signed_volume.h"
+#include "anamorph/optics/stereo_placement.h"
 
 namespace anamorph::optics {
 
@@ -84,6 +85,10 @@ void DeformOptions::Check() const {
   if (!(mu > 0 && std::isfinite(mu))) throw Error("deformation.mu = " + Str(mu) + ": must be > 0");
   if (!(max_stretch == 0 || (max_stretch > 1 && std::isfinite(max_stretch)))) {
     throw Error("deformation.max_stretch = " + Str(max_stretch) + ": must be > 1 (or 0 for no limit)");
+  }
+  if (!(ipd_mm > 0 && ipd_mm <= 500)) throw Error("deformation.ipd_mm = " + Str(ipd_mm) + ": must be in (0, 500]");
+  if (!(stereo_blend >= 0 && stereo_blend <= 1)) {
+    throw Error("deformation.stereo_blend = " + Str(stereo_blend) + ": must be in [0, 1] (1 = stereo, 0 = delta/mu)");
   }
 }
 
@@ -253,11 +258,24 @@ void KeepFaces(const mesh::TriMesh& target, const VertexPaths& paths, const Defo
   result.mesh.F.conservativeResize(kept, 3);
 }
 
+// The vertices both eyes' rays meet for, moved there (or the blend's share of
+// the way from their delta/mu position).
+void PlaceForStereo(const StereoPlacement& stereo, double blend, DeformResult& result) {
+  for (int v = 0; v < result.mesh.NumVertices(); ++v) {
+    if (!stereo.realisable[v]) continue;
+    result.mesh.V.row(v) = (1 - blend) * result.mesh.V.row(v) + blend * stereo.position.row(v);
+    ++result.stereo_placed;
+  }
+  result.stereo_unrealisable = stereo.unrealisable;
+}
+
 }  // namespace
 
 DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
-                                   const OpticsScene* scene, const Eigen::Vector3d& eye) {
+                                   const OpticsScene* scene, const Eigen::Vector3d& eye, const StereoPlacement* stereo) {
   options.Check();
+  if (options.placement == VertexPlacement::kStereo && stereo == nullptr)
+    throw std::logic_error("PlaceDeformedVertices: placement = stereo needs the stereo placement (PlaceForBothEyes)");
   DeformResult result;
   const int n = target.NumVertices();
   result.total = n;
@@ -274,6 +292,7 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
   if (options.keep_in_shadow && scene != nullptr) {
     result.shadowed_vertices = KeepInShadow(*scene, eye, paths, base, options.mu, result.d_min, result.mesh.V);
   }
+  if (options.placement == VertexPlacement::kStereo) PlaceForStereo(*stereo, options.stereo_blend, result);
   std::vector<double> stretch(target.NumFaces(), 0.0);
   std::unordered_map<std::uint64_t, double> median;
   if (options.max_stretch > 0) FaceStretches(target, paths, result.mesh.V, stretch, median);

@@ -116,6 +116,16 @@ void ReadDeformation(JsonReader r, Installation& inst) {
   else r.Fail("unmapped", "must be \"keep\" (vertices seen directly stay) or \"drop\" (their faces are removed)");
   inst.deformation.max_stretch = r.Number("max_stretch", inst.deformation.max_stretch);
   inst.deformation.keep_in_shadow = r.Boolean("keep_in_shadow", inst.deformation.keep_in_shadow);
+  const std::string placement = r.String("placement", "delta");
+  if (placement == "stereo") inst.deformation.placement = VertexPlacement::kStereo;
+  else if (placement != "delta") r.Fail("placement", "must be \"delta\" (delta/mu, for one eye) or \"stereo\" (where both eyes' rays meet)");
+  inst.deformation.ipd_mm = r.Number("ipd_mm", inst.deformation.ipd_mm);
+  inst.deformation.stereo_blend = r.Number("stereo_blend", inst.deformation.stereo_blend);
+  try {
+    inst.deformation.Check();
+  } catch (const Error& e) {
+    throw Error(r.where() + ": " + e.what());
+  }
   if (!(inst.deformation.max_stretch == 0 || inst.deformation.max_stretch > 1)) {
     r.Fail("max_stretch", "must be > 1 (times the median stretch of faces on the same path) or 0 (no limit)");
   }

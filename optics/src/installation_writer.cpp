@@ -103,6 +103,11 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
                          {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
                          {"max_stretch", inst.deformation.max_stretch},
                          {"keep_in_shadow", inst.deformation.keep_in_shadow}};
+  if (inst.deformation.placement == VertexPlacement::kStereo) {
+    root["deformation"]["placement"] = "stereo";
+    root["deformation"]["ipd_mm"] = inst.deformation.ipd_mm;
+    root["deformation"]["stereo_blend"] = inst.deformation.stereo_blend;
+  }
   root["render"] = {{"width", inst.viewer.width}, {"height", inst.viewer.height}};
   const ArtifactOptions& a = inst.artifacts;
   root["artifacts"] = {{"w0_reflection", a.w_reflection}, {"w1_occlusion", a.w_occlusion}, {"w2_path", a.w_path},

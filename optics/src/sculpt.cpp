@@ -84,8 +84,13 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
 
   timer.Start(("tracing " + std::to_string(result.target.NumVertices()) + " vertices").c_str(), "trace");
   const VertexPaths paths = TraceVertexPaths(*result.scene, inst.viewer.eye, result.target, inst.trace);
+  if (inst.deformation.placement == VertexPlacement::kStereo) {
+    timer.Start("tracing from both eyes", "trace_stereo");
+    result.stereo = PlaceForBothEyes(*result.scene, inst.viewer, inst.deformation.ipd_mm, result.target, paths, inst.trace);
+  }
   timer.Start("placing the deformed vertices", "place");
-  result.deformed = PlaceDeformedVertices(result.target, paths, inst.deformation, result.scene.get(), inst.viewer.eye);
+  result.deformed = PlaceDeformedVertices(result.target, paths, inst.deformation, result.scene.get(), inst.viewer.eye,
+                                          result.stereo ? &*result.stereo : nullptr);
   if (result.deformed.mapped == 0) {
     throw Error(file + ": no vertex of the sculpture is seen through the optics from viewer.eye; move the sculpture "
                 "behind the mirror (or beyond the lens) as seen from the eye");
@@ -193,6 +198,17 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
   }
   summary["artifacts"] = ArtifactCountsJson(artifacts, inst.artifacts);
   summary["artifacts"]["images"] = {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"};
+  if (r.stereo) {
+    // Vertices no position serves for both eyes keep their delta/mu place: named, not hidden.
+    summary["stereo"] = {{"ipd_mm", inst.deformation.ipd_mm},
+                         {"blend", inst.deformation.stereo_blend},
+                         {"left_eye", ToJson(r.stereo->left_eye)},
+                         {"right_eye", ToJson(r.stereo->right_eye)},
+                         {"placed", deformed.stereo_placed},
+                         {"unrealisable", deformed.stereo_unrealisable},
+                         {"residual_median_mm", r.stereo->residual_median_mm},
+                         {"residual_max_mm", r.stereo->residual_max_mm}};
+  }
   summary["timing_s"] = r.timing_s;
   const std::string text = summary.dump(2) + "\n";
   WriteTextAtomically(dir / "summary.json", text);

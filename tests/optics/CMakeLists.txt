@@ -14,6 +14,7 @@ anamorph_add_test(optics_tests
     shapes_test.cpp
     smoothing_test.cpp
     snell_test.cpp
+    stereo_placement_test.cpp
     stretch_test.cpp
     trace_batch_test.cpp
     spherical_mirror_test.cpp

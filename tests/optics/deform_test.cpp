@@ -12,25 +12,8 @@
 namespace anamorph::optics {
 namespace {
 
-// A 1 m square mirror in the plane y = 0, facing the viewer at -y.
-OpticalElement PlaneMirror(bool analytic) {
-  ShapeSpec plane;
-  plane.type = ShapeType::kPlane;
-  plane.width = 1000;
-  plane.length = 1000;
-  plane.resolution = 64;
-  return testing::ShapeElement("wall", plane, Material::kMirror, 1,
-                               Eigen::Affine3d(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX())), analytic);
-}
-
-mesh::TriMesh Knot() {
-  mesh::TorusKnotOptions k;
-  k.radius = 60;
-  k.tube_radius = 18;
-  k.segments = 300;
-  k.sides = 24;
-  return mesh::Transformed(mesh::MakeTorusKnot(k), mesh::MakeSimilarity({40, 250, 30}, {0.3, 0.2, 0.1}));
-}
+using testing::Knot;
+using testing::PlaneMirror;
 
 TEST(Deform, PlaneMirrorGivesTheExactMirrorImage) {
   for (bool analytic : {true, false}) {

@@ -95,6 +95,26 @@ TEST_F(InstallationTest, EveryMistakeIsNamed) {
   EXPECT_NE(ErrorOf(dir_ / "broken.json").find("is not valid JSON"), std::string::npos);
 }
 
+TEST_F(InstallationTest, StereoPlacementIsReadCheckedAndWrittenBack) {
+  const fs::path path =
+      Write(viewer_, mirror_, R"(, "deformation": { "placement": "stereo", "ipd_mm": 60, "stereo_blend": 0.5 })");
+  const Installation inst = LoadInstallation(path);
+  EXPECT_EQ(inst.deformation.placement, VertexPlacement::kStereo);
+  EXPECT_EQ(inst.deformation.ipd_mm, 60);
+  EXPECT_EQ(inst.deformation.stereo_blend, 0.5);
+  const Installation again = ParseInstallation(InstallationToJson(inst, dir_), path);
+  EXPECT_EQ(again.deformation.placement, VertexPlacement::kStereo);
+  EXPECT_EQ(again.deformation.ipd_mm, 60);
+  EXPECT_EQ(again.deformation.stereo_blend, 0.5);
+  EXPECT_EQ(LoadInstallation(Write(viewer_, mirror_)).deformation.placement, VertexPlacement::kDelta);
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformation": { "placement": "both" })")).find("deformation.placement = \"both\": must be"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformation": { "ipd_mm": 0 })")).find("deformation.ipd_mm = 0: must be in (0, 500]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "deformation": { "stereo_blend": 2 })")).find("deformation.stereo_blend = 2: must be in [0, 1]"),
+            std::string::npos);
+}
+
 // The largest distance of a vertex of the traced element from its centre:
 // which sphere was traced.
 double TracedRadius(const Installation& inst) {

@@ -40,6 +40,12 @@ VertexPaths TraceVertexPaths(const OpticsScene& scene, const Eigen::Vector3d& ey
 
 enum class UnmappedPolicy { kKeep, kDrop };
 
+// Where a vertex goes on its ray: delta/mu (the paper's, for one eye) or
+// where both eyes' rays meet (stereo_placement.h).
+enum class VertexPlacement { kDelta, kStereo };
+
+struct StereoPlacement;
+
 struct DeformOptions {
   std::optional<double> delta;  // fraction of the target's diagonal D; nullopt = "auto" (delta*D = d_min)
   double mu = 1.0;              // scale of the spread of distances
@@ -55,6 +61,9 @@ struct DeformOptions {
   // longer sees them past the optics, so they are not also seen directly.
   // The view from the eye is unchanged (every point stays on its ray).
   bool keep_in_shadow = true;
+  VertexPlacement placement = VertexPlacement::kDelta;
+  double ipd_mm = 64;       // stereo: distance between the eyes, centred on viewer.eye
+  double stereo_blend = 1;  // stereo: 1 = where the rays meet, 0 = delta/mu, between = the blend
   void Check() const;
 };
 
@@ -67,6 +76,8 @@ struct DeformResult {
   int dropped_faces = 0; // all corners unmapped with the "drop" policy
   int stretched_faces = 0;  // stretched beyond max_stretch: removed, the surface tears there
   int shadowed_vertices = 0;  // moved back along their ray into the optics' shadow
+  int stereo_placed = 0;        // stereo: placed where both eyes' rays meet
+  int stereo_unrealisable = 0;  // stereo: seen through the optics, but no position serves both eyes (delta/mu kept)
   double d_min = 0, d_max = 0;  // over mapped vertices, mm
   double diagonal = 0;          // D, mm
 };
@@ -78,8 +89,11 @@ double FaceStretch(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
                    const Eigen::Vector3d& b2, const Eigen::Vector3d& c2);
 
 // `scene` and `eye` (optional) let the keep_in_shadow policy test what the
-// eye sees directly; without them the policy is not applied.
+// eye sees directly; without them the policy is not applied. With
+// placement = stereo, `stereo` (PlaceForBothEyes of the same target) places
+// the vertices it can; it is required then.
 DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
-                                   const OpticsScene* scene = nullptr, const Eigen::Vector3d& eye = Eigen::Vector3d::Zero());
+                                   const OpticsScene* scene = nullptr, const Eigen::Vector3d& eye = Eigen::Vector3d::Zero(),
+                                   const StereoPlacement* stereo = nullptr);
 
 }  // namespace anamorph::optics

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "anamorph/mesh/tri_mesh.h"
@@ -13,6 +14,7 @@
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/render.h"
+#include "anamorph/optics/stereo_placement.h"
 #include "anamorph/optics/verification.h"
 
 namespace anamorph::optics {
@@ -38,6 +40,7 @@ struct SculptResult {
   std::map<std::string, double> timing_s;
   bool povray = false;  // as SculptOptions::povray
   FoldReport folds;     // where the deformed sculpture passes through itself
+  std::optional<StereoPlacement> stereo;  // placement = stereo: where both eyes' rays meet
 };
 
 struct SculptSummary {

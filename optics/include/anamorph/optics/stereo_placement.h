@@ -1,0 +1,42 @@
+#pragma once
+// Stereo placement: a target vertex placed where the last outgoing rays of
+// both eyes' paths to it meet, so that a real point there is seen by each eye
+// in the direction of the target point and so at the target's depth. For a
+// plane mirror this is the exact mirror image; for a concave mirror the real
+// image in front of it. Where the two rays diverge (meet behind the optics,
+// as deep behind a convex mirror) or took different paths, no position
+// satisfies both eyes: those vertices are reported as unrealisable.
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/camera.h"
+#include "anamorph/optics/deform.h"
+
+namespace anamorph::optics {
+
+struct StereoPlacement {
+  Eigen::Vector3d left_eye = Eigen::Vector3d::Zero(), right_eye = Eigen::Vector3d::Zero();
+  mesh::Vertices position;               // #V x 3: midpoint of the two rays' closest approach (where realisable)
+  std::vector<std::uint8_t> realisable;  // #V: both eyes' paths left the optics alike and their rays meet in front
+  std::vector<double> residual_mm;       // #V: the rays' distance at closest approach (0 where not realisable)
+  int realisable_count = 0;              // vertices placed for both eyes
+  int unrealisable = 0;                  // vertices the design eye sees through the optics that no position serves
+  double residual_median_mm = 0, residual_max_mm = 0;  // over the realisable vertices
+};
+
+// The eyes at viewer.eye -/+ ipd/2 along the viewer's horizontal (the view
+// direction crossed with up): {left, right}.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> EyePair(const CameraSpec& viewer, double ipd_mm);
+
+// Where the last rays of `left` and `right` (the paths of the same target
+// from the two eyes) meet. `design` (the paths from viewer.eye) says which
+// vertices are seen through the optics at all.
+StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, const VertexPaths& right);
+
+// Traces `target` from both eyes and meets their rays.
+StereoPlacement PlaceForBothEyes(const OpticsScene& scene, const CameraSpec& viewer, double ipd_mm, const mesh::TriMesh& target,
+                                 const VertexPaths& design, const TraceOptions& options);
+
+}  // namespace anamorph::optics

@@ -1,0 +1,68 @@
+#include "anamorph/optics/stereo_placement.h"
+
+#include <cmath>
+
+#include "anamorph/mesh/error.h"
+#include "anamorph/mesh/statistics.h"
+
+namespace anamorph::optics {
+namespace {
+
+bool LeftTheOptics(const VertexPaths& paths, int v) { return paths.status[v] == VertexStatus::kMapped; }
+
+}  // namespace
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> EyePair(const CameraSpec& viewer, double ipd_mm) {
+  const Eigen::Vector3d forward = (viewer.look_at - viewer.eye).normalized();
+  const Eigen::Vector3d right = forward.cross(viewer.up).normalized();
+  if (!right.allFinite()) throw Error("viewer.up is parallel to the view direction: the eyes' horizontal is undefined");
+  return {viewer.eye - 0.5 * ipd_mm * right, viewer.eye + 0.5 * ipd_mm * right};
+}
+
+StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, const VertexPaths& right) {
+  const int n = static_cast<int>(design.status.size());
+  StereoPlacement s;
+  s.position.setZero(n, 3);
+  s.realisable.assign(n, 0);
+  s.residual_mm.assign(n, 0.0);
+  std::vector<double> residuals;
+  for (int v = 0; v < n; ++v) {
+    if (!LeftTheOptics(design, v)) continue;
+    const bool alike = LeftTheOptics(left, v) && LeftTheOptics(right, v) && left.signature[v] == design.signature[v] &&
+                       right.signature[v] == design.signature[v];
+    // Closest approach of o1 + a d1 and o2 + b d2 (unit directions).
+    const Eigen::Vector3d o1 = left.last_origin.row(v), d1 = left.last_direction.row(v);
+    const Eigen::Vector3d o2 = right.last_origin.row(v), d2 = right.last_direction.row(v);
+    const Eigen::Vector3d w = o1 - o2;
+    const double c = d1.dot(d2), p = d1.dot(w), q = d2.dot(w), det = 1 - c * c;
+    // Parallel rays meet at no finite point; 1e-12 is about 0.2 arcsec apart.
+    const double a = det > 1e-12 ? (c * q - p) / det : -1, b = det > 1e-12 ? (q - c * p) / det : -1;
+    if (!alike || !(a > 0 && b > 0)) {
+      ++s.unrealisable;
+      continue;
+    }
+    const Eigen::Vector3d x1 = o1 + a * d1, x2 = o2 + b * d2;
+    s.position.row(v) = (0.5 * (x1 + x2)).transpose();
+    s.realisable[v] = 1;
+    s.residual_mm[v] = (x1 - x2).norm();
+    residuals.push_back(s.residual_mm[v]);
+    ++s.realisable_count;
+  }
+  if (!residuals.empty()) {
+    s.residual_median_mm = Median(residuals);
+    s.residual_max_mm = Quantile(residuals, 1.0);
+  }
+  return s;
+}
+
+StereoPlacement PlaceForBothEyes(const OpticsScene& scene, const CameraSpec& viewer, double ipd_mm, const mesh::TriMesh& target,
+                                 const VertexPaths& design, const TraceOptions& options) {
+  const auto [left_eye, right_eye] = EyePair(viewer, ipd_mm);
+  StereoPlacement s =
+      MeetRays(design, TraceVertexPaths(scene, left_eye, target, options), TraceVertexPaths(scene, right_eye, target, options));
+  s.left_eye = left_eye;
+  s.right_eye = right_eye;
+  return s;
+}
+
+}  // namespace anamorph::optics

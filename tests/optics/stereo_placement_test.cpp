@@ -1,0 +1,117 @@
+// Stereo placement: where both eyes' rays meet, checked against what optics
+// says the answer is (the mirror image; the mirror equation's real image),
+// and the vertices no position serves reported, not placed silently.
+#include "anamorph/optics/stereo_placement.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "anamorph/mesh/bounding_box.h"
+#include "anamorph/mesh/primitives.h"
+#include "anamorph/mesh/transform.h"
+#include "anamorph/optics/sculpt.h"
+#include "test_scenes.h"
+#include "test_support.h"
+
+namespace anamorph::optics {
+namespace {
+
+namespace fs = std::filesystem;
+
+CameraSpec Viewer(const Eigen::Vector3d& eye) {
+  CameraSpec v;
+  v.eye = eye;
+  v.look_at = Eigen::Vector3d(eye.x(), 0, eye.z());
+  return v;
+}
+
+DeformResult PlaceStereo(const OpticsScene& scene, const CameraSpec& viewer, const mesh::TriMesh& target, DeformOptions options,
+                         StereoPlacement* stereo) {
+  options.placement = VertexPlacement::kStereo;
+  const VertexPaths paths = TraceVertexPaths(scene, viewer.eye, target, {});
+  *stereo = PlaceForBothEyes(scene, viewer, options.ipd_mm, target, paths, {});
+  return PlaceDeformedVertices(target, paths, options, nullptr, viewer.eye, stereo);
+}
+
+TEST(StereoPlacement, EyesSitAcrossTheViewOnTheViewersHorizontal) {
+  const auto [left, right] = EyePair(Viewer({0, -800, 100}), 64);
+  EXPECT_EQ(left, Eigen::Vector3d(-32, -800, 100));
+  EXPECT_EQ(right, Eigen::Vector3d(32, -800, 100));
+}
+
+TEST(StereoPlacement, PlaneMirrorPlacesTheExactMirrorImageWhateverDeltaAndMu) {
+  for (bool analytic : {true, false}) {
+    const OpticsScene scene({testing::PlaneMirror(analytic)});
+    const mesh::TriMesh target = testing::Knot();
+    DeformOptions options;
+    options.delta = 0.5;  // delta/mu alone would put the vertices elsewhere on their rays
+    options.mu = 2;
+    StereoPlacement stereo;
+    const DeformResult result = PlaceStereo(scene, Viewer({50, -800, 100}), target, options, &stereo);
+    ASSERT_EQ(result.stereo_placed, target.NumVertices()) << (analytic ? "analytic" : "mesh");
+    EXPECT_EQ(result.stereo_unrealisable, 0);
+    const double D = mesh::BoundingBox(target.V).diagonal().norm();
+    double worst = 0;
+    for (int v = 0; v < target.NumVertices(); ++v) {
+      const Eigen::Vector3d p = target.V.row(v);
+      worst = std::max(worst, (result.mesh.V.row(v).transpose() - Eigen::Vector3d(p.x(), -p.y(), p.z())).norm());
+    }
+    EXPECT_LT(worst, 1e-6 * D) << (analytic ? "analytic" : "mesh");
+    EXPECT_LT(stereo.residual_max_mm, 1e-6 * D);  // the two rays cross exactly
+  }
+}
+
+TEST(StereoPlacement, ConcaveDomePlacesTheRealImageOfTheMirrorEquation) {
+  // A concave dome (R 1000 mm, vertex at the origin, facing -y); the target
+  // small and near the axis, 200 mm behind the vertex: the object whose
+  // virtual image lies there stands 1 / (2 / R + 1 / 200) = 142.86 mm in
+  // front, scaled laterally by that over 200 (paraxial: rays 5 mm off the
+  // axis of a 1000 mm sphere, which moves the image by ~h^2 / R = 0.025 mm).
+  ShapeSpec cap;
+  cap.type = ShapeType::kSphericalCap;
+  cap.radius = 1000;
+  cap.aperture = 1000;
+  const OpticsScene scene({testing::ShapeElement("dome", cap, Material::kMirror, 1,
+                                                 Eigen::Affine3d(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX())))});
+  const mesh::TriMesh target =
+      mesh::Transformed(mesh::MakeIcosphere(2, 3), Eigen::Affine3d(Eigen::Translation3d(Eigen::Vector3d(1, 200, 2))));
+  StereoPlacement stereo;
+  const DeformResult result = PlaceStereo(scene, Viewer({0, -2500, 0}), target, {}, &stereo);
+  ASSERT_EQ(result.stereo_placed, target.NumVertices());
+  double worst = 0;
+  for (int v = 0; v < target.NumVertices(); ++v) {
+    const Eigen::Vector3d p = target.V.row(v);
+    const double behind = p.y();  // from the vertex plane, as the paraxial equation measures
+    const double before = 1 / (2 / 1000.0 + 1 / behind);
+    const Eigen::Vector3d image(p.x() * before / behind, -before, p.z() * before / behind);
+    worst = std::max(worst, (result.mesh.V.row(v).transpose() - image).norm());
+  }
+  EXPECT_LT(worst, 0.02);  // mm: measured 0.0096, of a 143 mm placement
+  EXPECT_LT(stereo.residual_max_mm, 0.01);
+}
+
+TEST(StereoPlacement, DeepBehindTheBallNoPositionServesBothEyesAndSculptSaysSo) {
+  // examples/sphere-mirror's knot sits ~40 mm inside the 150 mm ball, where a
+  // convex mirror's reflected rays from the two eyes diverge.
+  std::ifstream in(test_support::ExampleInstallation("sphere-mirror"));
+  nlohmann::json inst = nlohmann::json::parse(in, nullptr, true, true);
+  inst["deformation"]["placement"] = "stereo";
+  const fs::path dir = test_support::EmptyOutputDir("stereo", "sphere_mirror");
+  std::ofstream(dir / "installation.json") << inst.dump(2);
+  RunSculpt(dir / "installation.json", dir / "out", {.width = 128, .height = 128, .quiet = true});
+  std::ifstream summary_file(dir / "out" / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(summary_file);
+  const int placed = s["stereo"]["placed"], unrealisable = s["stereo"]["unrealisable"];
+  EXPECT_GT(unrealisable, 0);
+  EXPECT_EQ(placed + unrealisable, s["vertices"]["mapped"].get<int>());
+  const auto left = s["stereo"]["left_eye"].get<std::vector<double>>(), right = s["stereo"]["right_eye"].get<std::vector<double>>();
+  const Eigen::Vector3d l(left[0], left[1], left[2]), r(right[0], right[1], right[2]);
+  EXPECT_NEAR((r - l).norm(), 64, 1e-9);
+  EXPECT_LT((0.5 * (l + r) - Eigen::Vector3d(0, -1200, 250)).norm(), 1e-9);
+}
+
+}  // namespace
+}  // namespace anamorph::optics
