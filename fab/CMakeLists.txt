@@ -8,7 +8,6 @@ anamorph_add_module(fab
   src/cgal_mesh.cpp
   src/distance.cpp
   src/drain_holes.cpp
-  src/edge_topology.cpp
   src/export_3mf.cpp
   src/export_stl.cpp
   src/fab.cpp
@@ -31,7 +30,7 @@ set_source_files_properties(src/alpha_wrap.cpp src/boolean.cpp src/bounds_volume
   PROPERTIES UNITY_GROUP cgal_constructions)
 set_source_files_properties(src/cgal_mesh.cpp src/repair_solid.cpp src/self_intersections.cpp src/validate_solid.cpp
   PROPERTIES UNITY_GROUP cgal_repair)
-set_source_files_properties(src/base_cut.cpp src/drain_holes.cpp src/edge_topology.cpp src/export_stl.cpp src/fab.cpp
+set_source_files_properties(src/base_cut.cpp src/drain_holes.cpp src/export_stl.cpp src/fab.cpp
   src/measure.cpp src/report.cpp src/run_fab.cpp src/shrink.cpp src/solids.cpp src/wall_thickness.cpp
   PROPERTIES UNITY_GROUP light)
 target_include_directories(anamorph_fab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

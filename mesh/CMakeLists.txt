@@ -1,4 +1,5 @@
 anamorph_add_module(mesh
+  src/analyse_edges.cpp
   src/atomic_file.cpp
   src/bounding_box.cpp
   src/byte_reader.cpp

@@ -68,7 +68,7 @@ int Crosses(const Point& a, const Point& b, const Point& c, const Point& p) {
 
 }  // namespace
 
-bool BoundsVolume(const std::vector<Point>& points, const mesh::Faces& F, const EdgeTopology& topology) {
+bool BoundsVolume(const std::vector<Point>& points, const mesh::Faces& F, const mesh::EdgeTopology& topology) {
   const int nc = topology.components, nf = static_cast<int>(F.rows());
   if (nc <= 1) return true;
   // Faces by shell.

@@ -5,7 +5,7 @@
 
 #include "anamorph/mesh/tri_mesh.h"
 #include "cgal_mesh.h"
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 
 namespace anamorph::fab::internal {
 
@@ -15,6 +15,6 @@ namespace anamorph::fab::internal {
 // alternates with its nesting depth, the outermost ones all alike. As in CGAL,
 // a single shell passes either way round (the caller checks the sign of the
 // volume).
-bool BoundsVolume(const std::vector<Point>& points, const mesh::Faces& F, const EdgeTopology& topology);
+bool BoundsVolume(const std::vector<Point>& points, const mesh::Faces& F, const mesh::EdgeTopology& topology);
 
 }  // namespace anamorph::fab::internal

@@ -4,7 +4,7 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
 #include "anamorph/mesh/error.h"
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 
 namespace anamorph::fab::internal {
 
@@ -55,7 +55,7 @@ std::size_t OrientedSurfaceMesh(Soup soup, SurfaceMesh& out) {
 SurfaceMesh ToSurfaceMesh(const mesh::TriMesh& mesh) {
   // Checked on the indices first (linear), so the faces can be added one by
   // one; CGAL's soup conversion does the same checks far more slowly.
-  const EdgeTopology topology = AnalyseEdges(mesh.F, mesh.NumVertices());
+  const mesh::EdgeTopology topology = mesh::AnalyseEdges(mesh.F, mesh.NumVertices());
   bool repeats = false;
   for (int f = 0; f < mesh.NumFaces() && !repeats; ++f) {
     repeats = mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) || mesh.F(f, 2) == mesh.F(f, 0);

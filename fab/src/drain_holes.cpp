@@ -7,7 +7,7 @@
 #include "anamorph/fab/solids.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/vertex_normals.h"
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 
 namespace anamorph::fab {
 
@@ -25,7 +25,7 @@ mesh::TriMesh CutDrainHoles(const mesh::TriMesh& shell, const mesh::TriMesh& out
   std::vector<DrainHole> placed;
   const double d = options.diameter_mm;
   if (options.at_lowest_points && cavity.NumFaces() > 0) {
-    const internal::EdgeTopology parts = internal::AnalyseEdges(cavity.F, cavity.NumVertices());
+    const mesh::EdgeTopology parts = mesh::AnalyseEdges(cavity.F, cavity.NumVertices());
     std::vector<int> vertex_part(cavity.NumVertices(), -1);
     for (int f = 0; f < cavity.NumFaces(); ++f)
       for (int k = 0; k < 3; ++k) vertex_part[cavity.F(f, k)] = parts.face_component[f];

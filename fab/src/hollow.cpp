@@ -10,7 +10,7 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/signed_volume.h"
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 
 namespace anamorph::fab {
 
@@ -89,7 +89,7 @@ mesh::TriMesh LevelSurface(const openvdb::FloatGrid& sdf, double level, const Ei
 // its void (negative signed volume as part of the shell) and with its own
 // vertices only, into out->cavity.
 void KeepLargeCavities(const mesh::TriMesh& cavity, double min_cavity, double wall_mm, HollowResult* out) {
-  const internal::EdgeTopology parts = internal::AnalyseEdges(cavity.F, cavity.NumVertices());
+  const mesh::EdgeTopology parts = mesh::AnalyseEdges(cavity.F, cavity.NumVertices());
   std::vector<double> volume(parts.components, 0.0);
   for (Eigen::Index i = 0; i < cavity.F.rows(); ++i) {
     const Eigen::Vector3d a = cavity.V.row(cavity.F(i, 0)), b = cavity.V.row(cavity.F(i, 1)), c = cavity.V.row(cavity.F(i, 2));
@@ -137,7 +137,7 @@ void KeepLargeCavities(const mesh::TriMesh& cavity, double min_cavity, double wa
 
 HollowResult Hollow(const mesh::TriMesh& solid, const HollowOptions& options) {
   options.Check();
-  const internal::EdgeTopology topology = internal::AnalyseEdges(solid.F, solid.NumVertices());
+  const mesh::EdgeTopology topology = mesh::AnalyseEdges(solid.F, solid.NumVertices());
   if (topology.border_edges > 0 || topology.non_manifold_edges > 0) {
     throw Error("hollow: the mesh is not closed (" + std::to_string(topology.border_edges) + " border edges, " +
                 std::to_string(topology.non_manifold_edges) +

@@ -19,7 +19,7 @@
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
 #include "cgal_mesh.h"
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 
 namespace anamorph::fab {
 
@@ -44,7 +44,7 @@ double Since(Clock::time_point start) { return std::chrono::duration<double>(Clo
 
 // Removes the components of `mesh` whose area is below `fraction` of the total.
 mesh::TriMesh DropSmallComponents(const mesh::TriMesh& mesh, double fraction, int* removed) {
-  const internal::EdgeTopology topology = internal::AnalyseEdges(mesh.F, mesh.NumVertices());
+  const mesh::EdgeTopology topology = mesh::AnalyseEdges(mesh.F, mesh.NumVertices());
   std::vector<double> area(topology.components, 0.0);
   double total = 0.0;
   for (int f = 0; f < mesh.NumFaces(); ++f) {

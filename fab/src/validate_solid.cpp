@@ -10,7 +10,7 @@
 #include "anamorph/mesh/validate.h"
 #include "bounds_volume.h"
 #include "cgal_mesh.h"
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 #include "self_intersections.h"
 
 namespace anamorph::fab {
@@ -61,10 +61,10 @@ SolidCheck ValidateSolid(const mesh::TriMesh& mesh, const ValidateSolidOptions& 
   // (parallel), which assumes what the analysis then confirms for a
   // manifold, consistently wound mesh; otherwise its pairs are not used.
   // One copy of the points in CGAL's kernel serves all the exact checks.
-  internal::EdgeTopology topology;
+  mesh::EdgeTopology topology;
   std::vector<internal::Point> points;
   internal::SelfIntersections found;
-  tbb::parallel_invoke([&] { topology = internal::AnalyseEdges(mesh.F, mesh.NumVertices()); },
+  tbb::parallel_invoke([&] { topology = mesh::AnalyseEdges(mesh.F, mesh.NumVertices()); },
                        [&] {
                          points = internal::ToPoints(mesh);
                          found = internal::FindSelfIntersections(points, mesh.F, options.self_intersections);

@@ -1,15 +1,15 @@
-#include "edge_topology.h"
+#include "anamorph/mesh/analyse_edges.h"
 
 #include <algorithm>
 #include <numeric>
 #include <vector>
 
-namespace anamorph::fab::internal {
+namespace anamorph::mesh {
 namespace {
 
-struct UnionFind {
+struct EdgeUnionFind {
   std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  explicit EdgeUnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
   int Find(int x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
@@ -24,7 +24,7 @@ struct HalfEdge {
 
 }  // namespace
 
-EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
+EdgeTopology AnalyseEdges(const Faces& F, int vertex_count) {
   const int nf = static_cast<int>(F.rows());
   // Half-edges bucketed by their smaller vertex (a counting sort: linear, and
   // it keeps the mesh's locality), then ordered by the larger one inside each
@@ -51,8 +51,10 @@ EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
   };
 
   EdgeTopology out;
-  UnionFind faces(nf);
-  UnionFind corners(3 * nf);  // corner (f, k) = 3f + k; joined across manifold edges
+  EdgeUnionFind faces(nf);
+  EdgeUnionFind corners(3 * nf);  // corner (f, k) = 3f + k; joined across manifold edges
+  EdgeUnionFind border(vertex_count);  // vertices joined along border edges: one set per loop
+  std::vector<char> on_border(vertex_count, 0);
   auto corner_of = [&](int f, int v) {
     for (int k = 0; k < 3; ++k)
       if (F(f, k) == v) return 3 * f + k;
@@ -63,7 +65,11 @@ EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
       int j = i;
       while (j < start[v + 1] && edges[j].hi == edges[i].hi) ++j;
       const int n = j - i;
-      if (n == 1) ++out.border_edges;
+      if (n == 1) {
+        ++out.border_edges;
+        border.Join(v, edges[i].hi);
+        on_border[v] = on_border[edges[i].hi] = 1;
+      }
       if (n > 2) ++out.non_manifold_edges;
       for (int e = i + 1; e < j; ++e) faces.Join(edges[i].corner / 3, edges[e].corner / 3);
       if (n == 2) {
@@ -89,6 +95,9 @@ EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
       }
     }
   }
+  for (int v = 0; v < vertex_count; ++v) {
+    if (on_border[v] && border.Find(v) == v) ++out.border_loops;
+  }
   out.face_component.assign(nf, -1);
   std::vector<int> label(nf, -1);
   for (int f = 0; f < nf; ++f) {
@@ -99,4 +108,4 @@ EdgeTopology AnalyseEdges(const mesh::Faces& F, int vertex_count) {
   return out;
 }
 
-}  // namespace anamorph::fab::internal
+}  // namespace anamorph::mesh
