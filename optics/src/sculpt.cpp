@@ -93,6 +93,9 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
 
   timer.Start("looking for folds", "folds");
   result.folds = FindFolds(result.deformed.mesh);
+  timer.Start("checking that the sculpture is closed", "edges");
+  result.edges = mesh::AnalyseEdges(result.deformed.mesh.F, result.deformed.mesh.NumVertices());
+  result.target_closed = mesh::AnalyseEdges(result.target.F, result.target.NumVertices()).Closed();
 
   const Camera camera(inst.viewer);
   timer.Start("rendering the intended view", "render_intended");
@@ -166,7 +169,11 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"failed", deformed.failed}};
   summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
                       {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces},
-                      {"folded", r.folds.folded_faces.size()}};
+                      {"folded", r.folds.folded_faces.size()},
+                      // Closed as a surface (edges only): what a foundry needs before it casts without a wrap.
+                      {"border_edges", r.edges.border_edges}, {"border_loops", r.edges.border_loops},
+                      {"non_manifold_edges", r.edges.non_manifold_edges}, {"closed", r.edges.Closed()},
+                      {"target_closed", r.target_closed}};
   // Folds are not resolved: named here (face indices of sculpture.ply) so
   // the artist knows before the foundry does.
   nlohmann::json first = nlohmann::json::array();
@@ -226,6 +233,13 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
     if (!result.folds.folded_faces.empty()) {
       std::fprintf(stderr, "[sculpt] warning: the deformed sculpture passes through itself at %zu faces (%zu crossings; "
                    "summary.json \"folds\" names them)\n", result.folds.folded_faces.size(), result.folds.crossings.size());
+    }
+    if (result.target_closed && !result.edges.Closed()) {
+      const DeformResult& d = result.deformed;
+      std::fprintf(stderr, "[sculpt] warning: the target is closed but the deformed sculpture is not: %d open edges in %d "
+                   "loops, %d non-manifold edges (%d faces torn, %d stretched, %d dropped); anamorph fab will have to "
+                   "close it\n", result.edges.border_edges, result.edges.border_loops, result.edges.non_manifold_edges,
+                   d.torn_faces, d.stretched_faces, d.dropped_faces);
     }
   }
   return summary;

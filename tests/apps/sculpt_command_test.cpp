@@ -100,5 +100,19 @@ TEST_F(SculptCommandTest, HelpListsCommandsAndExample) {
   EXPECT_EQ(RunAnamorph("sculpt").exit_code, 1);  // missing arguments are bad input
 }
 
+TEST_F(SculptCommandTest, WarnsWhenAClosedTargetComesOutOpen) {
+  // Torn at the rims of the glass spheres; nothing torn behind the water jar.
+  const std::string warning = "warning: the target is closed but the deformed sculpture is not";
+  const auto torn = RunAnamorph("sculpt " + test_support::ExampleInstallation("glass-spheres").string() + " --out " +
+                                (dir_ / "spheres").string() + " --width 32 --height 32");
+  ASSERT_EQ(torn.exit_code, 0) << torn.err;
+  EXPECT_NE(torn.err.find(warning), std::string::npos) << torn.err;
+  EXPECT_NE(torn.err.find("open edges in"), std::string::npos) << torn.err;
+  const auto whole = RunAnamorph("sculpt " + test_support::ExampleInstallation("water-jar").string() + " --out " +
+                                 (dir_ / "jar").string() + " --width 32 --height 32");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_EQ(whole.err.find(warning), std::string::npos) << whole.err;
+}
+
 }  // namespace
 }  // namespace anamorph::apps

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "anamorph/mesh/analyse_edges.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "anamorph/mesh/signed_volume.h"
@@ -57,6 +58,15 @@ TEST(Sculpt, GlassSpheresMedianErrorIsBelowAPixel) {
   EXPECT_LT(s.error_px_median, 1.0);
   EXPECT_GT(s.mapped, 0);
   EXPECT_GT(s.unmapped, 0);  // the parts seen past the spheres stay
+  // Torn at the spheres' rims: the closed knot comes out open, and says so.
+  const nlohmann::json faces = ReadJsonFile(out / "summary.json")["faces"];
+  EXPECT_TRUE(faces["target_closed"].get<bool>());
+  EXPECT_FALSE(faces["closed"].get<bool>());
+  EXPECT_GT(faces["border_edges"].get<int>(), 0);
+  EXPECT_GT(faces["border_loops"].get<int>(), 0);
+  EXPECT_LE(faces["border_loops"].get<int>(), faces["border_edges"].get<int>() / 3);  // a loop has 3 edges or more
+  const mesh::TriMesh sculpture = mesh::LoadMesh(out / "sculpture.ply");
+  EXPECT_EQ(faces["border_edges"].get<int>(), mesh::AnalyseEdges(sculpture.F, sculpture.NumVertices()).border_edges);
   fs::remove_all(out);
 }
 
@@ -73,6 +83,12 @@ TEST(Sculpt, WaterJarRefractsEveryVertexFourTimes) {
   // One path for every vertex, whichever of the coincident glass and water
   // surfaces is reported: nothing torn, and the view agrees.
   EXPECT_EQ(j["faces"]["torn"], 0);
+  // So it stays as closed as the target: castable without a wrap.
+  EXPECT_TRUE(j["faces"]["target_closed"].get<bool>());
+  EXPECT_TRUE(j["faces"]["closed"].get<bool>());
+  EXPECT_EQ(j["faces"]["border_edges"], 0);
+  EXPECT_EQ(j["faces"]["border_loops"], 0);
+  EXPECT_EQ(j["faces"]["non_manifold_edges"], 0);
   EXPECT_GE(s.agreement, 0.97) << s.agreement;
   EXPECT_LT(s.error_px_median, 0.1);
   // The jar's focus mirrors the image: the whole surface is turned outward.

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "anamorph/mesh/analyse_edges.h"
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/deform.h"
@@ -38,6 +39,8 @@ struct SculptResult {
   std::map<std::string, double> timing_s;
   bool povray = false;  // as SculptOptions::povray
   FoldReport folds;     // where the deformed sculpture passes through itself
+  mesh::EdgeTopology edges;  // of the deformed sculpture: is it closed, where torn faces left it open
+  bool target_closed = false;  // the target is closed: the sculpture should be too
 };
 
 struct SculptSummary {
