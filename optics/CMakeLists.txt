@@ -4,6 +4,7 @@ anamorph_add_module(optics
   src/camera.cpp
   src/deform.cpp
   src/embree_backend.cpp
+  src/folded_faces_csv.cpp
   src/folds.cpp
   src/installation.cpp
   src/installation_moves.cpp

@@ -174,14 +174,16 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                       {"border_edges", r.edges.border_edges}, {"border_loops", r.edges.border_loops},
                       {"non_manifold_edges", r.edges.non_manifold_edges}, {"closed", r.edges.Closed()},
                       {"target_closed", r.target_closed}};
-  // Folds are not resolved: named here (face indices of sculpture.ply) so
-  // the artist knows before the foundry does.
+  // Folds are not resolved: named (face indices of sculpture.ply) so the
+  // artist knows before the foundry does; all of them in the CSV, the first
+  // few here to keep the summary short.
+  WriteTextAtomically(dir / "folded_faces.csv", FoldedFacesCsv(r.folds));
   nlohmann::json first = nlohmann::json::array();
   for (size_t k = 0; k < std::min<size_t>(r.folds.crossings.size(), 50); ++k) {
     first.push_back({r.folds.crossings[k].first, r.folds.crossings[k].second});
   }
   summary["folds"] = {{"faces", r.folds.folded_faces.size()}, {"crossings", r.folds.crossings.size()},
-                      {"first_crossings", first}};
+                      {"first_crossings", first}, {"file", "folded_faces.csv"}};
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", ToJson(box.min())}, {"max", ToJson(box.max())}, {"size", ToJson(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
@@ -232,7 +234,7 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
                  summary.error_px_p95);
     if (!result.folds.folded_faces.empty()) {
       std::fprintf(stderr, "[sculpt] warning: the deformed sculpture passes through itself at %zu faces (%zu crossings; "
-                   "summary.json \"folds\" names them)\n", result.folds.folded_faces.size(), result.folds.crossings.size());
+                   "folded_faces.csv names them)\n", result.folds.folded_faces.size(), result.folds.crossings.size());
     }
     if (result.target_closed && !result.edges.Closed()) {
       const DeformResult& d = result.deformed;

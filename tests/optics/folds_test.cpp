@@ -3,6 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/sculpt.h"
@@ -32,6 +38,14 @@ TEST(Folds, ATriangleStandingThroughAnotherIsAFoldOfBoth) {
   EXPECT_TRUE(FindFolds(TwoTriangles(5.5)).folded_faces.empty());
 }
 
+TEST(Folds, TheCsvNamesEachFoldedFaceOnceWithAFaceItMeets) {
+  EXPECT_EQ(FoldedFacesCsv(FindFolds(TwoTriangles(0))), "face,other_face,other_faces\n0,1,1\n1,0,1\n");
+  EXPECT_EQ(FoldedFacesCsv(FindFolds(TwoTriangles(5.5))), "face,other_face,other_faces\n");
+  // Crossings either way round between the same faces count each face once.
+  const FoldReport three{{2, 5, 7}, {{2, 5}, {5, 2}, {7, 2}}};
+  EXPECT_EQ(FoldedFacesCsv(three), "face,other_face,other_faces\n2,5,2\n5,2,1\n7,2,1\n");
+}
+
 TEST(Folds, NeighboursAndAClosedKnotAreNoFolds) {
   // Faces that share an edge or a corner touch there; that is no fold.
   mesh::TorusKnotOptions knot{.p = 3, .q = 2, .radius = 80, .tube_radius = 22, .segments = 300, .sides = 24};
@@ -58,6 +72,25 @@ TEST(Folds, SculptCountsThemInItsSummary) {
   EXPECT_EQ(summary["faces"]["folded"].get<size_t>(), glass.folds.folded_faces.size());
   EXPECT_EQ(summary["folds"]["crossings"].get<size_t>(), glass.folds.crossings.size());
   EXPECT_EQ(summary["folds"]["first_crossings"].size(), 50u);
+  // All of them in the file the summary names: each folded face once, with a
+  // face it meets in a crossing.
+  ASSERT_EQ(summary["folds"]["file"], "folded_faces.csv");
+  std::ifstream csv(out / summary["folds"]["file"].get<std::string>());
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line, "face,other_face,other_faces");
+  std::vector<int> listed;
+  const std::set<std::pair<int, int>> crossings(glass.folds.crossings.begin(), glass.folds.crossings.end());
+  while (std::getline(csv, line)) {
+    int face = -1, other = -1, others = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,%d", &face, &other, &others), 3) << line;
+    listed.push_back(face);
+    EXPECT_TRUE(crossings.count({face, other}) || crossings.count({other, face})) << line;
+    EXPECT_GE(others, 1) << line;
+  }
+  EXPECT_EQ(listed.size(), summary["faces"]["folded"].get<size_t>());
+  EXPECT_EQ(listed, glass.folds.folded_faces);
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace
