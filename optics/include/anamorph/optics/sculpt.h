@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "anamorph/mesh/analyse_edges.h"
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/artifacts.h"
 #include "anamorph/optics/deform.h"
@@ -41,6 +42,8 @@ struct SculptResult {
   bool povray = false;  // as SculptOptions::povray
   FoldReport folds;     // where the deformed sculpture passes through itself
   std::optional<StereoPlacement> stereo;  // placement = stereo: where both eyes' rays meet
+  mesh::EdgeTopology edges;  // of the deformed sculpture: is it closed, where torn faces left it open
+  bool target_closed = false;  // the target is closed: the sculpture should be too
 };
 
 struct SculptSummary {
