@@ -43,6 +43,7 @@ add_library(fuzz_loaders STATIC
   ${ROOT}/scan/src/pcd_reader.cpp
   ${ROOT}/optics/src/artifacts.cpp
   ${ROOT}/optics/src/camera.cpp
+  ${ROOT}/optics/src/deform_options.cpp
   ${ROOT}/optics/src/installation.cpp
   ${ROOT}/optics/src/optimize_spec.cpp
   ${ROOT}/optics/src/quadric_patch.cpp

@@ -3,6 +3,7 @@ anamorph_add_module(optics
   src/artifacts.cpp
   src/camera.cpp
   src/deform.cpp
+  src/deform_options.cpp
   src/embree_backend.cpp
   src/folded_faces_csv.cpp
   src/folds.cpp
