@@ -36,11 +36,10 @@ void FabOptions::Check() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using Say = Progress;
 double Since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // The input, or its repair when it is no valid solid and repair is on.
-mesh::TriMesh RepairIfNeeded(const mesh::TriMesh& input, const FabOptions& options, const Say& say, FabResult* r) {
+mesh::TriMesh RepairIfNeeded(const mesh::TriMesh& input, const FabOptions& options, const Progress& say, FabResult* r) {
   if (r->input_check.IsSolid()) return input;
   if (!options.repair) {
     r->warnings.push_back("the input is not a valid solid and repair is off");
@@ -59,7 +58,7 @@ mesh::TriMesh RepairIfNeeded(const mesh::TriMesh& input, const FabOptions& optio
 }
 
 // The hollow shell with its drain holes; the wall measured beside the holes.
-mesh::TriMesh HollowAndDrill(const mesh::TriMesh& solid, const FabOptions& options, const Say& say, FabResult* r) {
+mesh::TriMesh HollowAndDrill(const mesh::TriMesh& solid, const FabOptions& options, const Progress& say, FabResult* r) {
   const auto start = Clock::now();
   say("hollowing to a " + Str(options.hollow_options.wall_mm) + " mm wall at " +
       Str(options.hollow_options.Voxel()) + " mm voxels");
@@ -110,7 +109,7 @@ mesh::TriMesh HollowAndDrill(const mesh::TriMesh& solid, const FabOptions& optio
 }
 
 // The casting (shrink-compensated), its check and the report's figures.
-void FinishCasting(const mesh::TriMesh& part, const FabOptions& options, const Say& say, FabResult* r) {
+void FinishCasting(const mesh::TriMesh& part, const FabOptions& options, const Progress& say, FabResult* r) {
   const auto start = Clock::now();
   r->casting = ApplyShrink(part, options.shrink, &r->shrink_origin);
   r->shrink_factor = options.shrink.Factor();
@@ -139,7 +138,7 @@ FabResult Fabricate(const mesh::TriMesh& input, const FabOptions& options, const
   if (options.threads > 0) {
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, options.threads);
   }
-  const Say say = [&](const std::string& text) {
+  const Progress say = [&](const std::string& text) {
     if (progress) progress(text);
   };
   FabResult r;

@@ -1,5 +1,6 @@
 #include "anamorph/optics/stereo_placement.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "anamorph/mesh/error.h"
@@ -50,7 +51,7 @@ StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, con
   }
   if (!residuals.empty()) {
     s.residual_median_mm = Median(residuals);
-    s.residual_max_mm = Quantile(residuals, 1.0);
+    s.residual_max_mm = *std::max_element(residuals.begin(), residuals.end());
   }
   return s;
 }

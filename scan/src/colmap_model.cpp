@@ -109,7 +109,8 @@ void ForEachLine(const fs::path& file, Row row) {
 }
 
 // Calls record(in, at) for each of the records a binary part declares, after
-// checking that the file can hold that many of at least `min_bytes` each.
+// checking that the file can hold that many of at least `min_bytes` each;
+// at() names the record for a message (built only when one is needed).
 template <typename Record>
 void ForEachRecord(const fs::path& file, const std::string& plural, const std::string& singular, std::uint64_t min_bytes,
                    Record record) {
@@ -117,7 +118,7 @@ void ForEachRecord(const fs::path& file, const std::string& plural, const std::s
   ByteReader in(data, Quoted(file));
   const auto n = in.ReadLE<std::uint64_t>("the " + singular + " count");
   in.RequireRecords(n, min_bytes, plural);
-  for (std::uint64_t i = 0; i < n; ++i) record(in, Quoted(file) + " " + singular + " " + std::to_string(i));
+  for (std::uint64_t i = 0; i < n; ++i) record(in, [&] { return Quoted(file) + " " + singular + " " + std::to_string(i); });
 }
 
 void SetPoints(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& errors, ColmapModel* m) {
@@ -126,9 +127,11 @@ void SetPoints(const std::vector<Eigen::Vector3d>& points, const std::vector<dou
   for (std::size_t i = 0; i < points.size(); ++i) m->points.row(i) = points[i].transpose(), m->errors[i] = errors[i];
 }
 
-void CheckPoint(const Eigen::Vector3d& p, double error, const std::string& at) {
-  if (!p.allFinite()) throw Error(at + ": a coordinate is not finite");
-  if (!(error >= 0) || !std::isfinite(error)) throw Error(at + ": the reprojection error " + Str(error) + " is negative or not finite");
+// What is wrong with a point, or "" when nothing is.
+std::string PointProblem(const Eigen::Vector3d& p, double error) {
+  if (!p.allFinite()) return "a coordinate is not finite";
+  if (!(error >= 0) || !std::isfinite(error)) return "the reprojection error " + Str(error) + " is negative or not finite";
+  return "";
 }
 
 ColmapModel LoadText(const fs::path& dir) {
@@ -180,7 +183,7 @@ ColmapModel LoadText(const fs::path& dir) {
     Eigen::Vector3d p;
     for (int k = 0; k < 3; ++k) p[k] = Number(w[1 + k], at, "coordinate");
     const double error = Number(w[7], at, "reprojection error");
-    CheckPoint(p, error, at);
+    if (const std::string why = PointProblem(p, error); !why.empty()) throw Error(at + ": " + why);
     points.push_back(p);
     errors.push_back(error);
   });
@@ -191,7 +194,8 @@ ColmapModel LoadText(const fs::path& dir) {
 // The binary layout of COLMAP's Reconstruction::Write*Binary, little-endian.
 ColmapModel LoadBinary(const fs::path& dir) {
   ColmapModel m;
-  ForEachRecord(dir / "cameras.bin", "cameras", "camera", 24, [&](ByteReader& in, const std::string& at) {
+  ForEachRecord(dir / "cameras.bin", "cameras", "camera", 24, [&](ByteReader& in, const auto& record) {
+    const std::string at = record();
     ColmapCamera c;
     c.id = in.ReadLE<std::int32_t>("a camera id");
     const auto model = in.ReadLE<std::int32_t>("a camera model");
@@ -208,7 +212,8 @@ ColmapModel LoadBinary(const fs::path& dir) {
     CheckCamera(c, at);
     m.cameras.push_back(c);
   });
-  ForEachRecord(dir / "images.bin", "images", "image", 4 + 56 + 4 + 1 + 8, [&](ByteReader& in, const std::string& at) {
+  ForEachRecord(dir / "images.bin", "images", "image", 4 + 56 + 4 + 1 + 8, [&](ByteReader& in, const auto& record) {
+    const std::string at = record();
     ColmapImage im;
     im.id = in.ReadLE<std::int32_t>("an image id");
     double q[4], t[3];
@@ -224,13 +229,13 @@ ColmapModel LoadBinary(const fs::path& dir) {
   });
   std::vector<Eigen::Vector3d> points;
   std::vector<double> errors;
-  ForEachRecord(dir / "points3D.bin", "points", "point", 8 + 24 + 3 + 8 + 8, [&](ByteReader& in, const std::string& at) {
+  ForEachRecord(dir / "points3D.bin", "points", "point", 8 + 24 + 3 + 8 + 8, [&](ByteReader& in, const auto& at) {
     in.Skip(8, "a point id");
     Eigen::Vector3d p;
     for (int k = 0; k < 3; ++k) p[k] = in.ReadLE<double>("a point");
     in.Skip(3, "a point colour");
     const double error = in.ReadLE<double>("a reprojection error");
-    CheckPoint(p, error, at);
+    if (const std::string why = PointProblem(p, error); !why.empty()) throw Error(at() + ": " + why);
     points.push_back(p);
     errors.push_back(error);
     const auto track = in.ReadLE<std::uint64_t>("a track length");

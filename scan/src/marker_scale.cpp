@@ -9,6 +9,7 @@
 
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
+#include "anamorph/mesh/statistics.h"
 #include "anamorph/scan/marker_corners.h"
 
 namespace anamorph::scan {
@@ -28,15 +29,6 @@ struct Sighting {
 };
 
 constexpr double kMinSquareness = 0.75;
-
-// The median with the two middle values averaged for an even count: the
-// markers are few, and anamorph::Median takes the upper one.
-double MedianOf(std::vector<double> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2) return *mid;
-  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
 
 Eigen::Vector2d Residual(const Observation& o, const Eigen::Vector3d& X) {
   const Eigen::Vector3d x = *o.camera_from_world * X;
@@ -157,10 +149,10 @@ MarkerScale ScaleFromSightings(const ColmapModel& m, const std::vector<MarkerIma
   std::vector<double> scales;
   for (const PhotoMarker& pm : out.markers) scales.push_back(o.marker_size_mm / pm.side_mm);
   if (!scales.empty()) {
-    const double median = MedianOf(scales);
+    const double median = MidpointMedian(scales);  // the markers are few: no upper-middle bias
     std::vector<double> dev;
     for (double s : scales) dev.push_back(std::abs(s - median));
-    const double limit = std::max(3.5 * 1.4826 * MedianOf(dev), 0.002 * median);
+    const double limit = std::max(3.5 * 1.4826 * MidpointMedian(dev), 0.002 * median);
     std::vector<double> used;
     for (std::size_t k = 0; k < scales.size(); ++k)
       if (std::abs(scales[k] - median) <= limit) out.markers[k].used = true, used.push_back(scales[k]);

@@ -23,6 +23,12 @@ TEST(StatisticsTest, MedianOfAnEvenCountIsTheUpperMiddle) {
   EXPECT_DOUBLE_EQ(Median({7}), 7);
 }
 
+TEST(StatisticsTest, MidpointMedianOfAnEvenCountIsTheMeanOfTheMiddleTwo) {
+  EXPECT_DOUBLE_EQ(MidpointMedian({4, 1, 3, 2}), 2.5);
+  EXPECT_DOUBLE_EQ(MidpointMedian({9, 1, 5}), 5);
+  EXPECT_DOUBLE_EQ(MidpointMedian({}), 0);
+}
+
 TEST(StatisticsTest, NumbersInMessages) {
   EXPECT_EQ(Fixed(0.25, 1), "0.2");  // round half to even, as printf does
   EXPECT_EQ(Fixed(-3.14159, 3), "-3.142");

@@ -12,4 +12,9 @@ double Quantile(std::vector<double> values, double q);
 // 0 for an empty sample.
 double Median(std::vector<double> values);
 
+// The textbook median: the middle element, or the mean of the two middle
+// ones for even n (unbiased where a handful of samples set a scale). 0 for an
+// empty sample.
+double MidpointMedian(std::vector<double> values);
+
 }  // namespace anamorph
