@@ -2,6 +2,7 @@ anamorph_add_module(optics
   src/artifact_energy.cpp
   src/artifacts.cpp
   src/camera.cpp
+  src/cap_torn_borders.cpp
   src/deform.cpp
   src/deform_options.cpp
   src/embree_backend.cpp
@@ -28,4 +29,7 @@ anamorph_add_module(optics
   src/view_images.cpp)
 target_link_libraries(anamorph_optics
   PUBLIC anamorph::mesh
-  PRIVATE anamorph::chart embree TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
+  PRIVATE anamorph::chart CGAL::CGAL embree TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
+# The cap triangulation instantiates CGAL's constrained Delaunay triangulation:
+# a long compile of its own, kept out of the batches.
+set_source_files_properties(src/cap_torn_borders.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

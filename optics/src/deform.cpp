@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "anamorph/mesh/analyse_edges.h"
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/signed_volume.h"
@@ -290,6 +291,13 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
       mesh::SignedVolume(result.mesh.V, result.mesh.F) < 0) {
     result.mesh.F.col(1).swap(result.mesh.F.col(2));
     result.flipped_faces = kept - result.flipped_faces;
+  }
+  result.caps.first_cap_face = result.mesh.NumFaces();
+  if (options.cap_torn && kept < target.NumFaces() && mesh::AnalyseEdges(target.F, n).Closed()) {
+    std::vector<Eigen::Vector3d> optic_centres;
+    if (scene != nullptr)
+      for (const OpticalElement& e : scene->elements()) optic_centres.push_back(mesh::BoundingBox(e.mesh.V).center());
+    result.caps = CapTornBorders(target, paths, eye, optic_centres, result.mesh);
   }
   return result;
 }

@@ -102,7 +102,8 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
                          {"smoothing", inst.trace.smoothing},
                          {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
                          {"max_stretch", inst.deformation.max_stretch},
-                         {"keep_in_shadow", inst.deformation.keep_in_shadow}};
+                         {"keep_in_shadow", inst.deformation.keep_in_shadow},
+                         {"cap_torn", inst.deformation.cap_torn}};
   if (inst.deformation.placement == VertexPlacement::kStereo) {
     root["deformation"]["placement"] = "stereo";
     root["deformation"]["ipd_mm"] = inst.deformation.ipd_mm;

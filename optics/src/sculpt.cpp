@@ -166,6 +166,7 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                             {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
                             {"max_stretch", inst.deformation.max_stretch},
                             {"keep_in_shadow", inst.deformation.keep_in_shadow},
+                            {"cap_torn", inst.deformation.cap_torn},
                             {"shadowed_vertices", deformed.shadowed_vertices},
                             {"d_min_mm", deformed.d_min}, {"d_max_mm", deformed.d_max},
                             {"target_diagonal_mm", deformed.diagonal}};
@@ -175,6 +176,11 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
   summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
                       {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces},
                       {"folded", r.folds.folded_faces.size()},
+                      // Caps close the torn borders (faces from first_cap_face on, seen edge-on).
+                      {"cap_faces", deformed.caps.cap_faces}, {"first_cap_face", deformed.caps.first_cap_face},
+                      {"torn_loops", deformed.caps.loops}, {"capped_loops", deformed.caps.capped_loops},
+                      {"uncapped_loops", deformed.caps.uncapped_loops},
+                      {"spikes_removed", deformed.caps.spikes_removed},
                       // Closed as a surface (edges only): what a foundry needs before it casts without a wrap.
                       {"border_edges", r.edges.border_edges}, {"border_loops", r.edges.border_loops},
                       {"non_manifold_edges", r.edges.non_manifold_edges}, {"closed", r.edges.Closed()},

@@ -101,9 +101,16 @@ TEST_F(SculptCommandTest, HelpListsCommandsAndExample) {
 }
 
 TEST_F(SculptCommandTest, WarnsWhenAClosedTargetComesOutOpen) {
-  // Torn at the rims of the glass spheres; nothing torn behind the water jar.
+  // Torn at the rims of the glass spheres and left open (no caps); nothing
+  // torn behind the water jar.
   const std::string warning = "warning: the target is closed but the deformed sculpture is not";
-  const auto torn = RunAnamorph("sculpt " + test_support::ExampleInstallation("glass-spheres").string() + " --out " +
+  std::ifstream in(test_support::ExampleInstallation("glass-spheres"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "\"unmapped\": \"keep\"";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.rfind(key), key.size(), key + ", \"cap_torn\": false");  // the last: the first is in a comment
+  std::ofstream(dir_ / "open_spheres.json") << text;
+  const auto torn = RunAnamorph("sculpt " + (dir_ / "open_spheres.json").string() + " --out " +
                                 (dir_ / "spheres").string() + " --width 32 --height 32");
   ASSERT_EQ(torn.exit_code, 0) << torn.err;
   EXPECT_NE(torn.err.find(warning), std::string::npos) << torn.err;

@@ -1,6 +1,7 @@
 anamorph_add_test(optics_tests
   SOURCES
     artifacts_test.cpp
+    cap_torn_borders_test.cpp
     deform_test.cpp
     energy_plot_test.cpp
     folds_test.cpp

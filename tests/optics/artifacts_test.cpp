@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
@@ -13,9 +15,9 @@ namespace anamorph::optics {
 namespace {
 
 ArtifactReport Analyse(const OpticsScene& scene, const Eigen::Vector3d& eye, const Eigen::Vector3d& look_at,
-                       const mesh::TriMesh& target, double fov_deg = 30) {
+                       const mesh::TriMesh& target, double fov_deg = 30, const DeformOptions& options = {}) {
   const VertexPaths paths = TraceVertexPaths(scene, eye, target, {});
-  const DeformResult deformed = PlaceDeformedVertices(target, paths, {});
+  const DeformResult deformed = PlaceDeformedVertices(target, paths, options);
   CameraSpec spec;
   spec.eye = eye;
   spec.look_at = look_at;
@@ -122,10 +124,16 @@ TEST(Artifacts, GlassSphereSeenNearItsRimHasDifferentPaths) {
   sphere.type = ShapeType::kSphere;
   sphere.radius = 100;
   const OpticsScene scene({testing::ShapeElement("ball", sphere, Material::kDielectric, 1.5, Eigen::Affine3d::Identity())});
-  // A sculpture larger than the sphere's disk: near the rim, paths differ (and some reflect inside).
-  const ArtifactReport r = Analyse(scene, {0, -1000, 0}, {0, 0, 0}, Ball({0, 400, 0}, 200), 16);
+  // A sculpture larger than the sphere's disk: near the rim, paths differ
+  // (and some reflect inside). Left open: the faces seen that way are the
+  // spikes of the tear, which capping removes first.
+  DeformOptions open;
+  open.cap_torn = false;
+  const ArtifactReport r = Analyse(scene, {0, -1000, 0}, {0, 0, 0}, Ball({0, 400, 0}, 200), 16, open);
   EXPECT_GT(r.P, 0);
   EXPECT_NEAR(r.E, 0.1 * r.R + r.O + r.P, 1e-9);
+  const ArtifactReport capped = Analyse(scene, {0, -1000, 0}, {0, 0, 0}, Ball({0, 400, 0}, 200), 16);
+  std::printf("open: R %d O %d P %d; capped: R %d O %d P %d\n", r.R, r.O, r.P, capped.R, capped.O, capped.P);
 }
 
 TEST(Artifacts, WeightsAreChecked) {

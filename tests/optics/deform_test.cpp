@@ -4,6 +4,7 @@
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
+#include "anamorph/mesh/analyse_edges.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/signed_volume.h"
 #include "anamorph/mesh/transform.h"
@@ -85,7 +86,12 @@ TEST(Deform, VerticesSeenDirectlyAreKeptOrDroppedAndTheirBorderTears) {
   drop.unmapped = UnmappedPolicy::kDrop;
   const DeformResult dropped = PlaceDeformedVertices(target, paths, drop);
   EXPECT_GT(dropped.dropped_faces, 0);
-  EXPECT_EQ(dropped.mesh.NumFaces() + dropped.dropped_faces + dropped.torn_faces, target.NumFaces());
+  // Every target face is kept, dropped, torn or (a spike of the tear) removed before capping; caps come on top.
+  EXPECT_EQ(dropped.mesh.NumFaces() - dropped.caps.cap_faces + dropped.caps.spikes_removed + dropped.dropped_faces +
+                dropped.torn_faces,
+            target.NumFaces());
+  EXPECT_EQ(dropped.caps.first_cap_face, dropped.mesh.NumFaces() - dropped.caps.cap_faces);
+  EXPECT_TRUE(mesh::AnalyseEdges(dropped.mesh.F, dropped.mesh.NumVertices()).Closed());  // the icosphere was closed
   EXPECT_EQ(dropped.mesh.NumVertices(), target.NumVertices());  // indices stay those of the target
 }
 

@@ -58,15 +58,18 @@ TEST(Sculpt, GlassSpheresMedianErrorIsBelowAPixel) {
   EXPECT_LT(s.error_px_median, 1.0);
   EXPECT_GT(s.mapped, 0);
   EXPECT_GT(s.unmapped, 0);  // the parts seen past the spheres stay
-  // Torn at the spheres' rims: the closed knot comes out open, and says so.
+  // Torn at the spheres' rims, and capped: the closed knot comes out closed, and says so.
   const nlohmann::json faces = ReadJsonFile(out / "summary.json")["faces"];
   EXPECT_TRUE(faces["target_closed"].get<bool>());
-  EXPECT_FALSE(faces["closed"].get<bool>());
-  EXPECT_GT(faces["border_edges"].get<int>(), 0);
-  EXPECT_GT(faces["border_loops"].get<int>(), 0);
-  EXPECT_LE(faces["border_loops"].get<int>(), faces["border_edges"].get<int>() / 3);  // a loop has 3 edges or more
+  EXPECT_GT(faces["torn"].get<int>(), 0);
+  EXPECT_GT(faces["torn_loops"].get<int>(), 0);
+  EXPECT_EQ(faces["capped_loops"], faces["torn_loops"]);
+  EXPECT_EQ(faces["uncapped_loops"], 0);
+  EXPECT_TRUE(faces["closed"].get<bool>());
+  EXPECT_EQ(faces["border_edges"], 0);
   const mesh::TriMesh sculpture = mesh::LoadMesh(out / "sculpture.ply");
-  EXPECT_EQ(faces["border_edges"].get<int>(), mesh::AnalyseEdges(sculpture.F, sculpture.NumVertices()).border_edges);
+  EXPECT_TRUE(mesh::AnalyseEdges(sculpture.F, sculpture.NumVertices()).Closed());
+  EXPECT_EQ(faces["first_cap_face"].get<int>() + faces["cap_faces"].get<int>(), sculpture.NumFaces());
   fs::remove_all(out);
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "anamorph/mesh/tri_mesh.h"
+#include "anamorph/optics/cap_torn_borders.h"
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/trace_path.h"
 
@@ -61,6 +62,9 @@ struct DeformOptions {
   // longer sees them past the optics, so they are not also seen directly.
   // The view from the eye is unchanged (every point stays on its ray).
   bool keep_in_shadow = true;
+  // A closed target torn open (by tearing or stretch limiting) is closed
+  // again with caps the eye sees edge-on (cap_torn_borders.h).
+  bool cap_torn = true;
   VertexPlacement placement = VertexPlacement::kDelta;
   double ipd_mm = 64;       // stereo: distance between the eyes, centred on viewer.eye
   double stereo_blend = 1;  // stereo: 1 = where the rays meet, 0 = delta/mu, between = the blend
@@ -78,6 +82,7 @@ struct DeformResult {
   int shadowed_vertices = 0;  // moved back along their ray into the optics' shadow
   int stereo_placed = 0;        // stereo: placed where both eyes' rays meet
   int stereo_unrealisable = 0;  // stereo: seen through the optics, but no position serves both eyes (delta/mu kept)
+  CapSummary caps;              // cap faces follow the surface's own, from caps.first_cap_face
   double d_min = 0, d_max = 0;  // over mapped vertices, mm
   double diagonal = 0;          // D, mm
 };
