@@ -49,6 +49,7 @@ add_library(fuzz_loaders STATIC
   ${ROOT}/optics/src/quadric_patch.cpp
   ${ROOT}/optics/src/shapes.cpp
   ${ROOT}/optics/src/verification.cpp
+  ${ROOT}/optics/src/viewing_zone_options.cpp
   ${ROOT}/press/src/bulge_model.cpp
   ${ROOT}/press/src/material.cpp
   ${ROOT}/press/src/press_config.cpp

@@ -25,7 +25,8 @@ anamorph_add_module(optics
   src/stereo_placement.cpp
   src/trace_path.cpp
   src/verification.cpp
-  src/view_images.cpp)
+  src/view_images.cpp
+  src/viewing_zone_options.cpp)
 target_link_libraries(anamorph_optics
   PUBLIC anamorph::mesh
   PRIVATE anamorph::chart embree TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)

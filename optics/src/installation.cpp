@@ -169,6 +169,31 @@ Interval ReadInterval(JsonReader& r, const std::string& key) {
   return {j[0].get<double>(), j[1].get<double>()};
 }
 
+// "half_extent_mm" [h, v, d] and "points" [nh, nv, nd] of a viewing-zone grid.
+void ReadZoneGrid(JsonReader& r, ViewingZoneGrid& g) {
+  g.half_extent_mm = r.Vector3("half_extent_mm", g.half_extent_mm);
+  if (r.Has("points")) {
+    const nlohmann::json& j = r.Raw("points");
+    if (!j.is_array() || j.size() != 3) r.Fail("points", "must be three whole numbers [horizontal, vertical, depth]");
+    for (int a = 0; a < 3; ++a) {
+      if (!j[a].is_number_integer() || j[a].get<std::int64_t>() < 1 || j[a].get<std::int64_t>() > 31) {
+        r.Fail("points", "must be three whole numbers [horizontal, vertical, depth], each odd and in 1..31");
+      }
+      g.points[a] = static_cast<int>(j[a].get<std::int64_t>());
+    }
+  }
+}
+
+void ReadViewingZone(JsonReader r, ViewingZoneOptions& z) {
+  z.enabled = r.Boolean("enabled", z.enabled);
+  ReadZoneGrid(r, z.grid);
+  z.width = r.Integer("width", z.width);
+  z.height = r.Integer("height", z.height);
+  if (r.Has("floor_z_mm")) z.floor_z_mm = r.Number("floor_z_mm");
+  r.Finish();
+  z.Check(r.where());
+}
+
 MoveLimits ReadMoveLimits(JsonReader r) {
   MoveLimits m;
   m.translate_mm = ReadLimits(r, "translate_mm");
@@ -201,6 +226,12 @@ void ReadOptimize(JsonReader r, OptimizeSpec& o) {
   o.min_coverage = r.Number("min_coverage", o.min_coverage);
   o.budget = r.Integer("budget", o.budget);
   o.seed = r.Integer("seed", o.seed);
+  if (r.Has("zone")) {
+    JsonReader z = r.Object("zone");
+    o.zone.enabled = z.Boolean("enabled", true);
+    ReadZoneGrid(z, o.zone.grid);
+    z.Finish();
+  }
   r.Finish();
   const std::string where = r.Where("x");
   o.Check(where.substr(0, where.size() - 2));
@@ -333,6 +364,7 @@ Installation ParseInstallation(const std::string& text, const std::filesystem::p
   if (r.Has("render")) ReadRender(r.Object("render"), inst.viewer);
   if (r.Has("artifacts")) ReadArtifacts(r.Object("artifacts"), inst.artifacts);
   if (r.Has("optimize")) ReadOptimize(r.Object("optimize"), inst.optimize);
+  if (r.Has("viewing_zone")) ReadViewingZone(r.Object("viewing_zone"), inst.viewing_zone);
   r.Finish();
   inst.viewer.Check();
   return inst;

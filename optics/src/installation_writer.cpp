@@ -48,6 +48,19 @@ json ShapeJson(const ShapeSpec& s) {
   return j;
 }
 
+json ZoneGridJson(const ViewingZoneGrid& g, bool enabled) {
+  return {{"enabled", enabled}, {"half_extent_mm", ToJson(g.half_extent_mm)},
+          {"points", {g.points.x(), g.points.y(), g.points.z()}}};
+}
+
+json ViewingZoneJson(const ViewingZoneOptions& z) {
+  json j = ZoneGridJson(z.grid, z.enabled);
+  if (z.width > 0) j["width"] = z.width;
+  if (z.height > 0) j["height"] = z.height;
+  if (z.floor_z_mm) j["floor_z_mm"] = *z.floor_z_mm;
+  return j;
+}
+
 json LimitsJson(const MoveLimits& m) { return {{"translate_mm", ToJson(m.translate_mm)}, {"rotate_deg", ToJson(m.rotate_deg)}}; }
 
 json OptimizeJson(const OptimizeSpec& o) {
@@ -63,6 +76,7 @@ json OptimizeJson(const OptimizeSpec& o) {
   j["min_coverage"] = o.min_coverage;
   j["budget"] = o.budget;
   j["seed"] = o.seed;
+  if (o.zone != OptimizeZone{}) j["zone"] = ZoneGridJson(o.zone.grid, o.zone.enabled);
   return j;
 }
 
@@ -114,6 +128,8 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
                        {"tolerance_px", a.tolerance_px}, {"max_stretch", a.max_stretch}};
   // No key in, no key out: the defaults are worked out again where it is read.
   if (inst.optimize.given) root["optimize"] = OptimizeJson(inst.optimize);
+  // The defaults are not written: a file saved by the studio stays as short as it was.
+  if (inst.viewing_zone != ViewingZoneOptions{}) root["viewing_zone"] = ViewingZoneJson(inst.viewing_zone);
   return root.dump(2) + "\n";
 }
 

@@ -34,6 +34,7 @@ void OptimizeSpec::Check(const std::string& where) const {
   if (!(min_coverage >= 0 && min_coverage <= 1)) fail("min_coverage", Str(min_coverage), "must be in [0, 1]");
   if (budget < 1 || budget > 100000) fail("budget", std::to_string(budget), "must be in 1..100000 evaluations");
   if (seed < 0) fail("seed", std::to_string(seed), "must be >= 0");
+  zone.grid.Check(where + ".zone");
 }
 
 }  // namespace anamorph::optics

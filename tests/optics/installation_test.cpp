@@ -122,6 +122,42 @@ double TracedRadius(const Installation& inst) {
   return m.V.rowwise().norm().maxCoeff();
 }
 
+TEST_F(InstallationTest, ViewingZoneIsOnByDefaultReadCheckedAndWrittenBack) {
+  const Installation plain = LoadInstallation(Write(viewer_, mirror_));
+  EXPECT_TRUE(plain.viewing_zone.enabled);
+  EXPECT_EQ(plain.viewing_zone.grid.half_extent_mm, Eigen::Vector3d(150, 100, 300));
+  EXPECT_EQ(plain.viewing_zone.grid.points, Eigen::Vector3i(5, 5, 3));
+  EXPECT_FALSE(plain.optimize.zone.enabled);
+  // The defaults are not written back; a changed zone is.
+  EXPECT_EQ(InstallationToJson(plain, dir_).find("viewing_zone"), std::string::npos);
+  const fs::path path = Write(viewer_, mirror_, R"(, "viewing_zone": { "half_extent_mm": [100, 50, 0], "points": [7, 3, 1],
+      "width": 96, "height": 64, "floor_z_mm": -900 }, "optimize": { "zone": { "points": [3, 1, 1] } })");
+  const Installation inst = LoadInstallation(path);
+  EXPECT_TRUE(inst.viewing_zone.enabled);
+  EXPECT_EQ(inst.viewing_zone.grid.half_extent_mm, Eigen::Vector3d(100, 50, 0));
+  EXPECT_EQ(inst.viewing_zone.grid.points, Eigen::Vector3i(7, 3, 1));
+  EXPECT_EQ(inst.viewing_zone.width, 96);
+  EXPECT_EQ(inst.viewing_zone.floor_z_mm, -900);
+  EXPECT_TRUE(inst.optimize.zone.enabled);  // a "zone" key turns it on unless it says "enabled": false
+  EXPECT_EQ(inst.optimize.zone.grid.points, Eigen::Vector3i(3, 1, 1));
+  EXPECT_EQ(inst.optimize.zone.grid.half_extent_mm, Eigen::Vector3d(150, 100, 300));
+  const Installation again = ParseInstallation(InstallationToJson(inst, dir_), path);
+  EXPECT_EQ(again.viewing_zone, inst.viewing_zone);
+  EXPECT_EQ(again.optimize.zone, inst.optimize.zone);
+  EXPECT_FALSE(LoadInstallation(Write(viewer_, mirror_, R"(, "viewing_zone": { "enabled": false })")).viewing_zone.enabled);
+  EXPECT_EQ(ErrorOf(Write(viewer_, mirror_, R"(, "viewing_zone": { "points": [5, 4, 3] })")),
+            "installation.json.viewing_zone.points = [5, 4, 3]: the vertical count must be odd and in 1..31, so the design "
+            "eye is the centre point");
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "viewing_zone": { "points": [5, 5] })"))
+                .find("installation.json.viewing_zone.points = [5,5]: must be three whole numbers"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Write(viewer_, mirror_, R"(, "viewing_zone": { "grid": 5 })")).find("viewing_zone: unknown key \"grid\""),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf(Write(viewer_, mirror_, R"(, "optimize": { "zone": { "half_extent_mm": [-5, 0, 0] } })")),
+            "installation.json.optimize.zone.half_extent_mm = [-5, 0, 0]: the horizontal half extent must be in [0, 10000] "
+            "mm (0 keeps the eye on that axis)");
+}
+
 TEST_F(InstallationTest, PredictedMeshStandsInUntilTheMeshExistsAndSaysSo) {
   mesh::SaveMesh(dir_ / "meshes" / "predicted.ply", mesh::MakeIcosphere(3, 40));
   const fs::path path = Write(viewer_, R"([{ "name": "dome", "material": "mirror", "mesh": "scan/mirror.ply",

@@ -19,6 +19,7 @@
 #include "anamorph/optics/optimize_spec.h"
 #include "anamorph/optics/shapes.h"
 #include "anamorph/optics/trace_path.h"
+#include "anamorph/optics/viewing_zone_options.h"
 
 namespace anamorph::optics {
 
@@ -64,6 +65,7 @@ struct Installation {
   TraceOptions trace;
   ArtifactOptions artifacts;
   OptimizeSpec optimize;
+  ViewingZoneOptions viewing_zone;  // eye positions `sculpt` also verifies from
 };
 
 // Reads and checks an installation file; relative paths resolve against its

@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "anamorph/optics/viewing_zone_options.h"
+
 namespace anamorph::optics {
 
 struct Interval {
@@ -33,6 +35,7 @@ struct OptimizeSpec {
   double min_coverage = 0.9;  // the intended view must keep this fraction of its sculpture pixels
   int budget = 200;           // evaluations of E
   int seed = 1;               // random kicks out of local minima
+  OptimizeZone zone;          // enabled: minimise E averaged over these eye positions
   bool given = false;         // the installation file has an "optimize" key (else defaults apply)
   // Throws anamorph::Error naming `where` (e.g. "installation.json: optimize"), the field and the rule.
   void Check(const std::string& where) const;
