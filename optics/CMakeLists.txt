@@ -23,10 +23,14 @@ anamorph_add_module(optics
   src/shapes.cpp
   src/snell.cpp
   src/stereo_placement.cpp
+  src/sweet_spot.cpp
   src/trace_path.cpp
   src/verification.cpp
   src/view_images.cpp
-  src/viewing_zone_options.cpp)
+  src/viewing_zone.cpp
+  src/viewing_zone_json.cpp
+  src/viewing_zone_options.cpp
+  src/viewing_zone_png.cpp)
 target_link_libraries(anamorph_optics
   PUBLIC anamorph::mesh
   PRIVATE anamorph::chart embree TBB::tbb opencv_core opencv_imgproc nlohmann_json::nlohmann_json)

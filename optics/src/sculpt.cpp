@@ -21,7 +21,9 @@
 #include "anamorph/optics/povray_check.h"
 #include "anamorph/optics/verification.h"
 #include "anamorph/optics/view_images.h"
+#include "anamorph/optics/viewing_zone_png.h"
 #include "json_util.h"
+#include "viewing_zone_json.h"
 
 namespace anamorph::optics {
 namespace {
@@ -58,6 +60,22 @@ void CheckViewerOutside(const OpticsScene& scene, const Eigen::Vector3d& eye, co
                   "\"; move the eye outside it (or move the element)");
     }
   }
+}
+
+// The zone at its render size, with the floor the installation gives or
+// the lowest point of what stands in the room.
+ViewingZone EvaluateSculptZone(const SculptResult& r, const Installation& inst, const MeshScene& target_scene,
+                               const MeshScene& deformed_scene) {
+  const ViewingZoneOptions& z = inst.viewing_zone;
+  CameraSpec viewer = inst.viewer;
+  const Eigen::Vector2i size = z.RenderSize(viewer.width, viewer.height);
+  viewer.width = size.x();
+  viewer.height = size.y();
+  double floor = mesh::BoundingBox(r.deformed.mesh.V).min().z();
+  for (const OpticalElement& e : r.scene->elements()) floor = std::min(floor, mesh::BoundingBox(e.mesh.V).min().z());
+  if (z.floor_z_mm) floor = *z.floor_z_mm;
+  return EvaluateViewingZone(*r.scene, target_scene, deformed_scene, r.target, r.deformed.mesh.F, viewer, inst.trace,
+                             z.grid, floor, z.floor_z_mm.has_value());
 }
 
 }  // namespace
@@ -103,14 +121,19 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   result.target_closed = mesh::AnalyseEdges(result.target.F, result.target.NumVertices()).Closed();
 
   const Camera camera(inst.viewer);
+  const MeshScene target_scene(result.target), deformed_scene(result.deformed.mesh);  // shared with the zone
   timer.Start("rendering the intended view", "render_intended");
-  result.intended = RenderIntended(MeshScene(result.target), camera);
+  result.intended = RenderIntended(target_scene, camera);
   timer.Start("rendering the physical view", "render_physical");
-  result.physical = RenderPhysical(*result.scene, MeshScene(result.deformed.mesh), camera, inst.trace);
+  result.physical = RenderPhysical(*result.scene, deformed_scene, camera, inst.trace);
   timer.Start("comparing the views", "classify");
   result.stats = Verify(result.target, result.deformed.mesh.F, result.intended, result.physical, camera);
   result.artifacts = FindArtifacts(result.target, result.deformed, paths, result.intended, result.physical, camera,
                                    inst.artifacts);
+  if (inst.viewing_zone.enabled) {
+    timer.Start("verifying from the viewing zone", "viewing_zone");
+    result.zone = EvaluateSculptZone(result, inst, target_scene, deformed_scene);
+  }
   timer.Stop();
   result.installation = std::move(inst);
   return result;
@@ -217,6 +240,12 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"unrealisable", deformed.stereo_unrealisable},
                          {"residual_median_mm", r.stereo->residual_median_mm},
                          {"residual_max_mm", r.stereo->residual_max_mm}};
+  }
+  if (r.zone) {
+    WriteViewingZonePng(dir / "viewing_zone.png", *r.zone);
+    summary["viewing_zone"] = ViewingZoneJson(*r.zone, "viewing_zone.png");
+  } else {
+    summary["viewing_zone"] = {{"enabled", false}};
   }
   summary["timing_s"] = r.timing_s;
   const std::string text = summary.dump(2) + "\n";

@@ -17,5 +17,6 @@ anamorph_add_test(optics_tests
     stereo_placement_test.cpp
     stretch_test.cpp
     trace_batch_test.cpp
+    viewing_zone_test.cpp
     spherical_mirror_test.cpp
   LIBS anamorph::optics nlohmann_json::nlohmann_json)

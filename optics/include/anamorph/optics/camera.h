@@ -27,6 +27,10 @@ class Camera {
   int width() const { return spec_.width; }
   int height() const { return spec_.height; }
   const CameraSpec& spec() const { return spec_; }
+  // The camera's frame (unit vectors): the view direction, the image's right and up.
+  const Eigen::Vector3d& forward() const { return forward_; }
+  const Eigen::Vector3d& right() const { return right_; }
+  const Eigen::Vector3d& up() const { return up_; }
 
  private:
   CameraSpec spec_;

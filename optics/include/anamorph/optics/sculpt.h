@@ -17,6 +17,7 @@
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/stereo_placement.h"
 #include "anamorph/optics/verification.h"
+#include "anamorph/optics/viewing_zone.h"
 
 namespace anamorph::optics {
 
@@ -44,6 +45,7 @@ struct SculptResult {
   std::optional<StereoPlacement> stereo;  // placement = stereo: where both eyes' rays meet
   mesh::EdgeTopology edges;  // of the deformed sculpture: is it closed, where torn faces left it open
   bool target_closed = false;  // the target is closed: the sculpture should be too
+  std::optional<ViewingZone> zone;  // viewing_zone.enabled: the verification from the eyes around the design eye
 };
 
 struct SculptSummary {
