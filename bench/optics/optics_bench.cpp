@@ -3,7 +3,8 @@
 // the same rays cast with bare Embree as the reference (one ray per call with
 // rtcIntersect1, and packets of 16 with rtcIntersect16), and the
 // verification render at 1024x1024, and one evaluation of the artifact
-// energy E (what `anamorph optimize` repeats) for a 100k-vertex sculpture.
+// energy E (what `anamorph optimize` repeats) for a 100k-vertex sculpture,
+// and the viewing zone's grid against one verification render (issue 15).
 // After the runs it prints the ratios of issue 17's table (medians when
 // repeated), so a regression shows as a number:
 //   build/bench/optics_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
@@ -26,7 +27,9 @@
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/mesh_scene.h"
 #include "anamorph/optics/render.h"
+#include "anamorph/optics/sculpt.h"
 #include "anamorph/optics/verification.h"
+#include "anamorph/optics/viewing_zone.h"
 
 namespace anamorph::optics {
 namespace {
@@ -376,6 +379,52 @@ void BM_ArtifactEnergy512(benchmark::State& state) {
   state.counters["vertices"] = 2000 * 50;
 }
 
+// The viewing zone of `sculpt` (issue 15) on a bundled example at 512^2
+// (arg 0: sphere-mirror, 1: glass-spheres), each iteration in turn: one
+// verification render (intended + physical + Verify) at 512^2, one at the
+// zone's 128^2, and the whole 5 x 5 x 3 grid, on scenes built once.
+void BM_ViewingZoneInTurn(benchmark::State& state) {
+  const char* example = state.range(0) == 0 ? "sphere-mirror" : "glass-spheres";
+  Installation inst = LoadInstallation(std::string(ANAMORPH_SOURCE_DIR) + "/examples/" + example + "/installation.json");
+  inst.viewer.width = inst.viewer.height = 512;
+  inst.viewing_zone.enabled = false;
+  const SculptResult r = ComputeSculpt(inst, {.quiet = true});
+  const MeshScene target_scene(r.target), deformed_scene(r.deformed.mesh);
+  const Eigen::Vector2i zone_size = ViewingZoneOptions{}.RenderSize(512, 512);
+  CameraSpec zone_viewer = inst.viewer;
+  zone_viewer.width = zone_size.x();
+  zone_viewer.height = zone_size.y();
+  const auto verify = [&](const CameraSpec& spec) {
+    const Camera camera(spec);
+    const ViewBuffer a = RenderIntended(target_scene, camera);
+    const ViewBuffer b = RenderPhysical(*r.scene, deformed_scene, camera, inst.trace);
+    return Verify(r.target, r.deformed.mesh.F, a, b, camera).agreement;
+  };
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  double full_s = 0, small_s = 0, grid_s = 0;
+  int points = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    benchmark::DoNotOptimize(verify(inst.viewer));
+    const auto t1 = Clock::now();
+    benchmark::DoNotOptimize(verify(zone_viewer));
+    const auto t2 = Clock::now();
+    const ViewingZone zone = EvaluateViewingZone(*r.scene, target_scene, deformed_scene, r.target, r.deformed.mesh.F,
+                                                 zone_viewer, inst.trace, inst.viewing_zone.grid, 0, false);
+    const auto t3 = Clock::now();
+    points = static_cast<int>(zone.points.size());
+    full_s += seconds(t0, t1);
+    small_s += seconds(t1, t2);
+    grid_s += seconds(t2, t3);
+  }
+  state.counters["points"] = points;
+  state.counters["verify512_ms"] = 1e3 * full_s / state.iterations();
+  state.counters["grid_ms"] = 1e3 * grid_s / state.iterations();
+  state.counters["point_x_verify128"] = grid_s / points / small_s;
+  state.counters["grid_x_verify512"] = grid_s / full_s;
+}
+
 BENCHMARK(BM_DeformIncludingBvhBuild)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DeformTraceOnly)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbree)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -385,6 +434,7 @@ BENCHMARK(BM_OpticsSceneBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MeshSceneBuild)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VerificationRender1024)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ArtifactEnergy512)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ViewingZoneInTurn)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The console output, and then issue 17's table as ratios of this run's
 // figures: medians when repeated (the aggregate rows), else the single runs.
@@ -403,6 +453,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (const auto c = r.counters.find("traced_vs_bare16"); c != r.counters.end()) f.vs_bare16 = c->second.value;
       if (const auto c = r.counters.find("deform_x_bare1"); c != r.counters.end()) f.deform_x = c->second.value;
       if (const auto c = r.counters.find("E_x_bare1"); c != r.counters.end()) f.energy_x = c->second.value;
+      for (const char* key : {"points", "verify512_ms", "grid_ms", "point_x_verify128", "grid_x_verify512"})
+        if (const auto c = r.counters.find(key); c != r.counters.end()) f.zone[key] = c->second.value;
     }
   }
   void Finalize() override {
@@ -454,6 +506,15 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("  of which the sculpture's BVH build alone      %4.0f ms / %4.0f ms = %.2f x\n", sculpture_build->ms,
                   bare1->ms, sculpture_build->ms / bare1->ms);
     }
+    for (const auto& [arg, name] : {std::pair{"0", "sphere-mirror"}, std::pair{"1", "glass-spheres"}}) {
+      const Figure* zone = get(std::string("BM_ViewingZoneInTurn/") + arg + "/real_time");
+      if (!zone) continue;
+      auto z = zone->zone;
+      std::printf("Issue 15 viewing zone, %s (%.0f eye positions at 128^2, in turn):\n"
+                  "  one point / one 128^2 verification render %.2f x  (<= 2 x)\n"
+                  "  whole grid %.0f ms / one 512^2 verification render %.1f ms = %.1f x\n",
+                  name, z["points"], z["point_x_verify128"], z["grid_ms"], z["verify512_ms"], z["grid_x_verify512"]);
+    }
   }
 
  private:
@@ -461,6 +522,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     double ms = 0;
     double rays_per_s = 0;
     double vs_bare1 = 0, vs_bare16 = 0, deform_x = 0, energy_x = 0;  // BM_TracedVsBareInTurn
+    std::map<std::string, double> zone;  // BM_ViewingZoneInTurn
   };
   std::map<std::string, Figure> figures_;
 };
