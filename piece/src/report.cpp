@@ -53,6 +53,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& SectionImag
       {"scan", {"scan/deviation.png", "scan/reference_deviation.png"}},
       {"views", {"sculpt/view_intended.png", "sculpt/view_artifacts.png"}},
       {"installation", {"sculpt/side_view.png"}},
+      {"zone", {"sculpt/viewing_zone.png"}},
       {"optimize", {"optimize/optimize_plot.png", "optimize/view_artifacts.png", "optimize/side_view.png"}},
       {"fab", {"fab/views.png", "fab/wall_histogram.png"}}};
   return images;
@@ -68,6 +69,29 @@ std::string Rows(const std::vector<std::pair<std::string, std::string>>& rows) {
   std::string html = "<table>";
   for (const auto& [key, value] : rows) html += "<tr><th>" + Escape(key) + "</th><td>" + value + "</td></tr>";
   return html + "</table>";
+}
+
+// Where a visitor sees it right: the sweet spot to mark on the floor.
+std::string ZoneRows(const json& z) {
+  if (!z.is_object() || !z.value("enabled", false)) {
+    return "<p class=\"missing\">The viewing zone is off (installation viewing_zone.enabled).</p>";
+  }
+  const json& s = z["sweet_spot"];
+  const json& centre = s.is_object() ? s["centre_floor_mm"] : json(nullptr);
+  const json& region = z["region"];
+  return Rows({{"sweet spot on the floor (mm, width × depth)",  // keys are escaped: characters, not entities
+                s.is_object() ? Number(s["width_mm"], 0) + " &times; " + Number(s["depth_mm"], 0)
+                              : "none: the design eye itself reads wrong"},
+               {"its centre on the floor (x, y, z mm)",
+                centre.is_array() ? Number(centre[0], 0) + ", " + Number(centre[1], 0) + ", " + Number(centre[2], 0) + " (" +
+                                        Escape(s.value("floor", "")) + ")"
+                                  : "&ndash;"},
+               {"eye positions right (median ≤ 1 px)", Number(region["points"], 0) + " of " + Number(region["of"], 0)},
+               {"grid (± mm: horizontal, vertical, depth)",
+                z["half_extent_mm"].is_array() ? Number(z["half_extent_mm"][0], 0) + ", " + Number(z["half_extent_mm"][1], 0) +
+                                                     ", " + Number(z["half_extent_mm"][2], 0)
+                                               : "&ndash;"},
+               {"zone render (px)", Number(z["width"], 0) + " &times; " + Number(z["height"], 0)}});
 }
 
 std::string SectionBody(const std::string& id, const json& r) {
@@ -111,6 +135,7 @@ std::string SectionBody(const std::string& id, const json& r) {
                   size.is_array() ? Number(size[0], 0) + " &times; " + Number(size[1], 0) + " &times; " + Number(size[2], 0)
                                   : "&ndash;"}});
   }
+  if (id == "zone") return ZoneRows(d["viewing_zone"]);
   if (id == "optimize") {
     std::string changed;
     for (const json& c : d["changed"]) changed += Escape(c.value("name", "")) + ": " + Number(c["from"], 3) + " &rarr; " + Number(c["to"], 3) + "<br>";
@@ -145,6 +170,7 @@ json PieceReportJson(const PieceLayout& piece) {
   r["scan"] = ReadJsonOr(piece.scan() / "summary.json", nullptr);
   r["views"] = ReadJsonOr(piece.sculpt() / "summary.json", nullptr);
   r["installation"] = r["views"];
+  r["zone"] = r["views"];
   r["optimize"] = ReadJsonOr(piece.optimize() / "optimize.json", nullptr);
   if (!r["optimize"].is_null()) r["optimize"].erase("history");  // in optimize/optimize.json
   r["fab"] = ReadJsonOr(piece.fab() / "report.json", nullptr);
@@ -175,7 +201,8 @@ json PieceReportJson(const PieceLayout& piece) {
 std::string PieceReportHtml(const PieceLayout& piece, const json& r) {
   static const std::vector<std::pair<std::string, std::string>> sections = {
       {"press", "Press run"}, {"scan", "Mirror scan"}, {"views", "Intended and physical views"},
-      {"installation", "Installation (side view)"}, {"optimize", "Placement optimisation"}, {"fab", "Casting"}};
+      {"installation", "Installation (side view)"}, {"zone", "Viewing zone (where a visitor sees it right)"},
+      {"optimize", "Placement optimisation"}, {"fab", "Casting"}};
   std::string html = R"(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Piece report</title>
 <style>

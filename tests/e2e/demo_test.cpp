@@ -56,7 +56,7 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   const auto browser = piece::testing::LoadInChromium(dir / d["report"].get<std::string>());
   ASSERT_EQ(browser.exit_code, 0);
   EXPECT_TRUE(browser.console.empty()) << browser.console;
-  for (const char* id : {"status", "press", "scan", "views", "installation", "optimize", "fab", "warnings"}) {
+  for (const char* id : {"status", "press", "scan", "views", "installation", "zone", "optimize", "fab", "warnings"}) {
     EXPECT_NE(browser.dom.find(std::string("<section id=\"") + id + "\""), std::string::npos) << id;
   }
   EXPECT_EQ(browser.dom.find("This step has not run yet."), std::string::npos);
