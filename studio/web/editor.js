@@ -133,6 +133,41 @@ async function show3d(summary) {
   view.render();
 }
 
+// The viewing zone of the last sculpt (PIECE/sculpt/summary.json): the sweet
+// spot to mark on the floor and the heat map of the eye positions around the
+// design eye. It is the sculpt step's, not the preview's: Export sculpts again.
+async function showZone() {
+  const status = $('zone-status'), img = $('zone-img');
+  let summary;
+  try {
+    summary = await api(`${base}/files/sculpt/summary.json`);
+  } catch (e) {
+    status.textContent = e.status === 404 ? 'not sculpted yet: Export (or anamorph sculpt PIECE) measures it' : e.message;
+    status.dataset.state = 'missing';
+    img.hidden = true;
+    return;
+  }
+  const z = summary.viewing_zone;
+  if (!z || !z.enabled) {
+    status.textContent = 'off (viewing_zone.enabled in the installation)';
+    status.dataset.state = 'off';
+    img.hidden = true;
+    return;
+  }
+  const s = z.sweet_spot;
+  const right = `${z.region.points} of ${z.region.of} eye positions read right (median ≤ 1 px)`;
+  status.textContent = s
+    ? `sweet spot ${fmt(s.width_mm, 0)} × ${fmt(s.depth_mm, 0)} mm (width × depth), centred on the floor at ` +
+      `(${s.centre_floor_mm.map((v) => fmt(v, 0)).join(', ')}) mm; ${right}`
+    : `no sweet spot: the design eye itself reads wrong; ${right}`;
+  status.dataset.state = s ? 'sweet' : 'none';
+  status.dataset.sweetSpot = s ? JSON.stringify({ size_mm: s.size_mm, centre_floor_mm: s.centre_floor_mm }) : '';
+  const old = img.src;
+  img.src = await apiBlobUrl(`${base}/files/sculpt/viewing_zone.png`);
+  img.hidden = false;
+  if (old.startsWith('blob:')) URL.revokeObjectURL(old);
+}
+
 // One labelled slider with a number box; onInput(value) on every move.
 function slider(parent, id, label, value, min, max, step, onInput) {
   const row = document.createElement('div');
@@ -200,6 +235,7 @@ async function load() {
   if (view && info.workspace) view.setBox('workspace', info.workspace, 0x3fbf6f);
   pending = merge(pending, {});  // the first preview shows the state as it is
   send();
+  showZone().catch((e) => message(e.message));
 }
 
 async function save() {
@@ -254,6 +290,7 @@ async function exportPiece() {
       $('export-status').textContent = `${s.state}: ${typeof last === 'string' ? last : ''}`;
     });
     if (status.state === 'done') {
+      showZone().catch((e) => message(e.message));  // the export sculpted again
       $('export-status').innerHTML = `done: <a href="${base}/files/fab/report.html${tokenQuery}" target="_blank">fab/report.html</a>`;
     } else {
       $('export-status').textContent = `${status.state}: ${status.error}`;

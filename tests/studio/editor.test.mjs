@@ -3,7 +3,9 @@
 // saved value.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { launch, makePiece, openEditor, previewShown, shot, startStudio } from './browser_helper.mjs';
+import fs from 'node:fs';
+import path from 'node:path';
+import { launch, makePiece, openEditor, previewShown, run, shot, startStudio } from './browser_helper.mjs';
 
 async function readout(page) {
   return page.evaluate(async () => {
@@ -56,6 +58,9 @@ test('editor: δ slider, preview, box, save and reload', async () => {
     const { page, errors } = await openEditor(browser, studio.url);
     const before = await readout(page);
     assert.equal(before.delta, '0.600');
+    // Not sculpted yet: the zone panel says how to get one.
+    await page.waitForFunction(() => document.getElementById('zone-status').dataset.state, null, { timeout: 30000 });
+    assert.equal(await page.getAttribute('#zone-status', 'data-state'), 'missing');
     assert.match(before.size, /^\d+\.\d × \d+\.\d × \d+\.\d$/);  // to 0.1 mm
     assertMeshesShown(await meshesInView(page));
     await shot(page, 'editor-start');
@@ -91,6 +96,38 @@ test('editor: δ slider, preview, box, save and reload', async () => {
     assert.equal((await readout(page)).size, after.size);
     assertMeshesShown(await meshesInView(page));
     await shot(page, 'editor-after-restart');
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    await studio.stop();
+  }
+});
+
+test('editor: the viewing zone of the last sculpt, its sweet spot and heat map', async () => {
+  const piece = makePiece('zone', 'sphere-mirror');
+  run(['sculpt', piece, '--width', '128', '--height', '128', '--quiet']);
+  const zone = JSON.parse(fs.readFileSync(path.join(piece, 'sculpt', 'summary.json'), 'utf8')).viewing_zone;
+  assert.ok(zone.sweet_spot, 'sphere-mirror reads right from its design eye');
+  const studio = await startStudio([piece]);
+  const browser = await launch();
+  try {
+    const { page, errors } = await openEditor(browser, studio.url);
+    await page.waitForFunction(() => document.getElementById('zone-status').dataset.state === 'sweet', null, { timeout: 30000 });
+    const shown = await page.evaluate(() => {
+      const img = document.getElementById('zone-img');
+      return { text: document.getElementById('zone-status').textContent, sweet: JSON.parse(document.getElementById('zone-status').dataset.sweetSpot),
+               hidden: img.hidden, complete: img.complete, width: img.naturalWidth, height: img.naturalHeight };
+    });
+    const s = zone.sweet_spot;
+    assert.deepEqual(shown.sweet, { size_mm: s.size_mm, centre_floor_mm: s.centre_floor_mm });
+    assert.ok(shown.text.includes(`sweet spot ${s.width_mm.toFixed(0)} × ${s.depth_mm.toFixed(0)} mm`), shown.text);
+    assert.ok(shown.text.includes(`${zone.region.points} of ${zone.region.of} eye positions`), shown.text);
+    await page.waitForFunction(() => document.getElementById('zone-img').naturalWidth > 0, null, { timeout: 30000 });
+    const size = await page.evaluate(() => [document.getElementById('zone-img').naturalWidth, document.getElementById('zone-img').naturalHeight]);
+    assert.deepEqual(size, [740, 366], 'the heat map of the 5 × 5 × 3 grid');
+    assert.equal(shown.hidden, false);
+    await page.locator('#zone-img').scrollIntoViewIfNeeded();
+    await shot(page, 'editor-zone');
     assert.deepEqual(errors, []);
   } finally {
     await browser.close();
