@@ -12,6 +12,7 @@
 #include "anamorph/optics/mesh_scene.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/stereo_placement.h"
+#include "anamorph/optics/viewing_zone.h"
 
 namespace anamorph::optics {
 namespace {
@@ -43,6 +44,13 @@ bool SameOpticsPlacement(const Installation& a, const Installation& b) {
   return true;
 }
 
+bool EyeInsideAnOptic(const OpticsScene& scene, const Eigen::Vector3d& eye) {
+  for (int e = 0; e < static_cast<int>(scene.elements().size()); ++e) {
+    if (scene.elements()[e].closed && scene.Inside(e, eye)) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 struct ArtifactEnergy::Geometry {
@@ -53,6 +61,10 @@ struct ArtifactEnergy::Geometry {
   std::optional<StereoPlacement> stereo;  // placement = stereo: both eyes' rays
   ViewBuffer intended;
   int intended_pixels = 0;
+  // optimize.zone: the other eyes outside every closed optic, and the target seen from each.
+  std::vector<CameraSpec> zone_cameras;
+  std::vector<ViewBuffer> zone_intended;
+  int zone_eyes = 0;  // the design eye included
 };
 
 double ConstraintViolation(const Evaluation& e, const EnergyConstraints& c, std::string* why) {
@@ -116,6 +128,16 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
     g->stereo = PlaceForBothEyes(*g->scene, g->viewer, candidate.deformation.ipd_mm, g->target, g->paths, base_.trace);
   g->intended = RenderIntended(MeshScene(g->target), Camera(g->viewer));
   g->intended_pixels = static_cast<int>(std::count_if(g->intended.face.begin(), g->intended.face.end(), [](int f) { return f >= 0; }));
+  if (base_.optimize.zone.enabled) {
+    g->zone_eyes = 1;
+    const MeshScene target_scene(g->target);
+    for (const CameraSpec& c : ZoneCameras(base_.optimize.zone.grid, g->viewer)) {
+      if (c.eye == g->viewer.eye || EyeInsideAnOptic(*g->scene, c.eye)) continue;  // the design eye's E is E itself
+      g->zone_cameras.push_back(c);
+      g->zone_intended.push_back(RenderIntended(target_scene, Camera(c)));
+      ++g->zone_eyes;
+    }
+  }
   std::lock_guard<std::mutex> lock(cache_mutex_);
   if (cache_.emplace(key, g).second) {
     cache_order_.push_back(key);
@@ -127,7 +149,7 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
   return g;
 }
 
-void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p) const {
+void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p, bool zone) const {
   p.camera = g.viewer;
   p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation, g.scene.get(), g.viewer.eye,
                                      g.stereo ? &*g.stereo : nullptr);
@@ -140,18 +162,31 @@ void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candida
   if (p.deformed.mapped == 0 || p.deformed.mesh.NumFaces() == 0) return;  // box stays empty: infeasible
   e.box = mesh::BoundingBox(p.deformed.mesh.V);
   const Camera camera(g.viewer);
-  p.physical = RenderPhysical(*g.scene, MeshScene(p.deformed.mesh), camera, base_.trace);
+  const MeshScene deformed_scene(p.deformed.mesh);  // one BVH for every eye
+  p.physical = RenderPhysical(*g.scene, deformed_scene, camera, base_.trace);
   p.artifacts = FindArtifacts(g.target, p.deformed, g.paths, g.intended, p.physical, camera, base_.artifacts);
   e.R = p.artifacts.R;
   e.O = p.artifacts.O;
   e.P = p.artifacts.P;
   e.E = p.artifacts.E;
+  e.E_zone = e.E;
+  if (!zone || g.zone_eyes == 0) return;
+  // The sculpture placed for the design eye, judged from the others: the
+  // dominant paths stay those of the design eye's vertex paths.
+  double sum = e.E;
+  for (size_t n = 0; n < g.zone_cameras.size(); ++n) {
+    const Camera moved(g.zone_cameras[n]);
+    const ViewBuffer physical = RenderPhysical(*g.scene, deformed_scene, moved, base_.trace);
+    sum += FindArtifacts(g.target, p.deformed, g.paths, g.zone_intended[n], physical, moved, base_.artifacts).E;
+  }
+  e.zone_eyes = g.zone_eyes;
+  e.E_zone = sum / g.zone_eyes;
 }
 
 ArtifactEnergy::Preview ArtifactEnergy::EvaluatePreview(const Installation& candidate) const {
   const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
   Preview p;
-  EvaluateInto(*g, candidate, p);
+  EvaluateInto(*g, candidate, p, false);
   p.target = g->target;
   return p;
 }
@@ -159,7 +194,7 @@ ArtifactEnergy::Preview ArtifactEnergy::EvaluatePreview(const Installation& cand
 Evaluation ArtifactEnergy::Evaluate(const Installation& candidate) const {
   const std::shared_ptr<const Geometry> g = GeometryFor(candidate);
   Preview p;
-  EvaluateInto(*g, candidate, p);
+  EvaluateInto(*g, candidate, p, true);
   return p.evaluation;
 }
 

@@ -30,9 +30,14 @@ using nlohmann::json;
 constexpr double kInfeasible = 1e12;
 
 json EvaluationJson(const Evaluation& e) {
-  return {{"R", e.R}, {"O", e.O}, {"P", e.P}, {"E", e.E}, {"mapped", e.mapped},
-          {"bbox_mm", {{"min", ToJson(e.box.min())}, {"max", ToJson(e.box.max())}, {"size", ToJson(e.box.sizes())}}}};
+  json j = {{"R", e.R}, {"O", e.O}, {"P", e.P}, {"E", e.E}, {"mapped", e.mapped},
+            {"bbox_mm", {{"min", ToJson(e.box.min())}, {"max", ToJson(e.box.max())}, {"size", ToJson(e.box.sizes())}}}};
+  if (e.zone_eyes > 0) j["E_zone"] = e.E_zone;
+  return j;
 }
+
+// What the search lowers: E at the design eye, or (optimize.zone) its mean over the zone's eyes.
+double Objective(const Installation& base, const Evaluation& e) { return base.optimize.zone.enabled ? e.E_zone : e.E; }
 
 struct Phase {
   std::string label;
@@ -179,6 +184,13 @@ json OptimizeReport(const Installation& base, const InstallationMoves& moves, co
   report["installation"] = std::filesystem::absolute(base.file).lexically_normal().string();
   report["E_before"] = start.E;
   report["E_after"] = after.E;
+  const OptimizeZone& zone = base.optimize.zone;
+  report["objective"] = zone.enabled ? "E averaged over optimize.zone" : "E at the design eye";
+  if (zone.enabled) {
+    report["zone"] = {{"half_extent_mm", ToJson(zone.grid.half_extent_mm)},
+                      {"points", {zone.grid.points.x(), zone.grid.points.y(), zone.grid.points.z()}},
+                      {"eyes", start.zone_eyes}, {"E_zone_before", start.E_zone}, {"E_zone_after", after.E_zone}};
+  }
   report["before"] = EvaluationJson(start);
   report["after"] = EvaluationJson(after);
   report["weights"] = ArtifactCountsJson({}, base.artifacts)["weights"];
@@ -246,12 +258,17 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   const auto objective = [&](const Eigen::VectorXd& x) {
     const Evaluation e = energy.Evaluate(moves.Apply(x));
     const double violation = ConstraintViolation(e, constraints);
-    return violation > 0 ? kInfeasible * (1 + violation) : e.E * start.intended_pixels / std::max(1, e.intended_pixels);
+    return violation > 0 ? kInfeasible * (1 + violation)
+                         : Objective(base, e) * start.intended_pixels / std::max(1, e.intended_pixels);
   };
   Log(options, "E = %.1f (R %d, O %d, P %d) at the start; budget %d evaluations, seed %d", start.E, start.R, start.O,
       start.P, base.optimize.budget, base.optimize.seed);
-  const SearchOutcome search = SearchPlacements(
-      moves, base, options, objective, start_infeasibility > 0 ? kInfeasible * (1 + start_infeasibility) : start.E);
+  if (base.optimize.zone.enabled) {
+    Log(options, "minimising E averaged over %d eyes of optimize.zone: %.1f at the start", start.zone_eyes, start.E_zone);
+  }
+  const SearchOutcome search = SearchPlacements(moves, base, options, objective,
+                                                start_infeasibility > 0 ? kInfeasible * (1 + start_infeasibility)
+                                                                        : Objective(base, start));
 
   const Installation best = moves.Apply(search.x);
   const Evaluation after = energy.Evaluate(best);
@@ -264,7 +281,7 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
       search.evaluations, out_dir.string().c_str());
 
   StagingDir staging(out_dir);
-  WriteImprovedInstallation(best, as_read, base, out_dir, staging.path(), search.curves, start.E);
+  WriteImprovedInstallation(best, as_read, base, out_dir, staging.path(), search.curves, Objective(base, start));
   json report = OptimizeReport(base, moves, search, constraints, start, after);
   report["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string text = report.dump(2) + "\n";
@@ -275,6 +292,8 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   summary.json = text;
   summary.E_before = start.E;
   summary.E_after = after.E;
+  summary.E_zone_before = start.E_zone;
+  summary.E_zone_after = after.E_zone;
   summary.evaluations = search.evaluations;
   return summary;
 }

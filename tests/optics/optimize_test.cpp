@@ -168,6 +168,51 @@ TEST(Optimize, IsDeterministicForASeed) {
   EXPECT_EQ(ReadJsonFile(a / "optimize.json")["history"], ReadJsonFile(b / "optimize.json")["history"]);
 }
 
+// E averaged over optimize.zone's eyes, for the installation a run wrote.
+double ZoneEnergyOf(const fs::path& installation, int size) {
+  Installation inst = LoadInstallation(installation);
+  inst.optimize.zone = {};
+  inst.optimize.zone.enabled = true;
+  const ArtifactEnergy energy(inst, size, size);
+  const Evaluation e = energy.Evaluate(inst);
+  EXPECT_EQ(e.zone_eyes, 9);
+  return e.E_zone;
+}
+
+TEST(Optimize, ZoneAveragedEIsAnOptionAndChangesWhatIsOptimised) {
+  // sphere-mirror reads right from its design eye (E 0) whatever delta and
+  // mu are; from eyes around it their choice matters.
+  const fs::path dir = test_support::EmptyOutputDir("optimize", "zone_files");
+  std::string text = test_support::ReadTextFile(ExampleInstallation("sphere-mirror"));
+  const size_t end = text.rfind('}');
+  const auto write = [&](const std::string& name, const std::string& optimize) {
+    std::ofstream(dir / name) << text.substr(0, end) << ", \"optimize\": " << optimize << "\n}\n";
+    return dir / name;
+  };
+  const fs::path single = write("single.json", R"({ "budget": 24 })");
+  const fs::path zone = write("zone.json", R"({ "budget": 24, "zone": { "half_extent_mm": [150, 100, 0], "points": [3, 3, 1] } })");
+  EXPECT_TRUE(LoadInstallation(zone).optimize.zone.enabled);
+  EXPECT_FALSE(LoadInstallation(single).optimize.zone.enabled);
+
+  OptimizeOptions options;
+  options.quiet = true;
+  options.width = options.height = 64;
+  const fs::path a = test_support::AbsentOutputDir("optimize", "zone_single"), b = test_support::AbsentOutputDir("optimize", "zone_zone");
+  RunOptimize(single, a, options);
+  const OptimizeSummary z = RunOptimize(zone, b, options);
+  const nlohmann::json report = ReadJsonFile(b / "optimize.json");
+  EXPECT_EQ(report["objective"], "E averaged over optimize.zone");
+  EXPECT_EQ(report["zone"]["eyes"], 9);
+  EXPECT_EQ(ReadJsonFile(a / "optimize.json")["objective"], "E at the design eye");
+  EXPECT_LT(z.E_zone_after, z.E_zone_before);  // the zone's E fell: that is what was searched
+  // The zone-averaged optimum is at least as good from the zone as the single-eye one.
+  const double from_single = ZoneEnergyOf(a / "installation.json", 64), from_zone = ZoneEnergyOf(b / "installation.json", 64);
+  EXPECT_LE(from_zone, from_single);
+  EXPECT_NEAR(from_zone, z.E_zone_after, 1e-9);
+  // The written installation keeps the zone option.
+  EXPECT_TRUE(LoadInstallation(b / "installation.json").optimize.zone.enabled);
+}
+
 TEST(Optimize, AnImpossibleWorkspaceIsReportedAndNothingIsWritten) {
   const fs::path dir = test_support::AbsentOutputDir("optimize", "impossible_in");
   fs::create_directories(dir);

@@ -3,7 +3,8 @@
 // physical view, classify artifacts. Built once per optimisation; the parts
 // a candidate shares with earlier ones (the optics scene, the traced vertex
 // paths and the intended view for a viewer and sculpture placement) are
-// reused, so a change of delta or mu costs one placement and one render.
+// reused, so a change of delta or mu costs one placement and one render
+// (one per eye of the installation's optimize.zone when it is enabled).
 #include <map>
 #include <memory>
 #include <mutex>
@@ -30,6 +31,10 @@ struct Evaluation {
   int intended_pixels = 0;    // sculpture pixels of the intended view
   Eigen::AlignedBox3d box;    // deformed sculpture, mm
   double d_min = 0, diagonal = 0;  // as in DeformResult
+  // optimize.zone enabled: the mean E over its eye positions (those outside
+  // every closed optic; the design eye's own E included), else equal to E.
+  double E_zone = 0;
+  int zone_eyes = 0;  // how many eyes E_zone averages (0: the zone is off)
 };
 
 // Limits a candidate must satisfy besides the parameter bounds.
@@ -54,7 +59,8 @@ class ArtifactEnergy {
   // deformation; anything else is taken from `base`.
   Evaluation Evaluate(const Installation& candidate) const;
 
-  // The same evaluation with what an interactive preview shows.
+  // The same evaluation with what an interactive preview shows (E at the
+  // design eye only: a zone would cost a preview one render per eye).
   struct Preview {
     Evaluation evaluation;
     mesh::TriMesh target;    // world frame
@@ -72,7 +78,7 @@ class ArtifactEnergy {
   struct Geometry;
   std::shared_ptr<const Geometry> GeometryFor(const Installation& candidate) const;
   // Fills `p` except p.target, which only a preview needs (a copy of every vertex).
-  void EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p) const;
+  void EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p, bool zone) const;
 
   Installation base_;
   mesh::TriMesh local_sculpture_;

@@ -26,6 +26,7 @@ struct OptimizeOptions {
 struct OptimizeSummary {
   std::string json;  // the text of optimize.json
   double E_before = 0, E_after = 0;
+  double E_zone_before = 0, E_zone_after = 0;  // optimize.zone: E averaged over its eyes (else equal to E)
   int evaluations = 0;
 };
 
