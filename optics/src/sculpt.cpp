@@ -277,6 +277,17 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
     std::fprintf(stderr, "[sculpt] %d of %d vertices mapped; agreement %.4f, error median %.3f px, p95 %.3f px\n",
                  summary.mapped, result.deformed.total, summary.agreement, summary.error_px_median,
                  summary.error_px_p95);
+    if (result.zone) {
+      const SweetSpot& s = result.zone->sweet_spot;
+      std::fprintf(stderr, "[sculpt] viewing zone: %d of %zu eye positions read right", result.zone->region.points,
+                   result.zone->points.size());
+      if (s.points > 0) {
+        std::fprintf(stderr, "; sweet spot %.0f x %.0f mm centred on the floor at (%.0f, %.0f, %.0f) mm\n", s.width_mm,
+                     s.depth_mm, s.centre_floor.x(), s.centre_floor.y(), s.centre_floor.z());
+      } else {
+        std::fprintf(stderr, "; no sweet spot: the design eye itself reads wrong\n");
+      }
+    }
     if (!result.folds.folded_faces.empty()) {
       std::fprintf(stderr, "[sculpt] warning: the deformed sculpture passes through itself at %zu faces (%zu crossings; "
                    "folded_faces.csv names them)\n", result.folds.folded_faces.size(), result.folds.crossings.size());
