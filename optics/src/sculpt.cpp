@@ -121,10 +121,11 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   result.target_closed = mesh::AnalyseEdges(result.target.F, result.target.NumVertices()).Closed();
 
   const Camera camera(inst.viewer);
-  const MeshScene target_scene(result.target), deformed_scene(result.deformed.mesh);  // shared with the zone
   timer.Start("rendering the intended view", "render_intended");
+  const MeshScene target_scene(result.target);  // the BVHs are shared with the zone
   result.intended = RenderIntended(target_scene, camera);
   timer.Start("rendering the physical view", "render_physical");
+  const MeshScene deformed_scene(result.deformed.mesh);
   result.physical = RenderPhysical(*result.scene, deformed_scene, camera, inst.trace);
   timer.Start("comparing the views", "classify");
   result.stats = Verify(result.target, result.deformed.mesh.F, result.intended, result.physical, camera);
