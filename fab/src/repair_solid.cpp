@@ -1,6 +1,9 @@
 #include "anamorph/fab/repair_solid.h"
 
 #include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
@@ -8,9 +11,11 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <tuple>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "anamorph/fab/alpha_wrap.h"
@@ -170,6 +175,78 @@ mesh::TriMesh AlphaWrapFallback(const mesh::TriMesh& input, const mesh::TriMesh&
   return current;
 }
 
+// Where a resolved surface touches itself at a point, the vertex there was
+// split into one per fan; each copy moves `gap` towards its own fan, so the
+// shells no longer share a point (a gap far below any casting detail).
+void SeparateTouchingFans(double gap, mesh::TriMesh& m) {
+  std::map<std::array<double, 3>, std::vector<int>> at;
+  for (int v = 0; v < m.NumVertices(); ++v) at[{m.V(v, 0), m.V(v, 1), m.V(v, 2)}].push_back(v);
+  std::vector<Eigen::Vector3d> towards(m.NumVertices(), Eigen::Vector3d::Zero());
+  std::vector<int> count(m.NumVertices(), 0);
+  for (int f = 0; f < m.NumFaces(); ++f) {
+    const Eigen::Vector3d centre = (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3;
+    for (int k = 0; k < 3; ++k) towards[m.F(f, k)] += centre, ++count[m.F(f, k)];
+  }
+  for (const auto& [point, copies] : at) {
+    if (copies.size() < 2) continue;
+    for (int v : copies) {
+      if (count[v] == 0) continue;
+      const Eigen::Vector3d direction = towards[v] / count[v] - m.V.row(v).transpose();
+      if (direction.norm() > 0) m.V.row(v) += gap * direction.normalized().transpose();
+    }
+  }
+}
+
+// Input samples farther than `tolerance` from the result that lie outside
+// it: surface the cut lost, not folds inside the solid.
+int LostOutside(const mesh::TriMesh& input, const mesh::TriMesh& result, double tolerance) {
+  SamplingOptions sampling;
+  sampling.spacing_mm = tolerance;
+  sampling.max_samples = 500'000;
+  const mesh::Vertices samples = SampleSurface(input, sampling);
+  const std::vector<double> distance = DistancesToSurface(samples, result);
+  const SurfaceMesh sm = internal::ToSurfaceMesh(result);
+  const CGAL::Side_of_triangle_mesh<SurfaceMesh, internal::Kernel> side(sm);
+  int lost = 0;
+  for (int i = 0; i < samples.rows(); ++i) {
+    if (distance[i] <= tolerance) continue;
+    lost += side(internal::Point(samples(i, 0), samples(i, 1), samples(i, 2))) != CGAL::ON_BOUNDED_SIDE;
+  }
+  return lost;
+}
+
+// Step 7: a closed surface that passes through itself (a sculpture whose
+// deformation folds) is cut along its crossings and the parts inside are
+// removed (CGAL's autorefinement), keeping the surface that bounds the
+// solid: exact, where a wrap would move the whole surface. Returns whether
+// `current` became a valid solid's surface.
+bool ResolveSelfIntersections(const SolidCheck& check, double tolerance, mesh::TriMesh& current, RepairSummary* out) {
+  const auto start = Clock::now();
+  SurfaceMesh sm = internal::ToSurfaceMesh(current);
+  const bool fixed = PMP::experimental::autorefine_and_remove_self_intersections(sm);
+  const std::size_t touching = PMP::duplicate_non_manifold_vertices(sm);
+  mesh::TriMesh resolved = internal::FromSurfaceMesh(sm);
+  SeparateTouchingFans(1e-3 * tolerance, resolved);
+  const SolidCheck after = ValidateSolid(resolved, {}, "resolved mesh");
+  const bool valid = fixed && after.closed && after.manifold && !after.self_intersecting && after.degenerate_faces == 0;
+  // Only what lies inside the solid may go (a flap folded outward must stay).
+  const int lost = valid ? LostOutside(current, resolved, tolerance) : 0;
+  const bool solid = valid && lost == 0;
+  std::ostringstream detail;
+  detail << check.self_intersections << " pairs of crossing faces cut, the parts inside removed";
+  if (touching > 0) detail << ", " << touching << " points where the surface touches itself split";
+  if (lost > 0) detail << "; rejected: " << lost << " samples of the input farther than the tolerance lie outside the result";
+  if (solid) {
+    out->self_intersections_resolved = true;
+    out->inside_area_removed_mm2 = std::max(0.0, SurfaceArea(current) - SurfaceArea(resolved));
+    detail << "; " << out->inside_area_removed_mm2 << " mm2 of surface inside the solid removed";
+  }
+  if (!valid) detail << "; not a valid solid after it (" << after.self_intersections << " crossing pairs left)";
+  out->steps.push_back({"self_intersections", detail.str(), Since(start)});
+  if (solid) current = std::move(resolved);
+  return solid;
+}
+
 }  // namespace
 
 mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& options, RepairSummary* summary) {
@@ -221,8 +298,13 @@ mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& optio
                                          Str(options.min_component_fraction * 100.0) + " % of the area removed",
                        Since(start)});
 
-  // 7. Orientation so that the shells bound a volume (outer outward, cavities inward).
   SolidCheck check = ValidateSolid(current, {}, "repaired mesh");
+  if (check.closed && check.manifold && check.oriented && check.self_intersecting &&
+      ResolveSelfIntersections(check, options.tolerance_mm, current, &out)) {
+    check = ValidateSolid(current, {}, "repaired mesh");
+  }
+
+  // 8. Orientation so that the shells bound a volume (outer outward, cavities inward).
   if (check.closed && check.manifold && check.oriented && !check.self_intersecting && !check.bounds_volume &&
       check.degenerate_faces == 0) {
     start = Clock::now();
@@ -249,6 +331,9 @@ mesh::TriMesh RepairSolid(const mesh::TriMesh& input, const RepairOptions& optio
       for (const std::string& p : check.Problems()) problems += "; " + p;
       out.warnings.push_back("the alpha wrap is not a valid solid" + problems);
     }
+  } else if (out.self_intersections_resolved) {
+    // The folds inside are gone by design; what is left must lie on the input.
+    out.hausdorff_mm = OneSided(current, input, sampling);
   } else {
     // The result is the reference itself, so only the input side counts.
     out.hausdorff_mm = OneSided(input, current, sampling);

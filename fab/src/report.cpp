@@ -117,6 +117,8 @@ json ReportToJson(const FabResult& r, const FabOptions& o, const std::string& in
   report["repair"] = {{"performed", r.repaired},
                       {"steps", steps},
                       {"hausdorff_mm", r.repair.hausdorff_mm},
+                      {"self_intersections_resolved", r.repair.self_intersections_resolved},
+                      {"inside_area_removed_mm2", r.repair.inside_area_removed_mm2},
                       {"tolerance_mm", o.repair_options.tolerance_mm},
                       {"alpha_wrapped", r.repair.alpha_wrapped},
                       {"alpha_mm", r.repair.alpha_mm},
@@ -238,7 +240,10 @@ std::string ReportHtml(const json& report, const std::vector<std::string>& image
     html << "<tr><td>" << Cell(step["name"]) << "</td><td>" << Cell(step["detail"]) << "</td><td>"
          << Cell(step["seconds"]) << "</td></tr>";
   }
-  html << "</table>\n<p>Hausdorff distance input to result: " << Cell(report["repair"]["hausdorff_mm"])
+  html << "</table>\n<p>Hausdorff distance " << (report["repair"]["self_intersections_resolved"].get<bool>()
+                                                     ? "result to input (the folds inside the solid removed)"
+                                                     : "input to result")
+       << ": " << Cell(report["repair"]["hausdorff_mm"])
        << " mm (tolerance " << Cell(report["repair"]["tolerance_mm"]) << " mm)</p>\n<h2>Images</h2>\n";
   for (const std::string& image : images) html << "<p><img src=\"" << image << "\" alt=\"" << image << "\"></p>\n";
   html << "<h2>Timings (s)</h2>\n<table>";

@@ -83,6 +83,40 @@ TEST(RepairSolid, FoldedSculptureWithHoleBecomesAValidSolidWithinTolerance) {
   EXPECT_LE(*std::max_element(to_clean.begin(), to_clean.end()), options.tolerance_mm);
 }
 
+// Two closed boxes that overlap, in one mesh: closed, 2-manifold and
+// oriented, but passing through itself, as a folded sculpture does. The
+// crossings are cut and the faces inside removed, without a wrap: the
+// result is the union, exactly.
+TEST(RepairSolid, SurfacePassingThroughItselfBecomesItsUnionWithoutAWrap) {
+  const mesh::TriMesh a = mesh::MakeBox({0, 0, 0}, {20, 20, 20});
+  const mesh::TriMesh b = mesh::MakeBox({10, 5, 5}, {30, 15, 15});
+  mesh::TriMesh both;
+  both.V.resize(a.NumVertices() + b.NumVertices(), 3);
+  both.V << a.V, b.V;
+  both.F.resize(a.NumFaces() + b.NumFaces(), 3);
+  both.F << a.F, (b.F.array() + a.NumVertices()).matrix();
+  const SolidCheck before = ValidateSolid(both);
+  ASSERT_TRUE(before.closed && before.manifold && before.oriented);
+  ASSERT_TRUE(before.self_intersecting);
+  RepairOptions options;
+  options.alpha_wrap = false;  // would throw if the cut did not give a solid
+  RepairSummary summary;
+  const mesh::TriMesh out = RepairSolid(both, options, &summary);
+  const SolidCheck after = ValidateSolid(out);
+  EXPECT_TRUE(after.IsSolid()) << (after.Problems().empty() ? "" : after.Problems().front());
+  EXPECT_FALSE(summary.alpha_wrapped);
+  EXPECT_TRUE(summary.self_intersections_resolved);
+  // 8000 + 2000 - the 1000 they share. Removed: b's end and the first half of
+  // its four sides inside a (5 x 100 mm2), and the patch of a's side inside b (100 mm2).
+  EXPECT_NEAR(after.volume_mm3, 9000.0, 1e-6);
+  EXPECT_NEAR(summary.inside_area_removed_mm2, 500.0 + 100.0, 1e-6);
+  EXPECT_LT(summary.hausdorff_mm, 1e-6);  // the result lies on the input
+  const auto step = std::find_if(summary.steps.begin(), summary.steps.end(),
+                                 [](const RepairStep& s) { return s.name == "self_intersections"; });
+  ASSERT_NE(step, summary.steps.end());
+  EXPECT_NE(step->detail.find("crossing faces cut"), std::string::npos) << step->detail;
+}
+
 TEST(RepairSolid, OptionsAreChecked) {
   RepairOptions options;
   options.tolerance_mm = -1.0;

@@ -43,7 +43,12 @@ struct RepairSummary {
   // samples to the result, and result samples to the input with its small
   // holes patched (a patch's points would otherwise be compared with the
   // hole's rim). 0 when nothing changed.
+  // When the surface passed through itself (step 7), the parts inside the
+  // solid are removed by design: then the distance is the result's to the
+  // input (the result lies on it), and the area removed is counted here.
   double hausdorff_mm = 0.0;
+  bool self_intersections_resolved = false;
+  double inside_area_removed_mm2 = 0.0;
   std::vector<std::string> warnings;
 };
 
