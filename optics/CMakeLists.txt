@@ -24,6 +24,7 @@ anamorph_add_module(optics
   src/shapes.cpp
   src/snell.cpp
   src/stereo_placement.cpp
+  src/stereo_vertices_csv.cpp
   src/sweet_spot.cpp
   src/trace_path.cpp
   src/verification.cpp

@@ -66,6 +66,7 @@ void ArtifactOptions::Check() const {
   non_negative("w_reflection", w_reflection);
   non_negative("w_occlusion", w_occlusion);
   non_negative("w_path", w_path);
+  non_negative("w_disparity", w_disparity);
   if (!(tolerance_px > 0)) throw Error("artifacts.tolerance_px = " + Str(tolerance_px) + ": must be > 0");
   if (!(max_stretch > 1)) throw Error("artifacts.max_stretch = " + Str(max_stretch) + ": must be > 1");
 }
@@ -123,13 +124,22 @@ ArtifactReport FindArtifacts(const mesh::TriMesh& target, const DeformResult& de
           c = a ? kOcclusion : kReflection;
         }
       }
+      if (c == kNoArtifact && b && !deformed.unrealisable_vertex.empty()) {
+        const Eigen::RowVector3i corners = deformed.mesh.F.row(physical.face[i]);
+        if (deformed.unrealisable_vertex[corners(0)] || deformed.unrealisable_vertex[corners(1)] ||
+            deformed.unrealisable_vertex[corners(2)]) {
+          c = kDisparity;
+        }
+      }
       report.pixel_class[i] = c;
       report.R += c == kReflection;
       report.O += c == kOcclusion;
       report.P += c == kPath;
+      report.D += c == kDisparity;
     }
   }
-  report.E = options.w_reflection * report.R + options.w_occlusion * report.O + options.w_path * report.P;
+  report.E = options.w_reflection * report.R + options.w_occlusion * report.O + options.w_path * report.P +
+             options.w_disparity * report.D;
   return report;
 }
 

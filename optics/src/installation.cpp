@@ -137,6 +137,7 @@ void ReadArtifacts(JsonReader r, ArtifactOptions& a) {
   a.w_reflection = r.Number("w0_reflection", a.w_reflection);
   a.w_occlusion = r.Number("w1_occlusion", a.w_occlusion);
   a.w_path = r.Number("w2_path", a.w_path);
+  a.w_disparity = r.Number("w3_disparity", a.w_disparity);
   a.tolerance_px = r.Number("tolerance_px", a.tolerance_px);
   a.max_stretch = r.Number("max_stretch", a.max_stretch);
   r.Finish();

@@ -125,7 +125,7 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
   }
   root["render"] = {{"width", inst.viewer.width}, {"height", inst.viewer.height}};
   const ArtifactOptions& a = inst.artifacts;
-  root["artifacts"] = {{"w0_reflection", a.w_reflection}, {"w1_occlusion", a.w_occlusion}, {"w2_path", a.w_path},
+  root["artifacts"] = {{"w0_reflection", a.w_reflection}, {"w1_occlusion", a.w_occlusion}, {"w2_path", a.w_path}, {"w3_disparity", a.w_disparity},
                        {"tolerance_px", a.tolerance_px}, {"max_stretch", a.max_stretch}};
   // No key in, no key out: the defaults are worked out again where it is read.
   if (inst.optimize.given) root["optimize"] = OptimizeJson(inst.optimize);

@@ -7,11 +7,11 @@
 
 namespace anamorph::optics {
 
-// {R, O, P, E, weights, tolerance_px, stretched_faces}
+// {R, O, P, D, E, weights, tolerance_px, stretched_faces}
 inline nlohmann::json ArtifactCountsJson(const ArtifactReport& a, const ArtifactOptions& options) {
-  return {{"R", a.R}, {"O", a.O}, {"P", a.P}, {"E", a.E},
+  return {{"R", a.R}, {"O", a.O}, {"P", a.P}, {"D", a.D}, {"E", a.E},
           {"weights", {{"w0_reflection", options.w_reflection}, {"w1_occlusion", options.w_occlusion},
-                       {"w2_path", options.w_path}}},
+                       {"w2_path", options.w_path}, {"w3_disparity", options.w_disparity}}},
           {"tolerance_px", options.tolerance_px}, {"stretched_faces", a.stretched_faces}};
 }
 

@@ -246,7 +246,13 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"placed", deformed.stereo_placed},
                          {"unrealisable", deformed.stereo_unrealisable},
                          {"residual_median_mm", r.stereo->residual_median_mm},
-                         {"residual_max_mm", r.stereo->residual_max_mm}};
+                         {"residual_max_mm", r.stereo->residual_max_mm},
+                         {"disparity_median_arcmin", r.stereo->disparity_median_arcmin},
+                         {"disparity_max_arcmin", r.stereo->disparity_max_arcmin},
+                         {"file", "stereo_vertices.csv"}};
+    WriteTextAtomically(dir / "stereo_vertices.csv", StereoVerticesCsv(*r.stereo, deformed.mesh.V));
+    WriteMaskPng(dir / "mask_D.png", artifacts, kDisparity);
+    summary["artifacts"]["images"].push_back("mask_D.png");
   }
   if (r.zone) {
     WriteViewingZonePng(dir / "viewing_zone.png", *r.zone);

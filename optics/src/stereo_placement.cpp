@@ -25,7 +25,9 @@ StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, con
   StereoPlacement s;
   s.position.setZero(n, 3);
   s.realisable.assign(n, 0);
+  s.unserved.assign(n, 0);
   s.residual_mm.assign(n, 0.0);
+  s.meet_mm.assign(n, 0.0);
   std::vector<double> residuals;
   for (int v = 0; v < n; ++v) {
     if (!LeftTheOptics(design, v)) continue;
@@ -40,12 +42,14 @@ StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, con
     const double a = det > 1e-12 ? (c * q - p) / det : -1, b = det > 1e-12 ? (q - c * p) / det : -1;
     if (!alike || !(a > 0 && b > 0)) {
       ++s.unrealisable;
+      s.unserved[v] = 1;
       continue;
     }
     const Eigen::Vector3d x1 = o1 + a * d1, x2 = o2 + b * d2;
     s.position.row(v) = (0.5 * (x1 + x2)).transpose();
     s.realisable[v] = 1;
     s.residual_mm[v] = (x1 - x2).norm();
+    s.meet_mm[v] = 0.5 * (a + b);
     residuals.push_back(s.residual_mm[v]);
     ++s.realisable_count;
   }
@@ -63,6 +67,23 @@ StereoPlacement PlaceForBothEyes(const OpticsScene& scene, const CameraSpec& vie
       MeetRays(design, TraceVertexPaths(scene, left_eye, target, options), TraceVertexPaths(scene, right_eye, target, options));
   s.left_eye = left_eye;
   s.right_eye = right_eye;
+  // The path before the last ray, unfolded: eye to the first hit (on the
+  // straight eye-to-target line), then on to the last interaction.
+  s.disparity_arcmin.assign(target.NumVertices(), 0.0);
+  std::vector<double> disparities;
+  for (int v = 0; v < target.NumVertices(); ++v) {
+    if (!s.realisable[v]) continue;
+    const Eigen::Vector3d to = target.V.row(v).transpose() - viewer.eye;
+    const Eigen::Vector3d first_hit = viewer.eye + (to.norm() - design.distance[v]) * to.normalized();
+    const double path = (first_hit - viewer.eye).norm() +
+                        (design.last_origin.row(v).transpose() - first_hit).norm() + s.meet_mm[v];
+    s.disparity_arcmin[v] = path > 0 ? s.residual_mm[v] / path * (180 * 60 / M_PI) : 0.0;
+    disparities.push_back(s.disparity_arcmin[v]);
+  }
+  if (!disparities.empty()) {
+    s.disparity_median_arcmin = Median(disparities);
+    s.disparity_max_arcmin = *std::max_element(disparities.begin(), disparities.end());
+  }
   return s;
 }
 

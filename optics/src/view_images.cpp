@@ -50,7 +50,12 @@ cv::Mat ArtifactImage(const mesh::Vertices& V, const mesh::Faces& faces, const V
   }
   const double scale = std::max(0.35, image.cols / 1000.0);
   char legend[160];
-  std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  E %.0f px", report.R, report.O, report.P, report.E);
+  if (report.D > 0) {
+    std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  D %d  E %.0f px", report.R, report.O, report.P,
+                  report.D, report.E);
+  } else {
+    std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  E %.0f px", report.R, report.O, report.P, report.E);
+  }
   cv::putText(image, legend, cv::Point(8, image.rows - 10), cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
   return image;

@@ -140,6 +140,14 @@ TEST(Artifacts, WeightsAreChecked) {
   ArtifactOptions bad;
   bad.w_occlusion = -1;
   EXPECT_THROW(bad.Check(), Error);
+  ArtifactOptions disparity;
+  disparity.w_disparity = -0.5;
+  try {
+    disparity.Check();
+    ADD_FAILURE() << "a negative disparity weight was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("artifacts.w_disparity = -0.5"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -8,6 +8,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <algorithm>
+#include <cstdio>
 
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/primitives.h"
@@ -64,6 +67,43 @@ TEST(StereoPlacement, PlaneMirrorPlacesTheExactMirrorImageWhateverDeltaAndMu) {
   }
 }
 
+// The per-vertex record: on a plane mirror both eyes' rays meet exactly
+// (no disparity); full stereo placement has no depth error, and the delta/mu
+// place (blend 0) is as far off as the record says.
+TEST(StereoPlacement, PerVertexRecordHasNoDisparityOnAPlaneMirrorAndNamesTheDepthErrorOfDelta) {
+  const OpticsScene scene({testing::PlaneMirror(true)});
+  const mesh::TriMesh target = testing::Knot();
+  DeformOptions options;
+  options.delta = 0.5;
+  StereoPlacement stereo;
+  const DeformResult full = PlaceStereo(scene, Viewer({50, -800, 100}), target, options, &stereo);
+  ASSERT_EQ(stereo.disparity_arcmin.size(), static_cast<size_t>(target.NumVertices()));
+  EXPECT_LT(stereo.disparity_max_arcmin, 1e-6);
+  EXPECT_TRUE(std::all_of(full.unrealisable_vertex.begin(), full.unrealisable_vertex.end(), [](auto u) { return u == 0; }));
+  options.stereo_blend = 0;  // delta/mu positions, recorded against the stereo ones
+  const DeformResult delta = PlaceStereo(scene, Viewer({50, -800, 100}), target, options, &stereo);
+  for (const auto& [result, expect_zero] : {std::pair{&full, true}, std::pair{&delta, false}}) {
+    std::istringstream csv(StereoVerticesCsv(stereo, result->mesh.V));
+    std::string line;
+    ASSERT_TRUE(std::getline(csv, line));
+    EXPECT_EQ(line, "vertex,realisable,residual_mm,disparity_arcmin,depth_error_mm");
+    int rows = 0;
+    double worst = 0;
+    while (std::getline(csv, line)) {
+      int v = -1, realisable = -1;
+      double residual = -1, disparity = -1, depth = -1;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,%lf,%lf,%lf", &v, &realisable, &residual, &disparity, &depth), 5) << line;
+      EXPECT_EQ(v, rows++);
+      const double expected = (result->mesh.V.row(v) - stereo.position.row(v)).norm();
+      EXPECT_NEAR(depth, expected, 1e-5 * std::max(1.0, expected));
+      worst = std::max(worst, depth);
+    }
+    EXPECT_EQ(rows, target.NumVertices());
+    if (expect_zero) EXPECT_LT(worst, 1e-6);
+    else EXPECT_GT(worst, 10.0);  // delta = 0.5 D puts the knot far off its mirror image
+  }
+}
+
 TEST(StereoPlacement, ConcaveDomePlacesTheRealImageOfTheMirrorEquation) {
   // A concave dome (R 1000 mm, vertex at the origin, facing -y); the target
   // small and near the axis, 200 mm behind the vertex: the object whose
@@ -107,6 +147,24 @@ TEST(StereoPlacement, DeepBehindTheBallNoPositionServesBothEyesAndSculptSaysSo) 
   const int placed = s["stereo"]["placed"], unrealisable = s["stereo"]["unrealisable"];
   EXPECT_GT(unrealisable, 0);
   EXPECT_EQ(placed + unrealisable, s["vertices"]["mapped"].get<int>());
+  // Seen by the pair of eyes wrong: a class of its own, counted in E.
+  const nlohmann::json& a = s["artifacts"];
+  EXPECT_GT(a["D"].get<int>(), 0);
+  EXPECT_NEAR(a["E"].get<double>(),
+              0.1 * a["R"].get<int>() + a["O"].get<int>() + a["P"].get<int>() + a["D"].get<int>(), 1e-9);
+  EXPECT_TRUE(fs::exists(dir / "out" / "mask_D.png"));
+  // Every vertex the design eye sees through the ball has a row; the unserved ones say so.
+  std::ifstream csv(dir / "out" / s["stereo"]["file"].get<std::string>());
+  std::string line;
+  int rows = 0, unserved = 0;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    ++rows;
+    unserved += line.find(",0,,,") != std::string::npos;
+  }
+  EXPECT_EQ(rows, s["vertices"]["mapped"].get<int>());
+  EXPECT_EQ(unserved, unrealisable);
+  EXPECT_GE(s["stereo"]["disparity_max_arcmin"].get<double>(), s["stereo"]["disparity_median_arcmin"].get<double>());
   const auto left = s["stereo"]["left_eye"].get<std::vector<double>>(), right = s["stereo"]["right_eye"].get<std::vector<double>>();
   const Eigen::Vector3d l(left[0], left[1], left[2]), r(right[0], right[1], right[2]);
   EXPECT_NEAR((r - l).norm(), 64, 1e-9);

@@ -8,7 +8,10 @@
 //   P  different propagation paths: a path other than the dominant one of
 //      the optic it first meets (a second bounce, TIR inside glass, Fig. 11),
 //      or a face stretched far
-//      beyond its target size.
+//      beyond its target size;
+//   D  disparity (stereo placement only): a pixel otherwise right that shows
+//      a face with a corner no position serves for both eyes (their paths
+//      differ, or their rays diverge), so the pair of eyes reads it wrong.
 #include <cstdint>
 #include <vector>
 
@@ -23,18 +26,19 @@ struct ArtifactOptions {
   double w_reflection = 0.1;  // w0: tolerated most, the whole image is still seen
   double w_occlusion = 1.0;   // w1
   double w_path = 1.0;        // w2
+  double w_disparity = 1.0;   // w3
   double tolerance_px = 1.0;  // a physical pixel further than this from its intended place is wrong
   double max_stretch = 8.0;   // a face whose edges grow more than this over the median growth is stretched
   void Check() const;
 };
 
-enum ArtifactClass : std::uint8_t { kNoArtifact = 0, kReflection = 1, kOcclusion = 2, kPath = 3 };
+enum ArtifactClass : std::uint8_t { kNoArtifact = 0, kReflection = 1, kOcclusion = 2, kPath = 3, kDisparity = 4 };
 
 struct ArtifactReport {
   int width = 0, height = 0;
   std::vector<std::uint8_t> pixel_class;  // ArtifactClass per pixel
-  int R = 0, O = 0, P = 0;
-  double E = 0;  // w0 R + w1 O + w2 P, in pixels
+  int R = 0, O = 0, P = 0, D = 0;
+  double E = 0;  // w0 R + w1 O + w2 P + w3 D, in pixels
   std::uint64_t dominant_signature = 0;  // of the first optic met (each optic has its own)
   int stretched_faces = 0;
 };

@@ -82,6 +82,7 @@ struct DeformResult {
   int shadowed_vertices = 0;  // moved back along their ray into the optics' shadow
   int stereo_placed = 0;        // stereo: placed where both eyes' rays meet
   int stereo_unrealisable = 0;  // stereo: seen through the optics, but no position serves both eyes (delta/mu kept)
+  std::vector<std::uint8_t> unrealisable_vertex;  // stereo: #V, 1 for those vertices (empty without stereo)
   CapSummary caps;              // cap faces follow the surface's own, from caps.first_cap_face
   double d_min = 0, d_max = 0;  // over mapped vertices, mm
   double diagonal = 0;          // D, mm

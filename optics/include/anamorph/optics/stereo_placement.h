@@ -7,6 +7,7 @@
 // as deep behind a convex mirror) or took different paths, no position
 // satisfies both eyes: those vertices are reported as unrealisable.
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -20,10 +21,17 @@ struct StereoPlacement {
   Eigen::Vector3d left_eye = Eigen::Vector3d::Zero(), right_eye = Eigen::Vector3d::Zero();
   mesh::Vertices position;               // #V x 3: midpoint of the two rays' closest approach (where realisable)
   std::vector<std::uint8_t> realisable;  // #V: both eyes' paths left the optics alike and their rays meet in front
+  std::vector<std::uint8_t> unserved;    // #V: seen through the optics by the design eye, but not realisable
   std::vector<double> residual_mm;       // #V: the rays' distance at closest approach (0 where not realisable)
+  std::vector<double> meet_mm;           // #V: how far along the last rays they meet (0 where not realisable)
+  // #V: the residual as the vertical disparity it causes, the angle it
+  // subtends over the path from the eye (arcmin; 0 where not realisable).
+  // Set by PlaceForBothEyes, which knows the target.
+  std::vector<double> disparity_arcmin;
   int realisable_count = 0;              // vertices placed for both eyes
   int unrealisable = 0;                  // vertices the design eye sees through the optics that no position serves
   double residual_median_mm = 0, residual_max_mm = 0;  // over the realisable vertices
+  double disparity_median_arcmin = 0, disparity_max_arcmin = 0;
 };
 
 // The eyes at viewer.eye -/+ ipd/2 along the viewer's horizontal (the view
@@ -38,5 +46,12 @@ StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, con
 // Traces `target` from both eyes and meets their rays.
 StereoPlacement PlaceForBothEyes(const OpticsScene& scene, const CameraSpec& viewer, double ipd_mm, const mesh::TriMesh& target,
                                  const VertexPaths& design, const TraceOptions& options);
+
+// One row per vertex seen through the optics by the design eye:
+// vertex,realisable,residual_mm,disparity_arcmin,depth_error_mm, where the
+// depth error is how far the placed vertex (`placed`, #V x 3) lies from where
+// both eyes' rays meet (0 for full stereo placement; what delta/mu or a blend
+// costs). The last three are empty for a vertex no position serves.
+std::string StereoVerticesCsv(const StereoPlacement& stereo, const mesh::Vertices& placed);
 
 }  // namespace anamorph::optics
