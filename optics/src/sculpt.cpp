@@ -173,7 +173,12 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
   WriteArtifactPng(dir / "view_artifacts.png", r.target.V, deformed.mesh.F, r.physical, camera, artifacts);
   std::vector<const mesh::TriMesh*> optic_meshes;
   for (const OpticalElement& e : scene.elements()) optic_meshes.push_back(&e.mesh);
-  WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh);
+  if (r.stereo) {
+    const SideViewStereo volume{r.target.V, r.stereo->realisable, r.stereo->unserved};
+    WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh, 768, &volume);
+  } else {
+    WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh);
+  }
   WriteMaskPng(dir / "mask_R.png", artifacts, kReflection);
   WriteMaskPng(dir / "mask_O.png", artifacts, kOcclusion);
   WriteMaskPng(dir / "mask_P.png", artifacts, kPath);

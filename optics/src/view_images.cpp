@@ -74,7 +74,8 @@ std::vector<unsigned char> EncodeArtifactPng(const mesh::Vertices& V, const mesh
 }
 
 void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,
-                      const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size) {
+                      const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size,
+                      const SideViewStereo* stereo) {
   Eigen::Vector3d forward = viewer.look_at - viewer.eye;
   forward.z() = 0;
   forward = forward.norm() > 0 ? forward.normalized() : Eigen::Vector3d::UnitX();
@@ -86,6 +87,9 @@ void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewe
     for (int v = 0; v < m->NumVertices(); ++v) extent.extend(plane(m->V.row(v).transpose()));
   }
   for (int v = 0; v < sculpture.NumVertices(); ++v) extent.extend(plane(sculpture.V.row(v).transpose()));
+  if (stereo) {
+    for (int v = 0; v < stereo->target.rows(); ++v) extent.extend(plane(stereo->target.row(v).transpose()));
+  }
   const double span = std::max(extent.sizes().maxCoeff(), 1e-9) * 1.15;
   const Eigen::Vector2d centre = extent.center();
   auto pixel = [&](const Eigen::Vector3d& p) {
@@ -111,6 +115,19 @@ void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewe
       cv::line(image, pixel(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(a))),
                pixel(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(b))), cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
     }
+  }
+  if (stereo) {
+    // Exact colours (no antialiasing), so the picture can be read back.
+    const cv::Scalar served(0, 170, 0),
+        unserved(kSideViewUnservedBgr[0], kSideViewUnservedBgr[1], kSideViewUnservedBgr[2]);
+    const int stride = std::max<int>(1, static_cast<int>(stereo->target.rows() / 50000));
+    for (int v = 0; v < stereo->target.rows(); v += stride) {
+      if (!stereo->realisable[v] && !stereo->unserved[v]) continue;
+      cv::circle(image, pixel(stereo->target.row(v).transpose()), 1, stereo->realisable[v] ? served : unserved,
+                 cv::FILLED, cv::LINE_8);
+    }
+    cv::putText(image, "target: green = placed for both eyes, magenta = no position serves both", cv::Point(10, 44),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   }
   cv::line(image, pixel(viewer.eye), pixel(viewer.look_at), cv::Scalar(60, 60, 220), 1, cv::LINE_AA);
   cv::circle(image, pixel(viewer.eye), 5, cv::Scalar(40, 40, 220), cv::FILLED, cv::LINE_AA);

@@ -15,7 +15,9 @@
 #include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
+#include "anamorph/mesh/image_file.h"
 #include "anamorph/optics/sculpt.h"
+#include "anamorph/optics/view_images.h"
 #include "test_scenes.h"
 #include "test_support.h"
 
@@ -165,6 +167,15 @@ TEST(StereoPlacement, DeepBehindTheBallNoPositionServesBothEyesAndSculptSaysSo) 
   EXPECT_EQ(rows, s["vertices"]["mapped"].get<int>());
   EXPECT_EQ(unserved, unrealisable);
   EXPECT_GE(s["stereo"]["disparity_max_arcmin"].get<double>(), s["stereo"]["disparity_median_arcmin"].get<double>());
+  // The side view shows the target outside the realisable volume, in its own colour.
+  const cv::Mat side = ReadColourImage(dir / "out" / "side_view.png");
+  int unserved_pixels = 0;
+  for (int y = 0; y < side.rows; ++y)
+    for (int x = 0; x < side.cols; ++x) {
+      const cv::Vec3b p = side.at<cv::Vec3b>(y, x);
+      unserved_pixels += p[0] == kSideViewUnservedBgr[0] && p[1] == kSideViewUnservedBgr[1] && p[2] == kSideViewUnservedBgr[2];
+    }
+  EXPECT_GT(unserved_pixels, 100);
   const auto left = s["stereo"]["left_eye"].get<std::vector<double>>(), right = s["stereo"]["right_eye"].get<std::vector<double>>();
   const Eigen::Vector3d l(left[0], left[1], left[2]), r(right[0], right[1], right[2]);
   EXPECT_NEAR((r - l).norm(), 64, 1e-9);

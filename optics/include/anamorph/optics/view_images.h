@@ -1,5 +1,6 @@
 #pragma once
 // PNG pictures of the view buffers, for a person to judge at a glance.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -37,8 +38,18 @@ std::vector<unsigned char> EncodeArtifactPng(const mesh::Vertices& target_vertic
 // size): the eye and its line of sight, the optics, the deformed sculpture and
 // its bounding box with the size in mm. Horizontal axis: the viewing direction
 // projected on the floor; vertical axis: +Z.
+// With stereo placement, the target's vertices are drawn too, as dots:
+// green inside the realisable volume (placed for both eyes), magenta where
+// no position serves both eyes (#V each, as StereoPlacement has them).
+struct SideViewStereo {
+  const mesh::Vertices& target;
+  const std::vector<std::uint8_t>& realisable;
+  const std::vector<std::uint8_t>& unserved;
+};
+constexpr unsigned char kSideViewUnservedBgr[3] = {200, 0, 200};
 void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,
-                      const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size = 768);
+                      const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size = 768,
+                      const SideViewStereo* stereo = nullptr);
 
 // E (best so far) against iteration, one polyline per search phase, with
 // the start and final values written out.
