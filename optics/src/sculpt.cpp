@@ -140,23 +140,15 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
   return result;
 }
 
-SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::path& dir) {
-  const Installation& inst = r.installation;
-  const OpticsScene& scene = *r.scene;
-  const DeformResult& deformed = r.deformed;
-  const VerificationStats& stats = r.stats;
-  const ArtifactReport& artifacts = r.artifacts;
-  const Camera camera(inst.viewer);
+namespace {
 
-  mesh::TriMesh sculpture = deformed.mesh;
-  sculpture.N = mesh::VertexNormals(sculpture.V, sculpture.F);
-  mesh::SaveMesh(dir / "sculpture.ply", sculpture);
-  mesh::SaveMesh(dir / "target.ply", r.target);
+// Each optic as traced, beside the summary, and its entry in it.
+nlohmann::json WriteOptics(const SculptResult& r, const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir / "optics");
   nlohmann::json optics = nlohmann::json::array();
-  for (size_t i = 0; i < scene.elements().size(); ++i) {
-    const OpticalElement& e = scene.elements()[i];
-    const ElementSpec& spec = inst.optics.at(i);
+  for (size_t i = 0; i < r.scene->elements().size(); ++i) {
+    const OpticalElement& e = r.scene->elements()[i];
+    const ElementSpec& spec = r.installation.optics.at(i);
     mesh::SaveMesh(dir / "optics" / (e.name + ".ply"), e.mesh);
     nlohmann::json o = {{"name", e.name}, {"material", ToString(e.material)}, {"traced", e.IsAnalytic() ? "analytic" : "mesh"},
                         {"triangles", e.mesh.NumFaces()}, {"file", "optics/" + e.name + ".ply"}};
@@ -167,63 +159,115 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
     if (spec.predicted) o["instead_of"] = std::filesystem::absolute(spec.mesh).lexically_normal().string();
     optics.push_back(o);
   }
+  return optics;
+}
+
+// The views, the error and artifact pictures, the masks and the side view.
+void WriteViewImages(const SculptResult& r, const std::filesystem::path& dir) {
+  const Camera camera(r.installation.viewer);
+  const mesh::Faces& faces = r.deformed.mesh.F;
   WriteViewPng(dir / "view_intended.png", r.target.V, r.target.F, r.intended, camera);
-  WriteViewPng(dir / "view_physical.png", r.target.V, deformed.mesh.F, r.physical, camera);
-  WriteErrorPng(dir / "error.png", stats, r.intended, r.physical);
-  WriteArtifactPng(dir / "view_artifacts.png", r.target.V, deformed.mesh.F, r.physical, camera, artifacts);
+  WriteViewPng(dir / "view_physical.png", r.target.V, faces, r.physical, camera);
+  WriteErrorPng(dir / "error.png", r.stats, r.intended, r.physical);
+  WriteArtifactPng(dir / "view_artifacts.png", r.target.V, faces, r.physical, camera, r.artifacts);
   std::vector<const mesh::TriMesh*> optic_meshes;
-  for (const OpticalElement& e : scene.elements()) optic_meshes.push_back(&e.mesh);
+  for (const OpticalElement& e : r.scene->elements()) optic_meshes.push_back(&e.mesh);
   if (r.stereo) {
     const SideViewStereo volume{r.target.V, r.stereo->realisable, r.stereo->unserved};
-    WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh, 768, &volume);
+    WriteSideViewPng(dir / "side_view.png", r.installation.viewer, optic_meshes, r.deformed.mesh, 768, &volume);
   } else {
-    WriteSideViewPng(dir / "side_view.png", inst.viewer, optic_meshes, deformed.mesh);
+    WriteSideViewPng(dir / "side_view.png", r.installation.viewer, optic_meshes, r.deformed.mesh);
   }
-  WriteMaskPng(dir / "mask_R.png", artifacts, kReflection);
-  WriteMaskPng(dir / "mask_O.png", artifacts, kOcclusion);
-  WriteMaskPng(dir / "mask_P.png", artifacts, kPath);
+  WriteMaskPng(dir / "mask_R.png", r.artifacts, kReflection);
+  WriteMaskPng(dir / "mask_O.png", r.artifacts, kOcclusion);
+  WriteMaskPng(dir / "mask_P.png", r.artifacts, kPath);
+}
+
+nlohmann::json DeformationJson(const Installation& inst, const DeformResult& deformed) {
+  return {{"delta", inst.deformation.delta ? nlohmann::json(*inst.deformation.delta) : nlohmann::json("auto")},
+          {"mu", inst.deformation.mu}, {"max_bounces", inst.trace.max_bounces},
+          {"smoothing", inst.trace.smoothing},
+          {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
+          {"max_stretch", inst.deformation.max_stretch},
+          {"keep_in_shadow", inst.deformation.keep_in_shadow},
+          {"cap_torn", inst.deformation.cap_torn},
+          {"shadowed_vertices", deformed.shadowed_vertices},
+          {"d_min_mm", deformed.d_min}, {"d_max_mm", deformed.d_max},
+          {"target_diagonal_mm", deformed.diagonal}};
+}
+
+nlohmann::json FacesJson(const SculptResult& r) {
+  const DeformResult& d = r.deformed;
+  return {{"total", d.mesh.NumFaces()}, {"flipped", d.flipped_faces}, {"torn", d.torn_faces},
+          {"dropped", d.dropped_faces}, {"stretched", d.stretched_faces},
+          {"folded", r.folds.folded_faces.size()},
+          // Caps close the torn borders (faces from first_cap_face on, seen edge-on).
+          {"cap_faces", d.caps.cap_faces}, {"first_cap_face", d.caps.first_cap_face},
+          {"torn_loops", d.caps.loops}, {"capped_loops", d.caps.capped_loops},
+          {"uncapped_loops", d.caps.uncapped_loops},
+          {"spikes_removed", d.caps.spikes_removed},
+          // Closed as a surface (edges only): what a foundry needs before it casts without a wrap.
+          {"border_edges", r.edges.border_edges}, {"border_loops", r.edges.border_loops},
+          {"non_manifold_edges", r.edges.non_manifold_edges}, {"closed", r.edges.Closed()},
+          {"target_closed", r.target_closed}};
+}
+
+// Folds are not resolved: named (face indices of sculpture.ply) so the
+// artist knows before the foundry does; all of them in the CSV, the first
+// few in the summary to keep it short.
+nlohmann::json WriteFolds(const FoldReport& folds, const std::filesystem::path& dir) {
+  WriteTextAtomically(dir / "folded_faces.csv", FoldedFacesCsv(folds));
+  nlohmann::json first = nlohmann::json::array();
+  for (size_t k = 0; k < std::min<size_t>(folds.crossings.size(), 50); ++k) {
+    first.push_back({folds.crossings[k].first, folds.crossings[k].second});
+  }
+  return {{"faces", folds.folded_faces.size()}, {"crossings", folds.crossings.size()},
+          {"first_crossings", first}, {"file", "folded_faces.csv"}};
+}
+
+// Vertices no position serves for both eyes keep their delta/mu place: named, not hidden.
+nlohmann::json WriteStereo(const SculptResult& r, const std::filesystem::path& dir) {
+  const Installation& inst = r.installation;
+  WriteTextAtomically(dir / "stereo_vertices.csv", StereoVerticesCsv(*r.stereo, r.deformed.mesh.V));
+  WriteMaskPng(dir / "mask_D.png", r.artifacts, kDisparity);
+  return {{"ipd_mm", inst.deformation.ipd_mm},
+          {"blend", inst.deformation.stereo_blend},
+          {"left_eye", ToJson(r.stereo->left_eye)},
+          {"right_eye", ToJson(r.stereo->right_eye)},
+          {"placed", r.deformed.stereo_placed},
+          {"unrealisable", r.deformed.stereo_unrealisable},
+          {"residual_median_mm", r.stereo->residual_median_mm},
+          {"residual_max_mm", r.stereo->residual_max_mm},
+          {"disparity_median_arcmin", r.stereo->disparity_median_arcmin},
+          {"disparity_max_arcmin", r.stereo->disparity_max_arcmin},
+          {"file", "stereo_vertices.csv"}};
+}
+
+}  // namespace
+
+SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::path& dir) {
+  const Installation& inst = r.installation;
+  const DeformResult& deformed = r.deformed;
+  const VerificationStats& stats = r.stats;
+
+  mesh::TriMesh sculpture = deformed.mesh;
+  sculpture.N = mesh::VertexNormals(sculpture.V, sculpture.F);
+  mesh::SaveMesh(dir / "sculpture.ply", sculpture);
+  mesh::SaveMesh(dir / "target.ply", r.target);
+  WriteViewImages(r, dir);
 
   const Eigen::AlignedBox3d box = mesh::BoundingBox(deformed.mesh.V);
   nlohmann::json summary;
   summary["installation"] = std::filesystem::absolute(inst.file).lexically_normal().string();
   summary["viewer"] = {{"eye", ToJson(inst.viewer.eye)}, {"look_at", ToJson(inst.viewer.look_at)},
                        {"up", ToJson(inst.viewer.up)}, {"fov_deg", inst.viewer.fov_deg}};
-  summary["optics"] = optics;
-  summary["deformation"] = {{"delta", inst.deformation.delta ? nlohmann::json(*inst.deformation.delta) : nlohmann::json("auto")},
-                            {"mu", inst.deformation.mu}, {"max_bounces", inst.trace.max_bounces},
-                            {"smoothing", inst.trace.smoothing},
-                            {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
-                            {"max_stretch", inst.deformation.max_stretch},
-                            {"keep_in_shadow", inst.deformation.keep_in_shadow},
-                            {"cap_torn", inst.deformation.cap_torn},
-                            {"shadowed_vertices", deformed.shadowed_vertices},
-                            {"d_min_mm", deformed.d_min}, {"d_max_mm", deformed.d_max},
-                            {"target_diagonal_mm", deformed.diagonal}};
+  summary["optics"] = WriteOptics(r, dir);
+  summary["deformation"] = DeformationJson(inst, deformed);
   summary["vertices"] = {{"total", deformed.total}, {"mapped", deformed.mapped}, {"unmapped", deformed.unmapped},
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
-  summary["faces"] = {{"total", deformed.mesh.NumFaces()}, {"flipped", deformed.flipped_faces}, {"torn", deformed.torn_faces},
-                      {"dropped", deformed.dropped_faces}, {"stretched", deformed.stretched_faces},
-                      {"folded", r.folds.folded_faces.size()},
-                      // Caps close the torn borders (faces from first_cap_face on, seen edge-on).
-                      {"cap_faces", deformed.caps.cap_faces}, {"first_cap_face", deformed.caps.first_cap_face},
-                      {"torn_loops", deformed.caps.loops}, {"capped_loops", deformed.caps.capped_loops},
-                      {"uncapped_loops", deformed.caps.uncapped_loops},
-                      {"spikes_removed", deformed.caps.spikes_removed},
-                      // Closed as a surface (edges only): what a foundry needs before it casts without a wrap.
-                      {"border_edges", r.edges.border_edges}, {"border_loops", r.edges.border_loops},
-                      {"non_manifold_edges", r.edges.non_manifold_edges}, {"closed", r.edges.Closed()},
-                      {"target_closed", r.target_closed}};
-  // Folds are not resolved: named (face indices of sculpture.ply) so the
-  // artist knows before the foundry does; all of them in the CSV, the first
-  // few here to keep the summary short.
-  WriteTextAtomically(dir / "folded_faces.csv", FoldedFacesCsv(r.folds));
-  nlohmann::json first = nlohmann::json::array();
-  for (size_t k = 0; k < std::min<size_t>(r.folds.crossings.size(), 50); ++k) {
-    first.push_back({r.folds.crossings[k].first, r.folds.crossings[k].second});
-  }
-  summary["folds"] = {{"faces", r.folds.folded_faces.size()}, {"crossings", r.folds.crossings.size()},
-                      {"first_crossings", first}, {"file", "folded_faces.csv"}};
+  summary["faces"] = FacesJson(r);
+  summary["folds"] = WriteFolds(r.folds, dir);
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", ToJson(box.min())}, {"max", ToJson(box.max())}, {"size", ToJson(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
@@ -233,30 +277,17 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                              {"images", {"view_intended.png", "view_physical.png", "error.png"}}};
   if (r.povray) {
     const auto t0 = Clock::now();
-    const std::string pov = PovrayScene(inst, scene.elements(), deformed.mesh, inst.viewer);
+    const std::string pov = PovrayScene(inst, r.scene->elements(), deformed.mesh, inst.viewer);
     const std::vector<int> seen = RenderFaceIdsWithPovray(pov, inst.viewer, dir / "povray");
     summary["verification"]["povray"] = {
         {"agreement", ImageAgreement(r.intended.face, seen, r.target, deformed.mesh.F, inst.viewer)},
         {"scene", "povray/scene.pov"}, {"image", "povray/scene.png"},
         {"time_s", std::chrono::duration<double>(Clock::now() - t0).count()}};
   }
-  summary["artifacts"] = ArtifactCountsJson(artifacts, inst.artifacts);
+  summary["artifacts"] = ArtifactCountsJson(r.artifacts, inst.artifacts);
   summary["artifacts"]["images"] = {"view_artifacts.png", "side_view.png", "mask_R.png", "mask_O.png", "mask_P.png"};
   if (r.stereo) {
-    // Vertices no position serves for both eyes keep their delta/mu place: named, not hidden.
-    summary["stereo"] = {{"ipd_mm", inst.deformation.ipd_mm},
-                         {"blend", inst.deformation.stereo_blend},
-                         {"left_eye", ToJson(r.stereo->left_eye)},
-                         {"right_eye", ToJson(r.stereo->right_eye)},
-                         {"placed", deformed.stereo_placed},
-                         {"unrealisable", deformed.stereo_unrealisable},
-                         {"residual_median_mm", r.stereo->residual_median_mm},
-                         {"residual_max_mm", r.stereo->residual_max_mm},
-                         {"disparity_median_arcmin", r.stereo->disparity_median_arcmin},
-                         {"disparity_max_arcmin", r.stereo->disparity_max_arcmin},
-                         {"file", "stereo_vertices.csv"}};
-    WriteTextAtomically(dir / "stereo_vertices.csv", StereoVerticesCsv(*r.stereo, deformed.mesh.V));
-    WriteMaskPng(dir / "mask_D.png", artifacts, kDisparity);
+    summary["stereo"] = WriteStereo(r, dir);
     summary["artifacts"]["images"].push_back("mask_D.png");
   }
   if (r.zone) {
