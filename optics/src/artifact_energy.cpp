@@ -168,6 +168,7 @@ void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candida
   e.R = p.artifacts.R;
   e.O = p.artifacts.O;
   e.P = p.artifacts.P;
+  e.D = p.artifacts.D;
   e.E = p.artifacts.E;
   e.E_zone = e.E;
   if (!zone || g.zone_eyes == 0) return;

@@ -30,7 +30,7 @@ using nlohmann::json;
 constexpr double kInfeasible = 1e12;
 
 json EvaluationJson(const Evaluation& e) {
-  json j = {{"R", e.R}, {"O", e.O}, {"P", e.P}, {"E", e.E}, {"mapped", e.mapped},
+  json j = {{"R", e.R}, {"O", e.O}, {"P", e.P}, {"D", e.D}, {"E", e.E}, {"mapped", e.mapped},
             {"bbox_mm", {{"min", ToJson(e.box.min())}, {"max", ToJson(e.box.max())}, {"size", ToJson(e.box.sizes())}}}};
   if (e.zone_eyes > 0) j["E_zone"] = e.E_zone;
   return j;
@@ -261,8 +261,15 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
     return violation > 0 ? kInfeasible * (1 + violation)
                          : Objective(base, e) * start.intended_pixels / std::max(1, e.intended_pixels);
   };
-  Log(options, "E = %.1f (R %d, O %d, P %d) at the start; budget %d evaluations, seed %d", start.E, start.R, start.O,
-      start.P, base.optimize.budget, base.optimize.seed);
+  // D (disparity) exists with stereo placement only.
+  const bool stereo = base.deformation.placement == VertexPlacement::kStereo;
+  auto counts = [&](const Evaluation& e) {
+    char text[96];
+    std::snprintf(text, sizeof text, stereo ? "R %d, O %d, P %d, D %d" : "R %d, O %d, P %d", e.R, e.O, e.P, e.D);
+    return std::string(text);
+  };
+  Log(options, "E = %.1f (%s) at the start; budget %d evaluations, seed %d", start.E, counts(start).c_str(),
+      base.optimize.budget, base.optimize.seed);
   if (base.optimize.zone.enabled) {
     Log(options, "minimising E averaged over %d eyes of optimize.zone: %.1f at the start", start.zone_eyes, start.E_zone);
   }
@@ -277,8 +284,8 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
     throw Error(file + ": no placement within the optimize limits satisfies every constraint (" + why +
                 "); widen optimize.workspace or optimize.max_size_mm, or allow more moves");
   }
-  Log(options, "E = %.1f (R %d, O %d, P %d) after %d evaluations; writing %s", after.E, after.R, after.O, after.P,
-      search.evaluations, out_dir.string().c_str());
+  Log(options, "E = %.1f (%s) after %d evaluations; writing %s", after.E, counts(after).c_str(), search.evaluations,
+      out_dir.string().c_str());
 
   StagingDir staging(out_dir);
   WriteImprovedInstallation(best, as_read, base, out_dir, staging.path(), search.curves, Objective(base, start));

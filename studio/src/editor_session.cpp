@@ -200,6 +200,7 @@ PreviewResult EditorSession::Compute(const Request& request) {
                         {"R", e.R},
                         {"O", e.O},
                         {"P", e.P},
+                        {"D", e.D},
                         {"E", e.E},
                         {"mapped", e.mapped},
                         {"total", e.total},

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <fstream>
 
 #include "anamorph/mesh/bounding_box.h"
@@ -362,6 +363,30 @@ TEST(Optimize, GlassSpheresWithoutAKeyReachesNinetyPercentAgreement) {
   EXPECT_GT(box.min().y(), 0);
   const Installation improved = LoadInstallation(out / "installation.json");
   EXPECT_FALSE(improved.optimize.given);
+}
+
+// Stereo placement on sphere-mirror: the knot deep inside the ball is out of
+// the realisable volume, so every pixel is a disparity artifact (D). With
+// the sculpture's depth along the line of sight as a move (the option),
+// optimize takes it towards the ball's surface, into the volume: D falls.
+TEST(Optimize, StereoPlacementMovesTheTargetIntoTheRealisableVolumeWhenDepthMayChange) {
+  std::ifstream in(ExampleInstallation("sphere-mirror"));
+  nlohmann::json inst = nlohmann::json::parse(in, nullptr, true, true);
+  inst["deformation"]["placement"] = "stereo";
+  inst["optimize"] = {{"sculpture", {{"depth_mm", 150}}}, {"budget", 24}};
+  const std::filesystem::path dir = test_support::EmptyOutputDir("optimize", "stereo_depth");
+  std::ofstream(dir / "installation.json") << inst.dump(2);
+  OptimizeOptions options;
+  options.width = options.height = 64;
+  options.quiet = true;
+  const OptimizeSummary s = RunOptimize(dir / "installation.json", dir / "out", options);
+  const nlohmann::json report = nlohmann::json::parse(s.json);
+  const int before = report["before"]["D"], after = report["after"]["D"];
+  std::printf("stereo, depth free: D %d -> %d, E %.1f -> %.1f\n", before, after, s.E_before, s.E_after);
+  EXPECT_GT(before, 0);
+  EXPECT_EQ(report["before"]["E"].get<double>(), before);  // nothing but disparity at the start
+  EXPECT_LT(after, before / 2);
+  EXPECT_LT(s.E_after, s.E_before);
 }
 
 }  // namespace

@@ -25,7 +25,7 @@
 namespace anamorph::optics {
 
 struct Evaluation {
-  int R = 0, O = 0, P = 0;
+  int R = 0, O = 0, P = 0, D = 0;  // D: disparity, stereo placement only
   double E = 0;
   int mapped = 0, total = 0;  // target vertices seen through the optics
   int intended_pixels = 0;    // sculpture pixels of the intended view
