@@ -6,11 +6,11 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
-#include <cmath>
 #include <deque>
 #include <map>
 #include <numeric>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "anamorph/optics/deform.h"
 
@@ -143,62 +143,22 @@ int SurfaceFaces(const Borders& borders, std::uint64_t key) {
   return it == borders.edge_faces.end() ? 0 : it->second;
 }
 
-double Orient(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-}
-
-// A cap edge joining two border corners that the surface already joins
-// (a face with two edges on the border) would be used three times: the two
-// cap faces on it take the quad's other diagonal instead, where it is free
-// and the quad is convex.
-void FlipDoubledEdges(const std::unordered_map<int, Eigen::Vector2d>& polar, const Borders& borders,
-                      std::vector<Eigen::Vector3i>& cap, std::unordered_map<std::uint64_t, int>& cap_edges) {
-  // Each flip removes one doubled edge and adds a free one, so this ends.
-  for (bool flipped = true; flipped;) {
-    flipped = false;
-    std::unordered_map<std::uint64_t, std::vector<int>> faces_on;  // cap edge -> cap faces
-    for (int f = 0; f < static_cast<int>(cap.size()); ++f)
-      for (int k = 0; k < 3; ++k) faces_on[EdgeKey(cap[f][k], cap[f][(k + 1) % 3])].push_back(f);
-    for (int f = 0; f < static_cast<int>(cap.size()) && !flipped; ++f) {
-      for (int k = 0; k < 3 && !flipped; ++k) {
-        const int a = cap[f][k], b = cap[f][(k + 1) % 3], c = cap[f][(k + 2) % 3];
-        const std::uint64_t key = EdgeKey(a, b);
-        if (SurfaceFaces(borders, key) != 2 || faces_on[key].size() != 2) continue;
-        const int g = faces_on[key][0] == f ? faces_on[key][1] : faces_on[key][0];
-        const int d = cap[g].sum() - a - b;
-        const std::uint64_t diagonal = EdgeKey(c, d);
-        if (SurfaceFaces(borders, diagonal) > 0 || cap_edges.count(diagonal)) continue;
-        const Eigen::Vector2d &pa = polar.at(a), &pb = polar.at(b), &pc = polar.at(c), &pd = polar.at(d);
-        const double sign = Orient(pa, pb, pc);
-        if (!(Orient(pa, pd, pc) * sign > 0 && Orient(pd, pb, pc) * sign > 0)) continue;
-        // (a, b, c) and (b, a, d) become (a, d, c) and (d, b, c): the same turn.
-        cap[f] = Eigen::Vector3i(a, d, c);
-        cap[g] = Eigen::Vector3i(d, b, c);
-        cap_edges.erase(key);
-        cap_edges[diagonal] = 2;
-        flipped = true;
-      }
-    }
-  }
-}
-
 // The cap of one group, or nothing when it would not close the group's
 // loops into a 2-manifold.
 std::vector<Eigen::Vector3i> CapGroup(const mesh::TriMesh& target, const Eigen::Vector3d& eye, const Eigen::Vector3d& axis,
                                       const Group& group, const Borders& borders) {
-  // Polar coordinates on the cone of eye rays: angle around the axis, radius
-  // the distance from the eye (injective for points off the eye).
-  Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+  // Polar coordinates on the cone of eye rays: the direction around the axis,
+  // at a radius equal to the distance from the eye (injective off the axis).
+  const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
   Cdt cdt;
   std::unordered_map<int, Cdt::Vertex_handle> handle;
-  std::unordered_map<int, Eigen::Vector2d> polar;
   for (int v : group.vertices) {
     const Eigen::Vector3d to = target.V.row(v).transpose() - eye;
-    const double r = to.norm();
-    const double phi = std::atan2(to.dot(e2), to.dot(e1));
-    polar[v] = Eigen::Vector2d(r * std::cos(phi), r * std::sin(phi));
+    const Eigen::Vector2d around(to.dot(e1), to.dot(e2));
+    if (!(around.norm() > 0)) return {};  // on the axis: no direction around it
+    const Eigen::Vector2d polar = to.norm() * around.normalized();
     const std::size_t before = cdt.number_of_vertices();
-    Cdt::Vertex_handle h = cdt.insert(Kernel::Point_2(polar[v].x(), polar[v].y()));
+    Cdt::Vertex_handle h = cdt.insert(Kernel::Point_2(polar.x(), polar.y()));
     if (cdt.number_of_vertices() == before) return {};  // two corners on one ray at one distance
     h->info() = v;
     handle[v] = h;
@@ -215,11 +175,9 @@ std::vector<Eigen::Vector3i> CapGroup(const mesh::TriMesh& target, const Eigen::
   }
   MarkNesting(cdt);
   // The surface runs each border edge one way; its cap must run it the other.
-  std::unordered_map<std::uint64_t, bool> runs_forward;  // key (a,b) directed as the surface has it
-  for (const auto& [a, b] : group.halfedges) runs_forward[(static_cast<std::uint64_t>(a) << 32) | std::uint32_t(b)] = true;
-  auto surface_runs = [&](int a, int b) {
-    return runs_forward.count((static_cast<std::uint64_t>(a) << 32) | std::uint32_t(b)) > 0;
-  };
+  auto directed = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
+  std::unordered_set<std::uint64_t> runs;  // the border edges as the surface runs them
+  for (const auto& [a, b] : group.halfedges) runs.insert(directed(a, b));
   std::vector<Eigen::Vector3i> cap;
   std::unordered_map<std::uint64_t, int> cap_edges;
   // Regions of the inside connected across unconstrained edges turn one way each.
@@ -238,7 +196,7 @@ std::vector<Eigen::Vector3i> CapGroup(const mesh::TriMesh& target, const Eigen::
       for (int i = 0; i < 3; ++i) {
         const int from = g->vertex(Cdt::ccw(i))->info(), to = g->vertex(Cdt::cw(i))->info();
         if (cdt.is_constrained({g, i})) {
-          (surface_runs(from, to) ? flip_votes : keep_votes)[id]++;
+          (runs.count(directed(from, to)) ? flip_votes : keep_votes)[id]++;
           continue;
         }
         Cdt::Face_handle n = g->neighbor(i);
@@ -260,14 +218,10 @@ std::vector<Eigen::Vector3i> CapGroup(const mesh::TriMesh& target, const Eigen::
   std::sort(cap.begin(), cap.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
     return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
   });
-  FlipDoubledEdges(polar, borders, cap, cap_edges);
   // Closed afterwards: each border edge gets one cap face, each new edge two,
   // and no cap edge doubles an edge inside the surface.
-  for (const auto& [key, n] : cap_edges) {
-    const auto it = borders.edge_faces.find(key);
-    const int surface = it == borders.edge_faces.end() ? 0 : it->second;
-    if (surface + n != 2) return {};
-  }
+  for (const auto& [key, n] : cap_edges)
+    if (SurfaceFaces(borders, key) + n != 2) return {};
   for (const auto& [a, b] : group.halfedges)
     if (!cap_edges.count(EdgeKey(a, b))) return {};
   return cap;
