@@ -226,7 +226,7 @@ bool ResolveSelfIntersections(const SolidCheck& check, double tolerance, mesh::T
   const bool fixed = PMP::experimental::autorefine_and_remove_self_intersections(sm);
   const std::size_t touching = PMP::duplicate_non_manifold_vertices(sm);
   mesh::TriMesh resolved = internal::FromSurfaceMesh(sm);
-  SeparateTouchingFans(1e-3 * tolerance, resolved);
+  if (touching > 0) SeparateTouchingFans(1e-3 * tolerance, resolved);
   const SolidCheck after = ValidateSolid(resolved, {}, "resolved mesh");
   const bool valid = fixed && after.closed && after.manifold && !after.self_intersecting && after.degenerate_faces == 0;
   // Only what lies inside the solid may go (a flap folded outward must stay).
