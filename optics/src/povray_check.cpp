@@ -5,12 +5,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
 #include "anamorph/mesh/run_program.h"
+#include "anamorph/mesh/statistics.h"
+#include "anamorph/optics/verification.h"
 
 namespace anamorph::optics {
 namespace {
@@ -89,22 +92,77 @@ void WriteMesh(std::ostream& out, const mesh::TriMesh& m, const std::string& nam
   out << "  " << material << "\n}\n";
 }
 
-// Face f glows in the colour (f + 1) written in base 256: R, G, B.
-void WriteIdMesh(std::ostream& out, const mesh::TriMesh& m) {
+std::string Glow(double r, double g, double b) {
+  char text[160];
+  std::snprintf(text, sizeof text, "texture { pigment { rgb <%.17g, %.17g, %.17g> } finish { ambient 0 diffuse 0 emission 1 } }",
+                r, g, b);
+  return text;
+}
+
+// Face f glows in the colour (f + 1) written in base 256: R, G, B. Or, for
+// barycentric colouring, corner i of every face in the i-th primary, which
+// POV-Ray interpolates across the face.
+void WriteSculptureMesh(std::ostream& out, const mesh::TriMesh& m, PovrayColouring colouring) {
   if (m.NumFaces() >= (1 << 24) - 1) throw Error("POV-Ray check: more than 2^24 - 2 faces cannot be told apart by colour");
-  out << "// the deformed sculpture, one glowing colour per face\nmesh2 {\n  vertex_vectors { " << m.NumVertices();
+  const bool ids = colouring == PovrayColouring::kFaceIds;
+  out << "// the deformed sculpture, glowing: " << (ids ? "one colour per face" : "barycentric colours")
+      << "\nmesh2 {\n  vertex_vectors { " << m.NumVertices();
   for (int i = 0; i < m.NumVertices(); ++i) out << ",\n    " << V3(m.V.row(i).transpose());
-  out << " }\n  texture_list { " << m.NumFaces();
-  for (int f = 0; f < m.NumFaces(); ++f) {
-    const int id = f + 1;
-    out << ",\n    texture { pigment { rgb <" << (id >> 16) << "/255, " << ((id >> 8) & 255) << "/255, " << (id & 255)
-        << "/255> } finish { ambient 0 diffuse 0 emission 1 } }";
+  out << " }\n  texture_list { " << (ids ? m.NumFaces() : 3);
+  if (ids) {
+    for (int f = 0; f < m.NumFaces(); ++f) {
+      const int id = f + 1;
+      out << ",\n    " << Glow((id >> 16) / 255.0, ((id >> 8) & 255) / 255.0, (id & 255) / 255.0);
+    }
+  } else {
+    out << ",\n    " << Glow(1, 0, 0) << ",\n    " << Glow(0, 1, 0) << ",\n    " << Glow(0, 0, 1);
   }
   out << " }\n  face_indices { " << m.NumFaces();
   for (int f = 0; f < m.NumFaces(); ++f) {
-    out << ",\n    <" << m.F(f, 0) << ", " << m.F(f, 1) << ", " << m.F(f, 2) << ">, " << f;
+    out << ",\n    <" << m.F(f, 0) << ", " << m.F(f, 1) << ", " << m.F(f, 2) << ">, ";
+    if (ids) out << f;
+    else out << "0, 1, 2";
   }
   out << " }\n}\n";
+}
+
+// Renders `scene` in `dir` as NAME.pov to NAME.png and reads the image back.
+cv::Mat RenderPng(const std::string& scene, const CameraSpec& camera, const std::filesystem::path& work_dir,
+                  const std::string& name, const PovrayOptions& options) {
+  options.Check();
+  std::filesystem::create_directories(work_dir);
+  const std::filesystem::path dir = std::filesystem::absolute(work_dir);
+  const std::string pov = name + ".pov", png = name + ".png";
+  WriteTextAtomically(dir / pov, scene);
+  std::filesystem::remove(dir / png);
+  // No anti-aliasing, no dithering, linear output: every pixel is one ray's exact colour.
+  const std::vector<std::string> command = {options.program, "-D", "-A", "+FN8", "File_Gamma=1.0", "+I" + pov,
+                                            "+O" + png,      "+W" + std::to_string(camera.width),
+                                            "+H" + std::to_string(camera.height)};
+  const std::filesystem::path log = dir / (name + ".log");
+  const int status = RunProgram(command, {dir, log, {}});
+  if (status != 0 || !std::filesystem::exists(dir / png)) {
+    throw Error("POV-Ray check: '" + options.program + "' failed (exit " + std::to_string(status) + ") in " +
+                dir.string() + "; the end of " + log.string() + ":\n" + LastLines(log, 8) +
+                "(is POV-Ray installed? scripts/setup.sh installs it)");
+  }
+  const cv::Mat image = ReadColourImage(dir / png);
+  if (image.rows != camera.height || image.cols != camera.width) {
+    throw Error("POV-Ray check: " + (dir / png).string() + " is not " + std::to_string(camera.width) + "x" +
+                std::to_string(camera.height));
+  }
+  return image;
+}
+
+std::vector<int> FaceIdsOf(const cv::Mat& image) {
+  std::vector<int> ids(static_cast<size_t>(image.cols) * image.rows);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b bgr = image.at<cv::Vec3b>(y, x);
+      ids[static_cast<size_t>(y) * image.cols + x] = (bgr[2] << 16 | bgr[1] << 8 | bgr[0]) - 1;
+    }
+  }
+  return ids;
 }
 
 double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -159,41 +217,67 @@ std::string PovrayScene(const Installation& installation, const std::vector<Opti
     if (WritePrimitive(out, spec)) continue;
     WriteMesh(out, optics[i].mesh, spec.name, PovMaterial(spec), spec.material == Material::kDielectric);
   }
-  WriteIdMesh(out, sculpture);
+  WriteSculptureMesh(out, sculpture, options.colouring);
   return out.str();
 }
 
 std::vector<int> RenderFaceIdsWithPovray(const std::string& scene, const CameraSpec& camera,
                                          const std::filesystem::path& work_dir, const PovrayOptions& options) {
-  options.Check();
-  std::filesystem::create_directories(work_dir);
-  const std::filesystem::path dir = std::filesystem::absolute(work_dir);
-  WriteTextAtomically(dir / "scene.pov", scene);
-  std::filesystem::remove(dir / "scene.png");
-  // No anti-aliasing, no dithering, linear output: every pixel is one ray's exact colour.
-  const std::vector<std::string> command = {options.program,  "-D", "-A", "+FN8", "File_Gamma=1.0", "+Iscene.pov",
-                                            "+Oscene.png",    "+W" + std::to_string(camera.width),
-                                            "+H" + std::to_string(camera.height)};
-  const std::filesystem::path log = dir / "povray.log";
-  const int status = RunProgram(command, {dir, log, {}});
-  if (status != 0 || !std::filesystem::exists(dir / "scene.png")) {
-    throw Error("POV-Ray check: '" + options.program + "' failed (exit " + std::to_string(status) + ") in " +
-                dir.string() + "; the end of " + log.string() + ":\n" + LastLines(log, 8) +
-                "(is POV-Ray installed? scripts/setup.sh installs it)");
-  }
-  const cv::Mat image = ReadColourImage(dir / "scene.png");
-  if (image.rows != camera.height || image.cols != camera.width) {
-    throw Error("POV-Ray check: " + (dir / "scene.png").string() + " is not " + std::to_string(camera.width) + "x" +
-                std::to_string(camera.height));
-  }
-  std::vector<int> ids(static_cast<size_t>(camera.width) * camera.height);
-  for (int y = 0; y < image.rows; ++y) {
-    for (int x = 0; x < image.cols; ++x) {
-      const cv::Vec3b bgr = image.at<cv::Vec3b>(y, x);
-      ids[static_cast<size_t>(y) * camera.width + x] = (bgr[2] << 16 | bgr[1] << 8 | bgr[0]) - 1;
+  return FaceIdsOf(RenderPng(scene, camera, work_dir, "scene", options));
+}
+
+PovrayView RenderPhysicalViewWithPovray(const Installation& installation, const std::vector<OpticalElement>& optics,
+                                        const mesh::TriMesh& sculpture, const CameraSpec& camera,
+                                        const std::filesystem::path& work_dir, const PovrayOptions& options) {
+  PovrayOptions by = options;
+  by.colouring = PovrayColouring::kFaceIds;
+  PovrayView view;
+  view.width = camera.width;
+  view.height = camera.height;
+  view.face = FaceIdsOf(RenderPng(PovrayScene(installation, optics, sculpture, camera, by), camera, work_dir, "ids", by));
+  by.colouring = PovrayColouring::kBarycentric;
+  const cv::Mat weights =
+      RenderPng(PovrayScene(installation, optics, sculpture, camera, by), camera, work_dir, "barycentric", by);
+  view.barycentric.assign(view.face.size(), Eigen::Vector3f::Zero());
+  for (int y = 0; y < weights.rows; ++y) {
+    for (int x = 0; x < weights.cols; ++x) {
+      const size_t k = static_cast<size_t>(y) * weights.cols + x;
+      const cv::Vec3b bgr = weights.at<cv::Vec3b>(y, x);
+      const Eigen::Vector3f b(bgr[2], bgr[1], bgr[0]);
+      // Rounded to 8 bits each, the three may not sum to 255 exactly.
+      if (view.face[k] >= 0 && b.sum() > 0) view.barycentric[k] = b / b.sum();
     }
   }
-  return ids;
+  return view;
+}
+
+ImageErrors PovrayImageErrors(const std::vector<int>& intended, const PovrayView& physical, const mesh::TriMesh& target,
+                              const mesh::Faces& physical_faces, const CameraSpec& camera) {
+  const size_t n = static_cast<size_t>(camera.width) * camera.height;
+  if (intended.size() != n || physical.face.size() != n || physical.barycentric.size() != n) {
+    throw Error("PovrayImageErrors: the images are not the camera's size");
+  }
+  const Camera cam(camera);
+  std::vector<double> errors;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const size_t k = static_cast<size_t>(y) * camera.width + x;
+      const int f = physical.face[k];
+      if (intended[k] < 0 || f < 0 || f >= physical_faces.rows()) continue;
+      const Eigen::Vector3f& b = physical.barycentric[k];
+      const Eigen::Vector3d p = PointOnFace(target.V, physical_faces.row(f), b.y(), b.z());
+      const auto projected = cam.Project(p);
+      errors.push_back(projected ? (*projected - Eigen::Vector2d(x + 0.5, y + 0.5)).norm()
+                                 : std::numeric_limits<double>::infinity());
+    }
+  }
+  ImageErrors e;
+  e.both_pixels = static_cast<int>(errors.size());
+  if (errors.empty()) return e;
+  e.max_px = *std::max_element(errors.begin(), errors.end());
+  e.median_px = Quantile(errors, 0.5);
+  e.p95_px = Quantile(std::move(errors), 0.95);
+  return e;
 }
 
 double ImageAgreement(const std::vector<int>& intended, const std::vector<int>& physical, const mesh::TriMesh& target,

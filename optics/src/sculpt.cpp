@@ -277,11 +277,12 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                              {"images", {"view_intended.png", "view_physical.png", "error.png"}}};
   if (r.povray) {
     const auto t0 = Clock::now();
-    const std::string pov = PovrayScene(inst, r.scene->elements(), deformed.mesh, inst.viewer);
-    const std::vector<int> seen = RenderFaceIdsWithPovray(pov, inst.viewer, dir / "povray");
+    const PovrayView seen = RenderPhysicalViewWithPovray(inst, r.scene->elements(), deformed.mesh, inst.viewer, dir / "povray");
+    const ImageErrors errors = PovrayImageErrors(r.intended.face, seen, r.target, deformed.mesh.F, inst.viewer);
     summary["verification"]["povray"] = {
-        {"agreement", ImageAgreement(r.intended.face, seen, r.target, deformed.mesh.F, inst.viewer)},
-        {"scene", "povray/scene.pov"}, {"image", "povray/scene.png"},
+        {"agreement", ImageAgreement(r.intended.face, seen.face, r.target, deformed.mesh.F, inst.viewer)},
+        {"error_px_median", errors.median_px}, {"error_px_p95", errors.p95_px}, {"both_pixels", errors.both_pixels},
+        {"scene", "povray/ids.pov"}, {"image", "povray/ids.png"}, {"barycentric_image", "povray/barycentric.png"},
         {"time_s", std::chrono::duration<double>(Clock::now() - t0).count()}};
   }
   summary["artifacts"] = ArtifactCountsJson(r.artifacts, inst.artifacts);

@@ -1,6 +1,7 @@
 // `anamorph sculpt` as a user meets it: every bad input gives a message
 // naming the problem, exit code 1, and leaves no output behind.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -50,6 +51,22 @@ TEST_F(SculptCommandTest, WritesTheOutputContract) {
   for (const char* f : {"sculpture.ply", "target.ply", "optics/ball.ply", "summary.json", "view_intended.png",
                         "view_physical.png", "error.png"}) {
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  }
+}
+
+// --povray: POV-Ray's own per-pixel error of the physical view, beside ours.
+TEST_F(SculptCommandTest, PovrayReportsItsOwnErrorBesideOurs) {
+  const auto r = RunAnamorph("sculpt " + test_support::ExampleInstallation("sphere-mirror").string() + " --out " +
+                             (dir_ / "out").string() + " --quiet --json --width 96 --height 96 --povray");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json v = nlohmann::json::parse(r.out)["verification"];
+  const nlohmann::json& pov = v["povray"];
+  EXPECT_GT(pov["both_pixels"].get<int>(), v["both_pixels"].get<int>() * 9 / 10);
+  EXPECT_LT(pov["error_px_median"].get<double>(), 0.05);
+  EXPECT_NEAR(pov["error_px_median"].get<double>(), v["error_px_median"].get<double>(), 0.01);
+  EXPECT_GE(pov["error_px_p95"].get<double>(), pov["error_px_median"].get<double>());
+  for (const char* key : {"image", "barycentric_image", "scene"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "out" / pov[key].get<std::string>())) << key;
   }
 }
 

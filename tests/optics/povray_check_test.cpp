@@ -10,6 +10,9 @@
 #include <cstdio>
 
 #include "anamorph/optics/installation.h"
+#include "anamorph/optics/mesh_scene.h"
+#include "anamorph/optics/render.h"
+#include "anamorph/optics/viewing_zone.h"
 #include "anamorph/optics/optimize.h"
 #include "anamorph/optics/sculpt.h"
 
@@ -73,6 +76,81 @@ TEST(PovrayCheck, RendersInAFolderWhoseNameHasAQuote) {
                                                          test_support::AbsentOutputDir("povray", "Jo's piece"));
   ASSERT_EQ(faces.size(), 24u * 24u);
   EXPECT_GT(std::count_if(faces.begin(), faces.end(), [](int f) { return f >= 0; }), 24 * 24 / 20);
+}
+
+TEST(PovrayCheck, BarycentricColoursNameThePointSeenToAHundredthOfAPixel) {
+  // No optics: each pixel's target point, from POV-Ray's face and
+  // barycentric colours, projects back onto the pixel's own centre.
+  Installation inst = LoadInstallation(ExampleInstallation("glass-spheres"));
+  inst.optics.clear();
+  CameraSpec camera = inst.viewer;
+  camera.width = camera.height = 96;
+  const mesh::TriMesh target = BuildTargetSculpture(inst);
+  const PovrayView seen =
+      RenderPhysicalViewWithPovray(inst, {}, target, camera, test_support::AbsentOutputDir("povray", "barycentric"));
+  const ViewBuffer intended = RenderIntended(MeshScene(target), Camera(camera));
+  const ImageErrors e = PovrayImageErrors(intended.face, seen, target, target.F, camera);
+  std::printf("direct: %d pixels, median %.4f px, p95 %.4f px\n", e.both_pixels, e.median_px, e.p95_px);
+  EXPECT_GT(e.both_pixels, 96 * 96 / 20);
+  EXPECT_LT(e.median_px, 0.01);
+  EXPECT_LT(e.p95_px, 0.05);
+  // A camera 2 % wider than the one rendered, or corners out of order, reads wrong.
+  CameraSpec wider = camera;
+  wider.fov_deg *= 1.02;
+  EXPECT_GT(PovrayImageErrors(intended.face, seen, target, target.F, wider).median_px, 0.2);
+  mesh::Faces rotated = target.F;
+  rotated.col(0).swap(rotated.col(1));
+  rotated.col(1).swap(rotated.col(2));
+  EXPECT_GT(PovrayImageErrors(intended.face, seen, target, rotated, camera).median_px, 0.2);
+}
+
+// Issue 15: a convex ball with the target inside its realisable volume,
+// sculpted with stereo placement, is right for each eye of a pair (+-32 mm)
+// as POV-Ray sees it, at 384^2; the same knot placed by delta/mu for the
+// design eye alone (the mono figure) is worse off-centre.
+struct PairErrors {
+  ImageErrors left, centre, right;
+};
+
+PairErrors ErrorsFromAPairOfEyes(Installation inst, const std::string& name) {
+  SculptOptions options;
+  options.quiet = true;
+  options.width = options.height = 384;
+  const SculptResult s = ComputeSculpt(std::move(inst), options);
+  ViewingZoneGrid pair;
+  pair.half_extent_mm = Eigen::Vector3d(32, 0, 0);
+  pair.points = Eigen::Vector3i(3, 1, 1);
+  const std::vector<CameraSpec> eyes = ZoneCameras(pair, s.installation.viewer);
+  const MeshScene target(s.target);
+  std::vector<ImageErrors> e;
+  for (size_t k = 0; k < eyes.size(); ++k) {
+    const PovrayView seen =
+        RenderPhysicalViewWithPovray(s.installation, BuildOpticalElements(s.installation), s.deformed.mesh, eyes[k],
+                                     test_support::AbsentOutputDir("povray", name + "_eye" + std::to_string(k)));
+    e.push_back(PovrayImageErrors(RenderIntended(target, Camera(eyes[k])).face, seen, s.target, s.deformed.mesh.F, eyes[k]));
+    std::printf("%s, eye %+.0f mm: %d pixels, median %.3f px, p95 %.3f px\n", name.c_str(),
+                (eyes[k].eye - s.installation.viewer.eye).norm() * (k == 0 ? -1 : 1), e.back().both_pixels,
+                e.back().median_px, e.back().p95_px);
+  }
+  return {e[0], e[1], e[2]};
+}
+
+TEST(PovrayCheck, SphereMirrorStereoIsRightForEachEyeOfAPair) {
+  const Installation stereo = LoadInstallation(ExampleInstallation("sphere-mirror-stereo"));
+  ASSERT_EQ(stereo.deformation.placement, VertexPlacement::kStereo);
+  const PairErrors s = ErrorsFromAPairOfEyes(stereo, "stereo");
+  for (const ImageErrors& e : {s.left, s.centre, s.right}) {
+    EXPECT_GT(e.both_pixels, 2000);
+    EXPECT_LE(e.median_px, 0.5);  // measured 0.020 left, 0.005 at the design eye, 0.019 right
+    EXPECT_LE(e.p95_px, 0.2);     // measured 0.05
+  }
+  Installation mono = stereo;
+  mono.deformation.placement = VertexPlacement::kDelta;
+  const PairErrors m = ErrorsFromAPairOfEyes(mono, "mono");
+  EXPECT_LT(m.centre.median_px, 0.5);
+  // measured 0.24 px each side for delta/mu (0.002 at the design eye), 0.02 for stereo
+  EXPECT_GT(m.left.median_px, 4 * s.left.median_px);
+  EXPECT_GT(m.right.median_px, 4 * s.right.median_px);
 }
 
 TEST(PovrayCheck, AMissingRendererIsAClearError) {

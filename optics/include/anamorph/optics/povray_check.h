@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/camera.h"
 #include "anamorph/optics/installation.h"
@@ -17,8 +19,14 @@
 
 namespace anamorph::optics {
 
+// How the sculpture glows: one colour per face (its index), or each face
+// shaded by the barycentric coordinates of the point seen (corner i of the
+// face in pure red, green, blue), which says where on the face a ray lands.
+enum class PovrayColouring { kFaceIds, kBarycentric };
+
 struct PovrayOptions {
   std::string program = "povray";  // found on PATH
+  PovrayColouring colouring = PovrayColouring::kFaceIds;
   int max_trace_level = 64;        // interfaces a ray may cross or bounce off (POV-Ray's own limit)
   void Check() const;
 };
@@ -34,6 +42,31 @@ std::string PovrayScene(const Installation& installation, const std::vector<Opti
 // is missing or fails, naming the command and its log.
 std::vector<int> RenderFaceIdsWithPovray(const std::string& scene, const CameraSpec& camera,
                                          const std::filesystem::path& work_dir, const PovrayOptions& options = {});
+
+// What POV-Ray sees of the sculpture in each pixel: the face (as above) and
+// the barycentric coordinates of the point on it, of the face's corners in
+// the sculpture's order. Two renders, one per colouring, both kept in
+// `work_dir` (ids.pov/png, barycentric.pov/png).
+struct PovrayView {
+  int width = 0, height = 0;
+  std::vector<int> face;                     // row-major, -1 = none
+  std::vector<Eigen::Vector3f> barycentric;  // per pixel; sums to 1 where face >= 0
+};
+PovrayView RenderPhysicalViewWithPovray(const Installation& installation, const std::vector<OpticalElement>& optics,
+                                        const mesh::TriMesh& sculpture, const CameraSpec& camera,
+                                        const std::filesystem::path& work_dir, const PovrayOptions& options = {});
+
+// Where the target point seen in each pixel lands in the image, as
+// VerificationStats measures it but from POV-Ray's view: over the pixels
+// where both the intended view and `physical` see the sculpture, the distance
+// from the pixel's centre to the projection of the target point the face and
+// barycentric coordinates name (`physical_faces` index the target's vertices).
+struct ImageErrors {
+  int both_pixels = 0;
+  double median_px = 0, p95_px = 0, max_px = 0;
+};
+ImageErrors PovrayImageErrors(const std::vector<int>& intended, const PovrayView& physical, const mesh::TriMesh& target,
+                              const mesh::Faces& physical_faces, const CameraSpec& camera);
 
 // The agreement of a physical face-id image with the intended view, as
 // VerificationStats::agreement defines it but from face ids alone: the share
