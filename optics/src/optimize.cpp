@@ -14,6 +14,7 @@
 #include "anamorph/optics/artifact_energy.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/installation_moves.h"
+#include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/optimize_defaults.h"
 #include "anamorph/optics/pattern_search.h"
 #include "anamorph/optics/sculpt.h"
@@ -53,13 +54,22 @@ void Log(const OptimizeOptions& options, const char* format, Args... args) {
 }
 
 // The installation as searched: its optimize spec made explicit (a glass
-// piece without one gets the refractive placements), and the options' render
+// piece without one gets the refractive placements, a stereo-placed one the
+// sculpture's depth), and the options' render
 // size, budget and seed.
 Installation SearchedInstallation(const Installation& as_read, const OptimizeOptions& options) {
   Installation base = as_read;
+  std::vector<OpticalElement> elements = BuildOpticalElements(as_read);
   Eigen::AlignedBox3d optics_box;
-  for (const OpticalElement& e : BuildOpticalElements(as_read)) optics_box.extend(mesh::BoundingBox(e.mesh.V));
-  base.optimize = EffectiveOptimizeSpec(as_read, optics_box, mesh::BoundingBox(BuildTargetSculpture(as_read).V));
+  for (const OpticalElement& e : elements) optics_box.extend(mesh::BoundingBox(e.mesh.V));
+  const Eigen::AlignedBox3d target_box = mesh::BoundingBox(BuildTargetSculpture(as_read).V);
+  double sight_front_mm = NAN;
+  if (!as_read.optimize.given && as_read.deformation.placement == VertexPlacement::kStereo) {
+    const Eigen::Vector3d eye = as_read.viewer.eye;
+    const OpticsScene scene(std::move(elements));
+    if (const auto hit = scene.Intersect({eye, (target_box.center() - eye).normalized()}, {})) sight_front_mm = hit->t;
+  }
+  base.optimize = EffectiveOptimizeSpec(as_read, optics_box, target_box, sight_front_mm);
   if (options.width > 0) base.viewer.width = options.width;
   if (options.height > 0) base.viewer.height = options.height;
   if (options.budget > 0) base.optimize.budget = options.budget;
@@ -238,6 +248,10 @@ OptimizeSummary RunOptimize(const std::filesystem::path& installation_file, cons
   }
   const double delta0 = base.deformation.delta ? *base.deformation.delta : start.d_min / start.diagonal;
   const InstallationMoves moves(base, mesh::BoundingBox(energy.local_sculpture().V).center(), delta0);
+  if (!as_read.optimize.given && !IsRefractive(as_read) && as_read.deformation.placement == VertexPlacement::kStereo) {
+    Log(options, "no optimize key, stereo placement: searching the sculpture's depth too (+-%.0f mm), towards where both eyes are served",
+        base.optimize.sculpture_depth_mm);
+  }
   if (!as_read.optimize.given && IsRefractive(as_read)) {
     const Eigen::AlignedBox3d& w = *base.optimize.workspace;
     Log(options,

@@ -26,16 +26,27 @@ bool IsRefractive(const Installation& installation) {
 }
 
 OptimizeSpec EffectiveOptimizeSpec(const Installation& installation, const Eigen::AlignedBox3d& optics_box,
-                                   const Eigen::AlignedBox3d& target_box, const RefractiveDefaults& defaults) {
+                                   const Eigen::AlignedBox3d& target_box, double sight_front_mm,
+                                   const RefractiveDefaults& defaults) {
   OptimizeSpec spec = installation.optimize;
-  if (spec.given || !IsRefractive(installation)) return spec;
+  if (spec.given) return spec;
   const Eigen::Vector3d eye = installation.viewer.eye;
   const Eigen::Vector3d sight = (target_box.center() - eye).normalized();
+  if (installation.deformation.placement == VertexPlacement::kStereo) {
+    // Both eyes are served only near the optics' surface (a convex mirror
+    // forms images within its focal distance): the target may come as far
+    // forward as the optics' surface on its line of sight, and as far back.
+    const double front = std::isfinite(sight_front_mm) ? sight_front_mm : DepthRange(optics_box, eye, sight).first;
+    const double behind = (target_box.center() - eye).norm() - front;
+    spec.sculpture_depth_mm = std::max(std::abs(behind), 0.25 * target_box.diagonal().norm());
+  }
+  if (!IsRefractive(installation)) return spec;
   // Depth: up to most of the gap between the glass and the target, so the
   // target never reaches into the glass; a target that already overlaps the
   // optics' box gets a quarter of its own size.
   const double gap = DepthRange(target_box, eye, sight).first - DepthRange(optics_box, eye, sight).second;
-  spec.sculpture_depth_mm = std::max(defaults.depth_fraction * gap, 0.25 * target_box.diagonal().norm());
+  spec.sculpture_depth_mm =
+      std::max({spec.sculpture_depth_mm, defaults.depth_fraction * gap, 0.25 * target_box.diagonal().norm()});
   spec.sculpture.rotate_deg = Eigen::Vector3d::Constant(defaults.rotate_deg);
   const Eigen::Vector3d size = optics_box.sizes();
   spec.viewer_translate_mm = Eigen::Vector3d(0, 0, defaults.eye_height_fraction * size.z());

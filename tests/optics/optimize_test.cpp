@@ -297,6 +297,22 @@ TEST(OptimizeDefaults, AGlassPieceWithoutAKeySearchesDepthRotationAndEyeHeightOn
   EXPECT_FALSE(IsRefractive(mirror));
   EXPECT_EQ(EffectiveOptimizeSpec(mirror, OpticsBox(mirror), target).sculpture_depth_mm, 0);
   EXPECT_FALSE(EffectiveOptimizeSpec(mirror, OpticsBox(mirror), target).workspace);
+  // With stereo placement the target's depth is free, as far as it lies
+  // behind the optics' surface on its line of sight (the box's front if unknown).
+  Installation stereo = mirror;
+  stereo.deformation.placement = VertexPlacement::kStereo;
+  const Eigen::AlignedBox3d knot = mesh::BoundingBox(BuildTargetSculpture(stereo).V);
+  const double distance = (knot.center() - stereo.viewer.eye).norm();
+  const OptimizeSpec stereo_spec = EffectiveOptimizeSpec(stereo, OpticsBox(stereo), knot, distance - 124);
+  EXPECT_NEAR(stereo_spec.sculpture_depth_mm, 124, 1e-9);
+  const Eigen::Vector3d sight = (knot.center() - stereo.viewer.eye) / distance;
+  double front = INFINITY;
+  for (int k = 0; k < 8; ++k) {
+    front = std::min(front, (OpticsBox(stereo).corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)) - stereo.viewer.eye).dot(sight));
+  }
+  EXPECT_NEAR(EffectiveOptimizeSpec(stereo, OpticsBox(stereo), knot).sculpture_depth_mm, distance - front, 1e-9);
+  EXPECT_FALSE(stereo_spec.workspace);
+  EXPECT_EQ(stereo_spec.sculpture.rotate_deg, Eigen::Vector3d::Zero());
   Installation keyed = glass;
   keyed.optimize.given = true;
   EXPECT_EQ(EffectiveOptimizeSpec(keyed, optics, target).sculpture_depth_mm, 0);
@@ -369,15 +385,16 @@ TEST(Optimize, GlassSpheresWithoutAKeyReachesNinetyPercentAgreement) {
 // the realisable volume, so every pixel is a disparity artifact (D). With
 // the sculpture's depth along the line of sight as a move (the option),
 // optimize takes it towards the ball's surface, into the volume: D falls.
-TEST(Optimize, StereoPlacementMovesTheTargetIntoTheRealisableVolumeWhenDepthMayChange) {
+TEST(Optimize, StereoPlacementMovesTheTargetIntoTheRealisableVolumeWithoutAnOptimizeKey) {
   std::ifstream in(ExampleInstallation("sphere-mirror"));
   nlohmann::json inst = nlohmann::json::parse(in, nullptr, true, true);
-  inst["deformation"]["placement"] = "stereo";
-  inst["optimize"] = {{"sculpture", {{"depth_mm", 150}}}, {"budget", 24}};
+  inst["deformation"]["placement"] = "stereo";  // and no optimize key: the stereo defaults free the depth
+  ASSERT_FALSE(inst.contains("optimize"));
   const std::filesystem::path dir = test_support::EmptyOutputDir("optimize", "stereo_depth");
   std::ofstream(dir / "installation.json") << inst.dump(2);
   OptimizeOptions options;
   options.width = options.height = 64;
+  options.budget = 24;
   options.quiet = true;
   const OptimizeSummary s = RunOptimize(dir / "installation.json", dir / "out", options);
   const nlohmann::json report = nlohmann::json::parse(s.json);

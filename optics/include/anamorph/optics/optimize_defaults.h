@@ -4,8 +4,12 @@
 // works or fails by where its sculpture stands behind the glass, so the
 // search frees the placements that matter for refraction: the sculpture's
 // depth along the line of sight, its rotation, and the eye height, with the
-// deformed sculpture kept on a plinth behind the optics. Any other
-// installation keeps the OptimizeSpec defaults (delta and mu only).
+// deformed sculpture kept on a plinth behind the optics. With stereo
+// placement the target's depth is freed too, so the search can bring it
+// into the volume where both eyes are served. Any other installation keeps
+// the OptimizeSpec defaults (delta and mu only).
+#include <cmath>
+
 #include <Eigen/Geometry>
 
 #include "anamorph/optics/installation.h"
@@ -23,10 +27,13 @@ struct RefractiveDefaults {
 bool IsRefractive(const Installation& installation);
 
 // The spec to search with: the installation's own when it has an "optimize"
-// key or is not refractive; otherwise the refractive defaults, worked out
-// from the world boxes of the optics and of the target. Budget, seed and the
-// other limits keep the installation's values.
+// key or is neither refractive nor stereo-placed; otherwise the defaults above, worked out
+// from the world boxes of the optics and of the target, and for stereo
+// placement from `sight_front_mm`: how far from the eye the line of sight to
+// the target's centre first meets an optic (NaN: the optics box's front).
+// Budget, seed and the other limits keep the installation's values.
 OptimizeSpec EffectiveOptimizeSpec(const Installation& installation, const Eigen::AlignedBox3d& optics_box,
-                                   const Eigen::AlignedBox3d& target_box, const RefractiveDefaults& defaults = {});
+                                   const Eigen::AlignedBox3d& target_box, double sight_front_mm = NAN,
+                                   const RefractiveDefaults& defaults = {});
 
 }  // namespace anamorph::optics
