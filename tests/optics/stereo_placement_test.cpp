@@ -135,6 +135,69 @@ TEST(StereoPlacement, ConcaveDomePlacesTheRealImageOfTheMirrorEquation) {
   EXPECT_LT(stereo.residual_max_mm, 0.01);
 }
 
+// Not only the bundled example: convex balls drawn at random (radius, eye
+// distance and height, where on the ball the target is seen, its depth
+// behind the surface within the focal distance, its turn), each sculpted
+// with stereo placement and verified from each eye of a pair (+-32 mm), at
+// the issue's pixel: 10 deg over 256 px is 15 deg over 384.
+TEST(StereoPlacement, RandomConvexBallsWithTheTargetInTheVolumeAreRightForEachEye) {
+  std::uint32_t state = 2718;
+  auto uniform = [&](double lo, double hi) {  // a portable LCG: the same cases on every machine
+    state = state * 1664525u + 1013904223u;
+    return lo + (hi - lo) * (state >> 8) / double(1u << 24);
+  };
+  double stereo_off_centre = 0, mono_off_centre = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const double radius = uniform(80, 400), distance = uniform(3, 10) * radius;
+    const double eye_up = uniform(0, 20) * M_PI / 180;
+    const Eigen::Vector3d eye = distance * Eigen::Vector3d(0, -std::cos(eye_up), std::sin(eye_up));
+    // The target is seen above or below the ball's centre: the eyes' baseline
+    // then lies across the plane of incidence, where the ball focuses least.
+    const Eigen::Vector3d to_eye = eye.normalized(), right = to_eye.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const double tilt = (trial % 2 ? 1 : -1) * uniform(30, 50) * M_PI / 180;
+    const Eigen::Vector3d normal = Eigen::AngleAxisd(tilt, right) * Eigen::AngleAxisd(uniform(-10, 10) * M_PI / 180,
+                                                                                       Eigen::Vector3d::UnitZ()) * to_eye;
+    const Eigen::Vector3d surface = radius * normal, sight = (surface - eye).normalized();
+    const Eigen::Vector3d centre = surface + uniform(0.12, 0.2) * radius * sight;
+    const double knot = 0.06 * radius;
+    char text[1024];
+    std::snprintf(text, sizeof text,
+                  R"({ "viewer": { "eye": [%.17g, %.17g, %.17g], "look_at": [%.17g, %.17g, %.17g], "fov_deg": %.17g },
+  "sculpture": { "shape": { "type": "torus_knot", "radius": %.17g, "tube_radius": %.17g, "segments": 300, "sides": 16 },
+                 "transform": { "translate": [%.17g, %.17g, %.17g], "rotate_deg": [90, 0, %.17g] } },
+  "optics": [{ "name": "ball", "material": "mirror", "shape": { "type": "sphere", "radius": %.17g } }],
+  "deformation": { "placement": "stereo", "ipd_mm": 64 },
+  "viewing_zone": { "half_extent_mm": [32, 0, 0], "points": [3, 1, 1], "width": 256, "height": 256 },
+  "render": { "width": 256, "height": 256 } })",
+                  eye.x(), eye.y(), eye.z(), centre.x(), centre.y(), centre.z(), 10.0,
+                  knot, knot / 3, centre.x(), centre.y(), centre.z(), uniform(0, 360), radius);
+    const SculptResult r = ComputeSculpt(ParseInstallation(text, "random_ball.json"), {.quiet = true});
+    ASSERT_TRUE(r.zone);
+    const ZonePoint &left = r.zone->At(0, 0, 0), &right_eye = r.zone->At(2, 0, 0);
+    std::printf("ball R %.0f mm, eye at %.0f mm: %d of %d vertices placed for both eyes, %d unrealisable, %d not seen "
+                "in the ball; median error %.3f / %.3f / %.3f px\n",
+                radius, distance, r.deformed.stereo_placed, r.target.NumVertices(), r.deformed.stereo_unrealisable,
+                r.target.NumVertices() - r.deformed.mapped, left.error_px_median,
+                r.stats.error_px_median, right_eye.error_px_median);
+    EXPECT_GE(r.deformed.mapped, 0.9 * r.target.NumVertices()) << "trial " << trial;  // a knot may stick out of the ball
+    EXPECT_GE(r.deformed.stereo_placed, 0.98 * r.deformed.mapped) << "trial " << trial;
+    for (const ZonePoint* p : {&left, &right_eye}) {
+      EXPECT_GT(p->both_pixels, 200) << "trial " << trial;
+      EXPECT_LE(p->error_px_median, 0.5) << "trial " << trial;
+    }
+    EXPECT_LE(r.stats.error_px_median, 0.5) << "trial " << trial;
+    // The same knot placed by delta/mu for the design eye alone.
+    Installation mono = r.installation;
+    mono.deformation.placement = VertexPlacement::kDelta;
+    const SculptResult m = ComputeSculpt(mono, {.quiet = true});
+    stereo_off_centre += left.error_px_median + right_eye.error_px_median;
+    mono_off_centre += m.zone->At(0, 0, 0).error_px_median + m.zone->At(2, 0, 0).error_px_median;
+  }
+  std::printf("off-centre median error summed over the balls: stereo %.3f px, delta/mu %.3f px\n", stereo_off_centre,
+              mono_off_centre);
+  EXPECT_LT(stereo_off_centre, mono_off_centre / 3);
+}
+
 TEST(StereoPlacement, DeepBehindTheBallNoPositionServesBothEyesAndSculptSaysSo) {
   // examples/sphere-mirror's knot sits ~40 mm inside the 150 mm ball, where a
   // convex mirror's reflected rays from the two eyes diverge.
