@@ -8,6 +8,7 @@ anamorph_add_module(optics
   src/embree_backend.cpp
   src/folded_faces_csv.cpp
   src/folds.cpp
+  src/resolve_folds.cpp
   src/installation.cpp
   src/installation_moves.cpp
   src/installation_writer.cpp

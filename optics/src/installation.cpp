@@ -117,6 +117,7 @@ void ReadDeformation(JsonReader r, Installation& inst) {
   inst.deformation.max_stretch = r.Number("max_stretch", inst.deformation.max_stretch);
   inst.deformation.keep_in_shadow = r.Boolean("keep_in_shadow", inst.deformation.keep_in_shadow);
   inst.deformation.cap_torn = r.Boolean("cap_torn", inst.deformation.cap_torn);
+  inst.deformation.resolve_folds = r.Boolean("resolve_folds", inst.deformation.resolve_folds);
   const std::string placement = r.String("placement", "delta");
   if (placement == "stereo") inst.deformation.placement = VertexPlacement::kStereo;
   else if (placement != "delta") r.Fail("placement", "must be \"delta\" (delta/mu, for one eye) or \"stereo\" (where both eyes' rays meet)");

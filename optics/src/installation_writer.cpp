@@ -117,7 +117,8 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
                          {"unmapped", inst.deformation.unmapped == UnmappedPolicy::kKeep ? "keep" : "drop"},
                          {"max_stretch", inst.deformation.max_stretch},
                          {"keep_in_shadow", inst.deformation.keep_in_shadow},
-                         {"cap_torn", inst.deformation.cap_torn}};
+                         {"cap_torn", inst.deformation.cap_torn},
+                         {"resolve_folds", inst.deformation.resolve_folds}};
   if (inst.deformation.placement == VertexPlacement::kStereo) {
     root["deformation"]["placement"] = "stereo";
     root["deformation"]["ipd_mm"] = inst.deformation.ipd_mm;

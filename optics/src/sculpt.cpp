@@ -19,6 +19,7 @@
 #include "anamorph/optics/optics_scene.h"
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/povray_check.h"
+#include "anamorph/optics/resolve_folds.h"
 #include "anamorph/optics/verification.h"
 #include "anamorph/optics/view_images.h"
 #include "anamorph/optics/viewing_zone_png.h"
@@ -116,14 +117,28 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
 
   timer.Start("looking for folds", "folds");
   result.folds = FindFolds(result.deformed.mesh);
+  const Camera camera(inst.viewer);
+  const MeshScene target_scene(result.target);  // the BVHs are shared with the zone
+  timer.Start("rendering the intended view", "render_intended");
+  result.intended = RenderIntended(target_scene, camera);
+  if (inst.deformation.resolve_folds && !result.folds.folded_faces.empty()) {
+    timer.Start("resolving folds along the eye's rays", "resolve_folds");
+    std::vector<std::uint8_t> fixed;
+    if (result.stereo) fixed = result.stereo->realisable;
+    // A round may not raise E: a part moved along its ray may come into sight or hide another.
+    const FoldCost energy = [&](const mesh::TriMesh& moved) {
+      DeformResult candidate = result.deformed;
+      candidate.mesh.V = moved.V;
+      const ViewBuffer physical = RenderPhysical(*result.scene, MeshScene(candidate.mesh), camera, inst.trace);
+      return FindArtifacts(result.target, candidate, paths, result.intended, physical, camera, inst.artifacts).E;
+    };
+    result.fold_resolution = ResolveFolds(paths, fixed, {}, energy, result.deformed.mesh, result.folds);
+    result.fold_resolution_tried = true;
+  }
   timer.Start("checking that the sculpture is closed", "edges");
   result.edges = mesh::AnalyseEdges(result.deformed.mesh.F, result.deformed.mesh.NumVertices());
   result.target_closed = mesh::AnalyseEdges(result.target.F, result.target.NumVertices()).Closed();
 
-  const Camera camera(inst.viewer);
-  timer.Start("rendering the intended view", "render_intended");
-  const MeshScene target_scene(result.target);  // the BVHs are shared with the zone
-  result.intended = RenderIntended(target_scene, camera);
   timer.Start("rendering the physical view", "render_physical");
   const MeshScene deformed_scene(result.deformed.mesh);
   result.physical = RenderPhysical(*result.scene, deformed_scene, camera, inst.trace);
@@ -191,6 +206,7 @@ nlohmann::json DeformationJson(const Installation& inst, const DeformResult& def
           {"max_stretch", inst.deformation.max_stretch},
           {"keep_in_shadow", inst.deformation.keep_in_shadow},
           {"cap_torn", inst.deformation.cap_torn},
+          {"resolve_folds", inst.deformation.resolve_folds},
           {"shadowed_vertices", deformed.shadowed_vertices},
           {"d_min_mm", deformed.d_min}, {"d_max_mm", deformed.d_max},
           {"target_diagonal_mm", deformed.diagonal}};
@@ -212,17 +228,24 @@ nlohmann::json FacesJson(const SculptResult& r) {
           {"target_closed", r.target_closed}};
 }
 
-// Folds are not resolved: named (face indices of sculpture.ply) so the
-// artist knows before the foundry does; all of them in the CSV, the first
-// few in the summary to keep it short.
-nlohmann::json WriteFolds(const FoldReport& folds, const std::filesystem::path& dir) {
+// Folds left after resolution are named (face indices of sculpture.ply) so
+// the artist knows before the foundry does; all of them in the CSV, the
+// first few in the summary to keep it short.
+nlohmann::json WriteFolds(const FoldReport& folds, const FoldResolution& resolved, bool tried,
+                          const std::filesystem::path& dir) {
   WriteTextAtomically(dir / "folded_faces.csv", FoldedFacesCsv(folds));
   nlohmann::json first = nlohmann::json::array();
   for (size_t k = 0; k < std::min<size_t>(folds.crossings.size(), 50); ++k) {
     first.push_back({folds.crossings[k].first, folds.crossings[k].second});
   }
-  return {{"faces", folds.folded_faces.size()}, {"crossings", folds.crossings.size()},
-          {"first_crossings", first}, {"file", "folded_faces.csv"}};
+  nlohmann::json j = {{"faces", folds.folded_faces.size()}, {"crossings", folds.crossings.size()},
+                      {"first_crossings", first}, {"file", "folded_faces.csv"}};
+  if (tried) {
+    j["resolution"] = {{"faces_before", resolved.folded_faces_before}, {"crossings_before", resolved.crossings_before},
+                       {"moved_vertices", resolved.moved_vertices}, {"rounds", resolved.rounds},
+                       {"E_before", resolved.cost_before}, {"E_after", resolved.cost_after}};
+  }
+  return j;
 }
 
 // Vertices no position serves for both eyes keep their delta/mu place: named, not hidden.
@@ -267,7 +290,7 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
   summary["faces"] = FacesJson(r);
-  summary["folds"] = WriteFolds(r.folds, dir);
+  summary["folds"] = WriteFolds(r.folds, r.fold_resolution, r.fold_resolution_tried, dir);
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", ToJson(box.min())}, {"max", ToJson(box.max())}, {"size", ToJson(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
@@ -337,6 +360,12 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
       } else {
         std::fprintf(stderr, "; no sweet spot: the design eye itself reads wrong\n");
       }
+    }
+    if (result.fold_resolution_tried) {
+      const FoldResolution& f = result.fold_resolution;
+      std::fprintf(stderr, "[sculpt] folds: %d faces passed through the sculpture; sliding %d vertices along their rays "
+                   "left %d (E %.1f -> %.1f)\n", f.folded_faces_before, f.moved_vertices, f.folded_faces_after,
+                   f.cost_before, f.cost_after);
     }
     if (!result.folds.folded_faces.empty()) {
       std::fprintf(stderr, "[sculpt] warning: the deformed sculpture passes through itself at %zu faces (%zu crossings; "

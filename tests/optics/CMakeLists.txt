@@ -5,6 +5,7 @@ anamorph_add_test(optics_tests
     deform_test.cpp
     energy_plot_test.cpp
     folds_test.cpp
+    resolve_folds_test.cpp
     installation_test.cpp
     medium_tracking_test.cpp
     optimize_test.cpp

@@ -65,6 +65,9 @@ struct DeformOptions {
   // A closed target torn open (by tearing or stretch limiting) is closed
   // again with caps the eye sees edge-on (cap_torn_borders.h).
   bool cap_torn = true;
+  // sculpt: slide the vertices around folds along their rays until the
+  // sculpture no longer passes through itself there (resolve_folds.h).
+  bool resolve_folds = true;
   VertexPlacement placement = VertexPlacement::kDelta;
   double ipd_mm = 64;       // stereo: distance between the eyes, centred on viewer.eye
   double stereo_blend = 1;  // stereo: 1 = where the rays meet, 0 = delta/mu, between = the blend

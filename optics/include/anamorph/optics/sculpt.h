@@ -17,6 +17,7 @@
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/stereo_placement.h"
 #include "anamorph/optics/verification.h"
+#include "anamorph/optics/resolve_folds.h"
 #include "anamorph/optics/viewing_zone.h"
 
 namespace anamorph::optics {
@@ -41,7 +42,9 @@ struct SculptResult {
   ArtifactReport artifacts;
   std::map<std::string, double> timing_s;
   bool povray = false;  // as SculptOptions::povray
-  FoldReport folds;     // where the deformed sculpture passes through itself
+  FoldReport folds;     // where the deformed sculpture passes through itself (after resolution)
+  FoldResolution fold_resolution;  // what sliding vertices along their rays resolved
+  bool fold_resolution_tried = false;  // deformation.resolve_folds and there were folds
   std::optional<StereoPlacement> stereo;  // placement = stereo: where both eyes' rays meet
   mesh::EdgeTopology edges;  // of the deformed sculpture: is it closed, where torn faces left it open
   bool target_closed = false;  // the target is closed: the sculpture should be too
