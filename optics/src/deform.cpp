@@ -249,11 +249,7 @@ void KeepFaces(const mesh::TriMesh& target, const VertexPaths& paths, const Defo
 // the way from their delta/mu position).
 void PlaceForStereo(const StereoPlacement& stereo, double blend, DeformResult& result) {
   result.unrealisable_vertex = stereo.unserved;
-  for (int v = 0; v < result.mesh.NumVertices(); ++v) {
-    if (!stereo.realisable[v]) continue;
-    result.mesh.V.row(v) = (1 - blend) * result.mesh.V.row(v) + blend * stereo.position.row(v);
-    ++result.stereo_placed;
-  }
+  result.stereo_placed = MoveWhereRaysMeet(stereo, blend, result.mesh.V);
   result.stereo_unrealisable = stereo.unrealisable;
 }
 

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
+#include "anamorph/mesh/bounding_box.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/statistics.h"
 
@@ -85,6 +88,25 @@ StereoPlacement PlaceForBothEyes(const OpticsScene& scene, const CameraSpec& vie
     s.disparity_max_arcmin = *std::max_element(disparities.begin(), disparities.end());
   }
   return s;
+}
+
+int MoveWhereRaysMeet(const StereoPlacement& stereo, double blend, mesh::Vertices& V) {
+  int moved = 0;
+  for (int v = 0; v < V.rows(); ++v) {
+    if (!stereo.realisable[v]) continue;
+    V.row(v) = (1 - blend) * V.row(v) + blend * stereo.position.row(v);
+    ++moved;
+  }
+  return moved;
+}
+
+Eigen::AlignedBox3d StereoPlacedBox(const StereoPlacement& stereo, const mesh::Vertices& placed) {
+  if (placed.rows() != static_cast<Eigen::Index>(stereo.realisable.size()))
+    throw std::logic_error("StereoPlacedBox: " + std::to_string(placed.rows()) + " vertices, the stereo placement has " +
+                           std::to_string(stereo.realisable.size()));
+  mesh::Vertices V = placed;
+  MoveWhereRaysMeet(stereo, 1, V);
+  return mesh::BoundingBox(V);
 }
 
 }  // namespace anamorph::optics

@@ -118,7 +118,7 @@ void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewe
   }
   if (stereo) {
     // Exact colours (no antialiasing), so the picture can be read back.
-    const cv::Scalar served(0, 170, 0),
+    const cv::Scalar served(kSideViewServedBgr[0], kSideViewServedBgr[1], kSideViewServedBgr[2]),
         unserved(kSideViewUnservedBgr[0], kSideViewUnservedBgr[1], kSideViewUnservedBgr[2]);
     const int stride = std::max<int>(1, static_cast<int>(stereo->target.rows() / 50000));
     for (int v = 0; v < stereo->target.rows(); v += stride) {

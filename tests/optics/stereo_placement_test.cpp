@@ -106,6 +106,45 @@ TEST(StereoPlacement, PerVertexRecordHasNoDisparityOnAPlaneMirrorAndNamesTheDept
   }
 }
 
+// The stereo box from a delta/mu placement (what the studio shows beside
+// the current box) is the box of full stereo placement, also where some
+// vertices are unserved: half the knot is declared so here, the half of
+// largest x, so the box differs from both the delta/mu one and the mirror image's.
+TEST(StereoPlacement, StereoPlacedBoxFromDeltaIsTheBoxOfFullStereoPlacement) {
+  const OpticsScene scene({testing::PlaneMirror(true)});
+  const mesh::TriMesh target = testing::Knot();
+  const CameraSpec viewer = Viewer({50, -800, 100});
+  const VertexPaths paths = TraceVertexPaths(scene, viewer.eye, target, {});
+  StereoPlacement stereo = PlaceForBothEyes(scene, viewer, 64, target, paths, {});
+  ASSERT_EQ(stereo.realisable_count, target.NumVertices());
+  const Eigen::AlignedBox3d mirror_image = mesh::BoundingBox(stereo.position);
+  const double middle = mesh::BoundingBox(target.V).center().x();
+  for (int v = 0; v < target.NumVertices(); ++v) {
+    if (target.V(v, 0) <= middle) continue;
+    stereo.realisable[v] = 0;
+    stereo.unserved[v] = 1;
+    --stereo.realisable_count;
+    ++stereo.unrealisable;
+  }
+  DeformOptions options;
+  options.delta = 0.5;
+  const DeformResult delta = PlaceDeformedVertices(target, paths, options, &scene, viewer.eye);
+  options.placement = VertexPlacement::kStereo;
+  options.stereo_blend = 0.3;
+  const DeformResult blended = PlaceDeformedVertices(target, paths, options, &scene, viewer.eye, &stereo);
+  options.stereo_blend = 1;
+  const DeformResult full = PlaceDeformedVertices(target, paths, options, &scene, viewer.eye, &stereo);
+  const Eigen::AlignedBox3d expected = mesh::BoundingBox(full.mesh.V);
+  for (const DeformResult* from : {&delta, &blended, &full}) {
+    const Eigen::AlignedBox3d box = StereoPlacedBox(stereo, from->mesh.V);
+    EXPECT_LT((box.min() - expected.min()).norm(), 1e-9);
+    EXPECT_LT((box.max() - expected.max()).norm(), 1e-9);
+  }
+  const Eigen::AlignedBox3d delta_box = mesh::BoundingBox(delta.mesh.V);
+  EXPECT_GT((expected.min() - delta_box.min()).norm() + (expected.max() - delta_box.max()).norm(), 1.0);
+  EXPECT_GT((expected.min() - mirror_image.min()).norm() + (expected.max() - mirror_image.max()).norm(), 1.0);
+}
+
 TEST(StereoPlacement, ConcaveDomePlacesTheRealImageOfTheMirrorEquation) {
   // A concave dome (R 1000 mm, vertex at the origin, facing -y); the target
   // small and near the axis, 200 mm behind the vertex: the object whose

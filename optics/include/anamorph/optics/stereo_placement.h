@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "anamorph/mesh/tri_mesh.h"
 #include "anamorph/optics/camera.h"
 #include "anamorph/optics/deform.h"
@@ -46,6 +48,18 @@ StereoPlacement MeetRays(const VertexPaths& design, const VertexPaths& left, con
 // Traces `target` from both eyes and meets their rays.
 StereoPlacement PlaceForBothEyes(const OpticsScene& scene, const CameraSpec& viewer, double ipd_mm, const mesh::TriMesh& target,
                                  const VertexPaths& design, const TraceOptions& options);
+
+// Moves the realisable vertices of `V` (#V x 3, their delta/mu places) the
+// `blend` share of the way to where both eyes' rays meet (1: all the way);
+// the others stay. Returns how many moved.
+int MoveWhereRaysMeet(const StereoPlacement& stereo, double blend, mesh::Vertices& V);
+
+// The box the deformed sculpture has with full stereo placement (blend 1),
+// from `placed` (#V x 3) of any placement with the same delta/mu and other
+// deformation options: the vertices no position serves, and those not seen
+// through the optics, are where delta/mu put them in every placement. So a
+// delta/mu change costs a pass over the vertices, not a trace from both eyes.
+Eigen::AlignedBox3d StereoPlacedBox(const StereoPlacement& stereo, const mesh::Vertices& placed);
 
 // One row per vertex seen through the optics by the design eye:
 // vertex,realisable,residual_mm,disparity_arcmin,depth_error_mm, where the

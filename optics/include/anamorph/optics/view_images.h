@@ -46,6 +46,8 @@ struct SideViewStereo {
   const std::vector<std::uint8_t>& realisable;
   const std::vector<std::uint8_t>& unserved;
 };
+// The dots' colours (blue, green, red), also the studio's for the same dots.
+constexpr unsigned char kSideViewServedBgr[3] = {0, 170, 0};
 constexpr unsigned char kSideViewUnservedBgr[3] = {200, 0, 200};
 void WriteSideViewPng(const std::filesystem::path& path, const CameraSpec& viewer,
                       const std::vector<const mesh::TriMesh*>& optics, const mesh::TriMesh& sculpture, int size = 768,
