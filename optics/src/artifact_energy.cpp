@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <optional>
 
 #include "anamorph/mesh/bounding_box.h"
@@ -30,7 +31,8 @@ std::vector<double> GeometryKey(const Installation& inst) {
                              inst.viewer.look_at.x(), inst.viewer.look_at.y(), inst.viewer.look_at.z()};
   AppendPlacement(key, inst.sculpture.placement);
   for (const ElementSpec& e : inst.optics) AppendPlacement(key, e.placement);
-  if (inst.deformation.placement == VertexPlacement::kStereo) key.push_back(inst.deformation.ipd_mm);
+  // Whatever the placement: a preview places the target for both eyes always.
+  key.push_back(inst.deformation.ipd_mm);
   return key;
 }
 
@@ -58,13 +60,26 @@ struct ArtifactEnergy::Geometry {
   CameraSpec viewer;
   mesh::TriMesh target;  // world frame
   VertexPaths paths;
-  std::optional<StereoPlacement> stereo;  // placement = stereo: both eyes' rays
+  double ipd_mm = 0;
   ViewBuffer intended;
   int intended_pixels = 0;
   // optimize.zone: the other eyes outside every closed optic, and the target seen from each.
   std::vector<CameraSpec> zone_cameras;
   std::vector<ViewBuffer> zone_intended;
   int zone_eyes = 0;  // the design eye included
+
+  // Both eyes' rays, traced when first needed (stereo placement, or a
+  // preview): an optimisation with delta/mu never pays for them.
+  const std::shared_ptr<const StereoPlacement>& Stereo(const TraceOptions& trace) const {
+    std::call_once(stereo_once_, [&] {
+      stereo_ = std::make_shared<const StereoPlacement>(PlaceForBothEyes(*scene, viewer, ipd_mm, target, paths, trace));
+    });
+    return stereo_;
+  }
+
+ private:
+  mutable std::once_flag stereo_once_;
+  mutable std::shared_ptr<const StereoPlacement> stereo_;
 };
 
 double ConstraintViolation(const Evaluation& e, const EnergyConstraints& c, std::string* why) {
@@ -124,8 +139,8 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
   g->viewer.look_at = candidate.viewer.look_at;
   g->target = mesh::Transformed(local_sculpture_, candidate.sculpture.placement.WorldFromLocal());
   g->paths = TraceVertexPaths(*g->scene, g->viewer.eye, g->target, base_.trace);
-  if (candidate.deformation.placement == VertexPlacement::kStereo)
-    g->stereo = PlaceForBothEyes(*g->scene, g->viewer, candidate.deformation.ipd_mm, g->target, g->paths, base_.trace);
+  g->ipd_mm = candidate.deformation.ipd_mm;
+  if (candidate.deformation.placement == VertexPlacement::kStereo) g->Stereo(base_.trace);  // before it is shared
   g->intended = RenderIntended(MeshScene(g->target), Camera(g->viewer));
   g->intended_pixels = static_cast<int>(std::count_if(g->intended.face.begin(), g->intended.face.end(), [](int f) { return f >= 0; }));
   if (base_.optimize.zone.enabled) {
@@ -151,8 +166,9 @@ std::shared_ptr<const ArtifactEnergy::Geometry> ArtifactEnergy::GeometryFor(cons
 
 void ArtifactEnergy::EvaluateInto(const Geometry& g, const Installation& candidate, Preview& p, bool zone) const {
   p.camera = g.viewer;
+  const bool stereo = candidate.deformation.placement == VertexPlacement::kStereo;
   p.deformed = PlaceDeformedVertices(g.target, g.paths, candidate.deformation, g.scene.get(), g.viewer.eye,
-                                     g.stereo ? &*g.stereo : nullptr);
+                                     stereo ? g.Stereo(base_.trace).get() : nullptr);
   Evaluation& e = p.evaluation;
   e.mapped = p.deformed.mapped;
   e.total = p.deformed.total;
@@ -189,6 +205,15 @@ ArtifactEnergy::Preview ArtifactEnergy::EvaluatePreview(const Installation& cand
   Preview p;
   EvaluateInto(*g, candidate, p, false);
   p.target = g->target;
+  try {
+    p.stereo = g->Stereo(base_.trace);
+  } catch (const Error& e) {
+    // With delta/mu the preview stands without it (e.g. a view straight
+    // along viewer.up leaves the eyes' horizontal undefined).
+    p.stereo_unavailable = e.what();
+    return p;
+  }
+  if (!p.evaluation.box.isEmpty()) p.stereo_box = StereoPlacedBox(*p.stereo, p.deformed.mesh.V);
   return p;
 }
 

@@ -16,6 +16,8 @@
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
 #include "anamorph/mesh/image_file.h"
+#include "anamorph/optics/artifact_energy.h"
+#include "anamorph/optics/installation.h"
 #include "anamorph/optics/sculpt.h"
 #include "anamorph/optics/view_images.h"
 #include "test_scenes.h"
@@ -143,6 +145,48 @@ TEST(StereoPlacement, StereoPlacedBoxFromDeltaIsTheBoxOfFullStereoPlacement) {
   const Eigen::AlignedBox3d delta_box = mesh::BoundingBox(delta.mesh.V);
   EXPECT_GT((expected.min() - delta_box.min()).norm() + (expected.max() - delta_box.max()).norm(), 1.0);
   EXPECT_GT((expected.min() - mirror_image.min()).norm() + (expected.max() - mirror_image.max()).norm(), 1.0);
+}
+
+// A preview places the target for both eyes whatever the placement (the
+// studio shows that size beside the current one): traced once per geometry,
+// so a delta change reuses the traces, and the box is the one a direct
+// PlaceForBothEyes and full stereo placement give.
+TEST(StereoPlacement, PreviewGivesTheStereoBoxWithDeltaTooAndTracesBothEyesOncePerGeometry) {
+  Installation inst = LoadInstallation(test_support::ExampleInstallation("occluded"));
+  ASSERT_EQ(inst.deformation.placement, VertexPlacement::kDelta);
+  const ArtifactEnergy energy(inst, 64, 64);
+  const ArtifactEnergy::Preview a = energy.EvaluatePreview(inst);
+  Installation moved = inst;
+  moved.deformation.delta = 1.2;
+  const ArtifactEnergy::Preview b = energy.EvaluatePreview(moved);
+  ASSERT_TRUE(a.stereo);
+  EXPECT_EQ(a.stereo.get(), b.stereo.get()) << "a delta change traced both eyes again";
+  EXPECT_NE(a.evaluation.box.sizes(), b.evaluation.box.sizes());
+
+  const OpticsScene scene(BuildOpticalElements(inst));
+  const mesh::TriMesh target = BuildTargetSculpture(inst);
+  const VertexPaths paths = TraceVertexPaths(scene, inst.viewer.eye, target, inst.trace);
+  const StereoPlacement stereo = PlaceForBothEyes(scene, inst.viewer, inst.deformation.ipd_mm, target, paths, inst.trace);
+  EXPECT_EQ(a.stereo->realisable, stereo.realisable);
+  EXPECT_EQ(a.stereo->unserved, stereo.unserved);
+  for (const Installation* candidate : {&inst, &moved}) {
+    DeformOptions full = candidate->deformation;
+    full.placement = VertexPlacement::kStereo;
+    full.stereo_blend = 1;
+    const Eigen::AlignedBox3d expected =
+        mesh::BoundingBox(PlaceDeformedVertices(target, paths, full, &scene, inst.viewer.eye, &stereo).mesh.V);
+    const Eigen::AlignedBox3d& box = candidate == &inst ? a.stereo_box : b.stereo_box;
+    EXPECT_LT((box.min() - expected.min()).norm(), 1e-6);
+    EXPECT_LT((box.max() - expected.max()).norm(), 1e-6);
+  }
+  // With stereo placement the stereo box is the box; the traces are the same ones.
+  Installation stereo_inst = inst;
+  stereo_inst.deformation.placement = VertexPlacement::kStereo;
+  const ArtifactEnergy::Preview c = energy.EvaluatePreview(stereo_inst);
+  EXPECT_EQ(c.stereo.get(), a.stereo.get());
+  EXPECT_EQ(c.stereo_box.min(), c.evaluation.box.min());
+  EXPECT_EQ(c.stereo_box.max(), c.evaluation.box.max());
+  EXPECT_EQ(c.deformed.stereo_placed, stereo.realisable_count);
 }
 
 TEST(StereoPlacement, ConcaveDomePlacesTheRealImageOfTheMirrorEquation) {

@@ -21,6 +21,7 @@
 #include "anamorph/optics/render.h"
 #include "anamorph/optics/installation.h"
 #include "anamorph/optics/optics_scene.h"
+#include "anamorph/optics/stereo_placement.h"
 
 namespace anamorph::optics {
 
@@ -61,6 +62,9 @@ class ArtifactEnergy {
 
   // The same evaluation with what an interactive preview shows (E at the
   // design eye only: a zone would cost a preview one render per eye).
+  // The target is placed for both eyes whatever the placement, so the
+  // preview can show the size stereo placement implies; those traces are
+  // cached with the design eye's, so a delta/mu change does not repeat them.
   struct Preview {
     Evaluation evaluation;
     mesh::TriMesh target;    // world frame
@@ -68,6 +72,9 @@ class ArtifactEnergy {
     ViewBuffer physical;     // faces index deformed.mesh
     ArtifactReport artifacts;
     CameraSpec camera;       // the view rendered
+    std::shared_ptr<const StereoPlacement> stereo;  // the target from viewer.eye -/+ ipd_mm/2
+    Eigen::AlignedBox3d stereo_box;  // the deformed sculpture's box with full stereo placement (empty as evaluation.box)
+    std::string stereo_unavailable;  // why `stereo` is null (only ever with delta/mu: stereo placement fails instead)
   };
   Preview EvaluatePreview(const Installation& candidate) const;
 
