@@ -118,8 +118,12 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
                          {"max_stretch", inst.deformation.max_stretch},
                          {"keep_in_shadow", inst.deformation.keep_in_shadow},
                          {"cap_torn", inst.deformation.cap_torn}};
-  if (inst.deformation.placement == VertexPlacement::kStereo) {
-    root["deformation"]["placement"] = "stereo";
+  // With delta/mu the ipd and blend still matter (the studio shows the size
+  // stereo placement implies, and may switch to it): kept unless defaults.
+  const DeformOptions defaults;
+  const bool stereo = inst.deformation.placement == VertexPlacement::kStereo;
+  if (stereo || inst.deformation.ipd_mm != defaults.ipd_mm || inst.deformation.stereo_blend != defaults.stereo_blend) {
+    root["deformation"]["placement"] = stereo ? "stereo" : "delta";
     root["deformation"]["ipd_mm"] = inst.deformation.ipd_mm;
     root["deformation"]["stereo_blend"] = inst.deformation.stereo_blend;
   }

@@ -22,12 +22,18 @@ void MergePlacement(PlacementState& p, JsonReader r) {
 
 json PlacementJson(const PlacementState& p) { return {{"translate", ToJson(p.translate)}, {"rotate_deg", ToJson(p.rotate_deg)}}; }
 
+// The names the installation file uses ("deformation.placement").
+const char* PlacementName(optics::VertexPlacement p) { return p == optics::VertexPlacement::kStereo ? "stereo" : "delta"; }
+
 }  // namespace
 
 EditorState EditorStateFromInstallation(const optics::Installation& installation) {
   EditorState s;
   s.delta = installation.deformation.delta;
   s.mu = installation.deformation.mu;
+  s.placement = installation.deformation.placement;
+  s.ipd_mm = installation.deformation.ipd_mm;
+  s.stereo_blend = installation.deformation.stereo_blend;
   s.eye = installation.viewer.eye;
   s.look_at = installation.viewer.look_at;
   s.sculpture = {installation.sculpture.placement.translate, installation.sculpture.placement.rotate_deg};
@@ -42,6 +48,9 @@ optics::Installation ApplyEditorState(const optics::Installation& base, const Ed
   optics::Installation inst = base;
   inst.deformation.delta = state.delta;
   inst.deformation.mu = state.mu;
+  inst.deformation.placement = state.placement;
+  inst.deformation.ipd_mm = state.ipd_mm;
+  inst.deformation.stereo_blend = state.stereo_blend;
   inst.viewer.eye = state.eye;
   inst.viewer.look_at = state.look_at;
   inst.sculpture.placement.translate = state.sculpture.translate;
@@ -60,6 +69,9 @@ std::string EditorStateToJson(const EditorState& state) {
   for (const PlacementState& p : state.optics) optics.push_back(PlacementJson(p));
   const json j = {{"delta", state.delta ? json(*state.delta) : json("auto")},
                   {"mu", state.mu},
+                  {"placement", PlacementName(state.placement)},
+                  {"ipd_mm", state.ipd_mm},
+                  {"stereo_blend", state.stereo_blend},
                   {"viewer", {{"eye", ToJson(state.eye)}, {"look_at", ToJson(state.look_at)}}},
                   {"sculpture", PlacementJson(state.sculpture)},
                   {"optics", optics}};
@@ -77,6 +89,14 @@ EditorState MergeEditorState(const EditorState& current, const std::string& json
       else s.delta = r.Number("delta");
     }
     s.mu = r.Number("mu", s.mu);
+    if (r.Has("placement")) {
+      const std::string placement = r.String("placement");
+      if (placement == "stereo") s.placement = optics::VertexPlacement::kStereo;
+      else if (placement == "delta") s.placement = optics::VertexPlacement::kDelta;
+      else r.Fail("placement", "must be \"delta\" (delta/mu, for one eye) or \"stereo\" (where both eyes' rays meet)");
+    }
+    s.ipd_mm = r.Number("ipd_mm", s.ipd_mm);
+    s.stereo_blend = r.Number("stereo_blend", s.stereo_blend);
     if (r.Has("viewer")) {
       JsonReader v = r.Object("viewer");
       s.eye = v.Vector3("eye", s.eye);

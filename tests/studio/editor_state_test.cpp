@@ -2,6 +2,8 @@
 // installation it gives.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "anamorph/optics/installation.h"
 #include "anamorph/studio/editor_state.h"
 #include "anamorph/studio/request_error.h"
@@ -45,6 +47,11 @@ TEST(EditorState, MergeChangesOnlyTheKeysGiven) {
   EXPECT_EQ(m.optics, s.optics);
   EXPECT_FALSE(MergeEditorState(s, R"({"delta": "auto"})").delta.has_value());
   EXPECT_EQ(MergeEditorState(s, R"({"optics": [{"translate": [0, 5, 0]}]})").optics[0].translate, Eigen::Vector3d(0, 5, 0));
+  const EditorState stereo = MergeEditorState(s, R"({"placement": "stereo", "stereo_blend": 0.5})");
+  EXPECT_EQ(stereo.placement, optics::VertexPlacement::kStereo);
+  EXPECT_DOUBLE_EQ(stereo.stereo_blend, 0.5);
+  EXPECT_DOUBLE_EQ(stereo.ipd_mm, 64);
+  EXPECT_EQ(MergeEditorState(stereo, R"({"placement": "delta"})").placement, optics::VertexPlacement::kDelta);
 }
 
 TEST(EditorState, RefusesMalformedRequestsWithAMessage) {
@@ -62,6 +69,10 @@ TEST(EditorState, RefusesMalformedRequestsWithAMessage) {
   EXPECT_NE(why.find("an array of 1 placements"), std::string::npos) << why;
   EXPECT_EQ(StatusOf(s, "[1, 2]", &why), 400);
   EXPECT_EQ(StatusOf(s, R"({"delta": 1e999})", &why), 400);  // parses as infinity
+  EXPECT_EQ(StatusOf(s, R"({"placement": "both"})", &why), 400);
+  EXPECT_NE(why.find("request.placement = \"both\": must be \"delta\""), std::string::npos) << why;
+  EXPECT_EQ(StatusOf(s, R"({"ipd_mm": "wide"})", &why), 400);
+  EXPECT_NE(why.find("request.ipd_mm = \"wide\": must be a number"), std::string::npos) << why;
 }
 
 TEST(EditorState, ApplyChecksTheResult) {
@@ -78,11 +89,34 @@ TEST(EditorState, ApplyChecksTheResult) {
   s.delta = 1;
   s.look_at = s.eye;
   EXPECT_THROW(ApplyEditorState(base, s), Error);
+  // Ranges are the installation's, named as in its file.
+  s.look_at = base.viewer.look_at;
+  s.placement = optics::VertexPlacement::kStereo;
+  s.ipd_mm = 70;
+  s.stereo_blend = 0.25;
+  const optics::Installation stereo = ApplyEditorState(base, s);
+  EXPECT_EQ(stereo.deformation.placement, optics::VertexPlacement::kStereo);
+  EXPECT_DOUBLE_EQ(stereo.deformation.ipd_mm, 70);
+  EXPECT_DOUBLE_EQ(stereo.deformation.stereo_blend, 0.25);
+  EXPECT_EQ(EditorStateFromInstallation(stereo), s);
+  for (const auto& [ipd, blend, field] : {std::tuple{0.0, 1.0, "deformation.ipd_mm = 0"}, std::tuple{64.0, 1.5, "deformation.stereo_blend = 1.5"}}) {
+    s.ipd_mm = ipd;
+    s.stereo_blend = blend;
+    try {
+      ApplyEditorState(base, s);
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(EditorState, JsonRoundTrip) {
   EditorState s = EditorStateFromInstallation(Occluded());
   s.mu = 0.75;
+  s.placement = optics::VertexPlacement::kStereo;
+  s.ipd_mm = 58;
+  s.stereo_blend = 0.5;
   s.optics[0].translate = {1, -2, 3};
   EXPECT_EQ(MergeEditorState(EditorStateFromInstallation(Occluded()), EditorStateToJson(s)), s);
 }

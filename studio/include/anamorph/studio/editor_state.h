@@ -1,5 +1,6 @@
 #pragma once
 // What the editor lets the artist change (paper §4): delta and mu, the
+// vertex placement (delta/mu or stereo, with its ipd and blend), the
 // viewer, the sculpture's and each optic's placement. Values are absolute
 // (as in the installation file), so a state can be saved as it is shown.
 #include <optional>
@@ -21,6 +22,9 @@ struct PlacementState {
 struct EditorState {
   std::optional<double> delta;  // nullopt: "auto"
   double mu = 1.0;
+  optics::VertexPlacement placement = optics::VertexPlacement::kDelta;
+  double ipd_mm = 64;       // the eyes' distance, for stereo placement and the size it implies
+  double stereo_blend = 1;  // stereo placement: 1 = where both eyes' rays meet, 0 = delta/mu
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();
   Eigen::Vector3d look_at = Eigen::Vector3d::UnitX();
   PlacementState sculpture;
@@ -35,7 +39,8 @@ EditorState EditorStateFromInstallation(const optics::Installation& installation
 // when the result is not a valid installation, e.g. delta <= 0.
 optics::Installation ApplyEditorState(const optics::Installation& base, const EditorState& state);
 
-// {"delta": 0.6 | "auto", "mu": 1, "viewer": {"eye": [..], "look_at": [..]},
+// {"delta": 0.6 | "auto", "mu": 1, "placement": "delta" | "stereo", "ipd_mm": 64, "stereo_blend": 1,
+//  "viewer": {"eye": [..], "look_at": [..]},
 //  "sculpture": {"translate": [..], "rotate_deg": [..]}, "optics": [{"translate", "rotate_deg"}, ..]}
 std::string EditorStateToJson(const EditorState& state);
 
