@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -81,6 +82,25 @@ json OpticsJson(const optics::Installation& inst, const piece::PieceLayout& layo
   return optics;
 }
 
+// "#rrggbb" of a colour of optics' pictures (blue, green, red bytes), so the
+// page draws what side_view.png does in the same colours.
+std::string HexColour(const unsigned char bgr[3]) {
+  char text[8];
+  std::snprintf(text, sizeof text, "#%02x%02x%02x", bgr[2], bgr[1], bgr[0]);
+  return text;
+}
+
+// Both eyes' placement in the summary: the counts, the box with full stereo
+// placement, and the version of the per-vertex flags (GET .../stereo).
+json StereoJson(const optics::ArtifactEnergy::Preview& p, long flags_version) {
+  if (!p.stereo) return {{"unavailable", p.stereo_unavailable}};
+  return {{"placed", p.stereo->realisable_count},
+          {"unrealisable", p.stereo->unrealisable},
+          {"box", BoxJson(p.stereo_box)},
+          {"flags_version", flags_version},
+          {"colours", {{"placed", HexColour(optics::kSideViewServedBgr)}, {"unrealisable", HexColour(optics::kSideViewUnservedBgr)}}}};
+}
+
 optics::EnergyConstraints ConstraintsOf(const optics::Installation& inst) {
   optics::EnergyConstraints c;
   c.workspace = inst.optimize.workspace;
@@ -89,6 +109,12 @@ optics::EnergyConstraints ConstraintsOf(const optics::Installation& inst) {
 }
 
 }  // namespace
+
+std::string StereoFlags(const optics::StereoPlacement& stereo) {
+  std::string flags(stereo.realisable.size(), '\0');
+  for (size_t v = 0; v < flags.size(); ++v) flags[v] = stereo.realisable[v] ? 1 : stereo.unserved[v] ? 2 : 0;
+  return flags;
+}
 
 void SessionOptions::Check() const {
   if (preview_size < 32 || preview_size > 2048)
@@ -185,6 +211,13 @@ PreviewResult EditorSession::Compute(const Request& request) {
       optic_meshes->push_back(mesh::EncodeBinaryPly(e.mesh, "optic '" + e.name + "'"));
     last_optics_ = optic_meshes;
   }
+  // The flags change only with the traces from both eyes, which the energy caches.
+  if (p.stereo != last_stereo_) {
+    last_stereo_ = p.stereo;
+    last_stereo_flags_ = p.stereo ? std::make_shared<const std::string>(StereoFlags(*p.stereo)) : nullptr;
+    ++stereo_flags_version_;
+  }
+  r.stereo_flags = last_stereo_flags_;
   const auto t_meshes = std::chrono::steady_clock::now();
   last_energy_ = request.energy.get();
   last_state_ = request.state;
@@ -206,6 +239,7 @@ PreviewResult EditorSession::Compute(const Request& request) {
                         {"total", e.total},
                         {"intended_pixels", e.intended_pixels},
                         {"box", BoxJson(e.box)},
+                        {"stereo", StereoJson(p, stereo_flags_version_)},
                         {"delta_used", delta_used},
                         {"d_min_mm", e.d_min},
                         {"diagonal_mm", e.diagonal},

@@ -226,6 +226,13 @@ void StudioServer::Impl::EditorRoutes() {
     res.set_header("Cache-Control", "no-store");
     res.set_content(*blob, "application/octet-stream");  // binary PLY
   }));
+  // Per target vertex, one byte (StereoFlags): the page colours the target's points by it.
+  server.Get(p + "/stereo", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    const auto latest = Find(req.matches[1]).editor->LatestPreview();
+    if (!latest->stereo_flags) throw RequestError(404, "no placement for both eyes at this state (see the summary's stereo.unavailable)");
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(*latest->stereo_flags, "application/octet-stream");
+  }));
   server.Post(p + "/save", Guard([this](const httplib::Request& req, httplib::Response& res) {
     SendJson(res, Find(req.matches[1]).editor->Save());
   }));

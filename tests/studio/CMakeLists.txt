@@ -3,7 +3,7 @@
 # build/test_out/studio/browser). report.test.mjs checks the piece report's
 # charts: it shares the browser set-up and Chart.js's inspection here.
 anamorph_add_test(studio_tests
-  SOURCES editor_state_test.cpp latest_wins_test.cpp access_test.cpp piece_files_test.cpp server_api_test.cpp new_piece_test.cpp
+  SOURCES editor_state_test.cpp latest_wins_test.cpp access_test.cpp piece_files_test.cpp server_api_test.cpp stereo_api_test.cpp new_piece_test.cpp
           press_dashboard_test.cpp
   LIBS anamorph::studio anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(studio_tests studio_web)

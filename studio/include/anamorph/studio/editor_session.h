@@ -33,8 +33,15 @@ struct PreviewResult {
   // Binary PLY (mesh::EncodeBinaryPly); deformed_mesh is null when every face was torn off.
   std::shared_ptr<const std::string> target_mesh, deformed_mesh;
   std::shared_ptr<const std::vector<std::string>> optic_meshes;
+  // One byte per target vertex (StereoFlags); null when the eyes' horizontal is undefined.
+  std::shared_ptr<const std::string> stereo_flags;
   double seconds = 0;
 };
+
+// Where each target vertex stands for both eyes, one byte each as GET
+// .../stereo sends it: 0 not seen through the optics by the design eye,
+// 1 placed where both eyes' rays meet, 2 no position serves both eyes.
+std::string StereoFlags(const optics::StereoPlacement& stereo);
 
 class EditorSession {
  public:
@@ -114,6 +121,9 @@ class EditorSession {
   std::shared_ptr<const std::string> last_target_;
   std::shared_ptr<const std::vector<std::string>> last_optics_;
   const optics::ArtifactEnergy* last_energy_ = nullptr;
+  std::shared_ptr<const optics::StereoPlacement> last_stereo_;  // kept alive: compared by identity
+  std::shared_ptr<const std::string> last_stereo_flags_;
+  long stereo_flags_version_ = 0;  // changes with the flags, so the page fetches them only then
   BackgroundJob optimize_{"optimise"};
   BackgroundJob export_{"export"};
   LatestWins<Request, PreviewResult> queue_;  // last: its worker uses the members above
