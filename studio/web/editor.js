@@ -11,6 +11,7 @@ let state = null;         // the editor state as the server last confirmed it
 let pending = null;       // changes not sent yet
 let inFlight = false;
 let lastSculpture = null, lastOptics = null;
+let lastStereoFlags = null;  // the flags_version of the target's dots in the 3D view
 
 function message(text, isError = true) {
   $('message').textContent = text || '';
@@ -92,6 +93,10 @@ async function show(summary) {
   $('stat-R').textContent = summary.R;
   $('stat-O').textContent = summary.O;
   $('stat-P').textContent = summary.P;
+  const stereoPlacement = summary.state.placement === 'stereo';
+  $('row-D').hidden = !stereoPlacement;  // D is 0 with δ/μ: not an artifact class then
+  $('stat-D').textContent = summary.D;
+  showStereo(summary.stereo);
   $('stat-E').textContent = fmt(summary.E, 1);  // pixels
   $('stat-mapped').textContent = `${summary.mapped} / ${summary.total}`;
   $('stat-delta').textContent = fmt(summary.delta_used, 3);
@@ -102,12 +107,51 @@ async function show(summary) {
   const size = summary.box ? summary.box.size_mm : null;
   $('bbox-size').textContent = size ? size.map((s) => s.toFixed(1)).join(' × ') : '–';
   $('bbox-size').dataset.size = size ? JSON.stringify(size) : '';
+  const blend = $('stereo-blend');
+  if (blend) blend.disabled = $('stereo-blend-value').disabled = !stereoPlacement;
   const img = $('preview-img');
   const old = img.src;
   img.src = await apiBlobUrl(`${base}/preview.png?v=${summary.version}`);
   img.dataset.version = summary.version;
   if (old.startsWith('blob:')) URL.revokeObjectURL(old);
   if (view) await show3d(summary);
+}
+
+// Both eyes: how many target vertices are placed for both and how many no
+// position serves, and the size the sculpture has with stereo placement
+// (whatever the placement: an artist who uses δ/μ sees what stereo implies).
+function showStereo(stereo) {
+  const counts = $('stat-stereo'), size = $('bbox-stereo-size');
+  if (!stereo || stereo.unavailable !== undefined) {
+    counts.textContent = stereo ? stereo.unavailable : '–';
+    size.textContent = '–';
+    size.dataset.size = '';
+    return;
+  }
+  counts.textContent = `placed ${stereo.placed} / unrealisable ${stereo.unrealisable}`;
+  const s = stereo.box ? stereo.box.size_mm : null;
+  size.textContent = s ? s.map((x) => x.toFixed(1)).join(' × ') : '–';
+  size.dataset.size = s ? JSON.stringify(s) : '';
+  document.querySelectorAll('.stereo-placed').forEach((e) => { e.style.color = stereo.colours.placed; });
+  document.querySelectorAll('.stereo-unrealisable').forEach((e) => { e.style.color = stereo.colours.unrealisable; });
+}
+
+// With stereo placement, the target's vertices as dots in side_view.png's
+// colours; the flags are fetched again only when both eyes were traced again
+// or the target was.
+async function showStereoPoints(summary, targetChanged) {
+  const stereo = summary.stereo;
+  const shown = summary.state.placement === 'stereo' && stereo && stereo.flags_version !== undefined;
+  $('legend-stereo').hidden = !shown;
+  if (!shown) {
+    view.setStereoPoints(null);
+    lastStereoFlags = null;
+    return;
+  }
+  if (stereo.flags_version === lastStereoFlags && !targetChanged) return;
+  const flags = new Uint8Array(await api(`${base}/stereo`));
+  // A newer preview may have replaced the target meanwhile: then the next one draws them.
+  lastStereoFlags = view.setStereoPoints(flags, stereo.colours) ? stereo.flags_version : null;
 }
 
 async function show3d(summary) {
@@ -121,6 +165,7 @@ async function show3d(summary) {
   const [deformed, target] = await Promise.all(meshes);
   view.setDeformed(parseMesh(deformed));
   if (target) view.setTarget(parseMesh(target));
+  await showStereoPoints(summary, Boolean(target));
   if (opticsMoved) {
     const optics = await Promise.all(s.optics.map((_, k) => api(`${base}/mesh/optic-${k}`)));
     view.setOptics(optics.map(parseMesh));
@@ -187,6 +232,19 @@ function slider(parent, id, label, value, min, max, step, onInput) {
   return { range, number, set(v) { range.value = v; number.value = rounded(v, digits); } };
 }
 
+// A labelled choice; onChange(value) when it changes.
+function choice(parent, id, label, value, options, onChange) {
+  const row = document.createElement('div');
+  row.className = 'row';
+  row.innerHTML = `<label for="${id}">${label}</label><select id="${id}"></select>`;
+  parent.appendChild(row);
+  const select = row.children[1];
+  for (const [v, text] of options) select.add(new Option(text, v));
+  select.value = value;
+  select.addEventListener('change', () => onChange(select.value));
+  return select;
+}
+
 function group(title, id = '') {
   const fieldset = document.createElement('fieldset');
   fieldset.innerHTML = `<legend${id ? ` id="${id}"` : ''}>${title}</legend>`;
@@ -211,6 +269,10 @@ function buildControls(info) {
   const delta0 = s.delta === 'auto' ? 0.5 : s.delta;
   slider(deform, 'delta', 'δ', delta0, 0.02, Math.max(4, delta0 * 2), 0.01, (v) => change({ delta: v }));
   slider(deform, 'mu', 'μ', s.mu, 0.05, Math.max(3, s.mu * 2), 0.01, (v) => change({ mu: v }));
+  choice(deform, 'placement', 'placement', s.placement,
+         [['delta', 'δ/μ (one eye)'], ['stereo', 'stereo (both eyes)']], (v) => change({ placement: v }));
+  slider(deform, 'stereo-blend', 'blend', s.stereo_blend, 0, 1, 0.01, (v) => change({ stereo_blend: v }));
+  slider(deform, 'ipd', 'ipd mm', s.ipd_mm, Math.min(40, s.ipd_mm), Math.max(80, s.ipd_mm), 1, (v) => change({ ipd_mm: v }));
   const viewer = group('Viewer (eye, mm)');
   vectorSliders(viewer, 'eye', 'eye', s.viewer.eye, 1500, 5, (v) => change({ viewer: { eye: v } }));
   const sculpture = group('Sculpture (mm, degrees)');

@@ -1,5 +1,7 @@
 // The 3D view of the installation: optics, target, deformed sculpture,
-// viewer, workspace and the deformed sculpture's box. World frame: mm, +Z up.
+// viewer, workspace, the deformed sculpture's box and, with stereo
+// placement, the target's vertices in or out of the realisable volume.
+// World frame: mm, +Z up.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/OrbitControls.js';
 import { PLYLoader } from 'three/addons/PLYLoader.js';
@@ -43,7 +45,7 @@ export class View3D {
       target: new THREE.MeshStandardMaterial({ color: 0x5b8def, transparent: true, opacity: 0.45, side: THREE.DoubleSide }),
       deformed: new THREE.MeshStandardMaterial({ color: 0xf08a3c, roughness: 0.6, side: THREE.DoubleSide }),
     };
-    this.meshes = { optics: [], target: null, deformed: null };
+    this.meshes = { optics: [], target: null, deformed: null, stereo: [] };
     this.helpers = {};
     this.framed = false;
     new ResizeObserver(() => this.resize()).observe(container);
@@ -86,6 +88,38 @@ export class View3D {
   }
 
   setTarget(geometry) { this.replace('target', geometry, this.materials.target); }
+
+  // The realisable volume, as side_view.png draws it: the target's vertices
+  // as dots, flags[v] 1 (placed for both eyes) in colours.placed, 2 (no
+  // position serves both) in colours.unrealisable, 0 not drawn. Null flags
+  // remove them. The counts drawn stay on the view's element for the tests.
+  setStereoPoints(flags, colours) {
+    for (const p of this.meshes.stereo || []) {
+      this.scene.remove(p);
+      p.geometry.dispose();
+      p.material.dispose();
+    }
+    this.meshes.stereo = [];
+    delete this.container.dataset.stereoPlaced;
+    delete this.container.dataset.stereoUnrealisable;
+    const target = this.meshes.target && this.meshes.target.geometry.attributes.position;
+    if (!flags || !target || target.count !== flags.length) return false;
+    for (const [flag, key, colour] of [[1, 'stereoPlaced', colours.placed], [2, 'stereoUnrealisable', colours.unrealisable]]) {
+      const xyz = [];
+      for (let v = 0; v < flags.length; ++v) if (flags[v] === flag) xyz.push(target.getX(v), target.getY(v), target.getZ(v));
+      this.container.dataset[key] = xyz.length / 3;
+      if (!xyz.length) continue;
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.Float32BufferAttribute(xyz, 3));
+      // Drawn last and on top, so neither the translucent target nor an optic tints them.
+      const material = new THREE.PointsMaterial({ color: colour, size: 3, sizeAttenuation: false, depthTest: false, transparent: true });
+      const points = new THREE.Points(geometry, material);
+      points.renderOrder = 10;
+      this.scene.add(points);
+      this.meshes.stereo.push(points);
+    }
+    return true;
+  }
   setDeformed(geometry) { this.replace('deformed', geometry, this.materials.deformed); }
 
   setHelper(name, object) {

@@ -134,3 +134,92 @@ test('editor: the viewing zone of the last sculpt, its sweet spot and heat map',
     await studio.stop();
   }
 });
+
+// What the page shows of both eyes: the target's dots and their counts as
+// the 3D view holds them, the numbers, and the size for two eyes.
+async function stereoShown(page) {
+  return page.evaluate(() => {
+    const view = document.getElementById('view3d').dataset;
+    const size = document.getElementById('bbox-stereo-size');
+    return { placed: view.stereoPlaced, unrealisable: view.stereoUnrealisable, counts: document.getElementById('stat-stereo').textContent,
+             size: size.textContent, sizeMm: size.dataset.size, box: document.getElementById('bbox-size').textContent,
+             dShown: !document.getElementById('row-D').hidden, D: document.getElementById('stat-D').textContent };
+  });
+}
+
+// Pixels of the 3D view within 3 of each colour ("#rrggbb").
+async function pixelsOf(page, colours) {
+  return page.evaluate((wanted) => {
+    const canvas = document.querySelector('#view3d canvas');
+    const copy = document.createElement('canvas');
+    Object.assign(copy, { width: canvas.width, height: canvas.height });
+    const ctx = copy.getContext('2d');
+    ctx.drawImage(canvas, 0, 0);
+    const data = ctx.getImageData(0, 0, copy.width, copy.height).data;
+    return wanted.map((hex) => {
+      const rgb = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4)
+        if (Math.abs(data[i] - rgb[0]) <= 3 && Math.abs(data[i + 1] - rgb[1]) <= 3 && Math.abs(data[i + 2] - rgb[2]) <= 3) ++n;
+      return n;
+    });
+  }, colours);
+}
+
+test('editor: stereo placement shows the realisable volume, D and the size for two eyes', async () => {
+  // sphere-mirror's knot 50 mm nearer the viewer: part of it in the
+  // realisable volume in front of the ball, part too deep for both eyes.
+  const piece = makePiece('stereo', 'sphere-mirror');
+  const file = path.join(piece, 'installation.json');
+  const inst = JSON.parse(fs.readFileSync(file, 'utf8').replace(/^\s*\/\/.*$/gm, ''));
+  inst.sculpture.transform.translate = [95, -50, -60];
+  fs.writeFileSync(file, JSON.stringify(inst, null, 2));
+  const studio = await startStudio([piece]);
+  const browser = await launch();
+  try {
+    const { page, errors } = await openEditor(browser, studio.url);
+    await meshesInView(page).catch(() => {});  // the sphere-mirror knot has another size than assertMeshesShown's
+    // δ/μ: no dots and no D, but the size for two eyes already.
+    const delta = await stereoShown(page);
+    assert.equal(delta.placed, undefined, 'no dots with δ/μ');
+    assert.equal(delta.dShown, false);
+    assert.match(delta.size, /^\d+\.\d × \d+\.\d × \d+\.\d$/);
+    assert.notEqual(delta.size, delta.box, 'δ/μ puts the sculpture elsewhere than both eyes need');
+
+    await page.selectOption('#placement', 'stereo');
+    await page.waitForFunction(() => document.getElementById('view3d').dataset.stereoPlaced !== undefined, null, { timeout: 60000 });
+    const shown = await stereoShown(page);
+    const served = await page.evaluate(async () => {
+      const flags = new Uint8Array(await (await fetch('/api/pieces/stereo/stereo')).arrayBuffer());
+      const summary = await (await fetch('/api/pieces/stereo/preview', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{}' })).json();
+      return { placed: flags.filter((f) => f === 1).length, unrealisable: flags.filter((f) => f === 2).length, summary };
+    });
+    assert.ok(served.placed > 0 && served.unrealisable > 0, `placed ${served.placed}, unrealisable ${served.unrealisable}`);
+    assert.equal(Number(shown.placed), served.placed, 'green dots in the 3D view');
+    assert.equal(Number(shown.unrealisable), served.unrealisable, 'magenta dots in the 3D view');
+    assert.equal(served.summary.stereo.placed, served.placed);
+    assert.equal(served.summary.stereo.unrealisable, served.unrealisable);
+    assert.equal(shown.counts, `placed ${served.placed} / unrealisable ${served.unrealisable}`);
+    assert.equal(shown.dShown, true);
+    assert.equal(shown.D, String(served.summary.D));
+    assert.ok(served.summary.D > 0);
+    assert.equal(shown.sizeMm, JSON.stringify(served.summary.stereo.box.size_mm));
+    assert.equal(shown.size, served.summary.stereo.box.size_mm.map((s) => s.toFixed(1)).join(' × '));
+    assert.equal(shown.size, shown.box, 'full stereo placement: the box is the size for two eyes');
+    assert.equal(shown.size, delta.size, 'the same size for two eyes as with δ/μ');
+    await shot(page, 'editor-stereo');
+    const [green, magenta] = await pixelsOf(page, [served.summary.stereo.colours.placed, served.summary.stereo.colours.unrealisable]);
+    assert.ok(green > 20 && magenta > 20, `the dots are drawn in side_view.png's colours: ${green} green, ${magenta} magenta pixels`);
+
+    // Back to δ/μ: the dots go, the size for two eyes stays.
+    await page.selectOption('#placement', 'delta');
+    await page.waitForFunction(() => document.getElementById('view3d').dataset.stereoPlaced === undefined, null, { timeout: 60000 });
+    const back = await stereoShown(page);
+    assert.equal(back.size, shown.size);
+    assert.equal(back.dShown, false);
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+    await studio.stop();
+  }
+});
