@@ -11,13 +11,19 @@ import { assertReadable, chartsOnPage, launch, makePiece, shot, startStudio } fr
 // wire tests: this test is about the dashboard (plots, state, the stop), run
 // in wall time beside a browser on a machine that may be busy, not about the
 // deadlines of a real press (a late gauge line or a slow loopback reply
-// would otherwise fault the run before the stop is pressed).
+// would otherwise fault the run before the stop is pressed). The pump runs at
+// a tenth of its stock flow, so the forming lasts far longer than the test
+// needs to press the stop: on a loaded machine (a software-rendered 3D view
+// in another test) the page can fall many seconds behind the run, and a run
+// that had ended by itself left the stop nothing to stop.
 function writePressConfig(piece) {
   const examples = path.join(process.env.ANAMORPH_SOURCE_DIR, 'examples', 'press');
   const config = JSON.parse(fs.readFileSync(path.join(examples, 'press.json'), 'utf8'));
   config.sheet.material = path.join(examples, '304.json');
   config.safety.gauge_max_age_ms = 1000;
   config.modbus.timeout_ms = 500;
+  config.control.max_flow_l_min /= 10;
+  config.control.fill_flow_l_min /= 10;
   fs.writeFileSync(path.join(piece, 'press.json'), JSON.stringify(config, null, 2));
 }
 
@@ -67,6 +73,7 @@ test('press dashboard: live plot, stop, vented', async () => {
     assert.deepEqual(await faultCodes(page), [], await page.textContent('#faults'));
     assert.notEqual(await page.textContent('#press-state'), 'faulted');
 
+    assert.ok(await page.isDisabled('#start'), `the run is still going when the stop is pressed: ${await page.textContent('#press-state')}`);
     await page.click('#stop');
     await page.waitForFunction(() => document.getElementById('press-state').textContent === 'faulted', null, { timeout: 30000 });
     await page.waitForFunction(() => document.getElementById('vent-state').textContent.startsWith('open'));
