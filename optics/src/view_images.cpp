@@ -56,7 +56,12 @@ cv::Mat ArtifactImage(const mesh::Vertices& V, const mesh::Faces& faces, const V
   } else {
     std::snprintf(legend, sizeof legend, "artifacts (red): R %d  O %d  P %d  E %.0f px", report.R, report.O, report.P, report.E);
   }
-  cv::putText(image, legend, cv::Point(8, image.rows - 10), cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
+  // A small preview (256 px in the studio) with D and five-digit counts
+  // would cut the legend off at the right: shrink it to fit.
+  int baseline = 0;
+  const int width = cv::getTextSize(legend, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline).width;
+  const double fitted = width > image.cols - 16 ? scale * (image.cols - 16) / width : scale;
+  cv::putText(image, legend, cv::Point(8, image.rows - 10), cv::FONT_HERSHEY_SIMPLEX, fitted, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
   return image;
 }

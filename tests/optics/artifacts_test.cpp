@@ -9,6 +9,9 @@
 #include "anamorph/mesh/primitives.h"
 #include "anamorph/mesh/transform.h"
 #include "anamorph/optics/mesh_scene.h"
+#include "anamorph/optics/view_images.h"
+#include "anamorph/mesh/image_file.h"
+#include "test_support.h"
 #include "test_scenes.h"
 
 namespace anamorph::optics {
@@ -148,6 +151,39 @@ TEST(Artifacts, WeightsAreChecked) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("artifacts.w_disparity = -0.5"), std::string::npos) << e.what();
   }
+}
+
+// The legend of a small preview with every class and large counts still
+// fits inside the picture: text to within 8 px of its right edge, not past it.
+TEST(ArtifactPng, TheLegendFitsASmallPreview) {
+  CameraSpec spec;
+  spec.width = spec.height = 256;
+  const Camera camera(spec);
+  ViewBuffer physical;
+  physical.width = physical.height = 256;
+  physical.face.assign(256 * 256, -1);
+  ArtifactReport report;
+  report.width = report.height = 256;
+  report.pixel_class.assign(256 * 256, kNoArtifact);
+  report.R = 12345;
+  report.O = 23456;
+  report.P = 34567;
+  report.D = 45678;
+  report.E = 99999;
+  const std::filesystem::path out = test_support::EmptyOutputDir("artifacts", "legend") / "view_artifacts.png";
+  WriteArtifactPng(out, mesh::Vertices(0, 3), mesh::Faces(0, 3), physical, camera, report);
+  const cv::Mat image = ReadColourImage(out);
+  int text = 0, past_edge = 0;
+  for (int y = image.rows - 30; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      const bool white = p[0] > 150 && p[1] > 150 && p[2] > 150;
+      text += white;
+      past_edge += white && x >= image.cols - 6;
+    }
+  }
+  EXPECT_GT(text, 200);
+  EXPECT_EQ(past_edge, 0);
 }
 
 }  // namespace
