@@ -133,7 +133,6 @@ SculptResult ComputeSculpt(Installation inst, const SculptOptions& options) {
       return FindArtifacts(result.target, candidate, paths, result.intended, physical, camera, inst.artifacts).E;
     };
     result.fold_resolution = ResolveFolds(paths, fixed, {}, energy, result.deformed.mesh, result.folds);
-    result.fold_resolution_tried = true;
   }
   timer.Start("checking that the sculpture is closed", "edges");
   result.edges = mesh::AnalyseEdges(result.deformed.mesh.F, result.deformed.mesh.NumVertices());
@@ -231,7 +230,7 @@ nlohmann::json FacesJson(const SculptResult& r) {
 // Folds left after resolution are named (face indices of sculpture.ply) so
 // the artist knows before the foundry does; all of them in the CSV, the
 // first few in the summary to keep it short.
-nlohmann::json WriteFolds(const FoldReport& folds, const FoldResolution& resolved, bool tried,
+nlohmann::json WriteFolds(const FoldReport& folds, const std::optional<FoldResolution>& resolved,
                           const std::filesystem::path& dir) {
   WriteTextAtomically(dir / "folded_faces.csv", FoldedFacesCsv(folds));
   nlohmann::json first = nlohmann::json::array();
@@ -240,10 +239,10 @@ nlohmann::json WriteFolds(const FoldReport& folds, const FoldResolution& resolve
   }
   nlohmann::json j = {{"faces", folds.folded_faces.size()}, {"crossings", folds.crossings.size()},
                       {"first_crossings", first}, {"file", "folded_faces.csv"}};
-  if (tried) {
-    j["resolution"] = {{"faces_before", resolved.folded_faces_before}, {"crossings_before", resolved.crossings_before},
-                       {"moved_vertices", resolved.moved_vertices}, {"rounds", resolved.rounds},
-                       {"E_before", resolved.cost_before}, {"E_after", resolved.cost_after}};
+  if (resolved) {
+    j["resolution"] = {{"faces_before", resolved->folded_faces_before}, {"crossings_before", resolved->crossings_before},
+                       {"moved_vertices", resolved->moved_vertices}, {"rounds", resolved->rounds},
+                       {"E_before", resolved->cost_before}, {"E_after", resolved->cost_after}};
   }
   return j;
 }
@@ -290,7 +289,7 @@ SculptSummary WriteSculptOutputs(const SculptResult& r, const std::filesystem::p
                          {"tir", deformed.tir}, {"max_bounces_hit", deformed.max_bounces_hit},
                          {"failed", deformed.failed}};
   summary["faces"] = FacesJson(r);
-  summary["folds"] = WriteFolds(r.folds, r.fold_resolution, r.fold_resolution_tried, dir);
+  summary["folds"] = WriteFolds(r.folds, r.fold_resolution, dir);
   summary["sculpture"] = {{"file", "sculpture.ply"}, {"target_file", "target.ply"},
                           {"bbox_mm", {{"min", ToJson(box.min())}, {"max", ToJson(box.max())}, {"size", ToJson(box.sizes())}}}};
   summary["verification"] = {{"width", stats.width}, {"height", stats.height}, {"agreement", stats.agreement},
@@ -361,8 +360,8 @@ SculptSummary RunSculpt(const std::filesystem::path& installation_file, const st
         std::fprintf(stderr, "; no sweet spot: the design eye itself reads wrong\n");
       }
     }
-    if (result.fold_resolution_tried) {
-      const FoldResolution& f = result.fold_resolution;
+    if (result.fold_resolution) {
+      const FoldResolution& f = *result.fold_resolution;
       std::fprintf(stderr, "[sculpt] folds: %d faces passed through the sculpture; sliding %d vertices along their rays "
                    "left %d (E %.1f -> %.1f)\n", f.folded_faces_before, f.moved_vertices, f.folded_faces_after,
                    f.cost_before, f.cost_after);

@@ -64,14 +64,26 @@ TEST(PovrayCheck, SeesTheTargetWhereOurCameraDoes) {
   EXPECT_LT(ImageAgreement(s.intended.face, flipped, s.target, s.target.F, bare.viewer), 0.5);
 }
 
+// glass-spheres' knot with no optics, seen by its camera at size x size.
+struct BareTarget {
+  Installation inst;
+  CameraSpec camera;
+  mesh::TriMesh target;
+};
+
+BareTarget BareGlassSpheresTarget(int size) {
+  BareTarget b{LoadInstallation(ExampleInstallation("glass-spheres")), {}, {}};
+  b.inst.optics.clear();
+  b.camera = b.inst.viewer;
+  b.camera.width = b.camera.height = size;
+  b.target = BuildTargetSculpture(b.inst);
+  return b;
+}
+
 // POV-Ray runs without a shell: a folder with a quote and a space in its
 // name used to break the command line.
 TEST(PovrayCheck, RendersInAFolderWhoseNameHasAQuote) {
-  Installation inst = LoadInstallation(ExampleInstallation("glass-spheres"));
-  inst.optics.clear();
-  CameraSpec camera = inst.viewer;
-  camera.width = camera.height = 24;
-  const mesh::TriMesh target = BuildTargetSculpture(inst);
+  const auto [inst, camera, target] = BareGlassSpheresTarget(24);
   const std::vector<int> faces = RenderFaceIdsWithPovray(PovrayScene(inst, {}, target, camera), camera,
                                                          test_support::AbsentOutputDir("povray", "Jo's piece"));
   ASSERT_EQ(faces.size(), 24u * 24u);
@@ -81,11 +93,7 @@ TEST(PovrayCheck, RendersInAFolderWhoseNameHasAQuote) {
 TEST(PovrayCheck, BarycentricColoursNameThePointSeenToAHundredthOfAPixel) {
   // No optics: each pixel's target point, from POV-Ray's face and
   // barycentric colours, projects back onto the pixel's own centre.
-  Installation inst = LoadInstallation(ExampleInstallation("glass-spheres"));
-  inst.optics.clear();
-  CameraSpec camera = inst.viewer;
-  camera.width = camera.height = 96;
-  const mesh::TriMesh target = BuildTargetSculpture(inst);
+  const auto [inst, camera, target] = BareGlassSpheresTarget(96);
   const PovrayView seen =
       RenderPhysicalViewWithPovray(inst, {}, target, camera, test_support::AbsentOutputDir("povray", "barycentric"));
   const ViewBuffer intended = RenderIntended(MeshScene(target), Camera(camera));
@@ -129,7 +137,7 @@ PairErrors ErrorsFromAPairOfEyes(Installation inst, const std::string& name) {
                                      test_support::AbsentOutputDir("povray", name + "_eye" + std::to_string(k)));
     e.push_back(PovrayImageErrors(RenderIntended(target, Camera(eyes[k])).face, seen, s.target, s.deformed.mesh.F, eyes[k]));
     std::printf("%s, eye %+.0f mm: %d pixels, median %.3f px, p95 %.3f px\n", name.c_str(),
-                (eyes[k].eye - s.installation.viewer.eye).norm() * (k == 0 ? -1 : 1), e.back().both_pixels,
+                pair.Offset(static_cast<int>(k), 0, 0).x(), e.back().both_pixels,
                 e.back().median_px, e.back().p95_px);
   }
   return {e[0], e[1], e[2]};

@@ -126,7 +126,9 @@ TEST(ResolveFolds, GlassSpheresFoldLessAndLookNoWorse) {
   const SculptResult resolved = ComputeSculpt(inst, options);
   inst.deformation.resolve_folds = false;
   const SculptResult as_placed = ComputeSculpt(inst, options);
-  const FoldResolution& r = resolved.fold_resolution;
+  ASSERT_TRUE(resolved.fold_resolution);
+  EXPECT_FALSE(as_placed.fold_resolution);
+  const FoldResolution& r = *resolved.fold_resolution;
   std::printf("folded faces %d -> %d, E %.1f -> %.1f, %d vertices moved\n", r.folded_faces_before, r.folded_faces_after,
               r.cost_before, r.cost_after, r.moved_vertices);
   EXPECT_EQ(r.folded_faces_before, static_cast<int>(as_placed.folds.folded_faces.size()));

@@ -43,8 +43,8 @@ struct SculptResult {
   std::map<std::string, double> timing_s;
   bool povray = false;  // as SculptOptions::povray
   FoldReport folds;     // where the deformed sculpture passes through itself (after resolution)
-  FoldResolution fold_resolution;  // what sliding vertices along their rays resolved
-  bool fold_resolution_tried = false;  // deformation.resolve_folds and there were folds
+  // What sliding vertices along their rays resolved (deformation.resolve_folds and there were folds).
+  std::optional<FoldResolution> fold_resolution;
   std::optional<StereoPlacement> stereo;  // placement = stereo: where both eyes' rays meet
   mesh::EdgeTopology edges;  // of the deformed sculpture: is it closed, where torn faces left it open
   bool target_closed = false;  // the target is closed: the sculpture should be too
