@@ -10,6 +10,7 @@
 #include "anamorph/deflect/simulate.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
+#include "anamorph/piece/deflect_step.h"
 #include "command.h"
 
 namespace anamorph::apps {
@@ -25,7 +26,8 @@ const bool registered_deflect = RegisterCommand(
     [](CLI::App& cmd, CommonFlags& flags, int& exit_code) {
       static std::string rig_folder, prior, out;
       static deflect::DecodeOptions options;
-      cmd.add_option("RIG", rig_folder, "Rig folder: rig.json, measure/, reference/ (see docs/deflect.md)");
+      cmd.add_option("RIG", rig_folder, "Rig folder: rig.json, measure/, reference/ (see docs/deflect.md); or a piece folder: "
+                     "PIECE/rig/ with PIECE/scan/mirror.ply as the prior -> PIECE/deflect/");
       cmd.add_option("--shape", prior, "Height prior: the scanned mirror (anamorph scan's mirror.ply), in the rig's fixture frame");
       cmd.add_option("--out", out, "Output folder (mirror.ply, slope and height maps, summary.json)");
       cmd.add_option("--grid", options.grid_mm, "Slope integration grid spacing (mm)")->capture_default_str();
@@ -123,6 +125,14 @@ const bool registered_deflect = RegisterCommand(
       cmd.callback([&] {
         if (!cmd.get_subcommands().empty()) return;
         if (rig_folder.empty()) throw Error("deflect: give a rig folder (or a sub-command: dome, patterns, simulate, calibrate)");
+        if (piece::PieceLayout::IsPiece(rig_folder) && prior.empty() && out.empty()) {
+          const auto result = piece::RunDeflectStep(piece::PieceLayout(rig_folder), options, Progress(flags, "deflect"));
+          if (!flags.quiet)
+            std::cerr << "deflect: slope rms vs the scan " << result.slope_rms_urad << " urad, coverage " << 100 * result.coverage
+                      << "%; wrote " << (std::filesystem::path(rig_folder) / "deflect").string() << "/\n";
+          exit_code = kOk;
+          return;
+        }
         if (prior.empty()) throw Error("deflect: --shape PRIOR.ply is required (the scanned mirror, the height prior)");
         if (out.empty()) throw Error("deflect: --out DIR is required");
         options.progress = Progress(flags, "deflect");

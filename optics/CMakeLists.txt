@@ -29,6 +29,7 @@ anamorph_add_module(optics
   src/sweet_spot.cpp
   src/trace_path.cpp
   src/verification.cpp
+  src/verify_through_optics.cpp
   src/view_images.cpp
   src/viewing_zone.cpp
   src/viewing_zone_json.cpp

@@ -3,6 +3,7 @@
 find_package(OpenSSL REQUIRED)
 anamorph_add_module(piece
   src/base64.cpp
+  src/deflect_step.cpp
   src/demo.cpp
   src/fab_step.cpp
   src/new_piece.cpp
@@ -18,7 +19,7 @@ anamorph_add_module(piece
 # PUBLIC: each step's header (press_step.h, scan_step.h, ...) takes and returns
 # its module's options and results; a consumer includes only the steps it runs.
 target_link_libraries(anamorph_piece
-  PUBLIC anamorph::mesh anamorph::optics anamorph::scan anamorph::press anamorph::fab nlohmann_json::nlohmann_json
+  PUBLIC anamorph::mesh anamorph::optics anamorph::scan anamorph::deflect anamorph::press anamorph::fab nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto)
 target_compile_definitions(anamorph_piece PRIVATE ANAMORPH_VERSION="${PROJECT_VERSION}")
 # The report's charts: Chart.js and studio/web/charts.js inlined in the page.

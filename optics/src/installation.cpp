@@ -241,15 +241,24 @@ void ReadOptimize(JsonReader r, OptimizeSpec& o) {
 }
 
 // "mesh", or while that file does not exist, its stand-in "predicted_mesh"
-// (marked as predicted, never mistaken for the real one).
+// (marked as predicted, never mistaken for the real one); "measured_mesh"
+// instead of both once it exists.
 void ReadElementMesh(JsonReader& r, const std::filesystem::path& base, ElementSpec& e) {
+  if (r.Has("measured_mesh")) {
+    e.measured_mesh = Resolved(r, "measured_mesh", base);
+    e.measured = std::filesystem::exists(e.measured_mesh);
+  }
   if (!r.Has("predicted_mesh")) {
+    if (e.measured) {
+      e.mesh = Resolved(r, "mesh", base);
+      return;
+    }
     e.mesh = ResolvePath(r, "mesh", base);
     return;
   }
   e.mesh = Resolved(r, "mesh", base);
   e.predicted_mesh = Resolved(r, "predicted_mesh", base);
-  if (std::filesystem::exists(e.mesh)) return;
+  if (e.measured || std::filesystem::exists(e.mesh)) return;
   e.predicted = true;
   if (!std::filesystem::exists(e.predicted_mesh)) {
     throw Error(r.Where("mesh") + " = \"" + r.String("mesh") + "\": file '" + e.mesh.string() +
@@ -279,6 +288,8 @@ ElementSpec ReadElement(JsonReader r, const std::filesystem::path& base, int ind
   if (has_mesh == has_shape) r.Fail(has_mesh ? "shape" : "mesh", "give exactly one of \"mesh\" (a file) or \"shape\" (built-in)");
   if (has_mesh) ReadElementMesh(r, base, e);
   if (has_shape && r.Has("predicted_mesh")) r.Fail("predicted_mesh", "stands in for a \"mesh\" file not made yet; a built-in \"shape\" needs none");
+  if (has_shape && r.Has("measured_mesh")) r.Fail("measured_mesh", "is a measurement of a \"mesh\" file's mirror; a built-in \"shape\" is exact already");
+  if (r.Has("measured_mesh") && e.material != Material::kMirror) r.Fail("measured_mesh", "deflectometry measures mirrors; this optic is a dielectric");
   if (has_shape) e.shape = ReadShape(r.Object("shape"));
   const std::string trace = r.String("trace", "analytic");
   if (trace != "analytic" && trace != "mesh") r.Fail("trace", "must be \"analytic\" or \"mesh\"");

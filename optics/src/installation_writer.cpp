@@ -105,6 +105,7 @@ std::string InstallationToJson(const Installation& inst, const std::filesystem::
     } else {
       o["mesh"] = PathFrom(e.mesh, folder);
       if (!e.predicted_mesh.empty()) o["predicted_mesh"] = PathFrom(e.predicted_mesh, folder);
+      if (!e.measured_mesh.empty()) o["measured_mesh"] = PathFrom(e.measured_mesh, folder);
     }
     o["transform"] = PlacementJson(e.placement);
     optics.push_back(o);

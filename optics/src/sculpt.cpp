@@ -170,7 +170,9 @@ nlohmann::json WriteOptics(const SculptResult& r, const std::filesystem::path& d
     // A prediction standing in for a mesh not made yet (a dome not scanned yet) says so.
     o["predicted"] = spec.predicted;
     if (!spec.mesh.empty()) o["mesh"] = std::filesystem::absolute(spec.TracedMesh()).lexically_normal().string();
-    if (spec.predicted) o["instead_of"] = std::filesystem::absolute(spec.mesh).lexically_normal().string();
+    // A mirror measured by deflectometry is traced instead of its scan.
+    o["measured"] = spec.measured;
+    if (spec.predicted || spec.measured) o["instead_of"] = std::filesystem::absolute(spec.mesh).lexically_normal().string();
     optics.push_back(o);
   }
   return optics;

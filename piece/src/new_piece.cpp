@@ -30,12 +30,14 @@ const char* const kInstallation = R"(// The installation of this piece (docs/ins
   // in the mirror's own frame (+Z out of the polished side). Until then the
   // dome predicted from press.json stands in for it (press/predicted_dome.ply,
   // kept up to date by the commands given this folder), marked as predicted
-  // in every summary and in the studio. 90 degrees about X turns the polished
+  // in every summary and in the studio. Once `anamorph deflect PIECE` has
+  // measured the polished mirror's slopes, deflect/mirror.ply (the scan
+  // corrected by them) is traced instead. 90 degrees about X turns the polished
   // side toward the viewer, 30 about Z sends the reflected rays off to the
   // side, so the deformed sculpture stands out of the line of sight.
   "optics": [
     { "name": "dome", "material": "mirror", "mesh": "scan/mirror.ply", "predicted_mesh": "press/predicted_dome.ply",
-      "transform": { "rotate_deg": [90, 0, 30] } }
+      "measured_mesh": "deflect/mirror.ply", "transform": { "rotate_deg": [90, 0, 30] } }
   ],
   // delta: distance of the deformed sculpture from the mirror, in sculpture
   // diagonals ("auto": where the target is); mu: how much depth it keeps.
@@ -75,13 +77,17 @@ PieceLayout CreatePiece(const fs::path& root) {
     material["comment"] = "Sheet material, Swift hardening law sigma = K (eps0 + eps)^n. `anamorph press calibrate "
                           "PIECE/press/run.csv --out PIECE/material.json` refits it from a run of this press.";
     WriteTextAtomically(piece.material(), material.dump(2) + "\n");
-    for (const fs::path& dir : {piece.scans(), piece.press(), piece.scan(), piece.sculpt(), piece.optimize(), piece.fab(),
-                                piece.report()}) {
+    for (const fs::path& dir : {piece.scans(), piece.press(), piece.scan(), piece.rig(), piece.deflect(), piece.sculpt(),
+                                piece.optimize(), piece.fab(), piece.report()}) {
       fs::create_directories(dir);
     }
     WriteTextAtomically(piece.scans() / "README.txt",
                         "Put the raw scans of the polished mirror here (PLY, PCD, OBJ, STL, XYZ/CSV), several partial "
                         "views welcome, then run `anamorph scan PIECE`.\n");
+    WriteTextAtomically(piece.rig() / "README.txt",
+                        "Optional, after polishing: a deflectometry rig's rig.json and its photos of the polished mirror "
+                        "(measure/, reference/, charuco/; docs/deflect.md), then run `anamorph deflect PIECE`; sculpt then "
+                        "traces deflect/mirror.ply, the scan corrected by the measured slopes.\n");
     UpdatePredictedDome(piece);  // the mirror until it is scanned
   } catch (...) {
     std::error_code ec;

@@ -51,6 +51,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& SectionImag
   static const std::vector<std::pair<std::string, std::vector<std::string>>> images = {
       {"press", {"press/run.png"}},
       {"scan", {"scan/deviation.png", "scan/reference_deviation.png"}},
+      {"deflect", {"deflect/slope_urad.png", "deflect/height_um.png"}},
       {"views", {"sculpt/view_intended.png", "sculpt/view_artifacts.png"}},
       {"installation", {"sculpt/side_view.png"}},
       {"zone", {"sculpt/viewing_zone.png"}},
@@ -94,6 +95,26 @@ std::string ZoneRows(const json& z) {
                {"zone render (px)", Number(z["width"], 0) + " &times; " + Number(z["height"], 0)}});
 }
 
+// The mirror as polished: what deflectometry measured against the scan, and
+// whether the last sculpt traced it.
+std::string DeflectRows(const json& d, const json& sculpt) {
+  std::string traced = "not sculpted yet";
+  if (sculpt.is_object()) {
+    traced = "the scan (run sculpt again)";
+    for (const json& o : sculpt["optics"]) {
+      if (o.value("measured", false)) traced = "this measurement";
+    }
+  }
+  const json coverage = d["coverage"].is_number() ? json(100 * d["coverage"].get<double>()) : json(nullptr);
+  return Rows({{"coverage of the mirror (%)", Number(coverage, 1)},
+               {"slope RMS against the scan (µrad)", Number(d["slope_rms_urad"], 1)},
+               {"height correction RMS / PV (µm)", Number(d["height_rms_um"], 2) + " / " + Number(d["height_pv_um"], 2)},
+               {"fringe confidence median / 10th percentile", Number(d["confidence"]["median"], 3) + " / " +
+                                                                  Number(d["confidence"]["p10"], 3)},
+               {"rig", Escape(d.value("rig_source", "?"))},
+               {"the last sculpt traced", Escape(traced)}});
+}
+
 std::string SectionBody(const std::string& id, const json& r) {
   const json& d = r[id];
   if (d.is_null()) return "<p class=\"missing\">This step has not run yet.</p>";
@@ -124,6 +145,7 @@ std::string SectionBody(const std::string& id, const json& r) {
     }
     return Rows(rows);
   }
+  if (id == "deflect") return DeflectRows(d, r["views"]);
   if (id == "views" || id == "installation") {
     const json& size = d["sculpture"]["bbox_mm"]["size"];
     return Rows({{"verification agreement", Number(d["verification"]["agreement"], 4)},
@@ -168,6 +190,7 @@ json PieceReportJson(const PieceLayout& piece) {
   r["version"] = Version();
   r["press"] = ReadJsonOr(piece.press() / "summary.json", nullptr);
   r["scan"] = ReadJsonOr(piece.scan() / "summary.json", nullptr);
+  r["deflect"] = ReadJsonOr(piece.deflect() / "summary.json", nullptr);
   r["views"] = ReadJsonOr(piece.sculpt() / "summary.json", nullptr);
   r["installation"] = r["views"];
   r["zone"] = r["views"];
@@ -200,7 +223,8 @@ json PieceReportJson(const PieceLayout& piece) {
 
 std::string PieceReportHtml(const PieceLayout& piece, const json& r) {
   static const std::vector<std::pair<std::string, std::string>> sections = {
-      {"press", "Press run"}, {"scan", "Mirror scan"}, {"views", "Intended and physical views"},
+      {"press", "Press run"}, {"scan", "Mirror scan"},
+      {"deflect", "Mirror as polished (deflectometry)"}, {"views", "Intended and physical views"},
       {"installation", "Installation (side view)"}, {"zone", "Viewing zone (where a visitor sees it right)"},
       {"optimize", "Placement optimisation"}, {"fab", "Casting"}};
   std::string html = R"(<!DOCTYPE html>

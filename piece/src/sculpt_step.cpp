@@ -10,7 +10,8 @@ namespace {
 
 // The record of a step on the installation, with every file it names as an
 // input (what sculpt and optimize depend on): a predicted optic's stand-in
-// is recorded with the file it stands in for, and said as a warning.
+// is recorded with the file it stands in for, and said as a warning; so is a
+// scan that stands in for the mirror measured by deflectometry.
 StepRecord InstallationStepRecord(const PieceLayout& piece, const std::string& step, const StepProgress& progress) {
   const optics::Installation inst = LoadPieceInstallation(piece);
   std::vector<std::filesystem::path> inputs = {piece.installation()};
@@ -22,7 +23,11 @@ StepRecord InstallationStepRecord(const PieceLayout& piece, const std::string& s
   for (const optics::ElementSpec& e : inst.optics) {
     if (e.mesh.empty()) continue;
     inputs.push_back(e.TracedMesh());
-    stands_in_for.push_back(e.predicted ? PathInPiece(piece, e.mesh) : "");
+    // The scan stands in for the mirror as measured by deflectometry until that is made.
+    const bool measurement_to_come = !e.measured && !e.measured_mesh.empty();
+    stands_in_for.push_back(e.predicted            ? PathInPiece(piece, e.mesh)
+                            : measurement_to_come ? PathInPiece(piece, e.measured_mesh)
+                                                  : "");
   }
   StepRecord record = MakeStepRecord(piece, step, inputs);
   for (size_t i = 0; i < inputs.size(); ++i) record.inputs[i].stands_in_for = stands_in_for[i];

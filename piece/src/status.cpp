@@ -18,7 +18,7 @@ const char* ToString(StepState state) {
 }
 
 const std::vector<std::string>& StepNames() {
-  static const std::vector<std::string> names = {"press", "scan", "sculpt", "optimize", "fab", "report"};
+  static const std::vector<std::string> names = {"press", "scan", "deflect", "sculpt", "optimize", "fab", "report"};
   return names;
 }
 
@@ -26,10 +26,11 @@ const std::vector<std::string>& Upstream(const std::string& step) {
   static const std::map<std::string, std::vector<std::string>> upstream = {
       {"press", {}},
       {"scan", {"press"}},
-      {"sculpt", {"scan"}},
-      {"optimize", {"scan"}},
+      {"deflect", {"scan"}},
+      {"sculpt", {"scan", "deflect"}},
+      {"optimize", {"scan", "deflect"}},
       {"fab", {"sculpt", "optimize"}},
-      {"report", {"press", "scan", "sculpt", "optimize", "fab"}}};
+      {"report", {"press", "scan", "deflect", "sculpt", "optimize", "fab"}}};
   const auto found = upstream.find(step);
   if (found == upstream.end()) throw Error("unknown step \"" + step + "\"");
   return found->second;

@@ -63,12 +63,16 @@ json OpticsJson(const optics::Installation& inst, const piece::PieceLayout& layo
   json optics = json::array();
   for (const optics::ElementSpec& e : inst.optics) {
     json o = {{"name", e.name}, {"material", e.material == optics::Material::kMirror ? "mirror" : "glass"},
-              {"predicted", e.predicted}, {"mesh", nullptr}, {"traced", nullptr}};
+              {"predicted", e.predicted}, {"measured", e.measured}, {"mesh", nullptr}, {"traced", nullptr}};
     std::string source = std::string("built-in ") + (e.shape ? optics::ToString(e.shape->type) : "shape");
     if (!e.mesh.empty()) {
       o["mesh"] = piece::PathInPiece(layout, e.mesh);
       o["traced"] = piece::PathInPiece(layout, e.TracedMesh());
       source = "mesh " + o["mesh"].get<std::string>();
+    }
+    if (e.measured) {
+      source = "MEASURED by deflectometry: " + o["traced"].get<std::string>() + " (the scan " + o["mesh"].get<std::string>() +
+               " corrected by the polished mirror's measured slopes)";
     }
     if (e.predicted) {
       const bool from_press = dome && std::filesystem::absolute(dome->mesh).lexically_normal() ==
@@ -147,8 +151,11 @@ void EditorSession::UseMeshesMadeSince() {
   optics::Installation updated = base_;
   bool changed = false;
   for (optics::ElementSpec& e : updated.optics) {
-    if (!e.predicted || !std::filesystem::exists(e.mesh)) continue;
-    e.predicted = false;
+    const bool scanned_now = e.predicted && std::filesystem::exists(e.mesh);
+    const bool measured_now = !e.measured && !e.measured_mesh.empty() && std::filesystem::exists(e.measured_mesh);
+    if (!scanned_now && !measured_now) continue;
+    e.predicted = e.predicted && !scanned_now && !measured_now;
+    e.measured = e.measured || measured_now;
     changed = true;
   }
   if (!changed) return;

@@ -1,5 +1,5 @@
 anamorph_add_test(piece_tests
-  SOURCES new_piece_test.cpp photo_scan_step_test.cpp predicted_dome_test.cpp status_test.cpp report_test.cpp
+  SOURCES deflect_step_test.cpp new_piece_test.cpp photo_scan_step_test.cpp predicted_dome_test.cpp status_test.cpp report_test.cpp
           headless_chromium.cpp ${PROJECT_SOURCE_DIR}/tests/scan/photo_scene.cpp
   LIBS anamorph::piece anamorph::optics anamorph::press anamorph::fab nlohmann_json::nlohmann_json
        opencv_core opencv_imgproc opencv_imgcodecs opencv_aruco)

@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 TEST(NewPiece, WritesFilesTheStepsRead) {
   const PieceLayout piece = CreatePiece(testing::FreshFolder("new"));
   EXPECT_TRUE(PieceLayout::IsPiece(piece.root()));
-  for (const fs::path& dir : {piece.scans(), piece.press(), piece.scan(), piece.sculpt(), piece.optimize(), piece.fab(),
-                              piece.report()}) {
+  for (const fs::path& dir : {piece.scans(), piece.press(), piece.scan(), piece.rig(), piece.deflect(), piece.sculpt(),
+                              piece.optimize(), piece.fab(), piece.report()}) {
     EXPECT_TRUE(fs::is_directory(dir)) << dir;
   }
   const press::PressConfig press = press::LoadPressConfig(piece.press_config());

@@ -134,7 +134,8 @@ TEST(PredictedDome, StepsOnItSaySoAndGoStaleWhenTheMirrorIsScanned) {
   RunSculptStep(piece, sculpt, [&](const std::string& line) { said.push_back(line); });
   EXPECT_FALSE(Says(said, "predicted"));
   EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].path, "scan/mirror.ply");
-  EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].stands_in_for, "");
+  // The scan itself stands in for the mirror measured by deflectometry, which is optional.
+  EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].stands_in_for, "deflect/mirror.ply");
   EXPECT_EQ(test_support::ReadJsonFile(piece.sculpt() / "summary.json")["optics"][0]["predicted"], false);
   EXPECT_EQ(StatusOf(piece, "sculpt").state, StepState::kUpToDate);
 }

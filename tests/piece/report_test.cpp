@@ -35,7 +35,7 @@ TEST(PieceReport, LoadsInHeadlessChromiumWithEverySection) {
   const testing::BrowserResult browser = testing::LoadInChromium(html);
   ASSERT_EQ(browser.exit_code, 0) << browser.console;
   EXPECT_TRUE(browser.console.empty()) << browser.console;
-  for (const char* id : {"status", "press", "scan", "views", "installation", "zone", "optimize", "fab", "warnings"}) {
+  for (const char* id : {"status", "press", "scan", "deflect", "views", "installation", "zone", "optimize", "fab", "warnings"}) {
     EXPECT_NE(browser.dom.find(std::string("<section id=\"") + id + "\""), std::string::npos) << id;
   }
   // The sculpt images (intended, artifacts, side view) decoded in the browser.
@@ -43,7 +43,7 @@ TEST(PieceReport, LoadsInHeadlessChromiumWithEverySection) {
   ASSERT_TRUE(std::regex_search(browser.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "the load script did not run";
   EXPECT_EQ(m[1], m[2]);
   EXPECT_GE(std::stoi(m[2]), 3);
-  EXPECT_NE(browser.dom.find("This step has not run yet."), std::string::npos);  // press, scan, optimize, fab
+  EXPECT_NE(browser.dom.find("This step has not run yet."), std::string::npos);  // press, scan, deflect, optimize, fab
   // The viewing zone: the sweet spot's size and place, and the heat map.
   EXPECT_NE(browser.dom.find("sweet spot on the floor (mm, width × depth)"), std::string::npos);
   EXPECT_FALSE(std::regex_search(browser.dom, std::regex("&amp;[a-z]+[0-9]*;"))) << "an HTML entity escaped twice";

@@ -63,6 +63,19 @@ TEST_F(StudioTest, NewPiecePreviewsThePredictedDomeUntilTheMirrorIsScanned) {
   EXPECT_EQ(scanned_mesh.size(), predicted_mesh.size());  // the same dome tessellation ...
   EXPECT_NE(scanned_mesh, predicted_mesh);                // ... at another height
   EXPECT_EQ(Json(client_->Get(Api("/state").c_str()))["optics"][0]["predicted"], false);
+
+  // The polished mirror is measured by deflectometry: its measurement is traced from then on.
+  mesh::SaveMesh(piece_ / "deflect/mirror.ply", press::MakeDomeMesh(500, 95));
+  const auto third = Post(Api("/preview"), "{}");
+  ASSERT_EQ(third->status, 200) << third->body;
+  const json c = Json(third);
+  EXPECT_EQ(c["optics"][0]["measured"], true);
+  EXPECT_EQ(c["optics"][0]["traced"], "deflect/mirror.ply");
+  EXPECT_EQ(c["optics"][0]["source"].get<std::string>().rfind("MEASURED by deflectometry: deflect/mirror.ply", 0), 0u)
+      << c["optics"][0]["source"];
+  EXPECT_NE(client_->Get(Api("/mesh/optic-0").c_str())->body, scanned_mesh);
+  ASSERT_EQ(Post(Api("/save"), "{}")->status, 200);
+  EXPECT_EQ(optics::LoadInstallation(piece_ / "installation.json").optics[0].measured_mesh, piece_ / "deflect/mirror.ply");
 }
 
 TEST_F(StudioTest, NewPieceWithoutPressJsonOrScanIsRefusedNamingBoth) {

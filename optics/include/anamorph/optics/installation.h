@@ -52,8 +52,14 @@ struct ElementSpec {
   // so every summary and the studio can say the optic is a prediction.
   std::filesystem::path predicted_mesh;
   bool predicted = false;
-  // The mesh file traced: `predicted_mesh` while predicted, else `mesh`.
-  const std::filesystem::path& TracedMesh() const { return predicted ? predicted_mesh : mesh; }
+  // "measured_mesh": the mirror as polished, measured by deflectometry (the
+  // scan corrected by the measured slopes, `anamorph deflect`), traced
+  // instead of `mesh` once it exists; `measured` says it did when read.
+  std::filesystem::path measured_mesh;
+  bool measured = false;
+  // The mesh file traced: `measured_mesh` once measured, `predicted_mesh`
+  // while predicted, else `mesh`.
+  const std::filesystem::path& TracedMesh() const { return measured ? measured_mesh : predicted ? predicted_mesh : mesh; }
 };
 
 struct Installation {

@@ -10,7 +10,9 @@
 //   PIECE/material.json       sheet material (Swift law), updated by `press calibrate`
 //   PIECE/scans/              raw scans of the polished mirror (input of `scan`)
 //   PIECE/photos/             or photos of it with ArUco markers (input of `scan photos`)
-//   PIECE/press/  PIECE/scan/  PIECE/sculpt/  PIECE/optimize/  PIECE/fab/  PIECE/report/
+//   PIECE/rig/                a deflectometry rig's rig.json and photos of the polished
+//                             mirror (input of `deflect`; its frame is the scan's)
+//   PIECE/press/  PIECE/scan/  PIECE/deflect/  PIECE/sculpt/  PIECE/optimize/  PIECE/fab/  PIECE/report/
 //                             each step's outputs, with step.json (what it was run with)
 #include <filesystem>
 
@@ -30,8 +32,10 @@ class PieceLayout {
   std::filesystem::path material() const { return root_ / "material.json"; }
   std::filesystem::path scans() const { return root_ / "scans"; }
   std::filesystem::path photos() const { return root_ / "photos"; }
+  std::filesystem::path rig() const { return root_ / "rig"; }
   std::filesystem::path press() const { return root_ / "press"; }
   std::filesystem::path scan() const { return root_ / "scan"; }
+  std::filesystem::path deflect() const { return root_ / "deflect"; }
   std::filesystem::path sculpt() const { return root_ / "sculpt"; }
   std::filesystem::path optimize() const { return root_ / "optimize"; }
   std::filesystem::path fab() const { return root_ / "fab"; }
@@ -40,6 +44,8 @@ class PieceLayout {
   // from press.json that stands in for it until then.
   std::filesystem::path scanned_mirror() const { return scan() / "mirror.ply"; }
   std::filesystem::path predicted_dome() const { return press() / "predicted_dome.ply"; }
+  // The scanned mirror corrected by its measured slopes (the deflect step's output).
+  std::filesystem::path measured_mirror() const { return deflect() / "mirror.ply"; }
 
  private:
   std::filesystem::path root_;

@@ -23,7 +23,7 @@ struct StepStatus {
   std::optional<StepRecord> record;
 };
 
-// The steps in workshop order: press, scan, sculpt, optimize, fab, report.
+// The steps in workshop order: press, scan, deflect, sculpt, optimize, fab, report.
 const std::vector<std::string>& StepNames();
 // The steps whose outputs `step` takes as inputs.
 const std::vector<std::string>& Upstream(const std::string& step);
