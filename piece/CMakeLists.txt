@@ -5,6 +5,7 @@ anamorph_add_module(piece
   src/base64.cpp
   src/deflect_step.cpp
   src/demo.cpp
+  src/demo_deflect.cpp
   src/fab_step.cpp
   src/new_piece.cpp
   src/predicted_dome.cpp

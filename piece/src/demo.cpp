@@ -21,6 +21,7 @@
 #include "anamorph/scan/io.h"
 #include "anamorph/scan/markers.h"
 #include "anamorph/scan/simulate.h"
+#include "demo_deflect.h"
 
 namespace anamorph::piece {
 namespace {
@@ -131,6 +132,8 @@ DemoSummary RunDemo(const DemoOptions& demo) {
   lap("press");
   summary["scan"] = ScanDome(piece, summary["press"], demo, log);
   lap("scan");
+  summary["deflect"] = internal::MeasurePolishedMirror(piece, {}, log.Progress("deflect"));
+  lap("deflect");
 
   optics::SculptOptions sculpt;
   sculpt.quiet = demo.quiet;

@@ -1,5 +1,6 @@
 // `anamorph demo` end to end: press against the simulator (Modbus TCP on
-// loopback, gauge on a pty), virtual scans, scan fit, sculpt, optimize, fab
+// loopback, gauge on a pty), virtual scans, scan fit, deflectometry of the
+// polished mirror on a simulated rig, sculpt, optimize, fab
 // and the report; the numbers in its JSON are checked, then the report is
 // opened in headless chromium.
 #include <gtest/gtest.h>
@@ -31,7 +32,15 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   EXPECT_LT(d["scan"]["fit_rms_mm"].get<double>(), 0.3);
   EXPECT_NEAR(d["scan"]["sphere_radius_mm"].get<double>(), d["scan"]["true_radius_mm"].get<double>(),
               0.01 * d["scan"]["true_radius_mm"].get<double>());
-  // Sculpt against the scanned mirror: every point seen lands on its pixel;
+  // Deflectometry: the polishing ripple the scan missed is measured where the
+  // sculpture is seen, and the sculpture made for the measurement is right in
+  // the polished mirror, ten times nearer than the one made for the scan.
+  const nlohmann::json& deflect = d["deflect"];
+  EXPECT_GE(deflect["coverage"].get<double>(), 0.1);  // the part of the mirror around where the sculpture is seen
+  EXPECT_LE(deflect["sculpted_for_the_measurement"]["error_px_median"].get<double>(),
+            0.1 * deflect["sculpted_for_the_scan"]["error_px_median"].get<double>());
+  EXPECT_TRUE(fs::exists(dir / "deflect" / "mirror.ply"));
+  // Sculpt against the measured mirror: every point seen lands on its pixel;
   // as first placed, the deformed sculpture is also seen directly (R).
   EXPECT_LT(d["sculpt"]["error_px_p95"].get<double>(), 1.0);
   EXPECT_GT(d["sculpt"]["artifacts"]["R"].get<int>(), 0);
@@ -56,7 +65,7 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   const auto browser = piece::testing::LoadInChromium(dir / d["report"].get<std::string>());
   ASSERT_EQ(browser.exit_code, 0);
   EXPECT_TRUE(browser.console.empty()) << browser.console;
-  for (const char* id : {"status", "press", "scan", "views", "installation", "zone", "optimize", "fab", "warnings"}) {
+  for (const char* id : {"status", "press", "scan", "deflect", "views", "installation", "zone", "optimize", "fab", "warnings"}) {
     EXPECT_NE(browser.dom.find(std::string("<section id=\"") + id + "\""), std::string::npos) << id;
   }
   EXPECT_EQ(browser.dom.find("This step has not run yet."), std::string::npos);

@@ -2,8 +2,9 @@
 // `anamorph demo`: the whole workshop loop on an embedded default, with no
 // hardware: press a 1000 mm dome against the simulator (real Modbus TCP on
 // loopback, the gauge on a pseudo-terminal), scan it with the virtual
-// scanner, fit the mirror, deform and optimise the bundled sculpture
-// against the scanned mirror, make the hollow casting and the piece report.
+// scanner, fit the mirror, measure the polished mirror's slopes on a
+// simulated deflectometry rig, deform and optimise the bundled sculpture
+// against the measured mirror, make the hollow casting and the piece report.
 #include <filesystem>
 #include <string>
 
