@@ -5,6 +5,8 @@ anamorph_add_module(studio
   src/background_job.cpp
   src/editor_session.cpp
   src/editor_state.cpp
+  src/fringe_frames.cpp
+  src/fringe_image.cpp
   src/piece_files.cpp
   src/press_dashboard.cpp
   src/studio_server.cpp)
@@ -14,9 +16,10 @@ set_source_files_properties(src/studio_server.cpp PROPERTIES SKIP_UNITY_BUILD_IN
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)  # GLOBAL: tests/studio use it too
 find_package(Threads REQUIRED)
 # piece/: the folder layout, and the dome predicted until the mirror is scanned.
+# deflect/: the fringe page's frames, rendered by deflect's own sequences and code values.
 target_link_libraries(anamorph_studio
   PUBLIC anamorph::piece anamorph::optics anamorph::mesh
-  PRIVATE anamorph::fab anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE anamorph::deflect anamorph::fab anamorph::press TBB::tbb PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 
 # The front-end: the page, its scripts, three.js and Chart.js (installed by
 # cmake/web_packages.cmake) copied into build/studio/web, which the server

@@ -13,6 +13,7 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/studio/access.h"
 #include "anamorph/studio/editor_session.h"
+#include "anamorph/studio/fringe_frames.h"
 #include "anamorph/studio/press_dashboard.h"
 #include "anamorph/studio/request_error.h"
 // Last: <resolv.h>, which httplib.h includes, defines a macro `_res` that Eigen uses as a name.
@@ -32,6 +33,7 @@ constexpr int kMaxEventStreams = 8;  // leaves request threads free for the stop
 struct Piece {
   std::unique_ptr<EditorSession> editor;
   std::unique_ptr<PressDashboard> press;
+  std::unique_ptr<FringeFrames> fringes;
 };
 
 void SendJson(httplib::Response& res, const std::string& body, int status = 200) {
@@ -137,6 +139,7 @@ struct StudioServer::Impl {
   void Routes();
   void EditorRoutes();
   void PressRoutes();
+  void FringeRoutes();
 };
 
 // Files are served by cpp-httplib: it refuses paths that climb out of the
@@ -195,6 +198,7 @@ void StudioServer::Impl::Routes() {
   }));
   EditorRoutes();
   PressRoutes();
+  FringeRoutes();
 }
 
 void StudioServer::Impl::EditorRoutes() {
@@ -314,6 +318,24 @@ void StudioServer::Impl::PressRoutes() {
   }));
 }
 
+// The deflectometry frames of PIECE/rig/rig.json for the full-screen fringe page.
+void StudioServer::Impl::FringeRoutes() {
+  const std::string p = R"(/api/pieces/([^/]+)/fringes)";
+  server.Get(p, Guard([this](const httplib::Request& req, httplib::Response& res) {
+    SendJson(res, Find(req.matches[1]).fringes->ListJson());
+  }));
+  server.Get(p + R"(/([^/]+)/([^/]+))", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    FringeFrames& fringes = *Find(req.matches[1]).fringes;
+    const std::string file = req.matches[3];
+    const std::string suffix = ".png";
+    if (file.size() <= suffix.size() || file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0)
+      throw RequestError(404, "frame '" + file + "': ask for the frame's name with .png, e.g. .../fringes/measure/white.png");
+    const auto png = fringes.Png(req.matches[2], file.substr(0, file.size() - suffix.size()));
+    res.set_header("Cache-Control", "no-store");  // rig.json may change; the page keeps the frames it needs
+    res.set_content(*png, "image/png");
+  }));
+}
+
 StudioServer::StudioServer(const std::vector<std::filesystem::path>& pieces, const StudioOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.Check();
@@ -333,6 +355,7 @@ StudioServer::StudioServer(const std::vector<std::filesystem::path>& pieces, con
     if (m.pieces.count(name)) throw Error("two pieces are named '" + name + "': their folders need different names");
     piece.press = std::make_unique<PressDashboard>(piece.editor->layout(),
                                                    PressDashboardOptions{options.press_simulator, options.press_time_scale, options.press_watchdog_ms});
+    piece.fringes = std::make_unique<FringeFrames>(piece.editor->layout());
     m.order.push_back(name);
     m.pieces.emplace(name, std::move(piece));
   }

@@ -4,8 +4,8 @@
 # charts: it shares the browser set-up and Chart.js's inspection here.
 anamorph_add_test(studio_tests
   SOURCES editor_state_test.cpp latest_wins_test.cpp access_test.cpp piece_files_test.cpp server_api_test.cpp stereo_api_test.cpp new_piece_test.cpp
-          press_dashboard_test.cpp
-  LIBS anamorph::studio anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
+          press_dashboard_test.cpp fringe_api_test.cpp
+  LIBS anamorph::studio anamorph::press anamorph::deflect PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(studio_tests studio_web)
 
 find_program(NODE_EXECUTABLE node)
