@@ -193,6 +193,10 @@ void StudioServer::Impl::Routes() {
     Find(req.matches[1]);
     SendPage(res, "press.html");
   }));
+  server.Get(R"(/piece/([^/]+)/fringes)", Guard([this](const httplib::Request& req, httplib::Response& res) {
+    Find(req.matches[1]);
+    SendPage(res, "fringes.html");
+  }));
   server.Get("/api/pieces", Guard([this](const httplib::Request&, httplib::Response& res) {
     SendJson(res, json{{"pieces", order}}.dump());
   }));
@@ -343,7 +347,7 @@ StudioServer::StudioServer(const std::vector<std::filesystem::path>& pieces, con
   Impl& m = *impl_;
   m.options = options;
   m.web_dir = options.web_dir.empty() ? std::filesystem::path(ANAMORPH_STUDIO_WEB_DIR) : options.web_dir;
-  for (const char* file : {"editor.html", "press.html", "index.html", "vendor/three.module.js", "vendor/chart.umd.min.js"})
+  for (const char* file : {"editor.html", "press.html", "fringes.html", "index.html", "vendor/three.module.js", "vendor/chart.umd.min.js"})
     if (!std::filesystem::is_regular_file(m.web_dir / file))
       throw Error("the studio's web files are missing (" + (m.web_dir / file).string() +
                   "): build the studio_web target, which runs npm ci, or pass --web DIR");

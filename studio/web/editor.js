@@ -291,6 +291,7 @@ async function load() {
   $('title').textContent = `anamorph studio — ${info.piece}`;
   document.title = `${info.piece} — anamorph studio`;
   $('press-link').href = `/piece/${encodeURIComponent(piece)}/press${tokenQuery}`;
+  $('fringes-link').href = `/piece/${encodeURIComponent(piece)}/fringes${tokenQuery}`;
   setSaved(info.saved);
   buildControls(info);
   showOptics(info.optics);

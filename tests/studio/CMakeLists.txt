@@ -11,7 +11,7 @@ add_dependencies(studio_tests studio_web)
 find_program(NODE_EXECUTABLE node)
 set(STUDIO_CHROMIUM /usr/bin/chromium CACHE FILEPATH "Chromium for the studio's browser tests")
 if(NODE_EXECUTABLE)
-  foreach(spec editor new_piece press report)
+  foreach(spec editor new_piece press report fringes)
     add_test(NAME studio_browser_${spec} COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${spec}.test.mjs)
     set_tests_properties(studio_browser_${spec} PROPERTIES
       TIMEOUT 300

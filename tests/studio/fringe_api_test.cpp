@@ -197,6 +197,16 @@ TEST_F(FringeApiTest, ConcurrentRequestsForOneFrameGetTheSameImage) {
   }
 }
 
+TEST_F(FringeApiTest, ThePageIsServedForEveryPiece) {
+  StartStudio();
+  const auto page = client_->Get(("/piece/" + piece_.filename().string() + "/fringes").c_str());
+  ASSERT_EQ(page->status, 200);  // with or without a rig: the page says which
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(page->body.find("/static/fringes.js"), std::string::npos);
+  EXPECT_EQ(client_->Get("/piece/nope/fringes")->status, 404);
+  EXPECT_EQ(client_->Get("/static/fringes.js")->status, 200);
+}
+
 TEST_F(FringeApiTest, ARemoteStudioWantsItsTokenForTheFrames) {
   StudioOptions o;
   o.allow_remote = true;
