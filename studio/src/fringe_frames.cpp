@@ -16,6 +16,8 @@ using nlohmann::json;
 // Every frame of a typical rig fits many times over; a rig with an unusual
 // number of periods or steps still cannot make the studio hold gigabytes.
 constexpr std::size_t kMaxRenderedBytes = std::size_t{512} << 20;
+// Twice an 8K screen's width: a frame is one byte per pixel, held while it is encoded.
+constexpr int kMaxScreenSide = 16384;
 
 std::string NoRigMessage(const fs::path& file) {
   return "this piece has no deflectometry rig: " + file.string() +
@@ -57,6 +59,10 @@ std::shared_ptr<const FringeFrames::Loaded> FringeFrames::Current() {
         if (loaded_ && loaded_->text == text) return loaded_;
       }
       deflect::Rig rig = deflect::LoadRig(file);
+      if (rig.screen.width_px > kMaxScreenSide || rig.screen.height_px > kMaxScreenSide)
+        throw RequestError(422, file.string() + ": screen.width_px x height_px = " + std::to_string(rig.screen.width_px) + " x " +
+                                    std::to_string(rig.screen.height_px) + ": the studio shows screens of up to " +
+                                    std::to_string(kMaxScreenSide) + " px a side");
       if (attempt < 3 && ReadFileBytes(file, "the rig " + file.string(), 1 << 24) != text) continue;
       auto fresh = std::make_shared<Loaded>(Loaded{text, rig, FringeSequences(rig)});
       std::lock_guard lock(mutex_);

@@ -18,7 +18,7 @@ let bitmaps = new Map();  // frame index -> Promise<ImageBitmap>, the current an
 let runs = 0;           // runs started so far
 let run = 0;            // the number of the run going on; 0: none
 let hiddenByUser = false;
-let fullscreenNote = '';
+let note = '';          // a line for the overlay: a refusal, an error, the end of a run
 
 function message(text) {
   $('message').textContent = text || '';
@@ -148,7 +148,7 @@ async function go(i) {
   try {
     await showFrame(clamped);
   } catch (e) {
-    fullscreenNote = e.message;
+    note = e.message;
     updateOverlay();
   }
 }
@@ -164,7 +164,7 @@ function updateOverlay() {
   const name = sequence.frames[index];
   const lines = [`${sequence.name} ${index + 1} / ${sequence.frames.length} · ${name} → ${sequence.photos}/${name}.png`];
   if (canvas.dataset.shown !== name) lines.push('loading…');
-  if (fullscreenNote) lines.push(fullscreenNote);
+  if (note) lines.push(note);
   lines.push(...sizeWarnings(true));
   lines.push('→ next · ← previous · Enter: run from here · H: hide this · Esc: back');
   overlay.textContent = lines.join('\n');
@@ -186,7 +186,7 @@ async function runFrom(start) {
   try {
     settle = settleMs();
   } catch (e) {
-    fullscreenNote = e.message;
+    note = e.message;
     updateOverlay();
     return;
   }
@@ -203,12 +203,12 @@ async function runFrom(start) {
       ++done;
     }
   } catch (e) {
-    if (run === mine) fullscreenNote = e.message;
+    if (run === mine) note = e.message;
   } finally {
     if (run === mine) {
       run = 0;
       $('stage').dataset.run = 'done';
-      if (!fullscreenNote) fullscreenNote = `run done: ${done} frames, ${settle} ms each`;
+      if (!note) note = `run done: ${done} frames, ${settle} ms each`;
       updateOverlay();
     }
   }
@@ -218,13 +218,13 @@ function stopRun() {
   if (run === 0) return;
   run = 0;
   $('stage').dataset.run = 'stopped';
-  fullscreenNote = `run stopped at ${sequence.frames[index]}`;
+  note = `run stopped at ${sequence.frames[index]}`;
 }
 
 // ---- Showing and leaving.
 
 async function enterStage(thenRun) {
-  fullscreenNote = '';
+  note = '';
   $('setup').hidden = true;
   $('stage').hidden = false;
   $('stage').dataset.run = '';
@@ -232,7 +232,7 @@ async function enterStage(thenRun) {
   try {
     await $('stage').requestFullscreen({ navigationUI: 'hide' });
   } catch (e) {
-    fullscreenNote = `full screen was refused (${e.message}): press F11`;
+    note = `full screen was refused (${e.message}): press F11`;
   }
   place();
   showSizeWarnings();

@@ -150,6 +150,17 @@ TEST_F(FringeApiTest, BadNamesAndABadRigAreRefusedByName) {
   ASSERT_EQ(r->status, 404);
   EXPECT_NE(Error(r).find("with .png"), std::string::npos) << r->body;
 
+  // A screen larger than any monitor the page can fill.
+  deflect::Rig huge = SmallRig();
+  huge.screen.width_px = 20000;
+  huge.fringes.periods_px = {32768, 2048, 128};
+  huge.reference_fringes.periods_px = {32768, 2048, 128};
+  WriteRig(huge);
+  r = client_->Get(Api("/fringes/measure/white.png").c_str());
+  ASSERT_EQ(r->status, 422);
+  EXPECT_NE(Error(r).find("screen.width_px x height_px = 20000 x 187: the studio shows screens of up to 16384 px a side"),
+            std::string::npos) << r->body;
+
   // An invalid rig.json: LoadRig's message, naming the file and the key.
   std::ofstream(RigFile()) << R"({"screen": {"width_px": 333, "height_px": 187, "pich_mm": 0.3}})";
   for (const std::string path : {"/fringes", "/fringes/measure/white.png"}) {

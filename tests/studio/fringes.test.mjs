@@ -112,6 +112,7 @@ test('frames are shown pixel for pixel, stepped in order, and run with the settl
   const { page, errors } = await openPage({ width: W, height: H });
   await page.waitForSelector('#fringe-controls', { state: 'visible' });
   assert.equal(await page.isVisible('#size-warning'), false, 'no size warning on a display of the rig\'s size');
+  await shot(page, 'fringes-setup');
   assert.match(await page.textContent('#rig-status'), /screen 320 × 180 px/);
   // The page lists the server's sequences, in its order.
   assert.deepEqual(await page.$$eval('#sequence option', (o) => o.map((x) => x.textContent)),
