@@ -11,7 +11,6 @@ anamorph_add_module(deflect
   src/rig.cpp
   src/simulate.cpp)
 target_link_libraries(anamorph_deflect
-  PUBLIC anamorph::mesh Eigen3::Eigen
-  PRIVATE opencv_core
+  PUBLIC anamorph::mesh Eigen3::Eigen opencv_core  # patterns.h: RenderFrame returns a cv::Mat
   PRIVATE opencv_imgproc opencv_calib3d opencv_aruco nlohmann_json::nlohmann_json TBB::tbb)
 target_include_directories(anamorph_deflect SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -19,7 +19,7 @@ find_package(Threads REQUIRED)
 # deflect/: the fringe page's frames, rendered by deflect's own sequences and code values.
 target_link_libraries(anamorph_studio
   PUBLIC anamorph::piece anamorph::optics anamorph::mesh
-  PRIVATE anamorph::deflect anamorph::fab anamorph::press TBB::tbb PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE anamorph::deflect anamorph::fab anamorph::press PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 
 # The front-end: the page, its scripts, three.js and Chart.js (installed by
 # cmake/web_packages.cmake) copied into build/studio/web, which the server

@@ -5,6 +5,9 @@
 #include <fstream>
 #include <numbers>
 
+#include <opencv2/core.hpp>
+#include <tbb/parallel_for.h>
+
 #include "anamorph/mesh/staging_dir.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/image_file.h"
@@ -48,40 +51,42 @@ double CodeValue(const Frame& frame, const FringeSpec& fringes, double x_px, dou
   return 255 * (0.5 + 0.5 * std::cos(phase));
 }
 
-namespace {
-
-// The frame as the 8-bit image the screen displays.
-cv::Mat RenderFrame(const Frame& frame, const Rig& rig) {
-  cv::Mat image(rig.screen.height_px, rig.screen.width_px, CV_8UC1);
-  for (int r = 0; r < image.rows; ++r)
+cv::Mat RenderFrame(const Frame& frame, const FringeSpec& fringes, const Screen& screen) {
+  cv::Mat image(screen.height_px, screen.width_px, CV_8UC1);
+  // A 4K frame is 8.3 M evaluations: rows in parallel keep it well under a second.
+  tbb::parallel_for(0, image.rows, [&](int r) {
+    auto* row = image.ptr<std::uint8_t>(r);
     for (int c = 0; c < image.cols; ++c)
-      image.at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(std::lround(CodeValue(frame, rig.fringes, c + 0.5, r + 0.5)));
+      row[c] = cv::saturate_cast<std::uint8_t>(std::lround(CodeValue(frame, fringes, c + 0.5, r + 0.5)));
+  });
   return image;
 }
 
-}  // namespace
+std::vector<PatternSequence> PatternSequences(const Rig& rig) {
+  PatternSequence measure{"measure", "With the mirror under test in place, room dark: photos go to RIG/measure/.", rig.fringes,
+                          MeasurementSequence(rig.fringes)};
+  PatternSequence reference{"reference",
+                            "With the flat reference mirror in place, room dark: photos go to RIG/reference/ (plus "
+                            "markers.png first, screen black, room light on).",
+                            rig.reference_fringes, MeasurementSequence(rig.reference_fringes)};
+  const std::vector<Frame> greys = GreySequence(rig);
+  reference.frames.insert(reference.frames.end(), greys.begin(), greys.end());
+  return {measure, reference};
+}
 
 void WritePatterns(const std::filesystem::path& folder, const Rig& rig) {
   rig.Check();
   StagingDir staging(folder);
-  auto write = [&](const std::filesystem::path& sub, std::vector<Frame> frames, const FringeSpec& fringes, const std::string& note) {
-    std::filesystem::create_directories(staging.path() / sub);
-    std::ofstream order(staging.path() / sub / "sequence.txt");
-    order << "# " << note << "\n# Show these full-screen, pixel for pixel (no scaling), in this order; photograph each.\n";
-    Rig shown = rig;
-    shown.fringes = fringes;
-    for (const Frame& f : frames) {
-      const auto file = staging.path() / sub / (f.name + ".png");
-      WritePng(file, RenderFrame(f, shown));
+  for (const PatternSequence& sequence : PatternSequences(rig)) {
+    const std::filesystem::path dir = staging.path() / sequence.name;
+    std::filesystem::create_directories(dir);
+    std::ofstream order(dir / "sequence.txt");
+    order << "# " << sequence.note << "\n# Show these full-screen, pixel for pixel (no scaling), in this order; photograph each.\n";
+    for (const Frame& f : sequence.frames) {
+      WritePng(dir / (f.name + ".png"), RenderFrame(f, sequence.fringes, rig.screen));
       order << f.name << ".png\n";
     }
-  };
-  write("measure", MeasurementSequence(rig.fringes), rig.fringes, "With the mirror under test in place: photos go to RIG/measure/.");
-  auto reference = MeasurementSequence(rig.reference_fringes);
-  const auto greys = GreySequence(rig);
-  reference.insert(reference.end(), greys.begin(), greys.end());
-  write("reference", reference, rig.reference_fringes,
-        "With the flat reference mirror in place: photos go to RIG/reference/ (plus markers.png, screen black, room light on).");
+  }
   staging.Commit();
 }
 

@@ -29,22 +29,9 @@ std::string NoRigMessage(const fs::path& file) {
 
 }  // namespace
 
-std::vector<FringeSequence> FringeSequences(const deflect::Rig& rig) {
-  FringeSequence measure{"measure",
-                         "the mirror under test in the fixture, room dark; the photos go to rig/measure/, named as the frames",
-                         rig.fringes, deflect::MeasurementSequence(rig.fringes)};
-  FringeSequence reference{"reference",
-                           "the flat reference mirror in the fixture, room dark; the photos go to rig/reference/, named as "
-                           "the frames (and markers.png first: room light on, screen black)",
-                           rig.reference_fringes, deflect::MeasurementSequence(rig.reference_fringes)};
-  const std::vector<deflect::Frame> greys = deflect::GreySequence(rig);
-  reference.frames.insert(reference.frames.end(), greys.begin(), greys.end());
-  return {measure, reference};
-}
-
 FringeFrames::FringeFrames(const piece::PieceLayout& layout) : layout_(layout) {}
 
-fs::path FringeFrames::rig_file() const { return layout_.root() / "rig" / "rig.json"; }
+fs::path FringeFrames::rig_file() const { return layout_.rig() / "rig.json"; }
 
 std::shared_ptr<const FringeFrames::Loaded> FringeFrames::Current() {
   const fs::path file = rig_file();
@@ -64,7 +51,7 @@ std::shared_ptr<const FringeFrames::Loaded> FringeFrames::Current() {
                                     std::to_string(rig.screen.height_px) + ": the studio shows screens of up to " +
                                     std::to_string(kMaxScreenSide) + " px a side");
       if (attempt < 3 && ReadFileBytes(file, "the rig " + file.string(), 1 << 24) != text) continue;
-      auto fresh = std::make_shared<Loaded>(Loaded{text, rig, FringeSequences(rig)});
+      auto fresh = std::make_shared<Loaded>(Loaded{text, rig, deflect::PatternSequences(rig)});
       std::lock_guard lock(mutex_);
       loaded_ = fresh;
       rendered_.clear();

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
+
 #include "anamorph/deflect/rig.h"
 
 namespace anamorph::deflect {
@@ -30,6 +32,22 @@ std::vector<Frame> GreySequence(const Rig& rig);
 
 // The code value (0..255, not rounded) the frame asks for at screen position (x, y) px.
 double CodeValue(const Frame& frame, const FringeSpec& fringes, double x_px, double y_px);
+
+// The frames shown with one thing in front of the screen, in display order.
+struct PatternSequence {
+  std::string name;           // "measure" or "reference": also the photos' folder in RIG/
+  std::string note;           // what must be in front of the screen while it is shown
+  FringeSpec fringes;         // the spec its fringe frames belong to
+  std::vector<Frame> frames;  // display order
+};
+
+// "measure" (the mirror under test: black, white, rig.fringes) then
+// "reference" (the flat mirror: rig.reference_fringes, then the grey levels).
+std::vector<PatternSequence> PatternSequences(const Rig& rig);
+
+// The frame as the 8-bit image the screen shows, screen.height_px x
+// screen.width_px: each pixel is CodeValue at its centre, rounded.
+cv::Mat RenderFrame(const Frame& frame, const FringeSpec& fringes, const Screen& screen);
 
 // Writes the frames as PNG into `folder`/measure (the mirror's sequence) and
 // `folder`/reference (the flat mirror's coarser fringes and the grey levels),

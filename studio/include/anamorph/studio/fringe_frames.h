@@ -19,15 +19,8 @@
 
 namespace anamorph::studio {
 
-struct FringeSequence {
-  std::string name;                  // "measure" or "reference": also the photos' folder in PIECE/rig/
-  std::string note;                  // what must be in front of the screen while it is shown
-  deflect::FringeSpec fringes;       // the spec its fringe frames belong to
-  std::vector<deflect::Frame> frames;  // display order
-};
-
-// The sequences `anamorph deflect patterns` writes for `rig`, in its order.
-std::vector<FringeSequence> FringeSequences(const deflect::Rig& rig);
+// A sequence of the rig (deflect::PatternSequences: "measure", "reference").
+using FringeSequence = deflect::PatternSequence;
 
 class FringeFrames {
  public:

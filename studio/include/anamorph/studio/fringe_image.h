@@ -1,7 +1,6 @@
 #pragma once
-// One deflectometry frame as the screen must show it, as PNG bytes: every
-// pixel is deflect::CodeValue at the pixel's centre, rounded to the nearest
-// code value, as `anamorph deflect patterns` writes its files.
+// One deflectometry frame as the screen must show it, as PNG bytes
+// (deflect::RenderFrame, as `anamorph deflect patterns` writes its files).
 #include <string>
 
 #include "anamorph/deflect/patterns.h"
