@@ -33,6 +33,14 @@ function redraw() {
   $('samples-count').textContent = rows.length;
 }
 
+// At most one redraw per quarter second, however fast the samples come: a
+// slow machine drawing every event would fall behind and stop answering clicks
+// (the stop button among them).
+let redrawTimer = null;
+function redrawSoon() {
+  if (redrawTimer === null) redrawTimer = setTimeout(() => { redrawTimer = null; redraw(); }, 250);
+}
+
 function showStatus(s) {
   const el = $('press-state');
   el.textContent = s.state;
@@ -62,7 +70,7 @@ function connect() {
     const data = JSON.parse(e.data);
     if (data.run !== run) { run = data.run; rows = []; }
     rows.push(...data.rows);
-    if (data.rows.length) redraw();
+    if (data.rows.length) redrawSoon();
   });
   events.addEventListener('status', (e) => showStatus(JSON.parse(e.data)));
 }
