@@ -8,6 +8,7 @@
 #include "anamorph/deflect/dome.h"
 #include "anamorph/deflect/patterns.h"
 #include "anamorph/deflect/simulate.h"
+#include "anamorph/mesh/atomic_file.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
 #include "command.h"
@@ -112,11 +113,13 @@ const bool registered_deflect = RegisterCommand(
         deflect::CalibrationReport report;
         const deflect::Rig rig = deflect::Calibrate(cal_rig, co, &report);
         deflect::SaveRig(std::filesystem::path(cal_rig) / "rig.json", rig);
-        if (flags.json)
-          std::cout << "{\"views\": " << report.views_used << ", \"intrinsics_rms_px\": " << report.intrinsics_rms_px
-                    << ", \"markers\": " << report.markers_found << ", \"markers_rms_px\": " << report.markers_rms_px
-                    << ", \"screen_points\": " << report.screen_points << ", \"screen_rms_px\": " << report.screen_rms_px << "}\n";
-        if (!flags.quiet) std::cerr << "deflect calibrate: wrote " << (std::filesystem::path(cal_rig) / "rig.json").string() << "\n";
+        const std::string summary = deflect::CalibrationReportJson(report);
+        WriteTextAtomically(std::filesystem::path(cal_rig) / "calibration.json", summary);
+        if (flags.json) std::cout << summary;
+        if (!flags.quiet)
+          std::cerr << "deflect calibrate: rms ChArUco " << report.refined_charuco_rms_px << " px, marker edges " << report.refined_edge_rms_px
+                    << " px, reflected screen " << report.refined_screen_rms_px << " px; wrote "
+                    << (std::filesystem::path(cal_rig) / "rig.json").string() << " and calibration.json (" << report.seconds << " s)\n";
         exit_code = kOk;
       });
 

@@ -5,13 +5,15 @@ anamorph_add_module(deflect
   src/decode_output.cpp
   src/dome.cpp
   src/height_field.cpp
+  src/joint_refinement.cpp
   src/markers.cpp
   src/patterns.cpp
   src/phase.cpp
+  src/photo_features.cpp
   src/rig.cpp
   src/simulate.cpp)
 target_link_libraries(anamorph_deflect
   PUBLIC anamorph::mesh Eigen3::Eigen
   PRIVATE opencv_core
-  PRIVATE opencv_imgproc opencv_calib3d opencv_aruco nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE opencv_imgproc opencv_calib3d opencv_aruco nlohmann_json::nlohmann_json TBB::tbb Ceres::ceres)
 target_include_directories(anamorph_deflect SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

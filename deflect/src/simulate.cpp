@@ -12,6 +12,7 @@
 #include <random>
 
 #include "anamorph/deflect/height_field.h"
+#include "photo_features.h"
 #include "markers.h"
 #include "anamorph/deflect/patterns.h"
 #include "anamorph/mesh/staging_dir.h"
@@ -55,6 +56,48 @@ std::vector<Eigen::Vector3d> CameraRays(const Camera& camera, int ss) {
   return rays;
 }
 
+// Sharp-edged prints (markers, ChArUco squares) need many sub-pixels per
+// pixel: with 2 x 2 an edge's rendered position snaps to half-pixel steps,
+// which moved board corners by 0.11 px RMS (with the 10 views then taken,
+// enough to leave fx uncertain by ~0.3 %); a real sensor integrates its pixel
+// continuously. Rays come from the exact undistorted rays at the pixel
+// corners, interpolated bilinearly (the undistortion's curvature over one
+// pixel is ~1e-4 px); nothing is stored per sub-pixel.
+cv::Mat IntegratePrints(const Camera& camera, int ss, const Tracer& trace, const std::function<double(const Sample&)>& radiance) {
+  const int W = camera.width + 1, H = camera.height + 1;
+  Camera local = camera;
+  local.world_from_camera = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector2d> corner(static_cast<size_t>(W) * H);  // normalised x/z, y/z at pixel corners
+  tbb::parallel_for(0, H, [&](int r) {
+    std::vector<Eigen::Vector2d> pixels;
+    for (int c = 0; c < W; ++c) pixels.emplace_back(c - 0.5, r - 0.5);
+    const auto row = local.Rays(pixels);
+    for (int c = 0; c < W; ++c) corner[static_cast<size_t>(r) * W + c] = row[c].head<2>() / row[c].z();
+  });
+  const Eigen::Matrix3d R = camera.world_from_camera.linear();
+  cv::Mat E(camera.height, camera.width, CV_64F);
+  tbb::parallel_for(0, camera.height, [&](int r) {
+    for (int c = 0; c < camera.width; ++c) {
+      const Eigen::Vector2d a = corner[static_cast<size_t>(r) * W + c], b = corner[static_cast<size_t>(r) * W + c + 1];
+      const Eigen::Vector2d d = corner[static_cast<size_t>(r + 1) * W + c], e = corner[static_cast<size_t>(r + 1) * W + c + 1];
+      double sum = 0;
+      // Stratified: one sample at a random place in each sub-cell (a regular
+      // grid errs the same way all along an axis-parallel edge); the seed is
+      // fixed per pixel, so a render is reproducible.
+      std::mt19937 jitter(static_cast<unsigned>(r) * 7919u + static_cast<unsigned>(c) * 104729u + 17u);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      for (int j = 0; j < ss; ++j)
+        for (int i = 0; i < ss; ++i) {
+          const double fu = (i + unit(jitter)) / ss, fv = (j + unit(jitter)) / ss;
+          const Eigen::Vector2d x = (1 - fv) * ((1 - fu) * a + fu * b) + fv * ((1 - fu) * d + fu * e);
+          sum += radiance(trace(camera.Center(), R * Eigen::Vector3d(x.x(), x.y(), 1).normalized()));
+        }
+      E.at<double>(r, c) = sum / (ss * ss);
+    }
+  });
+  return E;
+}
+
 SampleImage TraceCamera(const Camera& camera, int ss, const std::vector<Eigen::Vector3d>& camera_rays, const Tracer& trace) {
   SampleImage image{camera.width, camera.height, ss, {}};
   image.samples.resize(camera_rays.size());
@@ -86,12 +129,17 @@ class CameraChain {
         E.at<double>(r, c) = sum / n;
       }
     });
+    return Expose(E, stream);
+  }
+
+  // Pixel-integrated linear radiance -> blur, response, noise, 8 bits.
+  cv::Mat Expose(cv::Mat E, unsigned stream) const {
     if (o_.blur_sigma_px > 0) cv::GaussianBlur(E, E, cv::Size(0, 0), o_.blur_sigma_px, o_.blur_sigma_px, cv::BORDER_REPLICATE);
     std::mt19937 rng(o_.seed * 7919u + stream);
     std::normal_distribution<double> noise(0.0, o_.noise_dn);
-    cv::Mat photo(s.height, s.width, CV_8UC1);
-    for (int r = 0; r < s.height; ++r)
-      for (int c = 0; c < s.width; ++c) {
+    cv::Mat photo(E.rows, E.cols, CV_8UC1);
+    for (int r = 0; r < E.rows; ++r)
+      for (int c = 0; c < E.cols; ++c) {
         const double signal = std::clamp(o_.exposure * E.at<double>(r, c) + o_.ambient, 0.0, 1.0);
         const double dn = 255 * std::pow(signal, o_.camera_gamma) + (o_.noise_dn > 0 ? noise(rng) : 0.0);
         photo.at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(std::lround(dn));
@@ -146,10 +194,11 @@ std::optional<double> MarkerAlbedo(const std::vector<Marker>& markers, const std
   return std::nullopt;
 }
 
-// Bilinear lookup in an 8-bit texture, 0..1.
+// Bilinear lookup in an 8-bit texture, 0..1; texel centres at integer (u, v),
+// the convention of the corners the board-to-texture map is measured with.
 double Texture(const cv::Mat& t, double u, double v) {
-  u = std::clamp(u - 0.5, 0.0, t.cols - 1.001);
-  v = std::clamp(v - 0.5, 0.0, t.rows - 1.001);
+  u = std::clamp(u, 0.0, t.cols - 1.001);
+  v = std::clamp(v, 0.0, t.rows - 1.001);
   const int i = static_cast<int>(u), j = static_cast<int>(v);
   const double fu = u - i, fv = v - j;
   const double a = t.at<std::uint8_t>(j, i), b = t.at<std::uint8_t>(j, i + 1);
@@ -184,7 +233,8 @@ void SimulateOptions::Check() const {
   in("blur_sigma_px", blur_sigma_px, 0, 10);
   in("noise_dn", noise_dn, 0, 50);
   in("supersample", supersample, 1, 8);
-  in("charuco_views", charuco_views, 4, 10);
+  in("print_supersample", print_supersample, 1, 16);
+  in("charuco_views", charuco_views, 4, kMaxCharucoViews);
   in("reference_size_mm", reference_size_mm, 100, 5000);
   in("marker_mm", marker_mm, 10, reference_size_mm / 4);
   if ((look_at_mm - camera_position_mm).norm() < 1) throw Error("simulate.look_at_mm: must differ from camera_position_mm");
@@ -241,10 +291,18 @@ Rig SimulatedRig(const mesh::TriMesh& mirror, const SimulateOptions& o) {
 
 namespace {
 
+nlohmann::json PoseJson(const Eigen::Isometry3d& T) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({T.linear()(r, 0), T.linear()(r, 1), T.linear()(r, 2)});
+  return {{"rotation", rows}, {"translation_mm", {T.translation().x(), T.translation().y(), T.translation().z()}}};
+}
+
 // The ChArUco board photographed from o.charuco_views poses into `dir`
-// (view_00.png, ...), for the intrinsic calibration.
-void RenderCharucoViews(const Rig& rig, const SimulateOptions& o, const CameraChain& chain, const std::vector<Eigen::Vector3d>& rays,
-                        const std::filesystem::path& dir, unsigned* stream) {
+// (view_00.png, ...), for the intrinsic calibration. Returns the true
+// camera_from_board pose of each view (board frame: OpenCV's board object
+// coordinates), for tests.
+nlohmann::json RenderCharucoViews(const Rig& rig, const SimulateOptions& o, const CameraChain& chain, const std::filesystem::path& dir,
+                                  unsigned* stream) {
   const auto board = Board(rig.charuco);
   const double ppm = 4;  // texture px per mm
   const cv::Size tex_size(static_cast<int>(rig.charuco.squares_x * rig.charuco.square_mm * ppm),
@@ -252,34 +310,43 @@ void RenderCharucoViews(const Rig& rig, const SimulateOptions& o, const CameraCh
   cv::Mat texture;
   board->draw(tex_size, texture, 0, 1);
   // Board object coordinates -> texture px, measured on the drawn board itself
-  // (so the renderer agrees with OpenCV's board convention).
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
-  cv::aruco::detectMarkers(texture, board->dictionary, corners, ids);
-  std::vector<cv::Point2f> chess;
-  std::vector<int> chess_ids;
-  cv::aruco::interpolateCornersCharuco(corners, ids, texture, board, chess, chess_ids);
-  if (chess.size() < 6) throw Error("simulate: OpenCV does not find its own ChArUco board in the drawn texture");
+  // with the calibration's own corner finder (so the renderer agrees with
+  // OpenCV's board layout and with the calibration's pixel convention).
+  const CharucoCorners drawn = DetectCharucoCorners(texture, board);
+  if (drawn.points.size() < 6) throw Error("simulate: OpenCV does not find its own ChArUco board in the drawn texture");
   std::vector<cv::Point2f> object;
-  for (int id : chess_ids) object.emplace_back(board->chessboardCorners[id].x, board->chessboardCorners[id].y);
-  const cv::Mat affine = cv::estimateAffine2D(object, chess);
+  for (int id : drawn.ids) object.emplace_back(board->chessboardCorners[id].x, board->chessboardCorners[id].y);
+  const cv::Mat affine = cv::estimateAffine2D(object, drawn.points);
   const double bw = rig.charuco.squares_x * rig.charuco.square_mm, bh = rig.charuco.squares_y * rig.charuco.square_mm;
-  struct View { double tx, ty, tz, rx, ry, rz; };
-  const View views[10] = {{0, 0, 900, 0, 0, 0},        {-200, -150, 800, 15, -20, 5}, {200, -150, 800, 15, 20, -5},
-                          {-200, 150, 800, -15, -20, -5}, {200, 150, 800, -15, 20, 5}, {0, 0, 1100, 30, 0, 0},
-                          {0, 0, 1100, 0, 30, 10},     {-120, 0, 850, -25, 10, 90},  {120, 60, 950, 20, -25, -10},
-                          {0, -100, 750, -10, 10, 0}};
+  // Board centre at normalised image position (x, y) and distance z (mm), tilted
+  // by rx, ry and turned by rz (deg): the frame's corners and edges are filled
+  // at two distances and both tilt senses, as a user is told to do; fx, cx
+  // and the distortion are only as good as this spread.
+  struct View { double x, y, z, rx, ry, rz; };
+  const View views[SimulateOptions::kMaxCharucoViews] = {
+      {0, 0, 750, 0, 0, 0},              {-0.3, -0.22, 650, 20, -20, 5},  {0.3, -0.22, 650, 20, 20, -5},
+      {-0.3, 0.22, 650, -20, -20, -5},   {0.3, 0.22, 650, -20, 20, 5},    {-0.3, -0.22, 750, -25, 20, 10},
+      {0.3, -0.22, 750, -25, -20, -10},  {-0.3, 0.22, 750, 25, 20, -10},  {0.3, 0.22, 750, 25, -20, 10},
+      {-0.3, 0, 700, 0, -35, 90},        {0.3, 0, 700, 0, 35, 90},        {0, -0.22, 700, 35, 0, 0},
+      {0, 0.22, 700, -35, 0, 0},         {0, 0, 800, 40, 0, 0},           {0, 0, 800, 0, -40, 0},
+      {0, 0, 800, 30, 30, 45},           {0, 0, 600, 0, 0, 90},           {0, 0, 560, 10, -10, 0},
+      {0.15, -0.1, 650, -25, 15, -20},   {-0.15, 0.1, 850, 20, -30, 30}};
   Camera intrinsic = rig.camera;
   intrinsic.world_from_camera = Eigen::Isometry3d::Identity();
+  nlohmann::json poses = nlohmann::json::array();
   for (int v = 0; v < o.charuco_views; ++v) {
     const View& w = views[v];
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(w.rz * kPi / 180, Eigen::Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(w.ry * kPi / 180, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(w.rx * kPi / 180, Eigen::Vector3d::UnitX()))
                                   .toRotationMatrix();
-    const Eigen::Vector3d centre(bw / 2, bh / 2, 0), t(w.tx, w.ty, w.tz);
+    const Eigen::Vector3d centre(bw / 2, bh / 2, 0), t(w.x * w.z, w.y * w.z, w.z);
     const Eigen::Vector3d normal = R.col(2);
-    const SampleImage views_image = TraceCamera(intrinsic, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+    Eigen::Isometry3d camera_from_board = Eigen::Isometry3d::Identity();
+    camera_from_board.linear() = R;
+    camera_from_board.translation() = t - R * centre;
+    poses.push_back(PoseJson(camera_from_board));
+    const Tracer trace = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
       const double denom = d.dot(normal);
       if (std::abs(denom) < 1e-9) return Sample{};
       const double s = (t - origin).dot(normal) / denom;
@@ -290,12 +357,13 @@ void RenderCharucoViews(const Rig& rig, const SimulateOptions& o, const CameraCh
       const double u = affine.at<double>(0, 0) * b.x() + affine.at<double>(0, 1) * b.y() + affine.at<double>(0, 2);
       const double vv = affine.at<double>(1, 0) * b.x() + affine.at<double>(1, 1) * b.y() + affine.at<double>(1, 2);
       return Sample{Sample::Kind::kPrint, static_cast<float>(0.04 + 0.81 * Texture(texture, u, vv)), 0};
-    });
+    };
+    const cv::Mat E = IntegratePrints(intrinsic, o.print_supersample, trace, chain.Prints());
     char name[32];
     std::snprintf(name, sizeof name, "view_%02d.png", v);
-    WritePng(dir / name, chain.Photo(views_image, chain.Prints(), ++*stream));
+    WritePng(dir / name, chain.Expose(E, ++*stream));
   }
-
+  return poses;
 }
 
 }  // namespace
@@ -329,30 +397,32 @@ void Simulate(const mesh::TriMesh& mirror, const std::filesystem::path& folder, 
     bitmaps.push_back(bits);
   }
   const double z0 = rig.reference.surface_z_mm, half = o.reference_size_mm / 2;
-  const SampleImage flat = TraceCamera(rig.camera, o.supersample, rays, [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+  const Tracer flat_trace = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
     if (d.z() >= 0) return Sample{};
     const Eigen::Vector3d p = origin + d * ((z0 - origin.z()) / d.z());
     if (const auto albedo = MarkerAlbedo(rig.reference.markers, bitmaps, p.x(), p.y(), o.marker_mm / 4))
       return Sample{Sample::Kind::kPrint, static_cast<float>(*albedo), 0};
     if (std::abs(p.x()) > half || std::abs(p.y()) > half) return Sample{Sample::Kind::kPrint, 0.05f, 0};  // dark floor
     return ToScreen(rig.screen, p, Reflect(d, Eigen::Vector3d::UnitZ()));
-  });
-  WritePng(root / "reference" / "markers.png", chain.Photo(flat, chain.Prints(), ++stream));
+  };
+  const SampleImage flat = TraceCamera(rig.camera, o.supersample, rays, flat_trace);
+  const cv::Mat prints = IntegratePrints(rig.camera, o.print_supersample, flat_trace, chain.Prints());
+  WritePng(root / "reference" / "markers.png", chain.Expose(prints, ++stream));
   const CameraChain reference_chain(o, rig.reference_fringes);
   for (const Frame& f : MeasurementSequence(rig.reference_fringes))
     WritePng(root / "reference" / (f.name + ".png"), reference_chain.Photo(flat, reference_chain.Screen(f), ++stream));
   for (const Frame& f : GreySequence(rig)) WritePng(root / "reference" / (f.name + ".png"), chain.Photo(flat, chain.Screen(f), ++stream));
 
   say("rendering the ChArUco views");
-  RenderCharucoViews(rig, o, chain, rays, root / "charuco", &stream);
+  const nlohmann::json charuco_poses = RenderCharucoViews(rig, o, chain, root / "charuco", &stream);
 
   SaveRig(root / "true_rig.json", rig);
   SaveRig(root / "rig.json", rig);
   nlohmann::json sim = {{"reflectance", o.reflectance}, {"exposure", o.exposure},         {"ambient", o.ambient},
                         {"room_light", o.room_light},   {"screen_gamma", o.screen_gamma}, {"camera_gamma", o.camera_gamma},
                         {"blur_sigma_px", o.blur_sigma_px}, {"noise_dn", o.noise_dn},     {"supersample", o.supersample},
-                        {"charuco_views", o.charuco_views}, {"seed", o.seed},
-                        {"mirror_vertices", mirror.NumVertices()}};
+                        {"print_supersample", o.print_supersample}, {"charuco_views", o.charuco_views}, {"seed", o.seed},
+                        {"mirror_vertices", mirror.NumVertices()},  {"charuco_camera_from_board", charuco_poses}};
   WriteTextAtomically(root / "simulation.json", sim.dump(2) + "\n");
   staging.Commit();
   say("wrote " + folder.string());

@@ -44,7 +44,9 @@ TEST(DeflectBadInput, EachFaultGetsAClearMessageAndWritesNothing) {
   dome.spacing_mm = 10;
   dome.ripple_amplitude_mm = 0.1;
   SimulateOptions o;
-  o.supersample = 1;
+  o.supersample = 1;  // quick: these photos only need to decode, not to measure
+  o.print_supersample = 2;
+  o.charuco_views = 8;
   Simulate(MakeDome(dome), root / "good", o);
   const fs::path out = root / "out";
   ASSERT_EQ(DecodeError(root / "good", out), "");  // the unbroken rig decodes

@@ -50,8 +50,7 @@ Figures Measure(const fs::path& rig, bool calibrate) {
     CalibrationReport report;
     const Rig calibrated = Calibrate(rig, CalibrateOptions{}, &report);
     SaveRig(rig / "rig.json", calibrated);
-    std::cout << "calibration: intrinsics rms " << report.intrinsics_rms_px << " px (" << report.views_used << " views), markers rms "
-              << report.markers_rms_px << " px, screen rms " << report.screen_rms_px << " px (" << report.screen_points << " points)\n";
+    std::cout << "calibration: " << CalibrationReportJson(report);
   }
   const mesh::TriMesh prior = MakeDome(Smooth());
   const DecodeResult r = Decode(rig, prior, DecodeOptions{});
@@ -102,8 +101,10 @@ void ExpectDoneWhen(const Figures& f, double max_error_urad) {
   // The dent's slope peaks at depth / sigma * exp(-1/2) = 152 urad.
   EXPECT_GT(f.dent_peak_urad, 100);
   EXPECT_LT(f.dent_peak_urad, 220);
-  EXPECT_LT(f.background_rms_urad, f.dent_peak_urad / 4);
 }
+
+// The dent stands out of the rest of the slope map (minus the ripple).
+void ExpectDentStandsOut(const Figures& f, double factor) { EXPECT_LT(f.background_rms_urad, f.dent_peak_urad / factor); }
 
 TEST(DeflectMeasurement, RecoversRippleAndDentAtOneAndTwiceTheNoise) {
   const mesh::TriMesh mirror = MakeDome(Rippled(true));
@@ -116,6 +117,7 @@ TEST(DeflectMeasurement, RecoversRippleAndDentAtOneAndTwiceTheNoise) {
   Simulate(mirror, one, o);
   const Figures base = Measure(one, false);
   ExpectDoneWhen(base, 87.3);  // 0.005 deg
+  ExpectDentStandsOut(base, 4);
 
   o.noise_dn *= 2;
   o.seed = 2;
@@ -123,13 +125,19 @@ TEST(DeflectMeasurement, RecoversRippleAndDentAtOneAndTwiceTheNoise) {
   Simulate(mirror, two, o);
   const Figures noisy = Measure(two, false);
   ExpectDoneWhen(noisy, 2 * base.mean_error_urad);
+  ExpectDentStandsOut(noisy, 4);
 
-  // The same photos with the rig calibrated from its own ChArUco, marker and reference
-  // photos: far from the done-when (measured 1250 urad, 0.072 deg: the intrinsics' 0.3 %
-  // focal error moves the camera 4 mm), but still half the prior's error.
+  // The same photos with the rig calibrated from its own ChArUco, marker and
+  // reference photos (no truth used): the same done-when, at both noise levels
+  // (measured 36 and 61 urad). The calibration's residual errors leave a smooth
+  // slope background (45 and 71 urad RMS), so the dent stands 3.9 and 2.8 x
+  // above it rather than 6 x.
   const Figures calibrated = Measure(one, true);
-  EXPECT_GE(calibrated.coverage, 0.90);
-  EXPECT_LT(calibrated.mean_error_urad, 0.6 * calibrated.prior_mean_urad);
+  ExpectDoneWhen(calibrated, 87.3);
+  ExpectDentStandsOut(calibrated, 2);
+  const Figures calibrated_noisy = Measure(two, true);
+  ExpectDoneWhen(calibrated_noisy, 2 * calibrated.mean_error_urad);
+  ExpectDentStandsOut(calibrated_noisy, 2);
   fs::remove_all(one);
   fs::remove_all(two);
 }

@@ -5,9 +5,9 @@
 // height field, interpolated vertex normals), reflected, and intersected with
 // the screen plane, where the displayed code value is looked up. The screen
 // emits (code / 255)^screen_gamma; the camera integrates its pixel
-// (supersampling), blurs (defocus), applies its response
-// DN = 255 (exposure E + ambient)^camera_gamma, adds Gaussian read noise and
-// quantises to 8 bits.
+// (supersampling; sharp-edged prints with more, stratified sub-pixels),
+// blurs (defocus), applies its response DN = 255 (exposure E +
+// ambient)^camera_gamma, adds Gaussian read noise and quantises to 8 bits.
 //
 // Written into RIG/:
 //   rig.json, true_rig.json    the true rig (rig.json is replaced by `deflect calibrate`)
@@ -16,7 +16,7 @@
 //                              mirror's place: markers.png (room light), the same
 //                              fringes, and the grey levels for the response curve
 //   charuco/view_NN.png        ChArUco board views for the intrinsics
-//   simulation.json            the options used
+//   simulation.json            the options used and each view's true camera_from_board
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -41,8 +41,10 @@ struct SimulateOptions {
   double camera_gamma = 0.8;       // camera response exponent
   double blur_sigma_px = 0.8;      // defocus (Gaussian); 0 = sharp
   double noise_dn = 1.5;           // read noise, 8-bit DN (1 sigma)
-  int supersample = 2;             // per axis, pixel integration
-  int charuco_views = 10;
+  int supersample = 2;             // per axis, pixel integration (the fringes are smooth)
+  int print_supersample = 8;       // per axis, for the sharp-edged prints (ChArUco views, markers.png)
+  static constexpr int kMaxCharucoViews = 20;
+  int charuco_views = 20;          // <= kMaxCharucoViews, spread over the frame
   double reference_size_mm = 700;  // the square flat reference mirror
   double marker_mm = 100;          // reference markers (one at each corner of the flat mirror, on white paper a quarter wider each side)
   unsigned seed = 1;
