@@ -61,9 +61,9 @@ TEST(DeflectCalibration, RecoversTheTrueRigFromItsPhotos) {
             << "camera centre error " << camera_mm << " mm, rotation error " << camera_deg << " deg; screen origin error " << screen_mm
             << " mm, rotation error " << screen_deg << " deg\n"
             << CalibrationReportJson(report);
-  // Measured over seeds 1, 2 (3 DN noise), 5 and 7: fx within 0.018 %, the camera
-  // centre 0.15-0.45 mm and 0.013-0.029 deg off, the screen 0.33-0.50 mm and
-  // 0.021-0.026 deg. Before the corner convention and the refinement: fx -0.33 %,
+  // Measured over seeds 1, 2 (3 DN noise) and 5: fx within 0.012 %, the camera
+  // centre 0.10-0.41 mm and 0.015-0.030 deg off, the screen 0.25-0.48 mm and
+  // 0.024-0.026 deg. Before the corner convention and the refinement: fx -0.33 %,
   // 4.2 mm / 0.19 deg and 9.6 mm / 0.30 deg.
   EXPECT_NEAR(c.fx / t.fx, 1, 3e-4);
   EXPECT_NEAR(c.fy / t.fy, 1, 3e-4);

@@ -129,15 +129,15 @@ TEST(DeflectMeasurement, RecoversRippleAndDentAtOneAndTwiceTheNoise) {
 
   // The same photos with the rig calibrated from its own ChArUco, marker and
   // reference photos (no truth used): the same done-when, at both noise levels
-  // (measured 36 and 61 urad). The calibration's residual errors leave a smooth
-  // slope background (45 and 71 urad RMS), so the dent stands 3.9 and 2.8 x
+  // (measured 28 and 45 urad). The calibration's residual errors leave a smooth
+  // slope background (35 and 54 urad RMS), so the dent stands 4.8 and 3.5 x
   // above it rather than 6 x.
   const Figures calibrated = Measure(one, true);
   ExpectDoneWhen(calibrated, 87.3);
-  ExpectDentStandsOut(calibrated, 2);
+  ExpectDentStandsOut(calibrated, 3);
   const Figures calibrated_noisy = Measure(two, true);
   ExpectDoneWhen(calibrated_noisy, 2 * calibrated.mean_error_urad);
-  ExpectDentStandsOut(calibrated_noisy, 2);
+  ExpectDentStandsOut(calibrated_noisy, 3);
   fs::remove_all(one);
   fs::remove_all(two);
 }

@@ -42,7 +42,7 @@ struct SimulateOptions {
   double blur_sigma_px = 0.8;      // defocus (Gaussian); 0 = sharp
   double noise_dn = 1.5;           // read noise, 8-bit DN (1 sigma)
   int supersample = 2;             // per axis, pixel integration (the fringes are smooth)
-  int print_supersample = 8;       // per axis, for the sharp-edged prints (ChArUco views, markers.png)
+  int print_supersample = 6;       // per axis, for the sharp-edged prints (ChArUco views, markers.png)
   static constexpr int kMaxCharucoViews = 20;
   int charuco_views = 20;          // <= kMaxCharucoViews, spread over the frame
   double reference_size_mm = 700;  // the square flat reference mirror
