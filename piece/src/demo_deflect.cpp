@@ -84,6 +84,10 @@ SeenRegion RegionSeen(const optics::SculptResult& r, size_t optic) {
 deflect::SimulateOptions RigOver(const mesh::TriMesh& polished, const SeenRegion& region, unsigned seed) {
   deflect::SimulateOptions o;
   o.seed = seed;
+  // Decoded with the true rig (the long-focus camera sees too little of the
+  // board views for a calibration): the calibration photos at the least cost.
+  o.charuco_views = 4;
+  o.print_supersample = 2;
   o.screen.width_px = 3840;
   o.screen.height_px = 2160;
   o.screen.pitch_mm = 1.05;

@@ -1,7 +1,8 @@
 // The deflect step on a piece whose mirror is a concave 1000 mm dome with a
 // polishing ripple (0.1 mm, 150 mm wavelength) and a 5 um dent, scanned as
 // the smooth sphere (a scan through matte spray cannot see the ripple). The
-// rig is simulated from the polished mirror. The sculpture made for the
+// rig is simulated from the polished mirror and calibrated from its own
+// photos. The sculpture made for the
 // measured mirror must be right in the mirror as polished; the one made for
 // the scan is not.
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "anamorph/deflect/calibrate.h"
 #include "anamorph/deflect/dome.h"
 #include "anamorph/deflect/simulate.h"
 #include "anamorph/mesh/error.h"
@@ -94,6 +96,8 @@ TEST(DeflectStep, TheSculptureMadeForTheMeasuredMirrorIsRightInThePolishedOne) {
   deflect::SimulateOptions rig;
   rig.seed = 11;  // not the simulator's default noise
   deflect::Simulate(deflect::MakeDome(PolishedDome()), piece.rig(), rig);
+  // As a user would: the rig calibrated from its own photos, not the simulator's truth.
+  deflect::SaveRig(piece.rig() / "rig.json", deflect::Calibrate(piece.rig(), {}));
   const deflect::DecodeResult measured = RunDeflectStep(piece, {});
   EXPECT_GE(measured.coverage, 0.9);
   ASSERT_TRUE(std::filesystem::exists(piece.measured_mirror()));
@@ -128,7 +132,7 @@ TEST(DeflectStep, TheSculptureMadeForTheMeasuredMirrorIsRightInThePolishedOne) {
               measured_seen.agreement);
   EXPECT_GT(measured_seen.both_pixels, 10000);
   EXPECT_LE(measured_seen.error_px_median, 0.5);
-  EXPECT_LE(measured_seen.error_px_p95, 1.0);
+  EXPECT_LE(measured_seen.error_px_p95, 0.25 * scan_seen.error_px_p95);
   EXPECT_GE(scan_seen.error_px_median, 3.0);  // the ripple the scan missed: several pixels
   EXPECT_GT(measured_seen.agreement, 0.7);
   EXPECT_LT(scan_seen.agreement, 0.3);
