@@ -51,7 +51,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& SectionImag
   static const std::vector<std::pair<std::string, std::vector<std::string>>> images = {
       {"press", {"press/run.png"}},
       {"scan", {"scan/deviation.png", "scan/reference_deviation.png"}},
-      {"deflect", {"deflect/slope_urad.png", "deflect/height_um.png"}},
+      {"deflect", {"deflect/slope_urad.png", "deflect/height_um.png",
+                   // the demo's: both sculptures seen in the mirror as polished (green 0 px, red >= 3 px)
+                   "demo/error_in_polished_mirror_scan.png", "demo/error_in_polished_mirror_measured.png"}},
       {"views", {"sculpt/view_intended.png", "sculpt/view_artifacts.png"}},
       {"installation", {"sculpt/side_view.png"}},
       {"zone", {"sculpt/viewing_zone.png"}},

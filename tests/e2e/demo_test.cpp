@@ -40,6 +40,7 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   EXPECT_LE(deflect["sculpted_for_the_measurement"]["error_px_median"].get<double>(),
             0.1 * deflect["sculpted_for_the_scan"]["error_px_median"].get<double>());
   EXPECT_TRUE(fs::exists(dir / "deflect" / "mirror.ply"));
+  EXPECT_TRUE(fs::exists(dir / "demo" / "error_in_polished_mirror_scan.png"));
   // Sculpt against the measured mirror: every point seen lands on its pixel;
   // as first placed, the deformed sculpture is also seen directly (R).
   EXPECT_LT(d["sculpt"]["error_px_p95"].get<double>(), 1.0);
@@ -75,7 +76,8 @@ TEST(Demo, RunsTheWholeLoopAndItsReportLoadsInABrowser) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(browser.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\"")));
   EXPECT_EQ(m[1], m[2]);
-  EXPECT_GE(std::stoi(m[2]), 6);
+  EXPECT_GE(std::stoi(m[2]), 13);  // deflect's two maps and the demo's two error pictures among them
+  EXPECT_NE(browser.dom.find("alt=\"demo/error_in_polished_mirror_measured.png\""), std::string::npos);
   // Press (pressure, height), optimiser and wall thickness: interactive charts in place of their three PNGs.
   EXPECT_NE(browser.dom.find("data-charts=\"4\""), std::string::npos);
 }
