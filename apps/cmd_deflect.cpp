@@ -128,7 +128,11 @@ const bool registered_deflect = RegisterCommand(
       cmd.callback([&] {
         if (!cmd.get_subcommands().empty()) return;
         if (rig_folder.empty()) throw Error("deflect: give a rig folder (or a sub-command: dome, patterns, simulate, calibrate)");
-        if (piece::PieceLayout::IsPiece(rig_folder) && prior.empty() && out.empty()) {
+        if (piece::PieceLayout::IsPiece(rig_folder) && (!prior.empty() || !out.empty())) {
+          throw Error("deflect: " + rig_folder + " is a piece folder, whose prior (scan/mirror.ply) and output (deflect/) "
+                      "are fixed; drop --shape and --out, or give a rig folder instead");
+        }
+        if (piece::PieceLayout::IsPiece(rig_folder)) {
           const auto result = piece::RunDeflectStep(piece::PieceLayout(rig_folder), options, Progress(flags, "deflect"));
           if (!flags.quiet)
             std::cerr << "deflect: slope rms vs the scan " << result.slope_rms_urad << " urad, coverage " << 100 * result.coverage

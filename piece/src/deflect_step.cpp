@@ -5,6 +5,7 @@
 #include "anamorph/deflect/rig.h"
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/io.h"
+#include "anamorph/optics/installation.h"
 #include "anamorph/piece/step_record.h"
 #include "stale_warnings.h"
 
@@ -23,6 +24,21 @@ std::vector<std::filesystem::path> DeflectInputs(const PieceLayout& piece) {
   }
   return files;
 }
+
+namespace {
+
+// Whether an optic of the piece's installation traces the measurement once made.
+bool TracedOnceMeasured(const PieceLayout& piece) {
+  const optics::Installation inst = optics::LoadInstallation(piece.installation());
+  for (const optics::ElementSpec& e : inst.optics) {
+    if (!e.measured_mesh.empty() &&
+        std::filesystem::weakly_canonical(e.measured_mesh) == std::filesystem::weakly_canonical(piece.measured_mirror()))
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 deflect::DecodeResult RunDeflectStep(const PieceLayout& piece, deflect::DecodeOptions options, const StepProgress& progress) {
   if (!std::filesystem::exists(piece.scanned_mirror())) {
@@ -49,9 +65,16 @@ deflect::DecodeResult RunDeflectStep(const PieceLayout& piece, deflect::DecodeOp
   record.results = {{"coverage", result.coverage}, {"slope_rms_urad", result.slope_rms_urad},
                     {"height_rms_um", result.height_rms_um}, {"confidence_median", result.confidence_median},
                     {"iterations", result.iterations}};
+  if (!TracedOnceMeasured(piece)) {
+    record.warnings.push_back("no optic of installation.json names \"measured_mesh\": \"deflect/mirror.ply\", so sculpt "
+                              "keeps tracing the scan; add that key to the mirror's entry (docs/installation.md)");
+  }
   if (result.coverage < 0.9) {
     record.warnings.push_back("the fringes covered " + std::to_string(static_cast<int>(100 * result.coverage)) +
                               " % of the mirror; elsewhere mirror.ply keeps the scan's normals");
+  }
+  if (progress) {
+    for (const std::string& w : record.warnings) progress("warning: " + w);
   }
   WriteStepRecord(piece.deflect(), record);
   return result;

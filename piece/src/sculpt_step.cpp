@@ -10,27 +10,29 @@ namespace {
 
 // The record of a step on the installation, with every file it names as an
 // input (what sculpt and optimize depend on): a predicted optic's stand-in
-// is recorded with the file it stands in for, and said as a warning; so is a
-// scan that stands in for the mirror measured by deflectometry.
+// is recorded with the file it stands in for, and said as a warning; a scan
+// with the file of the deflectometry measurement that would replace it.
 StepRecord InstallationStepRecord(const PieceLayout& piece, const std::string& step, const StepProgress& progress) {
   const optics::Installation inst = LoadPieceInstallation(piece);
   std::vector<std::filesystem::path> inputs = {piece.installation()};
-  std::vector<std::string> stands_in_for = {""};
+  std::vector<std::string> stands_in_for = {""}, superseded_by = {""};
   if (!inst.sculpture.mesh.empty()) {
     inputs.push_back(inst.sculpture.mesh);
     stands_in_for.emplace_back();
+    superseded_by.emplace_back();
   }
   for (const optics::ElementSpec& e : inst.optics) {
     if (e.mesh.empty()) continue;
     inputs.push_back(e.TracedMesh());
-    // The scan stands in for the mirror as measured by deflectometry until that is made.
-    const bool measurement_to_come = !e.measured && !e.measured_mesh.empty();
-    stands_in_for.push_back(e.predicted            ? PathInPiece(piece, e.mesh)
-                            : measurement_to_come ? PathInPiece(piece, e.measured_mesh)
-                                                  : "");
+    stands_in_for.push_back(e.predicted ? PathInPiece(piece, e.mesh) : "");
+    // The scan is replaced by the mirror as measured by deflectometry, if that is ever made.
+    superseded_by.push_back(!e.measured && !e.measured_mesh.empty() ? PathInPiece(piece, e.measured_mesh) : "");
   }
   StepRecord record = MakeStepRecord(piece, step, inputs);
-  for (size_t i = 0; i < inputs.size(); ++i) record.inputs[i].stands_in_for = stands_in_for[i];
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    record.inputs[i].stands_in_for = stands_in_for[i];
+    record.inputs[i].superseded_by = superseded_by[i];
+  }
   record.warnings = PredictedOpticsWarnings(piece, inst);
   if (progress) {
     for (const std::string& w : record.warnings) progress("warning: " + w);

@@ -52,7 +52,10 @@ std::vector<StepStatus> PieceStatus(const PieceLayout& piece) {
       s.state = StepState::kUpToDate;
       for (const InputRecord& input : s.record->inputs) {
         const fs::path file = piece.root() / input.path;
-        if (!input.stands_in_for.empty() && fs::exists(piece.root() / input.stands_in_for)) {
+        if (!input.superseded_by.empty() && fs::exists(piece.root() / input.superseded_by)) {
+          s.reasons.push_back(input.superseded_by + " exists now; " + step + " ran on " + input.path +
+                              ", which it replaces");
+        } else if (!input.stands_in_for.empty() && fs::exists(piece.root() / input.stands_in_for)) {
           s.reasons.push_back(input.stands_in_for + " exists now; " + step + " ran on " + input.path +
                               ", which stood in for it");
         } else if (!fs::exists(file)) {

@@ -53,7 +53,7 @@ StepRecord MakeStepRecord(const PieceLayout& piece, const std::string& step, con
   std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   r.finished_utc = text;
   for (const fs::path& input : inputs)
-    r.inputs.push_back({PathInPiece(piece, input), Sha256OfFile(input), ModificationTimeNs(input), ""});
+    r.inputs.push_back({PathInPiece(piece, input), Sha256OfFile(input), ModificationTimeNs(input), "", ""});
   return r;
 }
 
@@ -62,6 +62,7 @@ void WriteStepRecord(const fs::path& step_dir, const StepRecord& r) {
   for (const InputRecord& i : r.inputs) {
     inputs.push_back({{"path", i.path}, {"sha256", i.sha256}, {"mtime_ns", i.mtime_ns}});
     if (!i.stands_in_for.empty()) inputs.back()["stands_in_for"] = i.stands_in_for;
+    if (!i.superseded_by.empty()) inputs.back()["superseded_by"] = i.superseded_by;
   }
   const nlohmann::json j = {{"step", r.step},       {"version", r.version}, {"finished_utc", r.finished_utc},
                             {"inputs", inputs},     {"options", r.options}, {"results", r.results},
@@ -82,7 +83,7 @@ std::optional<StepRecord> ReadStepRecord(const fs::path& step_dir) {
     r.finished_utc = j.at("finished_utc").get<std::string>();
     for (const auto& i : j.at("inputs")) {
       r.inputs.push_back({i.at("path").get<std::string>(), i.at("sha256").get<std::string>(), i.at("mtime_ns").get<long long>(),
-                          i.value("stands_in_for", std::string())});
+                          i.value("stands_in_for", std::string()), i.value("superseded_by", std::string())});
     }
     r.options = j.value("options", nlohmann::json::object());
     r.results = j.value("results", nlohmann::json::object());

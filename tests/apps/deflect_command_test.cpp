@@ -28,6 +28,10 @@ TEST(DeflectCommand, APieceWithoutAScanOrARigIsRefusedSayingWhatToDo) {
   EXPECT_EQ(no_rig.exit_code, 1);
   EXPECT_NE(no_rig.err.find("rig/rig.json does not exist"), std::string::npos) << no_rig.err;
   EXPECT_NE(no_rig.err.find("anamorph deflect simulate"), std::string::npos) << no_rig.err;
+  const auto with_out = RunAnamorph("deflect " + piece.string() + " --out " + (piece / "elsewhere").string());
+  EXPECT_EQ(with_out.exit_code, 1);
+  EXPECT_NE(with_out.err.find("is a piece folder"), std::string::npos) << with_out.err;
+  EXPECT_FALSE(fs::exists(piece / "elsewhere"));
   EXPECT_FALSE(fs::exists(piece / "deflect" / "mirror.ply"));
   EXPECT_FALSE(fs::exists(piece / "deflect" / "step.json"));
 }

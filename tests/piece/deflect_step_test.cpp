@@ -25,6 +25,7 @@
 #include "anamorph/piece/report.h"
 #include "anamorph/piece/sculpt_step.h"
 #include "anamorph/piece/status.h"
+#include "anamorph/piece/step_record.h"
 #include "piece_fixture.h"
 
 namespace anamorph::piece {
@@ -102,6 +103,7 @@ TEST(DeflectStep, TheSculptureMadeForTheMeasuredMirrorIsRightInThePolishedOne) {
   EXPECT_GE(measured.coverage, 0.9);
   ASSERT_TRUE(std::filesystem::exists(piece.measured_mirror()));
   ASSERT_TRUE(std::filesystem::exists(piece.deflect() / "step.json"));
+  EXPECT_TRUE(ReadStepRecord(piece.deflect())->warnings.empty());  // the dome names the measurement, and it covers it
 
   // The sculpt that ran on the scan is stale now, and says why.
   const std::vector<StepStatus> status = PieceStatus(piece);

@@ -134,10 +134,16 @@ TEST(PredictedDome, StepsOnItSaySoAndGoStaleWhenTheMirrorIsScanned) {
   RunSculptStep(piece, sculpt, [&](const std::string& line) { said.push_back(line); });
   EXPECT_FALSE(Says(said, "predicted"));
   EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].path, "scan/mirror.ply");
-  // The scan itself stands in for the mirror measured by deflectometry, which is optional.
-  EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].stands_in_for, "deflect/mirror.ply");
+  EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].stands_in_for, "");
+  // The optional deflectometry measurement would replace the scan, which is no stand-in:
+  EXPECT_EQ(ReadStepRecord(piece.sculpt())->inputs[1].superseded_by, "deflect/mirror.ply");
   EXPECT_EQ(test_support::ReadJsonFile(piece.sculpt() / "summary.json")["optics"][0]["predicted"], false);
   EXPECT_EQ(StatusOf(piece, "sculpt").state, StepState::kUpToDate);
+  // ... so fab on the scan's sculpture does not warn of a prediction.
+  said.clear();
+  RunFabStep(piece, fab, [&](const std::string& line) { said.push_back(line); });
+  EXPECT_FALSE(Says(said, "fits the prediction"));
+  EXPECT_FALSE(Says(ReadStepRecord(piece.fab())->warnings, "fits the prediction"));
 }
 
 }  // namespace

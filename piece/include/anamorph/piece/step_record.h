@@ -22,6 +22,10 @@ struct InputRecord {
   // scanned mirror, for the dome predicted from press.json); "" for none.
   // The step is stale once that file exists.
   std::string stands_in_for;
+  // The file that replaces this input once it exists, though the input was
+  // no stand-in: the scan, replaced by the optional deflectometry
+  // measurement. The step is stale once that file exists; "" for none.
+  std::string superseded_by;
 };
 
 struct StepRecord {
