@@ -1,6 +1,7 @@
 # scan: import, clean, register and fit scans of a polished mirror (issue 4).
 anamorph_add_module(scan
   src/aperture.cpp
+  src/circle_fit.cpp
   src/clean.cpp
   src/colmap_model.cpp
   src/fit.cpp
@@ -24,6 +25,7 @@ anamorph_add_module(scan
   src/register.cpp
   src/register_coarse.cpp
   src/report.cpp
+  src/ring_pattern.cpp
   src/run.cpp
   src/save_simulated_scans.cpp
   src/scene_check.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "anamorph/mesh/error.h"
+#include "circle_fit.h"
 
 namespace anamorph::scan {
 
@@ -83,28 +84,11 @@ Fixture FindFixture(const PointCloud& cloud, const FixtureOptions& o) {
     fx.note = "no clamp ring (ring-top band holds only " + std::to_string(band.size()) + " points)";
     return fx;
   }
-  // Circle through the band (Gauss-Newton on |p - c| - r), started at the
-  // centroid of what stands on the bench.
-  Eigen::Vector3d c(cu, cv, 0);
-  {
-    double r = 0;
-    for (const auto& p : band) r += (p - c.head<2>()).norm();
-    c.z() = r / band.size();
-  }
-  for (int it = 0; it < 50; ++it) {
-    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
-    for (const auto& p : band) {
-      const Eigen::Vector2d d = p - c.head<2>();
-      const double len = std::max(d.norm(), 1e-9);
-      const Eigen::Vector3d J(-d.x() / len, -d.y() / len, -1);
-      JtJ += J * J.transpose();
-      Jtr += J * (len - c.z());
-    }
-    const Eigen::Vector3d step = JtJ.ldlt().solve(-Jtr);
-    c += step;
-    if (step.norm() < 1e-6) break;
-  }
+  // Circle through the band, started at the centroid of what stands on the bench.
+  Eigen::Vector2d centre(cu, cv);
+  double radius = 0;
+  internal::FitCircle(band, &centre, &radius);
+  const Eigen::Vector3d c(centre.x(), centre.y(), radius);
   std::vector<double> radii;
   for (const auto& p : band) radii.push_back((p - c.head<2>()).norm());
   std::sort(radii.begin(), radii.end());

@@ -82,12 +82,17 @@ bool FixtureFromSegmentation(const Segmentation& seg, Fixture* f) {
   Fixture fx;
   fx.has_bench = true;
   fx.has_ring = true;
+  // The origin on the clamp plane itself: a rim found on the flange lies
+  // below it, and scans whose rims were found on different levels would
+  // otherwise disagree in height by the ring's step.
+  const ScenePlane& clamp = seg.planes[seg.clamp_plane];
+  const Eigen::Vector3d origin = seg.rim_center - (clamp.normal.dot(seg.rim_center) + clamp.offset) * clamp.normal;
   fx.bench.normal = ez;
-  fx.bench.offset = -ez.dot(seg.rim_center);
+  fx.bench.offset = -ez.dot(origin);
   Eigen::Matrix3d R;
   R.row(0) = ex.transpose(), R.row(1) = ey.transpose(), R.row(2) = ez.transpose();
   fx.fixture_from_scan.linear() = R;
-  fx.fixture_from_scan.translation() = -R * seg.rim_center;
+  fx.fixture_from_scan.translation() = -R * origin;
   fx.ring_height_mm = 0;
   fx.ring_inner_radius_mm = seg.rim_radius_mm;
   fx.ring_outer_radius_mm = seg.rim_radius_mm + seg.planes[seg.clamp_plane].extent_mm;
@@ -242,6 +247,7 @@ void Register(const std::vector<PointCloud>& scans, const std::vector<Fixture>& 
   // Height-image cells of the rotation search hold a few points each at the
   // measured density (5 spacings: about 6 points a cell).
   const double widest = *std::max_element(spacing.begin(), spacing.end());
+  if (widest > 0) ro.point_spacing_mm = widest;
   if (5 * widest > ro.height_cell_mm) {
     ro.height_cell_mm = 5 * widest;
     Say(o, "rotation search on " + std::to_string(ro.height_cell_mm) + " mm cells (5 point spacings)");

@@ -460,11 +460,26 @@ Eigen::Isometry3d FixtureGuess(const std::vector<PointCloud>& scans, const std::
   double contrast = 0;
   int matched = 0;
   double angle = 0;
-  try {
-    angle = SearchRingRotation(R, M, o, &contrast, &matched);
-  } catch (const Error& e) {
-    throw Error("registration: scan " + std::to_string(k) + " ('" + scans[k].name +
-                "') does not overlap the scans before it: " + e.what());
+  // The ring's pattern first (it needs both rims); the height images of
+  // the whole fixture when it finds no distinct rotation.
+  std::string pattern_refusal;
+  bool found = false;
+  if (f0.has_ring && fk.has_ring) {
+    try {
+      angle = SearchRingPattern(R, M, std::min(f0.ring_inner_radius_mm, fk.ring_inner_radius_mm), o.point_spacing_mm, o,
+                                &contrast, &matched);
+      found = contrast >= o.min_pattern_contrast;
+    } catch (const Error& e) {
+      pattern_refusal = std::string(e.what()) + "; on height images of the fixture: ";
+    }
+  }
+  if (!found) {
+    try {
+      angle = SearchRingRotation(R, M, o, &contrast, &matched);
+    } catch (const Error& e) {
+      throw Error("registration: scan " + std::to_string(k) + " ('" + scans[k].name +
+                  "') does not overlap the scans before it: " + pattern_refusal + e.what());
+    }
   }
   sum->coarse_angle_deg[k] = angle * 180 / M_PI;
   sum->coarse_contrast[k] = contrast;

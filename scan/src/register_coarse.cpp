@@ -37,7 +37,9 @@ void RegistrationOptions::Check() const {
     fail("well_conditioned", well_conditioned, "must be in (min_constraint, 1]");
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 10)) fail("coarse_step_deg", coarse_step_deg, "must be in (0, 10]");
   if (!(height_cell_mm > 0)) fail("height_cell_mm", height_cell_mm, "must be > 0");
+  if (!(point_spacing_mm > 0)) fail("point_spacing_mm", point_spacing_mm, "must be > 0");
   if (!(min_coarse_contrast >= 1)) fail("min_coarse_contrast", min_coarse_contrast, "must be >= 1");
+  if (!(min_pattern_contrast >= 1)) fail("min_pattern_contrast", min_pattern_contrast, "must be >= 1");
   if (!(marker_sigma_mm > 0)) fail("marker_sigma_mm", marker_sigma_mm, "must be > 0");
   if (!(marker_tolerance_mm > 0)) fail("marker_tolerance_mm", marker_tolerance_mm, "must be > 0");
   if (threads < 0) fail("threads", threads, "must be >= 0 (0: all cores)");

@@ -17,10 +17,13 @@
 #include "anamorph/mesh/error.h"
 #include "anamorph/mesh/statistics.h"
 #include "anamorph/scan/point_index.h"
+#include "circle_fit.h"
 #include "plane_ransac.h"
 
 namespace anamorph::scan {
 namespace {
+
+using internal::FitCircle;
 
 // The analysed subset, centred (PCL works in float).
 struct Sample {
@@ -91,29 +94,6 @@ double Bend(const Points& P, const std::vector<int>& idx, const Eigen::Vector3d&
   std::vector<double> part(m);
   for (Eigen::Index k = 0; k < m; ++k) part[k] = A.row(k).head<3>().dot(q.head<3>());
   return Quantile(part, 0.95) - Quantile(part, 0.05);
-}
-
-// Geometric circle fit (Gauss-Newton) to 2-D points, started at c.
-void FitCircle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* c, double* r) {
-  double rr = 0;
-  for (const auto& p : pts) rr += (p - *c).norm();
-  rr /= pts.size();
-  for (int it = 0; it < 50; ++it) {
-    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
-    for (const auto& p : pts) {
-      const Eigen::Vector2d d = p - *c;
-      const double len = std::max(d.norm(), 1e-9);
-      const Eigen::Vector3d J(-d.x() / len, -d.y() / len, -1);
-      JtJ += J * J.transpose();
-      Jtr += J * (len - rr);
-    }
-    const Eigen::Vector3d step = JtJ.ldlt().solve(-Jtr);
-    *c += step.head<2>();
-    rr += step.z();
-    if (step.norm() < 1e-7) break;
-  }
-  *r = rr;
 }
 
 // Sphere through points, robust to a minority off it: algebraic fit, then
@@ -487,7 +467,11 @@ void FindClampRegion(Analysis& a) {
   plane_point = mc;
   if (seg.clamp_plane >= 0) {
     ScenePlane& cp = seg.planes[seg.clamp_plane];
-    if (cp.normal.dot(mc) + cp.offset < 0) cp.normal = -cp.normal, cp.offset = -cp.offset;
+    // +axis out of the reflective side: away from the centre of the dome's
+    // sphere when one was fitted (a shallow dome's centroid may lie below a
+    // ring top that stands above its rim), else towards the mirror's centroid.
+    const bool away = a.dome_fitted ? cp.normal.dot(mc - (a.dome.center + s.origin)) > 0 : cp.normal.dot(mc) + cp.offset > 0;
+    if (!away) cp.normal = -cp.normal, cp.offset = -cp.offset;
     cp.role = "clamp";
     axis = cp.normal;
     plane_point = mc - (cp.normal.dot(mc) + cp.offset) * cp.normal;
@@ -533,14 +517,13 @@ void RimFromOutermostPoints(Analysis& a) {
     const Eigen::Vector3d d = s.P.row(mirror[m]).transpose() + s.origin - plane_point;
     uv[m] = Eigen::Vector2d(d.dot(e1), d.dot(e2));
   }
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (const auto& p : uv) c += p;
-  c /= static_cast<double>(uv.size());
-  double rim_rms = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (const auto& p : uv) centroid += p;
+  centroid /= static_cast<double>(uv.size());
   const int bins = 180;
   constexpr int kTop = 6;  // outermost points kept per bin
-  for (int pass = 0; pass < 4; ++pass) {
-    // The kTop outermost points of each bin, outermost first.
+  // The kTop outermost points of each azimuth bin about c, outermost first.
+  auto outermost = [&](const Eigen::Vector2d& c) {
     std::vector<std::vector<std::pair<double, Eigen::Vector2d>>> top(bins);
     for (const auto& p : uv) {
       const Eigen::Vector2d d = p - c;
@@ -552,42 +535,81 @@ void RimFromOutermostPoints(Analysis& a) {
                std::make_pair(r, p));
       if (t.size() > kTop) t.pop_back();
     }
+    return top;
+  };
+  // Passes of binning about the last centre, trimming and refitting.
+  // With `anchor` > 0 (a circle of that radius about c is known), bins whose
+  // outermost points lie farther than `anchor_tol` from the last circle are
+  // left out before each fit: about the centre of a sector, the bins outside
+  // it hold only points near the centre.
+  auto fit_from = [&](Eigen::Vector2d c, double anchor, double anchor_tol, double* r_out, double* rms_out,
+                      double* depth_out) {
+    double rim_rms = 0, r_found = anchor, d_found = 0;
+    for (int pass = 0; pass < 4; ++pass) {
+      const auto top = outermost(c);
+      std::vector<Eigen::Vector2d> edge;
+      std::vector<double> gap;  // mean radial gap between the 2nd and the 6th outermost (-1: fewer points)
+      for (int b = 0; b < bins; ++b)
+        if (top[b].size() >= 2 && (anchor <= 0 || std::abs(top[b][1].first - r_found) < anchor_tol)) {
+          edge.push_back(top[b][1].second);  // the second outermost: one stray point does not move it
+          gap.push_back(top[b].size() == kTop ? (top[b][1].first - top[b][kTop - 1].first) / (kTop - 2) : -1.0);
+        }
+      if (edge.size() < 8) break;
+      // Trim bins far inside the rest (drop-outs at the rim, missing coverage).
+      double r = 0;
+      Eigen::Vector2d cc = c;
+      FitCircle(edge, &cc, &r);
+      std::vector<double> res;
+      for (const auto& p : edge) res.push_back((p - cc).norm() - r);
+      const double med = Quantile(res, 0.5);
+      std::vector<double> dev;
+      for (double v : res) dev.push_back(std::abs(v - med));
+      const double mad = std::max(1.4826 * Quantile(dev, 0.5), seg.spacing_mm * 0.1);
+      std::vector<Eigen::Vector2d> kept;
+      std::vector<double> gaps;
+      for (std::size_t k = 0; k < edge.size(); ++k)
+        if (std::abs(res[k] - med) < 3 * mad) {
+          kept.push_back(edge[k]);
+          if (gap[k] >= 0) gaps.push_back(gap[k]);
+        }
+      if (kept.size() < 8) break;
+      FitCircle(kept, &cc, &r);
+      double sse = 0;
+      for (const auto& p : kept) sse += std::pow((p - cc).norm() - r, 2);
+      rim_rms = std::sqrt(sse / kept.size());
+      // Points spread evenly over the surface lie, in a bin, at radial gaps of
+      // mean g; the second outermost is then about 2 g inside the edge (g from
+      // the median: a drop-out at the edge widens a few bins' gaps). Added to
+      // a rim from the outermost points (below).
+      d_found = gaps.empty() ? 0.0 : 2 * Quantile(gaps, 0.5) / 0.918;
+      c = cc, r_found = r;
+    }
+    *r_out = r_found, *rms_out = rim_rms, *depth_out = d_found;
+    return c;
+  };
+  double rim_rms = 0;
+  Eigen::Vector2d c = fit_from(centroid, 0, 0, &r_boundary, &rim_rms, &depth);
+  // A partial scan sees a sector of the mirror: about its centroid, half the
+  // azimuths end on the sector's straight cut edges. Start again from the
+  // circle that most outermost points share and that holds the footprint.
+  // Only for a dome (a sphere describes it): the outline of a saddle's
+  // sector rises and falls, and its rim then comes from the clamp ring.
+  if (a.dome_fitted && r_boundary > 0 && rim_rms > 0.02 * r_boundary) {
     std::vector<Eigen::Vector2d> edge;
-    std::vector<double> gap;  // mean radial gap between the 2nd and the 6th outermost (-1: fewer points)
-    for (int b = 0; b < bins; ++b)
-      if (top[b].size() >= 2) {
-        edge.push_back(top[b][1].second);  // the second outermost: one stray point does not move it
-        gap.push_back(top[b].size() == kTop ? (top[b][1].first - top[b][kTop - 1].first) / (kTop - 2) : -1.0);
+    for (const auto& t : outermost(centroid))
+      if (t.size() >= 2) edge.push_back(t[1].second);
+    Eigen::Vector2d c0;
+    double r0 = 0, r1 = 0, rms1 = 0, depth1 = 0;
+    const double tol = std::max(3 * seg.spacing_mm, 1.0);
+    if (internal::BoundaryCircle(edge, uv, tol, &c0, &r0)) {
+      const Eigen::Vector2d c1 = fit_from(c0, r0, 2 * tol, &r1, &rms1, &depth1);
+      if (r1 > 0 && std::abs(r1 - r0) < 2 * tol && rms1 <= 0.02 * r1) {
+        a.Note("the outermost points about the mirror's centroid are no circle (fit rms " + Fixed(rim_rms, 2) +
+               " mm): a sector of the mirror; the rim circle that most of them share and that holds the footprint "
+               "has its centre " + Fixed((c1 - centroid).norm(), 1) + " mm from the centroid");
+        c = c1, r_boundary = r1, rim_rms = rms1, depth = depth1;
       }
-    if (edge.size() < 8) break;
-    // Trim bins far inside the rest (drop-outs at the rim, missing coverage).
-    double r = 0;
-    Eigen::Vector2d cc = c;
-    FitCircle(edge, &cc, &r);
-    std::vector<double> res;
-    for (const auto& p : edge) res.push_back((p - cc).norm() - r);
-    const double med = Quantile(res, 0.5);
-    std::vector<double> dev;
-    for (double v : res) dev.push_back(std::abs(v - med));
-    const double mad = std::max(1.4826 * Quantile(dev, 0.5), seg.spacing_mm * 0.1);
-    std::vector<Eigen::Vector2d> kept;
-    std::vector<double> gaps;
-    for (std::size_t k = 0; k < edge.size(); ++k)
-      if (std::abs(res[k] - med) < 3 * mad) {
-        kept.push_back(edge[k]);
-        if (gap[k] >= 0) gaps.push_back(gap[k]);
-      }
-    if (kept.size() < 8) break;
-    FitCircle(kept, &cc, &r);
-    double sse = 0;
-    for (const auto& p : kept) sse += std::pow((p - cc).norm() - r, 2);
-    rim_rms = std::sqrt(sse / kept.size());
-    // Points spread evenly over the surface lie, in a bin, at radial gaps of
-    // mean g; the second outermost is then about 2 g inside the edge (g from
-    // the median: a drop-out at the edge widens a few bins' gaps). Added to
-    // a rim from the outermost points (below).
-    depth = gaps.empty() ? 0.0 : 2 * Quantile(gaps, 0.5) / 0.918;
-    c = cc, r_boundary = r;
+    }
   }
   seg.rim_boundary_radius_mm = r_boundary;
   seg.rim_fit_rms_mm = rim_rms;

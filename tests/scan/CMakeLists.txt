@@ -1,9 +1,10 @@
 anamorph_add_test(scan_tests
   SOURCES clean_test.cpp fit_test.cpp io_test.cpp legendre_test.cpp loaders_test.cpp pipeline_test.cpp register_test.cpp
+          ring_pattern_test.cpp
           photo_checks_test.cpp point_index_test.cpp scenes_test.cpp zernike_test.cpp pcl_baseline.cpp
   LIBS anamorph::scan ${PCL_LIBRARIES} TBB::tbb
   COST 20)
-target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/scan/src)
 target_include_directories(scan_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 if(COLMAP_EXECUTABLE)
   anamorph_add_test(scan_photos_tests

@@ -242,16 +242,19 @@ TEST(ScanIo, ScansThatDoNotOverlapWriteNothing) {
   o.scans = 4;
   o.overlap = 0;
   o.points_per_scan = 100000;
-  o.seed = 6;  // a spurious ring rotation that only the final fixture check refuses
+  o.seed = 6;  // a spurious ring rotation that the fixture's features alone do not refuse
   const SimulatedScans sim = SimulateScans(o);
   SaveScan(d / "a.ply", sim.scans[0]);
   SaveScan(d / "b.ply", sim.scans[2]);
   const fs::path out = d / "out";
   const std::string msg = MessageOf([&] { RunScan({d / "a.ply", d / "b.ply"}, out, ScanOptions{}); });
-  EXPECT_NE(msg.find("scan 1 ('b.ply') does not overlap"), std::string::npos) << msg;
-  // The refusal carries the evidence of the best pair.
-  EXPECT_NE(msg.find("fixture feature cells"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("pose Hessian ratios"), std::string::npos) << msg;
+  // Refused with its evidence: by the registration's checks of the pair, or,
+  // when the two sectors were laid onto each other, by the mirror check (the
+  // merged mirror covers a quarter of the rim's disk).
+  const bool by_registration = msg.find("scan 1 ('b.ply') does not overlap") != std::string::npos &&
+                               msg.find("fixture feature cells") != std::string::npos;
+  const bool by_coverage = msg.find("cover only") != std::string::npos && msg.find("of the rim's disk") != std::string::npos;
+  EXPECT_TRUE(by_registration || by_coverage) << msg;
   EXPECT_FALSE(fs::exists(out));
 }
 

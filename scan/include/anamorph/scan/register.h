@@ -53,7 +53,12 @@ struct RegistrationOptions {
   double min_constraint = 1e-3;     // smallest / largest eigenvalue of the pose Hessian
   double coarse_step_deg = 1.0;     // rotation search step (refined to step / 10)
   double height_cell_mm = 2.0;      // height-image cell of the rotation search
+  double point_spacing_mm = 1.0;    // of the scans (sizes the polar cells of the ring-pattern search)
   double min_coarse_contrast = 1.1;  // runner-up / best score of the rotation search
+  // Best / runner-up score at which the ring-pattern search alone places a
+  // scan (a spurious match of scans that do not overlap scored 1.48, true
+  // ones 7 and more); below it the height images of the fixture decide.
+  double min_pattern_contrast = 2.0;
   double marker_sigma_mm = 0.05;    // precision of the scanner's marker centres (weights the marker terms)
   double marker_tolerance_mm = 1.0; // largest marker residual after the coarse marker fit
   int threads = 0;                  // worker threads (0: all cores); results do not depend on it
@@ -106,6 +111,14 @@ RegistrationSummary RegisterScans(const std::vector<PointCloud>& scans, const st
 // feature.
 double SearchRingRotation(const Points& reference, const Points& moving, const RegistrationOptions& options,
                           double* contrast, int* matched);
+
+// Coarse step between scans that both see the clamp ring: the rotation about
+// the ring axis that best matches what stands out around the mirror (bolts,
+// blocks, objects), on a polar grid about the axis from the ring opening
+// `inner_radius_mm` outwards, with cells of about ten points at
+// `spacing_mm`. Same conventions, outputs and refusals as SearchRingRotation.
+double SearchRingPattern(const Points& reference, const Points& moving, double inner_radius_mm, double spacing_mm,
+                         const RegistrationOptions& options, double* contrast, int* matched);
 
 // The same comparison at one pose: fixture points of two scans, both in one
 // fixture frame, on height images of `cell_mm` cells; features of each are
