@@ -22,8 +22,18 @@ double LongestEdge(const mesh::Vertices& V, const Eigen::RowVector3i& f) {
 // is a different propagation path.
 std::unordered_map<int, std::uint64_t> DominantSignatures(const VertexPaths& paths) {
   std::unordered_map<int, std::unordered_map<std::uint64_t, int>> count;
+  // Neighbouring vertices mostly share their path: one lookup per run of them.
+  int* run = nullptr;
+  int run_entry = 0;
+  std::uint64_t run_signature = 0;
   for (size_t v = 0; v < paths.status.size(); ++v) {
-    if (paths.status[v] == VertexStatus::kMapped) ++count[paths.entry[v]][paths.signature[v]];
+    if (paths.status[v] != VertexStatus::kMapped) continue;
+    if (run == nullptr || paths.entry[v] != run_entry || paths.signature[v] != run_signature) {
+      run_entry = paths.entry[v];
+      run_signature = paths.signature[v];
+      run = &count[run_entry][run_signature];  // references into an unordered_map stay valid
+    }
+    ++*run;
   }
   std::unordered_map<int, std::uint64_t> dominant;
   for (const auto& [entry, signatures] : count) {

@@ -1,6 +1,7 @@
 #include "anamorph/optics/deform.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <atomic>
@@ -212,6 +213,18 @@ void KeepFaces(const mesh::TriMesh& target, const VertexPaths& paths, const Defo
                const std::vector<double>& stretch, std::unordered_map<std::uint64_t, double>& median, DeformResult& result) {
   result.mesh.F.resize(target.NumFaces(), 3);
   int kept = 0;
+  // Neighbouring faces mostly share a path: look its median up once per run of them.
+  std::uint64_t run_signature = 0;
+  double run_median = 0;
+  bool run_known = false;
+  const auto median_of = [&](std::uint64_t signature) {
+    if (!run_known || signature != run_signature) {
+      run_median = median[signature];
+      run_signature = signature;
+      run_known = true;
+    }
+    return run_median;
+  };
   for (int f = 0; f < target.NumFaces(); ++f) {
     Eigen::Vector3i face = target.F.row(f).transpose();
     int odd = 0, unplaced = 0;
@@ -228,7 +241,7 @@ void KeepFaces(const mesh::TriMesh& target, const VertexPaths& paths, const Defo
       ++result.torn_faces;
       continue;
     }
-    if (stretch[f] > 0 && stretch[f] > options.max_stretch * median[paths.signature[face[0]]]) {
+    if (stretch[f] > 0 && stretch[f] > options.max_stretch * median_of(paths.signature[face[0]])) {
       ++result.stretched_faces;
       continue;
     }
@@ -251,6 +264,16 @@ void PlaceForStereo(const StereoPlacement& stereo, double blend, DeformResult& r
   result.unrealisable_vertex = stereo.unserved;
   result.stereo_placed = MoveWhereRaysMeet(stereo, blend, result.mesh.V);
   result.stereo_unrealisable = stereo.unrealisable;
+}
+
+// Whether the target encloses a positive volume and the deformed mesh (the
+// same faces) a negative one. The two sums are independent: on two cores
+// they run at once.
+bool TurnedInward(const mesh::TriMesh& target, const mesh::TriMesh& deformed) {
+  double before = 0, after = 0;
+  tbb::parallel_invoke([&] { before = mesh::SignedVolume(target.V, target.F); },
+                       [&] { after = mesh::SignedVolume(deformed.V, deformed.F); });
+  return before > 0 && after < 0;
 }
 
 }  // namespace
@@ -284,8 +307,7 @@ DeformResult PlaceDeformedVertices(const mesh::TriMesh& target, const VertexPath
   // Refraction through a focus mirrors the image too (the water jar): when
   // the deformed surface is still whole, it is turned outward as a whole.
   const int kept = result.mesh.NumFaces();
-  if (kept == target.NumFaces() && mesh::SignedVolume(target.V, target.F) > 0 &&
-      mesh::SignedVolume(result.mesh.V, result.mesh.F) < 0) {
+  if (kept == target.NumFaces() && TurnedInward(target, result.mesh)) {
     result.mesh.F.col(1).swap(result.mesh.F.col(2));
     result.flipped_faces = kept - result.flipped_faces;
   }

@@ -33,7 +33,8 @@ std::optional<MeshHit> MeshScene::Intersect(const Ray& ray, double t_min, double
 }
 
 void MeshScene::Intersect(std::span<const RaySegment> segments, std::span<std::optional<MeshHit>> hits) const {
-  std::vector<backend::TriangleHit> raw(segments.size());
+  thread_local std::vector<backend::TriangleHit> raw;  // scratch: no allocation per batch
+  raw.resize(segments.size());
   impl_->bvh.Intersect(segments, raw);
   for (size_t i = 0; i < raw.size(); ++i) hits[i] = ToMeshHit(raw[i]);
 }
