@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 
 #include "anamorph/mesh/error.h"
@@ -11,9 +12,11 @@
 namespace anamorph::optics {
 namespace {
 
+// One square root: sqrt is monotonic and correctly rounded, so this is
+// exactly the largest of the three edge lengths.
 double LongestEdge(const mesh::Vertices& V, const Eigen::RowVector3i& f) {
   const Eigen::RowVector3d a = V.row(f(0)), b = V.row(f(1)), c = V.row(f(2));
-  return std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+  return std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()}));
 }
 
 // The intended path of each optic: the most common signature among the

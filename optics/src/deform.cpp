@@ -208,52 +208,64 @@ void FaceStretches(const mesh::TriMesh& target, const VertexPaths& paths, const 
 // The faces of the deformed mesh: torn, overstretched and (by the policy)
 // unmapped faces are left out; an odd number of reflections mirrors the
 // image, so those faces are flipped to keep the surface outward (decided per
-// face by its vertices' majority).
+// face by its vertices' majority). Each face's fate is decided in parallel
+// (each writes its own entry), then the kept ones are gathered in face order.
+enum class FaceFate : std::uint8_t { kKept, kFlipped, kTorn, kStretched, kDropped };
+
+template <typename MedianOf>
+FaceFate DecideFace(const Eigen::Vector3i& face, const VertexPaths& paths, const DeformOptions& options, double stretch,
+                    MedianOf&& median_of) {
+  int odd = 0, unplaced = 0;
+  for (int k = 0; k < 3; ++k) {
+    odd += Placed(paths, face[k]) && (paths.reflections[face[k]] % 2 == 1);
+    unplaced += !Placed(paths, face[k]);
+  }
+  // A face whose corners took different paths (one through a lens, one
+  // past it) would be stretched across the gap between the two images:
+  // the surface tears there.
+  const bool torn = (unplaced != 0 && unplaced != 3) || paths.signature[face[0]] != paths.signature[face[1]] ||
+                    paths.signature[face[1]] != paths.signature[face[2]];
+  if (torn) return FaceFate::kTorn;
+  if (stretch > 0 && stretch > options.max_stretch * median_of(paths.signature[face[0]])) return FaceFate::kStretched;
+  if (options.unmapped == UnmappedPolicy::kDrop && unplaced > 0) return FaceFate::kDropped;
+  return odd >= 2 ? FaceFate::kFlipped : FaceFate::kKept;
+}
+
 void KeepFaces(const mesh::TriMesh& target, const VertexPaths& paths, const DeformOptions& options,
-               const std::vector<double>& stretch, std::unordered_map<std::uint64_t, double>& median, DeformResult& result) {
-  result.mesh.F.resize(target.NumFaces(), 3);
+               const std::vector<double>& stretch, const std::unordered_map<std::uint64_t, double>& median,
+               DeformResult& result) {
+  const int n = target.NumFaces();
+  std::vector<FaceFate> fate(n);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 4096), [&](const tbb::blocked_range<int>& range) {
+    // Neighbouring faces mostly share a path: look its median up once per run of them.
+    std::uint64_t run_signature = 0;
+    double run_median = 0;
+    bool run_known = false;
+    const auto median_of = [&](std::uint64_t signature) {
+      if (!run_known || signature != run_signature) {
+        const auto it = median.find(signature);
+        run_median = it == median.end() ? 0.0 : it->second;
+        run_signature = signature;
+        run_known = true;
+      }
+      return run_median;
+    };
+    for (int f = range.begin(); f != range.end(); ++f)
+      fate[f] = DecideFace(target.F.row(f).transpose(), paths, options, stretch[f], median_of);
+  });
+  result.mesh.F.resize(n, 3);
   int kept = 0;
-  // Neighbouring faces mostly share a path: look its median up once per run of them.
-  std::uint64_t run_signature = 0;
-  double run_median = 0;
-  bool run_known = false;
-  const auto median_of = [&](std::uint64_t signature) {
-    if (!run_known || signature != run_signature) {
-      run_median = median[signature];
-      run_signature = signature;
-      run_known = true;
+  for (int f = 0; f < n; ++f) {
+    switch (fate[f]) {
+      case FaceFate::kTorn: ++result.torn_faces; continue;
+      case FaceFate::kStretched: ++result.stretched_faces; continue;
+      case FaceFate::kDropped: ++result.dropped_faces; continue;
+      case FaceFate::kKept: result.mesh.F.row(kept++) = target.F.row(f); continue;
+      case FaceFate::kFlipped:
+        result.mesh.F.row(kept++) << target.F(f, 0), target.F(f, 2), target.F(f, 1);
+        ++result.flipped_faces;
+        continue;
     }
-    return run_median;
-  };
-  for (int f = 0; f < target.NumFaces(); ++f) {
-    Eigen::Vector3i face = target.F.row(f).transpose();
-    int odd = 0, unplaced = 0;
-    for (int k = 0; k < 3; ++k) {
-      odd += Placed(paths, face[k]) && (paths.reflections[face[k]] % 2 == 1);
-      unplaced += !Placed(paths, face[k]);
-    }
-    // A face whose corners took different paths (one through a lens, one
-    // past it) would be stretched across the gap between the two images:
-    // the surface tears there.
-    const bool torn = (unplaced != 0 && unplaced != 3) || paths.signature[face[0]] != paths.signature[face[1]] ||
-                      paths.signature[face[1]] != paths.signature[face[2]];
-    if (torn) {
-      ++result.torn_faces;
-      continue;
-    }
-    if (stretch[f] > 0 && stretch[f] > options.max_stretch * median_of(paths.signature[face[0]])) {
-      ++result.stretched_faces;
-      continue;
-    }
-    if (options.unmapped == UnmappedPolicy::kDrop && unplaced > 0) {
-      ++result.dropped_faces;
-      continue;
-    }
-    if (odd >= 2) {
-      std::swap(face[1], face[2]);
-      ++result.flipped_faces;
-    }
-    result.mesh.F.row(kept++) = face.transpose();
   }
   result.mesh.F.conservativeResize(kept, 3);
 }

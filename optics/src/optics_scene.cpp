@@ -50,7 +50,8 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
     }
     if (den > 1e-12) {
       const double s = -num / den;
-      const double edge = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
+      // One square root, exactly the longest edge (sqrt is monotonic and correctly rounded).
+      const double edge = std::sqrt(std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()}));
       if (std::abs(s - t) < edge) {  // grazing rays keep the triangle hit
         // The tangent-plane quadrics overshoot a curved surface by as much as
         // the flat triangle falls short of it (to second order in the edge
