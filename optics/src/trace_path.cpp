@@ -208,8 +208,12 @@ void StartWalkers(const OpticsScene& scene, std::span<const Ray> rays, std::span
   const int n = static_cast<int>(rays.size());
   walkers.resize(n);
   active.clear();
+  // Copied from a constant: a fresh TracedPath{} is built on the stack in
+  // narrow stores and then read back in wide loads, which stalls on store
+  // forwarding (half the tracer's own time in a render).
+  static const TracedPath kFresh{};
   for (int i = 0; i < n; ++i) {
-    paths[i] = TracedPath{};
+    paths[i] = kFresh;
     Walker& w = walkers[i];
     w.ray = rays[i];
     w.query = QueryOptions{};
