@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <unordered_map>
 
@@ -115,41 +116,53 @@ ArtifactReport FindArtifacts(const mesh::TriMesh& target, const DeformResult& de
     }
     return false;
   };
-  for (int y = 0; y < report.height; ++y) {
-    for (int x = 0; x < report.width; ++x) {
-      const int i = intended.Index(x, y);
-      const bool a = intended.face[i] >= 0, b = physical.face[i] >= 0;
-      if (!a && !b) continue;
-      if (a != b && sees_near(a ? physical : intended, x, y)) continue;  // silhouette within tolerance
-      ArtifactClass c = kNoArtifact;
-      if (!b) {
-        c = kOcclusion;  // the intended point is not shown at all
-      } else {
-        const int face = physical.face[i];
-        const auto projected = camera.Project(PointOnFace(target.V, deformed.mesh.F.row(face), physical.u[i], physical.v[i]));
-        const bool in_place = projected && (*projected - Eigen::Vector2d(x + 0.5, y + 0.5)).norm() <= options.tolerance_px;
-        if (physical.via_optics[i]) {
-          if (!is_dominant(physical.entry[i], physical.signature[i]) || physical.tir[i] || stretched[face]) c = kPath;
-          else if (!a) c = kReflection;     // sculpture where none is intended, or seen twice
-          else if (!in_place) c = kOcclusion;  // another part of the deformed sculpture is in front
-        } else if (!(a && in_place)) {
-          // The deformed sculpture itself, seen directly: before the intended point, or where none is meant.
-          c = a ? kOcclusion : kReflection;
+  // Rows in parallel: each pixel writes its own class, each row its own
+  // counts, summed in row order afterwards (integers: the same sums).
+  std::vector<std::array<int, 4>> row_counts(report.height, std::array<int, 4>{});  // R, O, P, D
+  tbb::parallel_for(tbb::blocked_range<int>(0, report.height, 8), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      std::array<int, 4>& counts = row_counts[y];
+      for (int x = 0; x < report.width; ++x) {
+        const int i = intended.Index(x, y);
+        const bool a = intended.face[i] >= 0, b = physical.face[i] >= 0;
+        if (!a && !b) continue;
+        if (a != b && sees_near(a ? physical : intended, x, y)) continue;  // silhouette within tolerance
+        ArtifactClass c = kNoArtifact;
+        if (!b) {
+          c = kOcclusion;  // the intended point is not shown at all
+        } else {
+          const int face = physical.face[i];
+          const auto projected = camera.Project(PointOnFace(target.V, deformed.mesh.F.row(face), physical.u[i], physical.v[i]));
+          const bool in_place = projected && (*projected - Eigen::Vector2d(x + 0.5, y + 0.5)).norm() <= options.tolerance_px;
+          if (physical.via_optics[i]) {
+            if (!is_dominant(physical.entry[i], physical.signature[i]) || physical.tir[i] || stretched[face]) c = kPath;
+            else if (!a) c = kReflection;     // sculpture where none is intended, or seen twice
+            else if (!in_place) c = kOcclusion;  // another part of the deformed sculpture is in front
+          } else if (!(a && in_place)) {
+            // The deformed sculpture itself, seen directly: before the intended point, or where none is meant.
+            c = a ? kOcclusion : kReflection;
+          }
         }
-      }
-      if (c == kNoArtifact && b && !deformed.unrealisable_vertex.empty()) {
-        const Eigen::RowVector3i corners = deformed.mesh.F.row(physical.face[i]);
-        if (deformed.unrealisable_vertex[corners(0)] || deformed.unrealisable_vertex[corners(1)] ||
-            deformed.unrealisable_vertex[corners(2)]) {
-          c = kDisparity;
+        if (c == kNoArtifact && b && !deformed.unrealisable_vertex.empty()) {
+          const Eigen::RowVector3i corners = deformed.mesh.F.row(physical.face[i]);
+          if (deformed.unrealisable_vertex[corners(0)] || deformed.unrealisable_vertex[corners(1)] ||
+              deformed.unrealisable_vertex[corners(2)]) {
+            c = kDisparity;
+          }
         }
+        report.pixel_class[i] = c;
+        counts[0] += c == kReflection;
+        counts[1] += c == kOcclusion;
+        counts[2] += c == kPath;
+        counts[3] += c == kDisparity;
       }
-      report.pixel_class[i] = c;
-      report.R += c == kReflection;
-      report.O += c == kOcclusion;
-      report.P += c == kPath;
-      report.D += c == kDisparity;
     }
+  });
+  for (const std::array<int, 4>& counts : row_counts) {
+    report.R += counts[0];
+    report.O += counts[1];
+    report.P += counts[2];
+    report.D += counts[3];
   }
   report.E = options.w_reflection * report.R + options.w_occlusion * report.O + options.w_path * report.P +
              options.w_disparity * report.D;
