@@ -158,6 +158,7 @@ OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     if (elements_[i].material == Material::kDielectric) impl_->dielectrics.push_back(i);
   }
+  has_media_ = !impl_->dielectrics.empty();
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     const OpticalElement& e = elements_[i];
     if (e.IsAnalytic()) {
@@ -341,7 +342,7 @@ bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
   return Contains(element, point).value_or(true);
 }
 
-std::optional<int> OpticsScene::MediumAt(const Eigen::Vector3d& point) const {
+std::optional<int> OpticsScene::MediumAmongDielectrics(const Eigen::Vector3d& point) const {
   int medium = -1;
   for (int e : impl_->dielectrics) {
     if (!impl_->boxes[e].contains(point)) continue;

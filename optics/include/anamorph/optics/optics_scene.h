@@ -71,7 +71,11 @@ class OpticsScene {
   // The medium at `point`: the innermost closed dielectric containing it (the
   // one with the smallest bounding box, so water modelled overlapping its
   // jar's wall is water), -1 for air, nullopt when undecidable.
-  std::optional<int> MediumAt(const Eigen::Vector3d& point) const;
+  std::optional<int> MediumAt(const Eigen::Vector3d& point) const {
+    // Without dielectrics it is air everywhere: the tracer asks per ray, so no call.
+    if (!has_media_) return -1;
+    return MediumAmongDielectrics(point);
+  }
 
   const std::vector<OpticalElement>& elements() const { return elements_; }
   // Diagonal of the elements' bounding box: the length scale for tolerances.
@@ -81,8 +85,11 @@ class OpticsScene {
   double resolution() const { return resolution_; }
 
  private:
+  std::optional<int> MediumAmongDielectrics(const Eigen::Vector3d& point) const;
+
   struct Impl;
   std::vector<OpticalElement> elements_;
+  bool has_media_ = false;  // any dielectric element
   double scale_ = 1;
   double resolution_ = 0;
   std::unique_ptr<Impl> impl_;
