@@ -342,12 +342,12 @@ bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
   return Contains(element, point).value_or(true);
 }
 
-std::optional<int> OpticsScene::MediumAmongDielectrics(const Eigen::Vector3d& point) const {
+int OpticsScene::MediumAmongDielectrics(const Eigen::Vector3d& point) const {
   int medium = -1;
   for (int e : impl_->dielectrics) {
     if (!impl_->boxes[e].contains(point)) continue;
     const std::optional<bool> inside = Contains(e, point);
-    if (!inside) return std::nullopt;
+    if (!inside) return kUndecidableMedium;
     if (*inside && (medium < 0 || impl_->box_volume[e] <= impl_->box_volume[medium])) medium = e;
   }
   return medium;

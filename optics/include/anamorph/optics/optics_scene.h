@@ -72,9 +72,12 @@ class OpticsScene {
   // one with the smallest bounding box, so water modelled overlapping its
   // jar's wall is water), -1 for air, nullopt when undecidable.
   std::optional<int> MediumAt(const Eigen::Vector3d& point) const {
-    // Without dielectrics it is air everywhere: the tracer asks per ray, so no call.
-    if (!has_media_) return -1;
-    return MediumAmongDielectrics(point);
+    // Without dielectrics it is air everywhere: the tracer asks per ray, so no
+    // call. An int until here: an optional merged from two paths is built in
+    // memory and read back wide, which stalls on store forwarding.
+    const int medium = has_media_ ? MediumAmongDielectrics(point) : -1;
+    if (medium == kUndecidableMedium) return std::nullopt;
+    return medium;
   }
 
   const std::vector<OpticalElement>& elements() const { return elements_; }
@@ -85,7 +88,9 @@ class OpticsScene {
   double resolution() const { return resolution_; }
 
  private:
-  std::optional<int> MediumAmongDielectrics(const Eigen::Vector3d& point) const;
+  // MediumAt's answer with dielectrics present; kUndecidableMedium for nullopt.
+  static constexpr int kUndecidableMedium = -2;
+  int MediumAmongDielectrics(const Eigen::Vector3d& point) const;
 
   struct Impl;
   std::vector<OpticalElement> elements_;
