@@ -230,6 +230,19 @@ TEST(MediumTracking, ContainmentIsDecidedByProbesThatAvoidEdges) {
   EXPECT_EQ(scene.MediumAt(Eigen::Vector3d::Zero()), std::optional<int>(-1));
   // A point on the surface itself is undecidable, not guessed.
   EXPECT_EQ(scene.Contains(0, Eigen::Vector3d(Sphere(kOuter, false).V.row(7))), std::nullopt);
+  // ... and so is the medium there (MediumAt answers through an int code internally).
+  EXPECT_EQ(scene.MediumAt(Eigen::Vector3d(Sphere(kOuter, false).V.row(7))), std::nullopt);
+}
+
+TEST(MediumTracking, AMirrorOnlySceneIsAirEverywhere) {
+  // The same closed sphere as a mirror: no dielectric, so inside it is air too.
+  OpticalElement mirror = Element("mirror", 1.0, Sphere(kOuter, false));
+  mirror.material = Material::kMirror;
+  const OpticsScene scene({mirror});
+  const Eigen::Vector3d v = Sphere(1.0, false).V.row(7);
+  EXPECT_EQ(scene.MediumAt(Eigen::Vector3d::Zero()), std::optional<int>(-1));
+  EXPECT_EQ(scene.MediumAt(kOuter * v), std::optional<int>(-1));
+  EXPECT_EQ(scene.MediumAt(1000 * v), std::optional<int>(-1));
 }
 
 }  // namespace
