@@ -50,7 +50,8 @@ SurfaceHit MeshSurfaceHit(const OpticalElement& element, int index, int face, co
     }
     if (den > 1e-12) {
       const double s = -num / den;
-      const double edge = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
+      // One square root, exactly the longest edge (sqrt is monotonic and correctly rounded).
+      const double edge = std::sqrt(std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()}));
       if (std::abs(s - t) < edge) {  // grazing rays keep the triangle hit
         // The tangent-plane quadrics overshoot a curved surface by as much as
         // the flat triangle falls short of it (to second order in the edge
@@ -157,6 +158,7 @@ OpticsScene::OpticsScene(std::vector<OpticalElement> elements)
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     if (elements_[i].material == Material::kDielectric) impl_->dielectrics.push_back(i);
   }
+  has_media_ = !impl_->dielectrics.empty();
   for (int i = 0; i < static_cast<int>(elements_.size()); ++i) {
     const OpticalElement& e = elements_[i];
     if (e.IsAnalytic()) {
@@ -340,12 +342,12 @@ bool OpticsScene::Inside(int element, const Eigen::Vector3d& point) const {
   return Contains(element, point).value_or(true);
 }
 
-std::optional<int> OpticsScene::MediumAt(const Eigen::Vector3d& point) const {
+int OpticsScene::MediumAmongDielectrics(const Eigen::Vector3d& point) const {
   int medium = -1;
   for (int e : impl_->dielectrics) {
     if (!impl_->boxes[e].contains(point)) continue;
     const std::optional<bool> inside = Contains(e, point);
-    if (!inside) return std::nullopt;
+    if (!inside) return kUndecidableMedium;
     if (*inside && (medium < 0 || impl_->box_volume[e] <= impl_->box_volume[medium])) medium = e;
   }
   return medium;
