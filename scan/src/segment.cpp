@@ -353,6 +353,14 @@ void FindMirror(Analysis& a) {
     double off, extent;
     FitPlane(s.P, parts[k], &nrm, &off);
     const double bend = Bend(s.P, parts[k], nrm, off, &extent);
+    // A dome, or a sector of one, spreads across the largest plane (bench or
+    // ring top); a wall of the ring (a curved strip) stands up from it.
+    if (bend > 0.5 * seg.plane_band_mm && !seg.planes.empty() && std::abs(nrm.dot(seg.planes[0].normal)) < std::cos(M_PI / 4)) {
+      a.Note("a curved surface of " + std::to_string(parts[k].size()) + " points stands up from plane 0 (its normal " +
+             Fixed(std::acos(std::abs(nrm.dot(seg.planes[0].normal))) * 180 / M_PI, 0) +
+             " deg from the plane's): a wall, not the mirror");
+      continue;
+    }
     if (bend > 0.5 * seg.plane_band_mm) {
       mirror_part = static_cast<int>(k);
       a.Note("mirror: the largest curved connected surface, " + std::to_string(parts[k].size()) + " points (" +
