@@ -139,8 +139,7 @@ void FitOptions::Check() const {
   if (model != "sphere" && model != "conic") fail("model", "'" + model + "'", "must be 'sphere' or 'conic'");
   if (aperture != "auto" && aperture != "round" && aperture != "rectangle")
     fail("aperture", "'" + aperture + "'", "must be 'auto', 'round' or 'rectangle'");
-  if (max_order < -1 || max_order > kMaxResidualOrder)
-    fail("max_order", std::to_string(max_order), "must be in [-1, " + std::to_string(kMaxResidualOrder) + "]");
+  if (max_order < -1 || max_order > 40) fail("max_order", std::to_string(max_order), "must be in [-1, 40]");
   if (min_order < 0) fail("min_order", std::to_string(min_order), "must be >= 0");
   if (folds < 2) fail("folds", std::to_string(folds), "must be >= 2");
   if (max_points < 100) fail("max_points", std::to_string(max_points), "must be >= 100");
@@ -303,7 +302,6 @@ ResidualFit FitResidualRejectingOutliers(const Points& Q, const Eigen::MatrixX2d
                                          std::vector<char>& inlier) {
   const Eigen::Index N = Q.rows();
   ResidualFit zf;
-  FitOptions widened = o;  // its max_order grows while cross-validation still improves at it
   for (int pass = 0; pass < 2 && o.max_order >= 0; ++pass) {
     std::vector<Eigen::Index> rows;
     for (Eigen::Index i = 0; i < N; ++i)
@@ -314,17 +312,7 @@ ResidualFit FitResidualRejectingOutliers(const Points& Q, const Eigen::MatrixX2d
       uv.row(r) = model.ToUnit(xy(rows[r], 0), xy(rows[r], 1)).transpose();
       dd[r] = d[rows[r]];
     }
-    zf = FitResidual(model.Round(), uv, dd, widened);
-    // A ripple finer than the largest order tried (a 80 mm period on an
-    // 800 mm aperture needs about order 26): try 8 orders more, up to 40.
-    while (pass == 0 && zf.order == widened.max_order && widened.max_order < kMaxResidualOrder) {
-      widened.max_order = std::min(kMaxResidualOrder, widened.max_order + 8);
-      widened.min_order = zf.order;
-      ResidualFit wider = FitResidual(model.Round(), uv, dd, widened);
-      if (wider.order <= zf.order) break;
-      zf = std::move(wider);
-    }
-    widened.min_order = o.min_order;
+    zf = FitResidual(model.Round(), uv, dd, o);
     model.residual_order = zf.order;
     model.residual = zf.coeff;
     Eigen::VectorXd h;

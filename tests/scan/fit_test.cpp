@@ -175,42 +175,5 @@ TEST(ScanFit, OverhangInEveryFrameWarnsAndFitsTheSingleValuedPart) {
   EXPECT_TRUE(warned);
 }
 
-TEST(ScanFit, ARippleFinerThanOrderTwentyRaisesTheOrder) {
-  // Seed 1049 of the scene set: an 829 mm dome (R 1792 mm) with a 0.1 mm
-  // ripple of 81 mm period. At the old cap of order 20 the fit kept a
-  // residual ripple and the normals were 0.18 deg off; cross-validation still
-  // improved at the cap, so the order is raised until it stops improving.
-  const double R = 1792, a = 0.1, period = 81, ra = 415;
-  std::mt19937 rng(7);
-  std::normal_distribution<double> G(0, 0.06);
-  const Eigen::MatrixX2d xy = Disk(80000, ra);
-  auto height = [&](double r) { return std::sqrt(R * R - r * r) + a * std::cos(2 * M_PI * r / period); };
-  Points P(xy.rows(), 3);
-  for (Eigen::Index i = 0; i < xy.rows(); ++i) {
-    const double x = xy(i, 0) - 5, y = xy(i, 1) + 7;
-    P.row(i) << xy(i, 0), xy(i, 1), height(std::hypot(x, y)) + G(rng);
-  }
-  FitSummary s;
-  const SurfaceModel m = FitSurface(P, FitOptions{}, &s);
-  double angle_sum = 0, sse = 0;
-  int n = 0;
-  for (double x = -ra; x <= ra; x += 10)
-    for (double y = -ra; y <= ra; y += 10) {
-      const double r = std::hypot(x, y);
-      if (r > 0.95 * ra || r < 1) continue;
-      const double slope = -r / std::sqrt(R * R - r * r) - a * 2 * M_PI / period * std::sin(2 * M_PI * r / period);
-      const Eigen::Vector3d normal = Eigen::Vector3d(-slope * x / r, -slope * y / r, 1).normalized();
-      double distance = 0, angle = 0;
-      ModelError(m, Eigen::Vector3d(x + 5, y - 7, height(r)), normal, &distance, &angle);
-      sse += distance * distance, angle_sum += angle, ++n;
-    }
-  const double rms = std::sqrt(sse / n), mean_deg = angle_sum / n;
-  std::cout << "fine ripple: order " << s.residual_order << ", height rms " << rms << " mm, normal mean " << mean_deg
-            << " deg\n";
-  EXPECT_GT(s.residual_order, 20);
-  EXPECT_LE(rms, 0.03);
-  EXPECT_LE(mean_deg, 0.05);
-}
-
 }  // namespace
 }  // namespace anamorph::scan

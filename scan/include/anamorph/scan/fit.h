@@ -18,14 +18,10 @@
 
 namespace anamorph::scan {
 
-constexpr int kMaxResidualOrder = 40;  // of the residual basis (Zernike or Legendre)
-
 struct FitOptions {
   std::string model = "sphere";   // base surface: "sphere" or "conic"
   std::string aperture = "auto";  // "auto" (from the footprint), "round" (Zernike) or "rectangle" (Legendre)
-  // Largest residual order tried by cross-validation (-1: base only); while
-  // the best order is the largest tried, 8 more are tried, up to kMaxResidualOrder.
-  int max_order = 20;
+  int max_order = 20;             // largest residual order tried by cross-validation (-1: base only)
   int min_order = 2;              // smallest order tried
   int folds = 5;                  // cross-validation folds
   int max_points = 200000;        // random subset used for the fit (all if fewer)
